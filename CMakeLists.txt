@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.25)
+project(ipp VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(IPP_WERROR "Treat compiler warnings as errors" ON)
+option(IPP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(IPP_BUILD_TESTS "Build the tests" ON)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# Warnings apply to project code only; generated protobuf code is built
+# without them (see proto/).
+set(IPP_WARNINGS -Wall -Wextra -Wpedantic)
+if(IPP_WERROR)
+  list(APPEND IPP_WARNINGS -Werror)
+endif()
+
+if(IPP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(CLI11 CONFIG QUIET)
+find_package(Threads REQUIRED)
+
+# Adds a project library or executable with the project's warning flags.
+function(ipp_warnings target)
+  target_compile_options(${target} PRIVATE ${IPP_WARNINGS})
+endfunction()
+
+add_subdirectory(proto)
+add_subdirectory(server)
+add_subdirectory(client)
+
+if(IPP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

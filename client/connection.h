@@ -1,0 +1,36 @@
+#pragma once
+
+#include <grpcpp/channel.h>
+#include <grpcpp/client_context.h>
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace ipp::client {
+
+// Options every command shares.
+struct ClientOptions {
+  std::string server = "127.0.0.1:50051";
+  bool json = false;
+  double timeout_s = 30.0;
+  int max_message_bytes = 32 << 20;
+};
+
+// An error to report to the user; the CLI prints it and exits non-zero.
+class CommandError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+std::shared_ptr<grpc::Channel> open_channel(const ClientOptions& options);
+
+// A context whose deadline is the command timeout.
+std::unique_ptr<grpc::ClientContext> make_context(const ClientOptions& options);
+
+// Throws CommandError "RPC failed (CODE): server message" unless OK.
+void check_status(const grpc::Status& status, const std::string& rpc);
+
+std::string status_code_name(grpc::StatusCode code);
+
+}  // namespace ipp::client

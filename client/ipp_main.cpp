@@ -1,0 +1,39 @@
+// ipp: the command-line client of ipp-server.
+#include <CLI/CLI.hpp>
+
+#include <cstdlib>
+#include <iostream>
+
+#include "connection.h"
+#include "health_command.h"
+#include "session_commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"ipp: online informative path planning client"};
+  app.require_subcommand(1);
+  ipp::client::ClientOptions options;
+  if (const char* server = std::getenv("IPP_SERVER"); server != nullptr && *server != '\0') {
+    options.server = server;
+  }
+  // Shared options may stand before or after the subcommand.
+  app.fallthrough();
+  app.add_option("--server", options.server, "Server HOST:PORT (env IPP_SERVER)")
+      ->capture_default_str();
+  app.add_flag("--json", options.json, "Print JSON for scripts");
+  app.add_option("--timeout-s", options.timeout_s, "Deadline of each call")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+
+  ipp::client::add_health_command(app, options);
+  ipp::client::add_session_commands(app, options);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

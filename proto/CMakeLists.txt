@@ -1,0 +1,45 @@
+# Generates the C++ protobuf and gRPC code of the ipp.v1 contract.
+set(IPP_PROTO_FILES
+  ipp/v1/geometry.proto
+  ipp/v1/config.proto
+  ipp/v1/session.proto
+  ipp/v1/sensing.proto
+  ipp/v1/planning.proto
+  ipp/v1/mapping.proto
+  ipp/v1/stats.proto
+  ipp/v1/planner_service.proto
+  grpc/health/v1/health.proto
+)
+set(IPP_GRPC_PROTO_FILES ipp/v1/planner_service.proto grpc/health/v1/health.proto)
+
+set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
+file(MAKE_DIRECTORY ${gen_dir})
+set(gen_sources)
+set(all_proto_paths)
+foreach(proto ${IPP_PROTO_FILES})
+  list(APPEND all_proto_paths ${CMAKE_CURRENT_SOURCE_DIR}/${proto})
+endforeach()
+
+foreach(proto ${IPP_PROTO_FILES})
+  string(REGEX REPLACE "\\.proto$" "" stem ${proto})
+  set(outputs ${gen_dir}/${stem}.pb.cc ${gen_dir}/${stem}.pb.h)
+  set(grpc_args)
+  if(proto IN_LIST IPP_GRPC_PROTO_FILES)
+    list(APPEND outputs ${gen_dir}/${stem}.grpc.pb.cc ${gen_dir}/${stem}.grpc.pb.h)
+    set(grpc_args --grpc_out=${gen_dir}
+                  --plugin=protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>)
+  endif()
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND protobuf::protoc --proto_path=${CMAKE_CURRENT_SOURCE_DIR}
+            --cpp_out=${gen_dir} ${grpc_args} ${CMAKE_CURRENT_SOURCE_DIR}/${proto}
+    DEPENDS ${all_proto_paths} protobuf::protoc gRPC::grpc_cpp_plugin
+    COMMENT "protoc ${proto}"
+    VERBATIM)
+  list(APPEND gen_sources ${outputs})
+endforeach()
+
+add_library(ipp_proto STATIC ${gen_sources})
+target_include_directories(ipp_proto SYSTEM PUBLIC ${gen_dir})
+target_link_libraries(ipp_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+set_target_properties(ipp_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)

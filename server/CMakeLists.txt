@@ -1,0 +1,44 @@
+# map: the TSDF map library (no gRPC).
+add_library(ipp_map INTERFACE)
+target_include_directories(ipp_map INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# planning: the planner library on the map (no gRPC).
+add_library(ipp_planning INTERFACE)
+target_include_directories(ipp_planning INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ipp_planning INTERFACE ipp_map)
+
+# service: gRPC services, sessions, validation and limits.
+file(GLOB preset_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/presets/*.yaml)
+set(presets_source ${CMAKE_CURRENT_BINARY_DIR}/embedded_presets.cpp)
+add_custom_command(
+  OUTPUT ${presets_source}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${presets_source} -DNAME=embedded_presets
+          -DNAMESPACE=ipp::service "-DFILES=${preset_files}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedTextFiles.cmake
+  DEPENDS ${preset_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedTextFiles.cmake
+  COMMENT "Embedding planner presets"
+  VERBATIM)
+
+add_library(ipp_service STATIC
+  service/camera_defaults.cpp
+  service/config_conversion.cpp
+  service/planner_server.cpp
+  service/planner_service.cpp
+  service/presets.cpp
+  service/request_validation.cpp
+  service/server_config.cpp
+  service/session.cpp
+  service/session_config.cpp
+  service/session_registry.cpp
+  service/yaml_message.cpp
+  ${presets_source}
+)
+ipp_warnings(ipp_service)
+target_include_directories(ipp_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ipp_service
+  PUBLIC ipp_proto ipp_planning gRPC::grpc++ yaml-cpp spdlog::spdlog fmt::fmt
+  PRIVATE gRPC::grpc++_reflection)
+
+add_executable(ipp-server ipp_server_main.cpp)
+ipp_warnings(ipp-server)
+target_link_libraries(ipp-server PRIVATE ipp_service CLI11::CLI11)

@@ -1,0 +1,67 @@
+// ipp-server: hosts planning sessions over gRPC until SIGTERM or SIGINT.
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+
+#include <pthread.h>
+#include <csignal>
+#include <thread>
+
+#include "service/planner_server.h"
+#include "service/server_config.h"
+
+namespace {
+
+// Blocks the shutdown signals in every thread (gRPC's included) so that the
+// main thread alone receives them through sigwait.
+sigset_t block_shutdown_signals() {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  return signals;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ipp-server: online informative path planning over gRPC"};
+  std::string config_path;
+  std::string listen;
+  std::string log_level;
+  app.add_option("--config", config_path, "Server settings (YAML)")->check(CLI::ExistingFile);
+  app.add_option("--listen", listen, "HOST:PORT to bind; port 0 picks a free port");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off");
+  CLI11_PARSE(app, argc, argv);
+
+  spdlog::set_default_logger(spdlog::stderr_color_mt("ipp-server"));
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+  try {
+    auto config = config_path.empty() ? ipp::service::ServerConfig{}
+                                      : ipp::service::load_server_config(config_path);
+    if (!listen.empty()) config.listen = listen;
+    if (!log_level.empty()) config.log_level = log_level;
+    if (!ipp::service::is_log_level(config.log_level)) {
+      throw std::runtime_error("unknown log level '" + config.log_level + "'");
+    }
+    spdlog::set_level(spdlog::level::from_str(config.log_level));
+
+    const sigset_t signals = block_shutdown_signals();
+    ipp::service::PlannerServer server(config);
+    server.start();
+    std::fflush(stderr);
+
+    int signal_number = 0;
+    sigwait(&signals, &signal_number);
+    spdlog::info("received {}, shutting down", signal_number == SIGTERM ? "SIGTERM" : "SIGINT");
+    server.begin_drain();
+    std::this_thread::sleep_for(std::chrono::duration<double>(config.drain_period_s));
+    server.shutdown();
+    server.wait();
+  } catch (const std::exception& e) {
+    spdlog::critical("{}", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,19 @@
+#pragma once
+
+namespace ipp::map {
+
+// Parameters of the TSDF map of one session (DESIGN.md §4).
+struct MapConfig {
+  double voxel_size_m = 0.10;
+  int truncation_voxels = 3;
+  // Caps a voxel's accumulated weight so the map keeps adapting.
+  double max_weight = 1e4;
+  // A voxel whose weight is below this counts as unknown.
+  double unknown_weight_epsilon = 1e-4;
+  bool free_space_carving = true;
+  bool octomap_enabled = true;
+
+  double truncation_distance_m() const { return truncation_voxels * voxel_size_m; }
+};
+
+}  // namespace ipp::map

@@ -1,0 +1,42 @@
+#pragma once
+
+#include <cstdint>
+#include <numbers>
+
+namespace ipp::planning {
+
+// Numbered like the wire enums so that conversions stay trivial.
+enum class GainKind { kUnknownVolume = 1, kSurfaceFrontier, kVoxelConfidence, kReconstruction };
+enum class CostKind { kExecutionTime = 1, kPathLength };
+enum class ValueKind { kLinear = 1, kExponential, kGlobalNormalization };
+
+// Parameters of the planner; defaults are the paper's (Tables III and IV).
+struct PlannerConfig {
+  GainKind gain = GainKind::kReconstruction;
+  CostKind cost = CostKind::kExecutionTime;
+  ValueKind value = ValueKind::kGlobalNormalization;
+  bool persistent_tree = true;
+  bool local_sampling = true;
+  bool rewiring = true;
+  uint32_t local_sampling_count = 10;
+  double local_sampling_radius_m = 1.5;
+  double update_radius_m = 3.0;
+  double max_edge_length_m = 1.5;
+  uint32_t max_parent_candidates = 20;
+  double collision_radius_m = 1.2;
+  double collision_check_step_m = 0.05;
+  double clearing_radius_m = 1.5;
+  double max_velocity_mps = 1.0;
+  double max_acceleration_mps2 = 1.0;
+  double max_yaw_rate_radps = std::numbers::pi / 2.0;
+  double linear_alpha = 3.0;
+  double exponential_lambda = 0.5;
+  double min_impact_factor = 0.01;
+  double ray_subsampling_factor = 3.0;
+  uint32_t yaw_sections = 12;
+  double confidence_weight_threshold = 0.4;
+  uint32_t max_tree_nodes = 20000;
+  double trajectory_sample_period_s = 0.1;
+};
+
+}  // namespace ipp::planning

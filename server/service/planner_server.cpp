@@ -1,0 +1,94 @@
+#include "planner_server.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/security/server_credentials.h>
+#include <grpcpp/server_builder.h>
+#include <spdlog/spdlog.h>
+
+#include <charconv>
+#include <chrono>
+#include <stdexcept>
+
+namespace ipp::service {
+namespace {
+
+constexpr const char* kServiceName = "ipp.v1.PlannerService";
+
+}  // namespace
+
+std::pair<std::string, int> split_host_port(const std::string& address) {
+  const auto colon = address.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == address.size()) {
+    throw std::runtime_error("listen address '" + address + "' is not HOST:PORT");
+  }
+  const std::string host = address.substr(0, colon);
+  const std::string port_text = address.substr(colon + 1);
+  int port = -1;
+  const auto [end, error] =
+      std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
+  if (error != std::errc{} || end != port_text.data() + port_text.size() || port < 0 ||
+      port > 65535) {
+    throw std::runtime_error("listen address '" + address + "' has no valid port");
+  }
+  return {host, port};
+}
+
+PlannerServer::PlannerServer(ServerConfig config)
+    : config_(std::move(config)),
+      sessions_(config_.limits.max_sessions),
+      service_(config_.limits, sessions_) {}
+
+PlannerServer::~PlannerServer() {
+  shutdown();
+}
+
+void PlannerServer::start() {
+  split_host_port(config_.listen);  // reject malformed addresses with a clear message
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(config_.listen, grpc::InsecureServerCredentials(), &port_);
+  builder.SetMaxReceiveMessageSize(static_cast<int>(config_.limits.max_message_bytes));
+  builder.SetMaxSendMessageSize(static_cast<int>(config_.limits.max_message_bytes));
+  builder.RegisterService(&service_);
+  server_ = builder.BuildAndStart();
+  if (!server_ || port_ == 0) {
+    server_.reset();
+    throw std::runtime_error("cannot listen on " + config_.listen);
+  }
+  auto* health = server_->GetHealthCheckService();
+  health->SetServingStatus("", true);
+  health->SetServingStatus(kServiceName, true);
+  spdlog::info("listening on {}", address());
+}
+
+std::string PlannerServer::address() const {
+  return split_host_port(config_.listen).first + ":" + std::to_string(port_);
+}
+
+void PlannerServer::begin_drain() {
+  if (!server_ || service_.draining()) return;
+  service_.set_draining(true);
+  auto* health = server_->GetHealthCheckService();
+  health->SetServingStatus("", false);
+  health->SetServingStatus(kServiceName, false);
+  spdlog::info("draining: health NOT_SERVING, new work refused");
+}
+
+void PlannerServer::shutdown() {
+  if (!server_ || shut_down_) return;
+  shut_down_ = true;
+  begin_drain();
+  const auto deadline = std::chrono::system_clock::now() +
+                        std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                            std::chrono::duration<double>(config_.shutdown_deadline_s));
+  server_->Shutdown(deadline);
+  spdlog::info("server stopped");
+}
+
+void PlannerServer::wait() {
+  if (server_) server_->Wait();
+}
+
+}  // namespace ipp::service

@@ -1,0 +1,49 @@
+#pragma once
+
+#include <grpcpp/server.h>
+
+#include <memory>
+#include <string>
+
+#include "planner_service.h"
+#include "server_config.h"
+#include "session_registry.h"
+
+namespace ipp::service {
+
+// A running gRPC server: PlannerService, the standard health service ("" and
+// "ipp.v1.PlannerService") and server reflection.
+class PlannerServer {
+ public:
+  explicit PlannerServer(ServerConfig config);
+  ~PlannerServer();
+
+  // Binds config.listen (port 0 picks a free port). Throws std::runtime_error
+  // when the address cannot be bound.
+  void start();
+  int port() const { return port_; }
+  // The listen host with the bound port, e.g. "127.0.0.1:43121".
+  std::string address() const;
+
+  // Health turns NOT_SERVING and new work is refused with UNAVAILABLE, while
+  // reads and calls in flight go on.
+  void begin_drain();
+  // Stops accepting calls; cancels those still running after the configured
+  // deadline. Idempotent.
+  void shutdown();
+  // Blocks until shutdown() completed.
+  void wait();
+
+ private:
+  ServerConfig config_;
+  SessionRegistry sessions_;
+  PlannerService service_;
+  std::unique_ptr<grpc::Server> server_;
+  int port_ = 0;
+  bool shut_down_ = false;
+};
+
+// Splits "HOST:PORT" ("[::1]:0" for IPv6); throws std::runtime_error.
+std::pair<std::string, int> split_host_port(const std::string& address);
+
+}  // namespace ipp::service

@@ -1,0 +1,156 @@
+#include "planner_service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+
+#include "camera_defaults.h"
+#include "presets.h"
+#include "request_error.h"
+#include "request_validation.h"
+#include "session_config.h"
+
+namespace ipp::service {
+namespace {
+
+// Runs an RPC body, turning RequestError into its status and anything else
+// into INTERNAL, so that no exception escapes into gRPC.
+template <typename Body>
+grpc::Status serve(const char* rpc, Body&& body) {
+  try {
+    body();
+    return grpc::Status::OK;
+  } catch (const RequestError& e) {
+    spdlog::debug("{} rejected: {}", rpc, e.what());
+    return e.status();
+  } catch (const std::exception& e) {
+    spdlog::error("{} failed: {}", rpc, e.what());
+    return {grpc::StatusCode::INTERNAL, std::string(rpc) + ": internal error: " + e.what()};
+  }
+}
+
+grpc::Status not_yet(const char* rpc, const char* engine) {
+  return {grpc::StatusCode::UNIMPLEMENTED,
+          std::string(rpc) + " is not implemented yet: it needs the " + engine + ", still to come"};
+}
+
+double unix_now_s() {
+  using namespace std::chrono;
+  return duration<double>(system_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+PlannerService::PlannerService(ServerLimits limits, SessionRegistry& sessions)
+    : limits_(limits), sessions_(sessions) {}
+
+void PlannerService::reject_while_draining(const char* rpc) const {
+  if (draining_) {
+    throw RequestError(grpc::StatusCode::UNAVAILABLE,
+                       std::string(rpc) + ": the server is shutting down");
+  }
+}
+
+grpc::Status PlannerService::CreateSession(grpc::ServerContext*,
+                                           const ipp::v1::CreateSessionRequest* request,
+                                           ipp::v1::Session* response) {
+  return serve("CreateSession", [&] {
+    reject_while_draining("CreateSession");
+    validate_create_session(*request, limits_);
+    ipp::v1::Session description;
+    description.set_vehicle_id(request->vehicle_id());
+    description.set_preset(request->preset().empty() ? std::string(kDefaultPreset)
+                                                     : request->preset());
+    *description.mutable_config() =
+        resolve_session_config(request->preset(), request->config_yaml(), request->config());
+    *description.mutable_bounds() = request->bounds();
+    *description.mutable_target() = request->has_target() ? request->target() : request->bounds();
+    *description.mutable_camera() =
+        complete_camera(request->has_camera() ? &request->camera() : nullptr);
+    description.set_seed(request->seed());
+    description.set_mode(request->mode() == ipp::v1::PLANNING_MODE_UNSPECIFIED
+                             ? ipp::v1::PLANNING_MODE_LOCK_STEP
+                             : request->mode());
+    description.set_created_unix_s(unix_now_s());
+    const auto session = sessions_.create(std::move(description));
+    *response = session->describe();
+    spdlog::info("session {} created for vehicle '{}' (preset {})", session->id(),
+                 session->vehicle_id(), response->preset());
+  });
+}
+
+grpc::Status PlannerService::GetSession(grpc::ServerContext*,
+                                        const ipp::v1::GetSessionRequest* request,
+                                        ipp::v1::Session* response) {
+  return serve("GetSession", [&] {
+    validate_session_id(request->session_id(), "session_id");
+    *response = sessions_.get(request->session_id())->describe();
+  });
+}
+
+grpc::Status PlannerService::ListSessions(grpc::ServerContext*,
+                                          const ipp::v1::ListSessionsRequest* request,
+                                          ipp::v1::ListSessionsResponse* response) {
+  return serve("ListSessions", [&] {
+    if (!request->vehicle_id().empty()) validate_vehicle_id(request->vehicle_id(), "vehicle_id");
+    for (const auto& session : sessions_.list()) {
+      if (request->vehicle_id().empty() || session->vehicle_id() == request->vehicle_id()) {
+        *response->add_sessions() = session->describe();
+      }
+    }
+  });
+}
+
+grpc::Status PlannerService::DeleteSession(grpc::ServerContext*,
+                                           const ipp::v1::DeleteSessionRequest* request,
+                                           ipp::v1::DeleteSessionResponse*) {
+  return serve("DeleteSession", [&] {
+    validate_session_id(request->session_id(), "session_id");
+    sessions_.remove(request->session_id());
+    spdlog::info("session {} deleted", request->session_id());
+  });
+}
+
+grpc::Status PlannerService::IntegrateFrame(grpc::ServerContext*, const ipp::v1::SensorFrame*,
+                                            ipp::v1::FrameAck*) {
+  return not_yet("IntegrateFrame", "map engine");
+}
+
+grpc::Status PlannerService::StreamFrames(
+    grpc::ServerContext*, grpc::ServerReaderWriter<ipp::v1::FrameAck, ipp::v1::SensorFrame>*) {
+  return not_yet("StreamFrames", "map engine");
+}
+
+grpc::Status PlannerService::NextTrajectory(grpc::ServerContext*,
+                                            const ipp::v1::NextTrajectoryRequest*,
+                                            ipp::v1::NextTrajectoryResponse*) {
+  return not_yet("NextTrajectory", "planner engine");
+}
+
+grpc::Status PlannerService::GetTree(grpc::ServerContext*, const ipp::v1::GetTreeRequest*,
+                                     ipp::v1::GetTreeResponse*) {
+  return not_yet("GetTree", "planner engine");
+}
+
+grpc::Status PlannerService::QueryMap(grpc::ServerContext*, const ipp::v1::QueryMapRequest*,
+                                      ipp::v1::QueryMapResponse*) {
+  return not_yet("QueryMap", "map engine");
+}
+
+grpc::Status PlannerService::GetMesh(grpc::ServerContext*, const ipp::v1::GetMeshRequest*,
+                                     grpc::ServerWriter<ipp::v1::FileChunk>*) {
+  return not_yet("GetMesh", "map engine");
+}
+
+grpc::Status PlannerService::GetOccupancyMap(grpc::ServerContext*,
+                                             const ipp::v1::GetOccupancyMapRequest*,
+                                             grpc::ServerWriter<ipp::v1::FileChunk>*) {
+  return not_yet("GetOccupancyMap", "map engine");
+}
+
+grpc::Status PlannerService::GetStats(grpc::ServerContext*, const ipp::v1::GetStatsRequest*,
+                                      ipp::v1::SessionStats*) {
+  return not_yet("GetStats", "map engine");
+}
+
+}  // namespace ipp::service

@@ -1,0 +1,56 @@
+#pragma once
+
+#include <atomic>
+
+#include "ipp/v1/planner_service.grpc.pb.h"
+#include "server_limits.h"
+#include "session_registry.h"
+
+namespace ipp::service {
+
+// The ipp.v1.PlannerService RPCs over a session registry.
+class PlannerService final : public ipp::v1::PlannerService::Service {
+ public:
+  PlannerService(ServerLimits limits, SessionRegistry& sessions);
+
+  // While draining, requests that would start or change work answer
+  // UNAVAILABLE; reads still work.
+  void set_draining(bool draining) { draining_ = draining; }
+  bool draining() const { return draining_; }
+
+  grpc::Status CreateSession(grpc::ServerContext*, const ipp::v1::CreateSessionRequest*,
+                             ipp::v1::Session*) override;
+  grpc::Status GetSession(grpc::ServerContext*, const ipp::v1::GetSessionRequest*,
+                          ipp::v1::Session*) override;
+  grpc::Status ListSessions(grpc::ServerContext*, const ipp::v1::ListSessionsRequest*,
+                            ipp::v1::ListSessionsResponse*) override;
+  grpc::Status DeleteSession(grpc::ServerContext*, const ipp::v1::DeleteSessionRequest*,
+                             ipp::v1::DeleteSessionResponse*) override;
+
+  grpc::Status IntegrateFrame(grpc::ServerContext*, const ipp::v1::SensorFrame*,
+                              ipp::v1::FrameAck*) override;
+  grpc::Status StreamFrames(
+      grpc::ServerContext*,
+      grpc::ServerReaderWriter<ipp::v1::FrameAck, ipp::v1::SensorFrame>*) override;
+  grpc::Status NextTrajectory(grpc::ServerContext*, const ipp::v1::NextTrajectoryRequest*,
+                              ipp::v1::NextTrajectoryResponse*) override;
+  grpc::Status GetTree(grpc::ServerContext*, const ipp::v1::GetTreeRequest*,
+                       ipp::v1::GetTreeResponse*) override;
+  grpc::Status QueryMap(grpc::ServerContext*, const ipp::v1::QueryMapRequest*,
+                        ipp::v1::QueryMapResponse*) override;
+  grpc::Status GetMesh(grpc::ServerContext*, const ipp::v1::GetMeshRequest*,
+                       grpc::ServerWriter<ipp::v1::FileChunk>*) override;
+  grpc::Status GetOccupancyMap(grpc::ServerContext*, const ipp::v1::GetOccupancyMapRequest*,
+                               grpc::ServerWriter<ipp::v1::FileChunk>*) override;
+  grpc::Status GetStats(grpc::ServerContext*, const ipp::v1::GetStatsRequest*,
+                        ipp::v1::SessionStats*) override;
+
+ private:
+  void reject_while_draining(const char* rpc) const;
+
+  const ServerLimits limits_;
+  SessionRegistry& sessions_;
+  std::atomic<bool> draining_{false};
+};
+
+}  // namespace ipp::service

@@ -1,0 +1,33 @@
+#pragma once
+
+#include <google/protobuf/message.h>
+
+#include <string>
+
+#include "ipp/v1/session.pb.h"
+#include "server_limits.h"
+
+namespace ipp::service {
+
+// Field checks shared by all RPCs. Each throws RequestError with the status
+// of DESIGN.md §2 and a message naming `path`.
+
+// Every double and float anywhere in `message` must be finite.
+void validate_finite_numbers(const google::protobuf::Message& message, const std::string& path);
+
+void validate_session_id(const std::string& id, const std::string& path);
+void validate_vehicle_id(const std::string& id, const std::string& path);
+void validate_quaternion(const ipp::v1::Quaternion& q, const std::string& path);
+void validate_pose(const ipp::v1::Pose& pose, const std::string& path);
+void validate_box(const ipp::v1::Box& box, double max_extent_m, const std::string& path);
+void validate_intrinsics(const ipp::v1::CameraIntrinsics& intrinsics, const ServerLimits& limits,
+                         const std::string& path);
+void validate_camera(const ipp::v1::CameraModel& camera, const ServerLimits& limits,
+                     const std::string& path);
+
+// Checks everything of a CreateSession request but the configuration,
+// which resolve_session_config validates.
+void validate_create_session(const ipp::v1::CreateSessionRequest& request,
+                             const ServerLimits& limits);
+
+}  // namespace ipp::service

@@ -1,0 +1,120 @@
+#include "server_config.h"
+
+#include <spdlog/common.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace ipp::service {
+namespace {
+
+using Reader = std::function<void(const YAML::Node&, const std::string&)>;
+
+[[noreturn]] void fail(const std::string& key, const std::string& problem) {
+  throw std::runtime_error("server config: " + key + ": " + problem);
+}
+
+template <typename T>
+T read_scalar(const YAML::Node& node, const std::string& key) {
+  if (!node.IsScalar()) fail(key, "expected a scalar");
+  try {
+    return node.as<T>();
+  } catch (const YAML::Exception&) {
+    fail(key, "cannot read '" + node.Scalar() + "'");
+  }
+}
+
+Reader positive_seconds(double& target) {
+  return [&target](const YAML::Node& node, const std::string& key) {
+    const auto value = read_scalar<double>(node, key);
+    if (!std::isfinite(value) || value < 0.0) fail(key, "must be a finite number >= 0");
+    target = value;
+  };
+}
+
+Reader positive_count(uint32_t& target) {
+  return [&target](const YAML::Node& node, const std::string& key) {
+    const auto value = read_scalar<int64_t>(node, key);
+    if (value <= 0 || value > UINT32_MAX) fail(key, "must be a whole number in [1, 2^32)");
+    target = static_cast<uint32_t>(value);
+  };
+}
+
+Reader positive_length(double& target) {
+  return [&target](const YAML::Node& node, const std::string& key) {
+    const auto value = read_scalar<double>(node, key);
+    if (!std::isfinite(value) || value <= 0.0) fail(key, "must be a finite number > 0");
+    target = value;
+  };
+}
+
+void read_mapping(const YAML::Node& node, const std::string& prefix,
+                  const std::map<std::string, Reader>& readers) {
+  if (node.IsNull()) return;
+  if (!node.IsMap()) fail(prefix.empty() ? "<root>" : prefix, "expected a mapping");
+  for (const auto& entry : node) {
+    const auto key = entry.first.as<std::string>();
+    const std::string path = prefix.empty() ? key : prefix + "." + key;
+    const auto reader = readers.find(key);
+    if (reader == readers.end()) fail(path, "unknown key");
+    reader->second(entry.second, path);
+  }
+}
+
+}  // namespace
+
+bool is_log_level(const std::string& name) {
+  // from_str maps every unknown name to off.
+  return name == "off" || spdlog::level::from_str(name) != spdlog::level::off;
+}
+
+ServerConfig parse_server_config(const std::string& yaml_text) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error("server config: malformed YAML: " + std::string(e.what()));
+  }
+  ServerConfig config;
+  auto& limits = config.limits;
+  const std::map<std::string, Reader> limit_readers = {
+      {"max_sessions", positive_count(limits.max_sessions)},
+      {"max_message_bytes", positive_count(limits.max_message_bytes)},
+      {"max_image_pixels", positive_count(limits.max_image_pixels)},
+      {"max_query_points", positive_count(limits.max_query_points)},
+      {"max_map_extent_m", positive_length(limits.max_map_extent_m)},
+      {"max_camera_range_m", positive_length(limits.max_camera_range_m)},
+  };
+  const std::map<std::string, Reader> readers = {
+      {"listen",
+       [&](const YAML::Node& node, const std::string& key) {
+         config.listen = read_scalar<std::string>(node, key);
+       }},
+      {"log_level",
+       [&](const YAML::Node& node, const std::string& key) {
+         config.log_level = read_scalar<std::string>(node, key);
+         if (!is_log_level(config.log_level)) fail(key, "unknown level '" + config.log_level + "'");
+       }},
+      {"drain_period_s", positive_seconds(config.drain_period_s)},
+      {"shutdown_deadline_s", positive_seconds(config.shutdown_deadline_s)},
+      {"limits", [&](const YAML::Node& node,
+                     const std::string& key) { read_mapping(node, key, limit_readers); }},
+  };
+  read_mapping(root, "", readers);
+  return config;
+}
+
+ServerConfig load_server_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("server config: cannot read " + path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_server_config(text.str());
+}
+
+}  // namespace ipp::service

@@ -1,0 +1,31 @@
+#pragma once
+
+#include <string>
+
+#include "server_limits.h"
+
+namespace ipp::service {
+
+// Settings of one ipp-server process, read from YAML:
+//
+//   listen: 127.0.0.1:50051
+//   log_level: info            # trace, debug, info, warn, error, critical, off
+//   drain_period_s: 1.0        # NOT_SERVING before shutdown, for load balancers
+//   shutdown_deadline_s: 10.0  # in-flight calls are cancelled after this
+//   limits: {max_sessions: 16, max_message_bytes: 33554432, ...}
+struct ServerConfig {
+  std::string listen = "127.0.0.1:50051";
+  std::string log_level = "info";
+  double drain_period_s = 1.0;
+  double shutdown_deadline_s = 10.0;
+  ServerLimits limits;
+};
+
+bool is_log_level(const std::string& name);
+
+// Throws std::runtime_error naming the key on unknown keys, mistyped or
+// out-of-range values.
+ServerConfig parse_server_config(const std::string& yaml_text);
+ServerConfig load_server_config(const std::string& path);
+
+}  // namespace ipp::service

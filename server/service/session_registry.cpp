@@ -1,0 +1,71 @@
+#include "session_registry.h"
+
+#include <fmt/format.h>
+
+#include "request_error.h"
+
+namespace ipp::service {
+
+SessionRegistry::SessionRegistry(uint32_t max_sessions)
+    : max_sessions_(max_sessions), id_generator_(std::random_device{}()) {}
+
+std::string SessionRegistry::new_id() {
+  // Ids are not part of any planning run, so they need not be reproducible;
+  // they should not be guessable from one another.
+  for (;;) {
+    std::string id = fmt::format("s-{:016x}", id_generator_());
+    if (!sessions_.contains(id)) return id;
+  }
+}
+
+std::shared_ptr<Session> SessionRegistry::create(ipp::v1::Session description) {
+  std::lock_guard lock(mutex_);
+  if (sessions_.size() >= max_sessions_) {
+    throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                       fmt::format("the server holds its limit of {} sessions", max_sessions_));
+  }
+  for (const auto& [id, session] : sessions_) {
+    if (session->vehicle_id() == description.vehicle_id()) {
+      throw RequestError(grpc::StatusCode::ALREADY_EXISTS,
+                         fmt::format("vehicle_id: vehicle '{}' already has session {}",
+                                     description.vehicle_id(), id));
+    }
+  }
+  description.set_session_id(new_id());
+  auto session = std::make_shared<Session>(std::move(description));
+  sessions_.emplace(session->id(), session);
+  return session;
+}
+
+std::shared_ptr<Session> SessionRegistry::get(const std::string& session_id) const {
+  std::lock_guard lock(mutex_);
+  const auto it = sessions_.find(session_id);
+  if (it == sessions_.end()) {
+    throw RequestError(grpc::StatusCode::NOT_FOUND,
+                       fmt::format("session_id: no session '{}'", session_id));
+  }
+  return it->second;
+}
+
+std::vector<std::shared_ptr<Session>> SessionRegistry::list() const {
+  std::lock_guard lock(mutex_);
+  std::vector<std::shared_ptr<Session>> out;
+  out.reserve(sessions_.size());
+  for (const auto& [id, session] : sessions_) out.push_back(session);
+  return out;
+}
+
+void SessionRegistry::remove(const std::string& session_id) {
+  std::lock_guard lock(mutex_);
+  if (sessions_.erase(session_id) == 0) {
+    throw RequestError(grpc::StatusCode::NOT_FOUND,
+                       fmt::format("session_id: no session '{}'", session_id));
+  }
+}
+
+std::size_t SessionRegistry::size() const {
+  std::lock_guard lock(mutex_);
+  return sessions_.size();
+}
+
+}  // namespace ipp::service

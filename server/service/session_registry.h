@@ -1,0 +1,39 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "session.h"
+
+namespace ipp::service {
+
+// The live sessions of a server, at most one per vehicle. Thread-safe.
+class SessionRegistry {
+ public:
+  explicit SessionRegistry(uint32_t max_sessions);
+
+  // Assigns the session id. Throws RequestError: RESOURCE_EXHAUSTED at the
+  // session limit, ALREADY_EXISTS when the vehicle has a session.
+  std::shared_ptr<Session> create(ipp::v1::Session description);
+  // Throws RequestError(NOT_FOUND).
+  std::shared_ptr<Session> get(const std::string& session_id) const;
+  std::vector<std::shared_ptr<Session>> list() const;
+  // Throws RequestError(NOT_FOUND).
+  void remove(const std::string& session_id);
+  std::size_t size() const;
+
+ private:
+  std::string new_id();
+
+  const uint32_t max_sessions_;
+  mutable std::mutex mutex_;
+  std::map<std::string, std::shared_ptr<Session>> sessions_;
+  std::mt19937_64 id_generator_;
+};
+
+}  // namespace ipp::service
