@@ -1,1 +1,53 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# Unit tests of the service library: validation, configuration, sessions.
+add_executable(service_unit_tests
+  unit/service/config_conversion_test.cpp
+  unit/service/request_validation_test.cpp
+  unit/service/server_config_test.cpp
+  unit/service/session_config_test.cpp
+  unit/service/session_registry_test.cpp
+  unit/service/yaml_message_test.cpp
+)
+ipp_warnings(service_unit_tests)
+target_link_libraries(service_unit_tests PRIVATE ipp_service GTest::gtest_main)
+gtest_discover_tests(service_unit_tests PROPERTIES LABELS unit)
+
+# Integration tests: the real server on loopback, driven through the stubs,
+# the ipp-server and ipp binaries as processes.
+add_executable(service_integration_tests
+  integration/child_process.cpp
+  integration/planner_service_test.cpp
+  integration/server_process_test.cpp
+)
+ipp_warnings(service_integration_tests)
+target_include_directories(service_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(service_integration_tests PRIVATE ipp_service GTest::gtest_main)
+target_compile_definitions(service_integration_tests PRIVATE
+  IPP_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(service_integration_tests ipp-server ipp)
+gtest_discover_tests(service_integration_tests PROPERTIES LABELS integration)
+
+# Interop: a second gRPC implementation (Debian's python3-grpcio) talks to
+# ipp-server: health, reflection and CreateSession.
+set(python_gen ${CMAKE_CURRENT_BINARY_DIR}/python_gen)
+file(MAKE_DIRECTORY ${python_gen})
+set(python_stubs)
+foreach(proto geometry config session)
+  list(APPEND python_stubs ${python_gen}/ipp/v1/${proto}_pb2.py)
+endforeach()
+add_custom_command(
+  OUTPUT ${python_stubs}
+  COMMAND protobuf::protoc --proto_path=${PROJECT_SOURCE_DIR}/proto --python_out=${python_gen}
+          ipp/v1/geometry.proto ipp/v1/config.proto ipp/v1/session.proto
+  DEPENDS ${PROJECT_SOURCE_DIR}/proto/ipp/v1/geometry.proto
+          ${PROJECT_SOURCE_DIR}/proto/ipp/v1/config.proto
+          ${PROJECT_SOURCE_DIR}/proto/ipp/v1/session.proto
+  COMMENT "protoc --python_out for the interop test"
+  VERBATIM)
+add_custom_target(interop_python_stubs ALL DEPENDS ${python_stubs})
+add_test(NAME interop.python_grpcio
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/python_client.py
+          --server-binary $<TARGET_FILE:ipp-server> --stubs ${python_gen})
+set_tests_properties(interop.python_grpcio PROPERTIES LABELS integration TIMEOUT 60)

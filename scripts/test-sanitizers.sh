@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Builds the unit tests with AddressSanitizer and UndefinedBehaviorSanitizer
+# into build-asan/ and runs them.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+scripts/install-deps.sh
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DIPP_SANITIZE=ON -DIPP_WERROR=ON \
+  >/dev/null
+mapfile -t unit_targets < <(sed -n 's/^add_executable(\([a-z_]*_unit_tests\)$/\1/p' \
+  tests/CMakeLists.txt)
+cmake --build build-asan --target "${unit_targets[@]}"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -L unit

@@ -1,0 +1,273 @@
+// The real server on a loopback port, driven through the generated stubs.
+#include <grpcpp/create_channel.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "ipp/v1/planner_service.grpc.pb.h"
+#include "service/planner_server.h"
+
+namespace ipp::service {
+namespace {
+
+using grpc::StatusCode;
+using HealthStatus = grpc::health::v1::HealthCheckResponse;
+
+class PlannerServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ServerConfig config;
+    config.listen = "127.0.0.1:0";
+    config.limits.max_sessions = 3;
+    config.limits.max_message_bytes = 1 << 20;
+    config.shutdown_deadline_s = 1.0;
+    server_ = std::make_unique<PlannerServer>(config);
+    server_->start();
+    grpc::ChannelArguments arguments;
+    arguments.SetMaxSendMessageSize(8 << 20);
+    channel_ = grpc::CreateCustomChannel(server_->address(), grpc::InsecureChannelCredentials(),
+                                         arguments);
+    stub_ = ipp::v1::PlannerService::NewStub(channel_);
+  }
+
+  static ipp::v1::CreateSessionRequest valid_request(const std::string& vehicle = "mav-1") {
+    ipp::v1::CreateSessionRequest request;
+    request.set_vehicle_id(vehicle);
+    auto* bounds = request.mutable_bounds();
+    bounds->mutable_min_m()->set_x(-10);
+    bounds->mutable_min_m()->set_y(-10);
+    bounds->mutable_max_m()->set_x(10);
+    bounds->mutable_max_m()->set_y(10);
+    bounds->mutable_max_m()->set_z(3);
+    request.set_seed(7);
+    return request;
+  }
+
+  grpc::Status create(const ipp::v1::CreateSessionRequest& request, ipp::v1::Session* out) {
+    grpc::ClientContext context;
+    return stub_->CreateSession(&context, request, out);
+  }
+
+  ipp::v1::ListSessionsResponse list() {
+    grpc::ClientContext context;
+    ipp::v1::ListSessionsResponse response;
+    EXPECT_TRUE(stub_->ListSessions(&context, {}, &response).ok());
+    return response;
+  }
+
+  HealthStatus::ServingStatus health(const std::string& service) {
+    auto stub = grpc::health::v1::Health::NewStub(channel_);
+    grpc::ClientContext context;
+    grpc::health::v1::HealthCheckRequest request;
+    request.set_service(service);
+    HealthStatus response;
+    EXPECT_TRUE(stub->Check(&context, request, &response).ok());
+    return response.status();
+  }
+
+  // Asserts that CreateSession with `mutate`d request fails with `code` and
+  // a message starting with `field`, and that no session appeared.
+  void expect_create_rejected(const std::function<void(ipp::v1::CreateSessionRequest&)>& mutate,
+                              StatusCode code, const std::string& field) {
+    const auto before = list().SerializeAsString();
+    auto request = valid_request();
+    mutate(request);
+    ipp::v1::Session session;
+    const auto status = create(request, &session);
+    EXPECT_EQ(status.error_code(), code) << status.error_message();
+    EXPECT_EQ(status.error_message().rfind(field, 0), 0u)
+        << "'" << status.error_message() << "' should start with '" << field << "'";
+    EXPECT_EQ(list().SerializeAsString(), before) << "a rejected request changed the sessions";
+  }
+
+  std::unique_ptr<PlannerServer> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<ipp::v1::PlannerService::Stub> stub_;
+};
+
+TEST_F(PlannerServiceTest, CreateGetListDelete) {
+  ipp::v1::Session created;
+  ASSERT_TRUE(create(valid_request(), &created).ok());
+  EXPECT_FALSE(created.session_id().empty());
+  EXPECT_EQ(created.vehicle_id(), "mav-1");
+  EXPECT_EQ(created.preset(), "reconstruction");
+  EXPECT_EQ(created.mode(), ipp::v1::PLANNING_MODE_LOCK_STEP);
+  EXPECT_EQ(created.seed(), 7u);
+  EXPECT_EQ(created.target().SerializeAsString(), created.bounds().SerializeAsString());
+  EXPECT_EQ(created.camera().intrinsics().width_px(), 640u);
+  EXPECT_TRUE(created.camera().has_body_to_camera());
+
+  grpc::ClientContext get_context;
+  ipp::v1::GetSessionRequest get;
+  get.set_session_id(created.session_id());
+  ipp::v1::Session fetched;
+  ASSERT_TRUE(stub_->GetSession(&get_context, get, &fetched).ok());
+  EXPECT_EQ(fetched.SerializeAsString(), created.SerializeAsString());
+
+  ASSERT_EQ(list().sessions_size(), 1);
+
+  grpc::ClientContext delete_context;
+  ipp::v1::DeleteSessionRequest remove;
+  remove.set_session_id(created.session_id());
+  ipp::v1::DeleteSessionResponse removed;
+  ASSERT_TRUE(stub_->DeleteSession(&delete_context, remove, &removed).ok());
+  EXPECT_EQ(list().sessions_size(), 0);
+
+  grpc::ClientContext again;
+  EXPECT_EQ(stub_->GetSession(&again, get, &fetched).error_code(), StatusCode::NOT_FOUND);
+}
+
+TEST_F(PlannerServiceTest, EchoesTheResolvedConfigurationWithEveryFieldSet) {
+  auto request = valid_request();
+  request.set_preset("rh-nbvp");
+  request.set_config_yaml("planner: {yaw_sections: 8}\nmap: {voxel_size_m: 0.2}");
+  request.mutable_config()->mutable_planner()->set_max_edge_length_m(2.0);
+  request.set_mode(ipp::v1::PLANNING_MODE_REAL_TIME);
+  ipp::v1::Session session;
+  ASSERT_TRUE(create(request, &session).ok());
+  const auto& planner = session.config().planner();
+  EXPECT_EQ(session.preset(), "rh-nbvp");
+  EXPECT_EQ(planner.value(), ipp::v1::VALUE_KIND_EXPONENTIAL);
+  EXPECT_EQ(planner.yaw_sections(), 8u);
+  EXPECT_DOUBLE_EQ(planner.max_edge_length_m(), 2.0);
+  EXPECT_DOUBLE_EQ(session.config().map().voxel_size_m(), 0.2);
+  EXPECT_EQ(session.mode(), ipp::v1::PLANNING_MODE_REAL_TIME);
+  const auto* descriptor = planner.GetDescriptor();
+  for (int i = 0; i < descriptor->field_count(); ++i) {
+    EXPECT_TRUE(planner.GetReflection()->HasField(planner, descriptor->field(i)));
+  }
+}
+
+TEST_F(PlannerServiceTest, EveryInvalidRequestClassIsRejectedAndChangesNothing) {
+  ipp::v1::Session existing;
+  ASSERT_TRUE(create(valid_request("existing"), &existing).ok());
+  constexpr auto kInvalid = StatusCode::INVALID_ARGUMENT;
+  expect_create_rejected([](auto& r) { r.clear_vehicle_id(); }, kInvalid, "vehicle_id");
+  expect_create_rejected([](auto& r) { r.clear_bounds(); }, kInvalid, "bounds");
+  expect_create_rejected([](auto& r) { r.mutable_bounds()->mutable_max_m()->set_z(-1); }, kInvalid,
+                         "bounds");
+  expect_create_rejected([](auto& r) { r.mutable_bounds()->mutable_min_m()->set_x(NAN); }, kInvalid,
+                         "bounds.min_m.x");
+  expect_create_rejected([](auto& r) { r.mutable_target()->mutable_max_m()->set_x(50); }, kInvalid,
+                         "target");
+  expect_create_rejected([](auto& r) { r.mutable_camera()->mutable_intrinsics(); }, kInvalid,
+                         "camera.intrinsics.width_px");
+  expect_create_rejected(
+      [](auto& r) {
+        auto* q = r.mutable_camera()->mutable_body_to_camera()->mutable_orientation();
+        q->set_w(0.5);
+      },
+      kInvalid, "camera");
+  expect_create_rejected([](auto& r) { r.set_preset("greedy"); }, kInvalid, "preset");
+  expect_create_rejected([](auto& r) { r.set_config_yaml("planner: {gian: x}"); }, kInvalid,
+                         "config_yaml.planner.gian");
+  expect_create_rejected([](auto& r) { r.set_config_yaml("planner: ["); }, kInvalid, "config_yaml");
+  expect_create_rejected(
+      [](auto& r) { r.mutable_config()->mutable_planner()->set_collision_radius_m(-1); }, kInvalid,
+      "config.planner.collision_radius_m");
+  expect_create_rejected(
+      [](auto& r) { r.mutable_config()->mutable_map()->set_voxel_size_m(INFINITY); }, kInvalid,
+      "config.map.voxel_size_m");
+  expect_create_rejected([](auto& r) { r.set_mode(static_cast<ipp::v1::PlanningMode>(9)); },
+                         kInvalid, "mode");
+  expect_create_rejected([](auto& r) { r.set_vehicle_id("existing"); }, StatusCode::ALREADY_EXISTS,
+                         "vehicle_id");
+}
+
+TEST_F(PlannerServiceTest, SessionIdsAreValidatedThenLookedUp) {
+  ipp::v1::GetSessionRequest get;
+  ipp::v1::Session session;
+  {
+    grpc::ClientContext context;
+    EXPECT_EQ(stub_->GetSession(&context, get, &session).error_code(),
+              StatusCode::INVALID_ARGUMENT);
+  }
+  get.set_session_id("s-0000000000000000");
+  {
+    grpc::ClientContext context;
+    const auto status = stub_->GetSession(&context, get, &session);
+    EXPECT_EQ(status.error_code(), StatusCode::NOT_FOUND);
+    EXPECT_EQ(status.error_message().rfind("session_id", 0), 0u);
+  }
+  ipp::v1::DeleteSessionRequest remove;
+  remove.set_session_id("bad id!");
+  ipp::v1::DeleteSessionResponse removed;
+  grpc::ClientContext context;
+  EXPECT_EQ(stub_->DeleteSession(&context, remove, &removed).error_code(),
+            StatusCode::INVALID_ARGUMENT);
+}
+
+TEST_F(PlannerServiceTest, ListFiltersByVehicle) {
+  ipp::v1::Session session;
+  ASSERT_TRUE(create(valid_request("a"), &session).ok());
+  ASSERT_TRUE(create(valid_request("b"), &session).ok());
+  grpc::ClientContext context;
+  ipp::v1::ListSessionsRequest request;
+  request.set_vehicle_id("b");
+  ipp::v1::ListSessionsResponse response;
+  ASSERT_TRUE(stub_->ListSessions(&context, request, &response).ok());
+  ASSERT_EQ(response.sessions_size(), 1);
+  EXPECT_EQ(response.sessions(0).vehicle_id(), "b");
+}
+
+TEST_F(PlannerServiceTest, SessionLimitIsResourceExhausted) {
+  ipp::v1::Session session;
+  for (const char* vehicle : {"a", "b", "c"})
+    ASSERT_TRUE(create(valid_request(vehicle), &session).ok());
+  expect_create_rejected([](auto& r) { r.set_vehicle_id("d"); }, StatusCode::RESOURCE_EXHAUSTED,
+                         "the server holds its limit of 3 sessions");
+}
+
+TEST_F(PlannerServiceTest, OversizedMessagesAreResourceExhausted) {
+  auto request = valid_request();
+  request.set_config_yaml("# " + std::string(2 << 20, 'x'));
+  ipp::v1::Session session;
+  EXPECT_EQ(create(request, &session).error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(list().sessions_size(), 0);
+}
+
+TEST_F(PlannerServiceTest, EnginesStillToComeAnswerUnimplemented) {
+  grpc::ClientContext context;
+  ipp::v1::NextTrajectoryResponse response;
+  const auto status = stub_->NextTrajectory(&context, {}, &response);
+  EXPECT_EQ(status.error_code(), StatusCode::UNIMPLEMENTED);
+  EXPECT_NE(status.error_message().find("not implemented yet"), std::string::npos);
+}
+
+TEST_F(PlannerServiceTest, HealthServingThenNotServingWhileDraining) {
+  EXPECT_EQ(health(""), HealthStatus::SERVING);
+  EXPECT_EQ(health("ipp.v1.PlannerService"), HealthStatus::SERVING);
+  ipp::v1::Session session;
+  ASSERT_TRUE(create(valid_request(), &session).ok());
+
+  server_->begin_drain();
+  EXPECT_EQ(health(""), HealthStatus::NOT_SERVING);
+  EXPECT_EQ(health("ipp.v1.PlannerService"), HealthStatus::NOT_SERVING);
+  ipp::v1::Session refused;
+  const auto status = create(valid_request("late"), &refused);
+  EXPECT_EQ(status.error_code(), StatusCode::UNAVAILABLE);
+  EXPECT_EQ(list().sessions_size(), 1) << "reads still work while draining";
+}
+
+TEST_F(PlannerServiceTest, UnknownHealthServiceIsNotFound) {
+  auto stub = grpc::health::v1::Health::NewStub(channel_);
+  grpc::ClientContext context;
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service("no.such.Service");
+  HealthStatus response;
+  EXPECT_EQ(stub->Check(&context, request, &response).error_code(), StatusCode::NOT_FOUND);
+}
+
+TEST(PlannerServerStart, RejectsMalformedListenAddresses) {
+  for (const char* address : {"localhost", "127.0.0.1:", "127.0.0.1:99999", ":80"}) {
+    ServerConfig config;
+    config.listen = address;
+    PlannerServer server(config);
+    EXPECT_THROW(server.start(), std::runtime_error) << address;
+  }
+}
+
+}  // namespace
+}  // namespace ipp::service

@@ -1,0 +1,168 @@
+// ipp-server and the ipp CLI as a user runs them.
+#include <grpcpp/create_channel.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <fstream>
+#include <regex>
+
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "integration/child_process.h"
+
+namespace ipp::testing {
+namespace {
+
+using namespace std::chrono_literals;
+using HealthStatus = grpc::health::v1::HealthCheckResponse;
+
+const std::string kServer = std::string(IPP_BIN_DIR) + "/ipp-server";
+const std::string kCli = std::string(IPP_BIN_DIR) + "/ipp";
+
+// An ipp-server on a free loopback port.
+class ServerProcess {
+ public:
+  explicit ServerProcess(const std::string& config_yaml = "drain_period_s: 0\n") {
+    const std::string path = ::testing::TempDir() + "/ipp_server_" +
+                             std::to_string(reinterpret_cast<uintptr_t>(this)) + ".yaml";
+    std::ofstream(path) << config_yaml;
+    process_ = std::make_unique<ChildProcess>(
+        std::vector<std::string>{kServer, "--listen", "127.0.0.1:0", "--config", path});
+    const auto line = process_->wait_for_stderr_line("listening on", 10s);
+    if (!line) throw std::runtime_error("ipp-server did not report its port");
+    std::smatch match;
+    if (!std::regex_search(*line, match, std::regex(R"(listening on (127\.0\.0\.1:\d+))"))) {
+      throw std::runtime_error("unexpected listening line: " + *line);
+    }
+    address_ = match[1];
+  }
+
+  const std::string& address() const { return address_; }
+  ChildProcess& process() { return *process_; }
+
+ private:
+  std::unique_ptr<ChildProcess> process_;
+  std::string address_;
+};
+
+CommandResult cli(const ServerProcess& server, std::vector<std::string> args) {
+  args.insert(args.begin(), {kCli, "--server", server.address()});
+  return run_command(args);
+}
+
+std::optional<HealthStatus::ServingStatus> health(const std::string& address) {
+  auto stub = grpc::health::v1::Health::NewStub(
+      grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + 2s);
+  HealthStatus response;
+  if (!stub->Check(&context, {}, &response).ok()) return std::nullopt;
+  return response.status();
+}
+
+std::string json_string_field(const std::string& json, const std::string& key) {
+  std::smatch match;
+  std::regex_search(json, match, std::regex("\"" + key + "\": \"([^\"]*)\""));
+  return match.size() > 1 ? match[1].str() : "";
+}
+
+TEST(ServerProcess, ReportsItsPortAndServesHealthToTheCli) {
+  ServerProcess server;
+  const auto result = cli(server, {"health"});
+  EXPECT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.out.find("SERVING"), std::string::npos);
+  const auto service = cli(server, {"health", "--service", "ipp.v1.PlannerService", "--json"});
+  EXPECT_EQ(service.exit_code, 0);
+  EXPECT_NE(service.out.find("\"status\": \"SERVING\""), std::string::npos) << service.out;
+}
+
+TEST(ServerProcess, CliManagesSessions) {
+  ServerProcess server;
+  const auto created =
+      cli(server, {"session", "create", "--vehicle", "mav-7", "--bounds", "-5,-5,0,5,5,3",
+                   "--preset", "exploration", "--seed", "3", "--json"});
+  ASSERT_EQ(created.exit_code, 0) << created.err;
+  const std::string id = json_string_field(created.out, "session_id");
+  ASSERT_FALSE(id.empty()) << created.out;
+  EXPECT_EQ(json_string_field(created.out, "gain"), "GAIN_KIND_UNKNOWN_VOLUME");
+
+  const auto got = cli(server, {"session", "get", id});
+  EXPECT_EQ(got.exit_code, 0);
+  EXPECT_NE(got.out.find("mav-7"), std::string::npos);
+  EXPECT_NE(got.out.find("exploration"), std::string::npos);
+
+  const auto listed = cli(server, {"session", "list"});
+  EXPECT_NE(listed.out.find(id), std::string::npos);
+
+  EXPECT_EQ(cli(server, {"session", "delete", id}).exit_code, 0);
+  EXPECT_NE(cli(server, {"session", "list"}).out.find("no sessions"), std::string::npos);
+}
+
+TEST(ServerProcess, CliReportsServerErrorsAndExitsNonZero) {
+  ServerProcess server;
+  const auto bad = cli(server, {"session", "create", "--vehicle", "v", "--bounds", "0,0,0,-1,1,1"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("INVALID_ARGUMENT"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("bounds"), std::string::npos);
+
+  const auto missing = cli(server, {"session", "get", "s-0000000000000000"});
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.err.find("NOT_FOUND"), std::string::npos);
+
+  const auto usage = cli(server, {"session", "create", "--vehicle", "v"});
+  EXPECT_NE(usage.exit_code, 0);
+  EXPECT_NE(usage.err.find("--bounds"), std::string::npos) << usage.err;
+}
+
+TEST(ServerProcess, CliFailsClearlyWhenNoServerListens) {
+  const auto result = run_command({kCli, "--server", "127.0.0.1:1", "--timeout-s", "1", "health"});
+  EXPECT_NE(result.exit_code, 0);
+  EXPECT_NE(result.err.find("UNAVAILABLE"), std::string::npos) << result.err;
+}
+
+TEST(ServerProcess, EveryCommandHasHelp) {
+  for (const auto& command :
+       std::vector<std::vector<std::string>>{{"--help"},
+                                             {"health", "--help"},
+                                             {"session", "--help"},
+                                             {"session", "create", "--help"},
+                                             {"session", "get", "--help"},
+                                             {"session", "list", "--help"},
+                                             {"session", "delete", "--help"}}) {
+    std::vector<std::string> args{kCli};
+    args.insert(args.end(), command.begin(), command.end());
+    const auto result = run_command(args);
+    EXPECT_EQ(result.exit_code, 0) << command.back();
+    EXPECT_NE(result.out.find("Usage"), std::string::npos) << command.back();
+  }
+  EXPECT_EQ(run_command({kServer, "--help"}).exit_code, 0);
+}
+
+TEST(ServerProcess, DrainsOnSigtermThenExits) {
+  ServerProcess server("drain_period_s: 1.5\nshutdown_deadline_s: 2\n");
+  ASSERT_EQ(health(server.address()), HealthStatus::SERVING);
+  server.process().send_signal(SIGTERM);
+  ASSERT_TRUE(server.process().wait_for_stderr_line("draining", 5s));
+  EXPECT_EQ(health(server.address()), HealthStatus::NOT_SERVING);
+  EXPECT_EQ(server.process().wait_for_exit(10s), 0);
+}
+
+TEST(ServerProcess, SigintAlsoStopsCleanly) {
+  ServerProcess server;
+  server.process().send_signal(SIGINT);
+  EXPECT_EQ(server.process().wait_for_exit(10s), 0);
+}
+
+TEST(ServerProcess, BadSettingsExitNonZeroWithTheReason) {
+  const auto bad_address = run_command({kServer, "--listen", "nowhere"});
+  EXPECT_EQ(bad_address.exit_code, 1);
+  EXPECT_NE(bad_address.err.find("not HOST:PORT"), std::string::npos) << bad_address.err;
+
+  const std::string path = ::testing::TempDir() + "/ipp_bad_server.yaml";
+  std::ofstream(path) << "limits: {max_sessions: -2}\n";
+  const auto bad_config = run_command({kServer, "--config", path});
+  EXPECT_EQ(bad_config.exit_code, 1);
+  EXPECT_NE(bad_config.err.find("limits.max_sessions"), std::string::npos) << bad_config.err;
+}
+
+}  // namespace
+}  // namespace ipp::testing

@@ -1,0 +1,79 @@
+#include "service/server_config.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+namespace ipp::service {
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_server_config(text);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(ServerConfig, DefaultsWhenEmpty) {
+  const auto config = parse_server_config("");
+  EXPECT_EQ(config.listen, "127.0.0.1:50051");
+  EXPECT_EQ(config.limits.max_sessions, 16u);
+  EXPECT_EQ(config.limits.max_message_bytes, 32u << 20);
+}
+
+TEST(ServerConfig, ReadsEveryKey) {
+  const auto config = parse_server_config(R"(
+listen: 0.0.0.0:6000
+log_level: debug
+drain_period_s: 0.5
+shutdown_deadline_s: 3
+limits:
+  max_sessions: 2
+  max_message_bytes: 1048576
+  max_image_pixels: 1000
+  max_query_points: 10
+  max_map_extent_m: 50
+  max_camera_range_m: 20
+)");
+  EXPECT_EQ(config.listen, "0.0.0.0:6000");
+  EXPECT_EQ(config.log_level, "debug");
+  EXPECT_DOUBLE_EQ(config.drain_period_s, 0.5);
+  EXPECT_DOUBLE_EQ(config.shutdown_deadline_s, 3.0);
+  EXPECT_EQ(config.limits.max_sessions, 2u);
+  EXPECT_EQ(config.limits.max_message_bytes, 1048576u);
+  EXPECT_EQ(config.limits.max_image_pixels, 1000u);
+  EXPECT_EQ(config.limits.max_query_points, 10u);
+  EXPECT_DOUBLE_EQ(config.limits.max_map_extent_m, 50.0);
+  EXPECT_DOUBLE_EQ(config.limits.max_camera_range_m, 20.0);
+}
+
+TEST(ServerConfig, RejectsWithTheKeyNamed) {
+  EXPECT_EQ(error_of("lisen: x"), "server config: lisen: unknown key");
+  EXPECT_EQ(error_of("limits: {max_session: 3}"), "server config: limits.max_session: unknown key");
+  EXPECT_NE(error_of("limits: {max_sessions: 0}").find("limits.max_sessions: must be"),
+            std::string::npos);
+  EXPECT_NE(error_of("limits: {max_sessions: many}").find("limits.max_sessions: cannot read"),
+            std::string::npos);
+  EXPECT_NE(error_of("drain_period_s: -1").find("drain_period_s: must be"), std::string::npos);
+  EXPECT_NE(error_of("log_level: loud").find("log_level: unknown level"), std::string::npos);
+  EXPECT_NE(error_of("limits: [1]").find("limits: expected a mapping"), std::string::npos);
+  EXPECT_NE(error_of("listen: [").find("malformed YAML"), std::string::npos);
+}
+
+TEST(ServerConfig, LoadsFromAFile) {
+  const std::string path = ::testing::TempDir() + "/ipp_server_config.yaml";
+  std::ofstream(path) << "listen: 127.0.0.1:7000\n";
+  EXPECT_EQ(load_server_config(path).listen, "127.0.0.1:7000");
+  EXPECT_THROW(load_server_config(path + ".missing"), std::runtime_error);
+}
+
+TEST(ServerConfig, LogLevelNames) {
+  EXPECT_TRUE(is_log_level("off"));
+  EXPECT_TRUE(is_log_level("warn"));
+  EXPECT_FALSE(is_log_level("verbose"));
+}
+
+}  // namespace
+}  // namespace ipp::service
