@@ -37,6 +37,8 @@ find_package(fmt REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(CLI11 CONFIG QUIET)
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(octomap REQUIRED)
 
 # Adds a project library or executable with the project's warning flags.
 function(ipp_warnings target)

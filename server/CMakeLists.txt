@@ -1,6 +1,17 @@
 # map: the TSDF map library (no gRPC).
-add_library(ipp_map INTERFACE)
-target_include_directories(ipp_map INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+add_library(ipp_map STATIC
+  map/depth_frame.cpp
+  map/distance_field.cpp
+  map/mesh_layer.cpp
+  map/occupancy_layer.cpp
+  map/ply_writer.cpp
+  map/tsdf_integrator.cpp
+  map/tsdf_layer.cpp
+  map/volumetric_map.cpp
+)
+ipp_warnings(ipp_map)
+target_include_directories(ipp_map PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ipp_map PUBLIC Eigen3::Eigen octomap OpenMP::OpenMP_CXX)
 
 # planning: the planner library on the map (no gRPC).
 add_library(ipp_planning INTERFACE)

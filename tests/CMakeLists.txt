@@ -1,6 +1,23 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Exact synthetic scenes (no MuJoCo) for map and planner tests and benchmarks.
+add_library(ipp_test_support STATIC support/analytic_scene.cpp)
+ipp_warnings(ipp_test_support)
+target_include_directories(ipp_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ipp_test_support PUBLIC ipp_map)
+
+# Unit tests of the map library.
+add_executable(map_unit_tests
+  unit/map/distance_field_test.cpp
+  unit/map/mesh_layer_test.cpp
+  unit/map/occupancy_layer_test.cpp
+  unit/map/tsdf_integrator_test.cpp
+)
+ipp_warnings(map_unit_tests)
+target_link_libraries(map_unit_tests PRIVATE ipp_test_support GTest::gtest_main)
+gtest_discover_tests(map_unit_tests PROPERTIES LABELS unit)
+
 # Unit tests of the service library: validation, configuration, sessions.
 add_executable(service_unit_tests
   unit/service/config_conversion_test.cpp

@@ -1,0 +1,190 @@
+#include "distance_field.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ipp::map {
+namespace {
+
+const std::array<VoxelIndex, 6> kNeighbours = {VoxelIndex(1, 0, 0), VoxelIndex(-1, 0, 0),
+                                               VoxelIndex(0, 1, 0), VoxelIndex(0, -1, 0),
+                                               VoxelIndex(0, 0, 1), VoxelIndex(0, 0, -1)};
+
+}  // namespace
+
+DistanceField::DistanceField(const TsdfLayer& tsdf, const DistanceFieldConfig& config)
+    : tsdf_(tsdf),
+      config_(config),
+      max_voxels_(std::clamp(
+          static_cast<int>(std::ceil(config.max_distance_m / tsdf.grid().voxel_size())), 1, 127)) {}
+
+DistanceField::Slot DistanceField::slot(const VoxelIndex& voxel) const {
+  const auto it = blocks_.find(VoxelGrid::block_of(voxel));
+  if (it == blocks_.end()) return {};
+  return {it->second.get(), VoxelGrid::linear_in_block(voxel)};
+}
+
+DistanceField::Block& DistanceField::allocate(const BlockIndex& index) {
+  auto& block = blocks_[index];
+  if (block) return *block;
+  block = std::make_unique<Block>();
+  // A voxel of an unallocated block was unknown: an obstacle when unknown
+  // space is, with nothing near it otherwise (the lower wave allocates
+  // blocks it reaches).
+  block->dx.fill(config_.unknown_is_obstacle ? 0 : kFar);
+  block->dy.fill(0);
+  block->dz.fill(0);
+  return *block;
+}
+
+bool DistanceField::is_cleared(const VoxelIndex& voxel) const {
+  const Eigen::Vector3d centre = tsdf_.grid().centre_of(voxel);
+  return std::any_of(clearing_spheres_.begin(), clearing_spheres_.end(), [&](const auto& sphere) {
+    return (centre - sphere.first).squaredNorm() <= sphere.second * sphere.second;
+  });
+}
+
+bool DistanceField::is_obstacle(const VoxelIndex& voxel) const {
+  switch (tsdf_.state(voxel)) {
+    case VoxelState::kOccupied:
+      return true;
+    case VoxelState::kFree:
+      return false;
+    case VoxelState::kUnknown:
+      return config_.unknown_is_obstacle && !is_cleared(voxel);
+  }
+  return true;
+}
+
+void DistanceField::reconsider(const VoxelIndex& voxel) {
+  const Slot s = slot(voxel);
+  const bool was = !s.far() && s.offset().isZero();
+  const bool now = is_obstacle(voxel);
+  if (now && !was) {
+    s.set_offset(VoxelIndex::Zero());
+    lower_.push_back(voxel);
+  } else if (!now && was) {
+    s.set_far();
+    raise_.emplace_back(voxel, voxel);
+  }
+}
+
+void DistanceField::update(const std::vector<BlockIndex>& new_blocks,
+                           const std::vector<VoxelIndex>& state_changes) {
+  for (const auto& index : new_blocks) allocate(index);
+  for (const auto& voxel : state_changes) reconsider(voxel);
+  propagate();
+}
+
+void DistanceField::add_clearing_sphere(const Eigen::Vector3d& centre, double radius_m) {
+  clearing_spheres_.emplace_back(centre, radius_m);
+  const auto& grid = tsdf_.grid();
+  const VoxelIndex low = grid.voxel_of(centre - Eigen::Vector3d::Constant(radius_m));
+  const VoxelIndex high = grid.voxel_of(centre + Eigen::Vector3d::Constant(radius_m));
+  const BlockIndex first_block = VoxelGrid::block_of(low);
+  const BlockIndex last_block = VoxelGrid::block_of(high);
+  for (int z = first_block.z(); z <= last_block.z(); ++z) {
+    for (int y = first_block.y(); y <= last_block.y(); ++y) {
+      for (int x = first_block.x(); x <= last_block.x(); ++x) allocate({x, y, z});
+    }
+  }
+  for (int z = low.z(); z <= high.z(); ++z) {
+    for (int y = low.y(); y <= high.y(); ++y) {
+      for (int x = low.x(); x <= high.x(); ++x) {
+        const VoxelIndex voxel(x, y, z);
+        if ((grid.centre_of(voxel) - centre).squaredNorm() <= radius_m * radius_m) {
+          reconsider(voxel);
+        }
+      }
+    }
+  }
+  propagate();
+}
+
+void DistanceField::propagate() {
+  // Raises first, so that the lower wave never spreads an obstacle that is
+  // gone.
+  while (!raise_.empty() || !lower_.empty()) {
+    if (!raise_.empty()) {
+      const auto [voxel, removed] = raise_.front();
+      raise_.pop_front();
+      raise(voxel, removed);
+    } else {
+      const VoxelIndex voxel = lower_.front();
+      lower_.pop_front();
+      lower(voxel);
+    }
+  }
+}
+
+void DistanceField::raise(const VoxelIndex& voxel, const VoxelIndex& removed) {
+  // The voxel forgot `removed`; neighbours that learnt it from here forget it
+  // too, and those that know another obstacle start the lower wave again.
+  const Slot self = slot(voxel);
+  for (const auto& step : kNeighbours) {
+    const VoxelIndex neighbour = voxel + step;
+    const Slot s = slot(neighbour);
+    if (s.block == nullptr) {
+      // Unallocated space is unknown: an obstacle right next door.
+      if (config_.unknown_is_obstacle && self.far()) {
+        self.set_offset(step);
+        lower_.push_back(voxel);
+      }
+      continue;
+    }
+    if (s.far()) continue;
+    if (neighbour + s.offset() == removed && neighbour != removed) {
+      s.set_far();
+      raise_.emplace_back(neighbour, removed);
+    } else {
+      lower_.push_back(neighbour);
+    }
+  }
+}
+
+void DistanceField::lower(const VoxelIndex& voxel) {
+  const Slot self = slot(voxel);
+  if (self.far()) return;
+  const VoxelIndex obstacle = voxel + self.offset();
+  if (!self.offset().isZero() && !is_obstacle(obstacle)) {
+    // A stale obstacle whose raise wave did not pass here.
+    self.set_far();
+    raise_.emplace_back(voxel, obstacle);
+    return;
+  }
+  const int max_squared = max_voxels_ * max_voxels_;
+  for (const auto& step : kNeighbours) {
+    const VoxelIndex neighbour = voxel + step;
+    const VoxelIndex offset = obstacle - neighbour;
+    const int squared = offset.squaredNorm();
+    if (squared > max_squared) continue;
+    Slot s = slot(neighbour);
+    if (s.block == nullptr) {
+      if (config_.unknown_is_obstacle) continue;  // unknown: an obstacle itself
+      allocate(VoxelGrid::block_of(neighbour));
+      s = slot(neighbour);
+    }
+    if (!s.far() && s.offset().squaredNorm() <= squared) continue;
+    s.set_offset(offset);
+    lower_.push_back(neighbour);
+  }
+}
+
+double DistanceField::distance(const VoxelIndex& voxel) const {
+  const double max_distance = max_voxels_ * tsdf_.grid().voxel_size();
+  const Slot s = slot(voxel);
+  if (s.block == nullptr) return config_.unknown_is_obstacle ? 0.0 : max_distance;
+  if (s.far()) return max_distance;
+  return std::min(max_distance, s.offset().cast<double>().norm() * tsdf_.grid().voxel_size());
+}
+
+double DistanceField::distance(const Eigen::Vector3d& point) const {
+  return distance(tsdf_.grid().voxel_of(point));
+}
+
+std::size_t DistanceField::bytes() const {
+  const std::size_t node_bytes = sizeof(BlockIndex) + sizeof(void*) * 2 + sizeof(std::size_t);
+  return blocks_.size() * (sizeof(Block) + node_bytes) + blocks_.bucket_count() * sizeof(void*);
+}
+
+}  // namespace ipp::map

@@ -1,0 +1,93 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <unordered_map>
+#include <vector>
+
+#include "tsdf_layer.h"
+
+namespace ipp::map {
+
+struct DistanceFieldConfig {
+  // Distances are exact up to here and reported as this beyond; keep it above
+  // the collision radius. At most 127 voxels.
+  double max_distance_m = 2.0;
+  // Unknown voxels count as obstacles (the planner's setting: unknown space is
+  // not traversable), or only occupied ones do.
+  bool unknown_is_obstacle = true;
+};
+
+// Euclidean distance from each voxel to the nearest obstacle voxel (centre to
+// centre), kept up to date incrementally from the TSDF's state changes with
+// raise and lower wavefronts (Lau et al., as in voxblox and FIESTA). Each
+// voxel stores the offset to its nearest obstacle (3 bytes), so a query is
+// one lookup.
+class DistanceField {
+ public:
+  DistanceField(const TsdfLayer& tsdf, const DistanceFieldConfig& config);
+
+  const DistanceFieldConfig& config() const { return config_; }
+
+  // Applies one integration's changes (blocks the TSDF allocated, voxels
+  // whose state changed).
+  void update(const std::vector<BlockIndex>& new_blocks,
+              const std::vector<VoxelIndex>& state_changes);
+
+  // Unknown voxels inside the sphere count as free from now on (the space
+  // the vehicle starts in).
+  void add_clearing_sphere(const Eigen::Vector3d& centre, double radius_m);
+
+  // Distance in metres, capped at max_distance_m; 0 inside obstacles.
+  double distance(const Eigen::Vector3d& point) const;
+  double distance(const VoxelIndex& voxel) const;
+
+  bool is_obstacle(const VoxelIndex& voxel) const;
+  std::size_t block_count() const { return blocks_.size(); }
+  std::size_t bytes() const;
+
+ private:
+  static constexpr int8_t kFar = INT8_MIN;
+
+  struct Block {
+    std::array<int8_t, kBlockVoxels> dx;
+    std::array<int8_t, kBlockVoxels> dy;
+    std::array<int8_t, kBlockVoxels> dz;
+  };
+
+  // A voxel's slot in an allocated block.
+  struct Slot {
+    Block* block = nullptr;
+    int linear = 0;
+    bool far() const { return block->dx[linear] == kFar; }
+    VoxelIndex offset() const { return {block->dx[linear], block->dy[linear], block->dz[linear]}; }
+    void set_offset(const VoxelIndex& o) const {
+      block->dx[linear] = static_cast<int8_t>(o.x());
+      block->dy[linear] = static_cast<int8_t>(o.y());
+      block->dz[linear] = static_cast<int8_t>(o.z());
+    }
+    void set_far() const { block->dx[linear] = kFar; }
+  };
+
+  Slot slot(const VoxelIndex& voxel) const;
+  Block& allocate(const BlockIndex& index);
+  // Re-examines one voxel whose obstacle status may have changed.
+  void reconsider(const VoxelIndex& voxel);
+  void propagate();
+  void raise(const VoxelIndex& voxel, const VoxelIndex& removed);
+  void lower(const VoxelIndex& voxel);
+  bool is_cleared(const VoxelIndex& voxel) const;
+
+  const TsdfLayer& tsdf_;
+  DistanceFieldConfig config_;
+  int max_voxels_;
+  std::unordered_map<BlockIndex, std::unique_ptr<Block>, IndexHash> blocks_;
+  std::vector<std::pair<Eigen::Vector3d, double>> clearing_spheres_;
+  // Voxels whose obstacle was removed, with that obstacle.
+  std::deque<std::pair<VoxelIndex, VoxelIndex>> raise_;
+  std::deque<VoxelIndex> lower_;
+};
+
+}  // namespace ipp::map

@@ -1,0 +1,32 @@
+#pragma once
+
+#include <octomap/OcTree.h>
+
+#include <string>
+
+#include "depth_frame.h"
+
+namespace ipp::map {
+
+enum class OctomapFormat { kBinary, kFull };  // .bt, .ot
+
+// An OctoMap occupancy tree fed from the same frames as the TSDF, for tools
+// that speak OctoMap (octovis, ROS). Points go in with discretize=true: rays
+// ending in the same voxel are cast once.
+class OccupancyLayer {
+ public:
+  explicit OccupancyLayer(double resolution_m) : tree_(resolution_m) {}
+
+  void integrate(const DepthFrame& frame);
+
+  // .bt (maximum-likelihood occupancy, written without pruning the live
+  // tree) or .ot (full probabilities).
+  std::string serialise(OctomapFormat format) const;
+
+  const octomap::OcTree& tree() const { return tree_; }
+
+ private:
+  octomap::OcTree tree_;
+};
+
+}  // namespace ipp::map

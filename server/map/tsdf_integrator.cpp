@@ -1,0 +1,319 @@
+#include "tsdf_integrator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <optional>
+
+namespace ipp::map {
+namespace {
+
+constexpr int kBaseline = 2;             // pixels between normal samples
+constexpr float kDiscontinuity = 0.25f;  // relative depth jump that breaks a surface
+constexpr float kMinScale = 0.05f;
+
+struct BlockWork {
+  BlockIndex index;
+  TsdfBlock* existing = nullptr;
+  std::unique_ptr<TsdfBlock> fresh;
+  std::vector<uint16_t> state_changes;
+  std::size_t voxels_updated = 0;
+};
+
+// The frustum's planes in the camera frame as inward normals through the
+// origin (sides) plus the far plane z = far.
+struct Frustum {
+  std::array<Eigen::Vector3d, 4> side_normals;
+  double far = 0.0;
+
+  bool meets_sphere(const Eigen::Vector3d& centre, double radius) const {
+    if (centre.z() < -radius || centre.z() > far + radius) return false;
+    return std::all_of(side_normals.begin(), side_normals.end(),
+                       [&](const Eigen::Vector3d& n) { return n.dot(centre) >= -radius; });
+  }
+};
+
+Frustum make_frustum(const PinholeCamera& camera, double far) {
+  // Rays through the image corners; consecutive cross products give inward
+  // side normals.
+  const double left = -camera.cx / camera.fx;
+  const double right = (camera.width - camera.cx) / camera.fx;
+  const double top = -camera.cy / camera.fy;
+  const double bottom = (camera.height - camera.cy) / camera.fy;
+  const std::array<Eigen::Vector3d, 4> corners = {
+      Eigen::Vector3d(left, top, 1), Eigen::Vector3d(right, top, 1),
+      Eigen::Vector3d(right, bottom, 1), Eigen::Vector3d(left, bottom, 1)};
+  Frustum frustum;
+  for (int i = 0; i < 4; ++i) {
+    frustum.side_normals[i] = corners[i].cross(corners[(i + 1) % 4]).normalized();
+  }
+  frustum.far = far;
+  // Orient the normals towards the optical axis.
+  for (auto& n : frustum.side_normals) {
+    if (n.z() < 0) n = -n;
+  }
+  return frustum;
+}
+
+// The point a pixel measured, in the camera frame; NaN when it has none.
+Eigen::Vector3f measured_point(const DepthFrame& frame, int u, int v) {
+  const auto& camera = frame.camera;
+  const float depth = frame.depth_m[static_cast<std::size_t>(v) * camera.width + u];
+  if (!(depth >= camera.min_range_m && depth <= camera.max_range_m)) {
+    return Eigen::Vector3f::Constant(NAN);
+  }
+  return Eigen::Vector3f(static_cast<float>((u + 0.5 - camera.cx) / camera.fx),
+                         static_cast<float>((v + 0.5 - camera.cy) / camera.fy), 1.0f) *
+         depth;
+}
+
+// The tangent along one image axis from the neighbours at +-kBaseline
+// pixels, preferring the side whose depth jumps least; nothing across a depth
+// discontinuity on both sides.
+std::optional<Eigen::Vector3f> tangent(const Eigen::Vector3f& centre, const Eigen::Vector3f& ahead,
+                                       const Eigen::Vector3f& behind) {
+  const float limit = kDiscontinuity * centre.z();
+  const float jump_ahead = std::abs(ahead.z() - centre.z());
+  const float jump_behind = std::abs(behind.z() - centre.z());
+  const bool ahead_ok = jump_ahead <= limit;  // false for NaN
+  const bool behind_ok = jump_behind <= limit;
+  if (ahead_ok && (!behind_ok || jump_ahead <= jump_behind)) return ahead - centre;
+  if (behind_ok) return centre - behind;
+  return std::nullopt;
+}
+
+// Per pixel, the factor that turns the planar depth difference along its
+// ray into the distance to the local surface plane, |r . n| with r the
+// pixel's ray scaled to unit depth and n the surface normal from the
+// neighbouring measurements. Without it, voxels seen at grazing angles get
+// distances many times too large and the zero crossing drifts. Pixels without
+// a usable normal keep the plain planar difference (factor 1).
+std::vector<float> surface_distance_scale(const DepthFrame& frame) {
+  const auto& camera = frame.camera;
+  std::vector<float> scale(frame.depth_m.size(), 1.0f);
+#pragma omp parallel for schedule(static)
+  for (int v = 0; v < camera.height; ++v) {
+    for (int u = 0; u < camera.width; ++u) {
+      const Eigen::Vector3f centre = measured_point(frame, u, v);
+      if (std::isnan(centre.z())) continue;
+      const auto at = [&](int uu, int vv) {
+        if (uu < 0 || vv < 0 || uu >= camera.width || vv >= camera.height) {
+          return Eigen::Vector3f(Eigen::Vector3f::Constant(NAN));
+        }
+        return measured_point(frame, uu, vv);
+      };
+      const auto along_u = tangent(centre, at(u + kBaseline, v), at(u - kBaseline, v));
+      const auto along_v = tangent(centre, at(u, v + kBaseline), at(u, v - kBaseline));
+      if (!along_u || !along_v) continue;
+      const Eigen::Vector3f normal = along_u->cross(*along_v);
+      const float norm = normal.norm();
+      if (!(norm > 0.0f)) continue;
+      const Eigen::Vector3f ray = centre / centre.z();
+      scale[static_cast<std::size_t>(v) * camera.width + u] =
+          std::max(kMinScale, std::abs(ray.dot(normal)) / norm);
+    }
+  }
+  return scale;
+}
+
+class BlockUpdater {
+ public:
+  BlockUpdater(const DepthFrame& frame, const TsdfLayer& layer)
+      : frame_(frame),
+        scale_(surface_distance_scale(frame)),
+        camera_(frame.camera),
+        camera_from_world_(frame.world_from_camera.inverse()),
+        voxel_size_(static_cast<float>(layer.grid().voxel_size())),
+        truncation_(layer.truncation_m()),
+        max_weight_(static_cast<float>(layer.config().max_weight)),
+        epsilon_(static_cast<float>(layer.config().unknown_weight_epsilon)),
+        carving_(layer.config().free_space_carving),
+        grid_(layer.grid()) {}
+
+  void update(BlockWork& work) const {
+    TsdfBlock& block = work.existing != nullptr ? *work.existing : *work.fresh;
+    const Eigen::Matrix3f rotation = camera_from_world_.rotation().cast<float>();
+    const Eigen::Vector3f step_x = rotation.col(0) * voxel_size_;
+    const Eigen::Vector3f step_y = rotation.col(1) * voxel_size_;
+    const Eigen::Vector3f step_z = rotation.col(2) * voxel_size_;
+    const Eigen::Vector3f origin =
+        (camera_from_world_ * grid_.centre_of(VoxelGrid::first_voxel_of(work.index))).cast<float>();
+    const float fx = static_cast<float>(camera_.fx);
+    const float fy = static_cast<float>(camera_.fy);
+    const float cx = static_cast<float>(camera_.cx);
+    const float cy = static_cast<float>(camera_.cy);
+    const float min_range = static_cast<float>(camera_.min_range_m);
+    const float max_range = static_cast<float>(camera_.max_range_m);
+
+    int linear = 0;
+    for (int k = 0; k < kBlockSide; ++k) {
+      for (int j = 0; j < kBlockSide; ++j) {
+        Eigen::Vector3f p =
+            origin + step_y * static_cast<float>(j) + step_z * static_cast<float>(k);
+        for (int i = 0; i < kBlockSide; ++i, ++linear, p += step_x) {
+          const float z = p.z();
+          if (z < min_range) continue;
+          const float u = fx * p.x() / z + cx;
+          const float v = fy * p.y() / z + cy;
+          if (!(u >= 0.0f && v >= 0.0f && u < camera_.width && v < camera_.height)) continue;
+          const std::size_t pixel =
+              static_cast<std::size_t>(v) * camera_.width + static_cast<std::size_t>(u);
+          const float depth = interpolated_depth(u, v, pixel);
+          if (!(depth >= min_range)) continue;  // no measurement (NaN) or too close
+          float sdf;
+          float weight;
+          if (depth > max_range) {
+            // Nothing within range along this ray: free, but only up to one
+            // truncation short of the range, since a surface just beyond it
+            // would give those voxels a smaller distance.
+            if (!carving_ || z > max_range - truncation_) continue;
+            sdf = truncation_;
+            weight = 1.0f / (max_range * max_range);
+          } else {
+            // The surface-plane correction holds near the measured point
+            // only: further along the ray the surface may curve away (a
+            // silhouette), so beyond the band the planar difference decides.
+            const float planar = depth - z;
+            if (planar < -truncation_) continue;  // occluded
+            if (planar > truncation_) {
+              if (!carving_) continue;
+              sdf = truncation_;
+            } else {
+              sdf = planar * scale_[pixel];
+            }
+            weight = 1.0f / (depth * depth);
+            if (sdf < -voxel_size_) {
+              weight *= (truncation_ + sdf) / (truncation_ - voxel_size_);
+            }
+          }
+          apply(block, linear, sdf, weight, work);
+        }
+      }
+    }
+  }
+
+ private:
+  // Bilinear depth at the voxel's exact projection where the four pixels
+  // around it see one surface; the nearest pixel's depth otherwise. On a
+  // slanted surface the nearest pixel alone is off by up to half a pixel's
+  // depth change.
+  float interpolated_depth(float u, float v, std::size_t nearest) const {
+    const float nearest_depth = frame_.depth_m[nearest];
+    const float x = u - 0.5f;
+    const float y = v - 0.5f;
+    if (x < 0.0f || y < 0.0f || x >= camera_.width - 1 || y >= camera_.height - 1) {
+      return nearest_depth;
+    }
+    const int x0 = static_cast<int>(x);
+    const int y0 = static_cast<int>(y);
+    const std::size_t i00 = static_cast<std::size_t>(y0) * camera_.width + x0;
+    const float d00 = frame_.depth_m[i00];
+    const float d10 = frame_.depth_m[i00 + 1];
+    const float d01 = frame_.depth_m[i00 + camera_.width];
+    const float d11 = frame_.depth_m[i00 + camera_.width + 1];
+    const float low = std::min(std::min(d00, d10), std::min(d01, d11));
+    const float high = std::max(std::max(d00, d10), std::max(d01, d11));
+    // NaN in any corner fails this test too.
+    if (!(high - low <= kDiscontinuity * low) || !(high <= camera_.max_range_m)) {
+      return nearest_depth;
+    }
+    const float tx = x - x0;
+    const float ty = y - y0;
+    return (d00 * (1 - tx) + d10 * tx) * (1 - ty) + (d01 * (1 - tx) + d11 * tx) * ty;
+  }
+
+  void apply(TsdfBlock& block, int i, float sdf, float weight, BlockWork& work) const {
+    const float old_weight = block.weight(i);
+    const float old_distance = block.distance(i);
+    const float new_weight = old_weight + weight;
+    const float new_distance = (old_weight * old_distance + weight * sdf) / new_weight;
+    block.set(i, new_distance, std::min(new_weight, max_weight_));
+    ++work.voxels_updated;
+    if (classify(old_distance, old_weight, epsilon_, voxel_size_) !=
+        classify(new_distance, new_weight, epsilon_, voxel_size_)) {
+      work.state_changes.push_back(static_cast<uint16_t>(i));
+    }
+  }
+
+  const DepthFrame& frame_;
+  const std::vector<float> scale_;
+  const PinholeCamera& camera_;
+  const Eigen::Isometry3d camera_from_world_;
+  const float voxel_size_;
+  const float truncation_;
+  const float max_weight_;
+  const float epsilon_;
+  const bool carving_;
+  const VoxelGrid& grid_;
+};
+
+}  // namespace
+
+std::vector<BlockIndex> TsdfIntegrator::frustum_blocks(const DepthFrame& frame,
+                                                       const TsdfLayer& layer) {
+  const double far = frame.camera.max_range_m + layer.truncation_m();
+  const Frustum frustum = make_frustum(frame.camera, far);
+  // World-space bounding box of the frustum's apex and far corners.
+  const auto& camera = frame.camera;
+  Eigen::Vector3d low = frame.world_from_camera.translation();
+  Eigen::Vector3d high = low;
+  for (const double u : {0.0, static_cast<double>(camera.width)}) {
+    for (const double v : {0.0, static_cast<double>(camera.height)}) {
+      const Eigen::Vector3d corner =
+          frame.world_from_camera * Eigen::Vector3d((u - camera.cx) / camera.fx * far,
+                                                    (v - camera.cy) / camera.fy * far, far);
+      low = low.cwiseMin(corner);
+      high = high.cwiseMax(corner);
+    }
+  }
+  const double block_size = layer.grid().block_size();
+  const double radius = block_size * std::sqrt(3.0) / 2.0;
+  const BlockIndex first = VoxelGrid::block_of(layer.grid().voxel_of(low));
+  const BlockIndex last = VoxelGrid::block_of(layer.grid().voxel_of(high));
+  const Eigen::Isometry3d camera_from_world = frame.world_from_camera.inverse();
+  std::vector<BlockIndex> blocks;
+  for (int z = first.z(); z <= last.z(); ++z) {
+    for (int y = first.y(); y <= last.y(); ++y) {
+      for (int x = first.x(); x <= last.x(); ++x) {
+        const Eigen::Vector3d centre =
+            (Eigen::Vector3d(x, y, z) + Eigen::Vector3d::Constant(0.5)) * block_size;
+        if (frustum.meets_sphere(camera_from_world * centre, radius)) blocks.emplace_back(x, y, z);
+      }
+    }
+  }
+  return blocks;
+}
+
+IntegrationResult TsdfIntegrator::integrate(const DepthFrame& frame, TsdfLayer& layer) const {
+  const auto candidates = frustum_blocks(frame, layer);
+  std::vector<BlockWork> work(candidates.size());
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    work[i].index = candidates[i];
+    work[i].existing = layer.block(candidates[i]);
+  }
+  const BlockUpdater updater(frame, layer);
+  const float truncation = layer.truncation_m();
+#pragma omp parallel for schedule(dynamic, 4)
+  for (std::size_t i = 0; i < work.size(); ++i) {
+    if (work[i].existing == nullptr) work[i].fresh = std::make_unique<TsdfBlock>(truncation);
+    updater.update(work[i]);
+  }
+
+  IntegrationResult result;
+  for (auto& item : work) {
+    if (item.voxels_updated == 0) continue;
+    result.voxels_updated += item.voxels_updated;
+    result.updated_blocks.push_back(item.index);
+    if (item.fresh) {
+      result.new_blocks.push_back(item.index);
+      layer.insert(item.index, std::move(item.fresh));
+    }
+    const VoxelIndex first = VoxelGrid::first_voxel_of(item.index);
+    for (const uint16_t linear : item.state_changes) {
+      result.state_changes.push_back(first + VoxelGrid::local_of(linear));
+    }
+  }
+  return result;
+}
+
+}  // namespace ipp::map

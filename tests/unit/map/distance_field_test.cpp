@@ -1,0 +1,132 @@
+#include "map/distance_field.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "map/tsdf_integrator.h"
+#include "support/analytic_scene.h"
+
+namespace ipp::map {
+namespace {
+
+using ipp::testing::look_at;
+using ipp::testing::test_camera;
+
+// Nearest obstacle voxel by exhaustive search within the cap.
+double brute_force_distance(const DistanceField& field, const VoxelIndex& voxel, int cap_voxels,
+                            double voxel_size) {
+  int best = cap_voxels * cap_voxels + 1;
+  for (int z = -cap_voxels; z <= cap_voxels; ++z) {
+    for (int y = -cap_voxels; y <= cap_voxels; ++y) {
+      for (int x = -cap_voxels; x <= cap_voxels; ++x) {
+        const int squared = x * x + y * y + z * z;
+        if (squared < best && field.is_obstacle(voxel + VoxelIndex(x, y, z))) best = squared;
+      }
+    }
+  }
+  return std::min(std::sqrt(static_cast<double>(best)), static_cast<double>(cap_voxels)) *
+         voxel_size;
+}
+
+// A random cluttered scene seen from random poses, one frame at a time.
+struct RandomWorld {
+  testing::AnalyticScene scene;
+  std::vector<Eigen::Isometry3d> poses;
+
+  explicit RandomWorld(unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> coordinate(-3.0, 3.0);
+    std::uniform_real_distribution<double> size(0.2, 1.0);
+    scene.add(testing::make_floor(-1.0));
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::Vector3d corner(coordinate(rng), coordinate(rng), coordinate(rng) / 3.0);
+      scene.add(
+          testing::make_box(corner, corner + Eigen::Vector3d(size(rng), size(rng), size(rng))));
+      scene.add(testing::make_sphere(
+          Eigen::Vector3d(coordinate(rng), coordinate(rng), coordinate(rng) / 3.0), size(rng) / 2));
+    }
+    for (int i = 0; i < 5; ++i) {
+      const Eigen::Vector3d position(coordinate(rng) / 3.0, coordinate(rng) / 3.0, 0.5);
+      const Eigen::Vector3d target(coordinate(rng), coordinate(rng), 0.0);
+      poses.push_back(look_at(position, target));
+    }
+  }
+};
+
+void expect_matches_brute_force(const TsdfLayer& tsdf, const DistanceField& field, unsigned seed) {
+  const double voxel_size = tsdf.grid().voxel_size();
+  const int cap = static_cast<int>(std::ceil(field.config().max_distance_m / voxel_size));
+  std::mt19937 rng(seed);
+  const auto blocks = tsdf.block_indices();
+  std::uniform_int_distribution<std::size_t> pick_block(0, blocks.size() - 1);
+  std::uniform_int_distribution<int> pick_voxel(0, kBlockVoxels - 1);
+  int compared = 0;
+  int nonzero = 0;
+  for (int i = 0; i < 400; ++i) {
+    const VoxelIndex voxel =
+        VoxelGrid::first_voxel_of(blocks[pick_block(rng)]) + VoxelGrid::local_of(pick_voxel(rng));
+    const double expected = brute_force_distance(field, voxel, cap, voxel_size);
+    EXPECT_NEAR(field.distance(voxel), expected, voxel_size) << voxel.transpose();
+    ++compared;
+    if (expected > 0) ++nonzero;
+  }
+  EXPECT_GT(nonzero, compared / 10) << "the sample should reach free space";
+}
+
+class DistanceFieldTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(DistanceFieldTest, MatchesBruteForceAfterEveryFrame) {
+  const bool unknown_is_obstacle = GetParam();
+  for (unsigned seed : {1u, 2u}) {
+    RandomWorld world(seed);
+    MapConfig config;
+    config.voxel_size_m = 0.1;
+    TsdfLayer tsdf(config);
+    DistanceField field(tsdf, {.max_distance_m = 0.8, .unknown_is_obstacle = unknown_is_obstacle});
+    TsdfIntegrator integrator;
+    for (const auto& pose : world.poses) {
+      const auto result = integrator.integrate(world.scene.render(test_camera(80, 60), pose), tsdf);
+      field.update(result.new_blocks, result.state_changes);
+      expect_matches_brute_force(tsdf, field, seed);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(ObstacleKinds, DistanceFieldTest, ::testing::Bool(), [](const auto& info) {
+  return info.param ? "UnknownAndOccupied" : "OccupiedOnly";
+});
+
+TEST(DistanceField, RemovedObstaclesAreForgotten) {
+  // A wall seen, then seen through (the wall is gone): distances grow again.
+  testing::AnalyticScene wall;
+  wall.add(testing::make_box({2.0, -5, -5}, {2.3, 5, 5}));
+  const testing::AnalyticScene empty;
+  TsdfLayer tsdf(MapConfig{});
+  DistanceField field(tsdf, {.max_distance_m = 1.0, .unknown_is_obstacle = false});
+  TsdfIntegrator integrator;
+  const auto pose = look_at({0, 0, 0}, {1, 0, 0});
+  auto result = integrator.integrate(wall.render(test_camera(80, 60), pose), tsdf);
+  field.update(result.new_blocks, result.state_changes);
+  EXPECT_NEAR(field.distance(Eigen::Vector3d(1.45, 0, 0)), 0.5, 0.1);
+  for (int i = 0; i < 30; ++i) {
+    result = integrator.integrate(empty.render(test_camera(80, 60), pose), tsdf);
+    field.update(result.new_blocks, result.state_changes);
+  }
+  EXPECT_EQ(tsdf.at({2.05, 0, 0}).state, VoxelState::kFree);
+  EXPECT_NEAR(field.distance(Eigen::Vector3d(1.45, 0, 0)), 1.0, 1e-9);
+  expect_matches_brute_force(tsdf, field, 3);
+}
+
+TEST(DistanceField, ClearingSphereFreesUnknownSpaceAroundTheStart) {
+  TsdfLayer tsdf(MapConfig{});
+  DistanceField field(tsdf, {.max_distance_m = 2.0, .unknown_is_obstacle = true});
+  EXPECT_EQ(field.distance(Eigen::Vector3d(0, 0, 1)), 0.0) << "unknown space is an obstacle";
+  field.add_clearing_sphere({0, 0, 1}, 1.5);
+  EXPECT_NEAR(field.distance(Eigen::Vector3d(0.05, 0.05, 1.05)), 1.5, 0.15);
+  EXPECT_NEAR(field.distance(Eigen::Vector3d(0.75, 0.05, 1.05)), 0.8, 0.15);
+  EXPECT_EQ(field.distance(Eigen::Vector3d(2.0, 0, 1)), 0.0);
+}
+
+}  // namespace
+}  // namespace ipp::map

@@ -1,0 +1,92 @@
+#include "map/mesh_layer.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "map/ply_writer.h"
+#include "map/tsdf_integrator.h"
+#include "support/analytic_scene.h"
+
+namespace ipp::map {
+namespace {
+
+TEST(MeshLayer, VerticesLieWithinHalfAVoxelOfTheSurface) {
+  const auto scene = testing::room_scene();
+  MapConfig config;
+  TsdfLayer tsdf(config);
+  MeshLayer mesh(tsdf);
+  TsdfIntegrator integrator;
+  for (const auto& pose : testing::room_viewpoints(12)) {
+    mesh.mark_changed(
+        integrator.integrate(scene.render(testing::test_camera(), pose), tsdf).updated_blocks);
+  }
+  EXPECT_GT(mesh.update(), 0u);
+  const Mesh result = mesh.assemble();
+  ASSERT_GT(result.triangle_count(), 1000u);
+  int within = 0;
+  for (const auto& vertex : result.vertices) {
+    if (scene.surface_distance(vertex.cast<double>()) <= 0.5 * config.voxel_size_m) ++within;
+  }
+  EXPECT_GE(static_cast<double>(within) / result.vertices.size(), 0.99);
+}
+
+TEST(MeshLayer, NormalsPointTowardsFreeSpace) {
+  testing::AnalyticScene scene;
+  scene.add(testing::make_box({2.0, -5, -5}, {2.5, 5, 5}));
+  TsdfLayer tsdf(MapConfig{});
+  MeshLayer mesh(tsdf);
+  mesh.mark_changed(
+      TsdfIntegrator()
+          .integrate(scene.render(testing::test_camera(), testing::look_at({0, 0, 0}, {1, 0, 0})),
+                     tsdf)
+          .updated_blocks);
+  mesh.update();
+  const Mesh result = mesh.assemble();
+  ASSERT_GT(result.triangle_count(), 100u);
+  int facing_camera = 0;
+  for (std::size_t i = 0; i < result.vertices.size(); i += 3) {
+    const Eigen::Vector3f normal = (result.vertices[i + 1] - result.vertices[i])
+                                       .cross(result.vertices[i + 2] - result.vertices[i]);
+    if (normal.x() < 0) ++facing_camera;
+  }
+  EXPECT_GE(facing_camera, static_cast<int>(0.99 * result.triangle_count()));
+}
+
+TEST(MeshLayer, OnlyChangedBlocksAreRemeshedAndResultsAreStable) {
+  const auto scene = testing::room_scene();
+  TsdfLayer tsdf(MapConfig{});
+  MeshLayer mesh(tsdf);
+  const auto poses = testing::room_viewpoints(4);
+  mesh.mark_changed(TsdfIntegrator()
+                        .integrate(scene.render(testing::test_camera(), poses[0]), tsdf)
+                        .updated_blocks);
+  const std::size_t first = mesh.update();
+  EXPECT_GT(first, 0u);
+  const auto before = mesh.assemble().vertices;
+  EXPECT_EQ(mesh.update(), 0u) << "nothing changed";
+  EXPECT_EQ(mesh.assemble().vertices, before);
+}
+
+TEST(PlyWriter, WritesAParseableBinaryFile) {
+  Mesh mesh;
+  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  const std::string ply = to_binary_ply(mesh);
+  const auto header_end = ply.find("end_header\n");
+  ASSERT_NE(header_end, std::string::npos);
+  const std::string header = ply.substr(0, header_end);
+  EXPECT_NE(header.find("format binary_little_endian 1.0"), std::string::npos);
+  EXPECT_NE(header.find("element vertex 4\n"), std::string::npos) << "shared vertices merged";
+  EXPECT_NE(header.find("element face 2\n"), std::string::npos);
+  const std::size_t body = header_end + std::strlen("end_header\n");
+  EXPECT_EQ(ply.size() - body, 4u * 12 + 2u * 13);
+  // The second face references the merged vertices 1, 3 and 2.
+  int32_t indices[3];
+  std::memcpy(indices, ply.data() + body + 4 * 12 + 13 + 1, 12);
+  EXPECT_EQ(indices[0], 1);
+  EXPECT_EQ(indices[1], 3);
+  EXPECT_EQ(indices[2], 2);
+}
+
+}  // namespace
+}  // namespace ipp::map

@@ -1,0 +1,71 @@
+#include "map/occupancy_layer.h"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "map/tsdf_integrator.h"
+#include "support/analytic_scene.h"
+
+namespace ipp::map {
+namespace {
+
+TEST(OccupancyLayer, AgreesWithTheTsdfOnTheSameFrames) {
+  const auto scene = testing::room_scene();
+  MapConfig config;
+  TsdfLayer tsdf(config);
+  OccupancyLayer octomap(config.voxel_size_m);
+  TsdfIntegrator integrator;
+  for (const auto& pose : testing::room_viewpoints(8)) {
+    const auto frame = scene.render(testing::test_camera(), pose);
+    integrator.integrate(frame, tsdf);
+    octomap.integrate(frame);
+  }
+  int both_known = 0;
+  int agree = 0;
+  for (const auto& index : tsdf.block_indices()) {
+    const VoxelIndex first = VoxelGrid::first_voxel_of(index);
+    for (int i = 0; i < kBlockVoxels; i += 5) {
+      const VoxelIndex voxel = first + VoxelGrid::local_of(i);
+      const auto state = tsdf.state(voxel);
+      if (state == VoxelState::kUnknown) continue;
+      const Eigen::Vector3d centre = tsdf.grid().centre_of(voxel);
+      const auto* node = octomap.tree().search(centre.x(), centre.y(), centre.z());
+      if (node == nullptr) continue;
+      ++both_known;
+      const bool occupied = octomap.tree().isNodeOccupied(node);
+      // The TSDF counts a band behind the surface as occupied; OctoMap only
+      // the voxels holding end points: compare where the TSDF is sure.
+      if (state == VoxelState::kFree) {
+        agree += !occupied;
+      } else {
+        agree += occupied || scene.surface_distance(centre) > 0.5 * config.voxel_size_m;
+      }
+    }
+  }
+  ASSERT_GT(both_known, 5000);
+  EXPECT_GE(static_cast<double>(agree) / both_known, 0.95);
+}
+
+TEST(OccupancyLayer, SerialisesFilesOctomapReadsBack) {
+  const auto scene = testing::room_scene();
+  OccupancyLayer layer(0.1);
+  layer.integrate(scene.render(testing::test_camera(), testing::room_viewpoints(1)[0]));
+  const std::size_t leaves = layer.tree().getNumLeafNodes();
+  ASSERT_GT(leaves, 0u);
+
+  std::istringstream bt(layer.serialise(OctomapFormat::kBinary));
+  octomap::OcTree binary(0.1);
+  ASSERT_TRUE(binary.readBinary(bt));
+  EXPECT_GT(binary.getNumLeafNodes(), 0u);
+  EXPECT_EQ(layer.tree().getNumLeafNodes(), leaves) << "writing must not prune the live tree";
+
+  std::istringstream ot(layer.serialise(OctomapFormat::kFull));
+  std::unique_ptr<octomap::AbstractOcTree> full(octomap::AbstractOcTree::read(ot));
+  ASSERT_NE(full, nullptr);
+  EXPECT_EQ(full->getTreeType(), "OcTree");
+  EXPECT_EQ(full->size(), layer.tree().size());
+}
+
+}  // namespace
+}  // namespace ipp::map
