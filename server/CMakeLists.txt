@@ -33,10 +33,12 @@ add_custom_command(
 add_library(ipp_service STATIC
   service/camera_defaults.cpp
   service/config_conversion.cpp
+  service/frame_conversion.cpp
   service/planner_server.cpp
   service/planner_service.cpp
   service/presets.cpp
   service/request_validation.cpp
+  service/sequence_tracker.cpp
   service/server_config.cpp
   service/session.cpp
   service/session_config.cpp
@@ -47,7 +49,7 @@ add_library(ipp_service STATIC
 ipp_warnings(ipp_service)
 target_include_directories(ipp_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ipp_service
-  PUBLIC ipp_proto ipp_planning gRPC::grpc++ yaml-cpp spdlog::spdlog fmt::fmt
+  PUBLIC ipp_proto ipp_planning ipp_map gRPC::grpc++ yaml-cpp spdlog::spdlog fmt::fmt
   PRIVATE gRPC::grpc++_reflection)
 
 add_executable(ipp-server ipp_server_main.cpp)

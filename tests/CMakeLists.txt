@@ -35,12 +35,14 @@ gtest_discover_tests(service_unit_tests PROPERTIES LABELS unit)
 # the ipp-server and ipp binaries as processes.
 add_executable(service_integration_tests
   integration/child_process.cpp
+  integration/map_service_test.cpp
   integration/planner_service_test.cpp
+  integration/sensor_frames.cpp
   integration/server_process_test.cpp
 )
 ipp_warnings(service_integration_tests)
 target_include_directories(service_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(service_integration_tests PRIVATE ipp_service GTest::gtest_main)
+target_link_libraries(service_integration_tests PRIVATE ipp_service ipp_test_support GTest::gtest_main)
 target_compile_definitions(service_integration_tests PRIVATE
   IPP_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(service_integration_tests ipp-server ipp)

@@ -35,9 +35,7 @@ std::pair<std::string, int> split_host_port(const std::string& address) {
 }
 
 PlannerServer::PlannerServer(ServerConfig config)
-    : config_(std::move(config)),
-      sessions_(config_.limits.max_sessions),
-      service_(config_.limits, sessions_) {}
+    : config_(std::move(config)), sessions_(config_.limits), service_(config_.limits, sessions_) {}
 
 PlannerServer::~PlannerServer() {
   shutdown();

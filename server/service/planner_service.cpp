@@ -82,10 +82,7 @@ grpc::Status PlannerService::CreateSession(grpc::ServerContext*,
 grpc::Status PlannerService::GetSession(grpc::ServerContext*,
                                         const ipp::v1::GetSessionRequest* request,
                                         ipp::v1::Session* response) {
-  return serve("GetSession", [&] {
-    validate_session_id(request->session_id(), "session_id");
-    *response = sessions_.get(request->session_id())->describe();
-  });
+  return serve("GetSession", [&] { *response = session_for(request->session_id())->describe(); });
 }
 
 grpc::Status PlannerService::ListSessions(grpc::ServerContext*,
@@ -111,14 +108,40 @@ grpc::Status PlannerService::DeleteSession(grpc::ServerContext*,
   });
 }
 
-grpc::Status PlannerService::IntegrateFrame(grpc::ServerContext*, const ipp::v1::SensorFrame*,
-                                            ipp::v1::FrameAck*) {
-  return not_yet("IntegrateFrame", "map engine");
+grpc::Status PlannerService::IntegrateFrame(grpc::ServerContext*, const ipp::v1::SensorFrame* frame,
+                                            ipp::v1::FrameAck* ack) {
+  return serve("IntegrateFrame", [&] {
+    reject_while_draining("IntegrateFrame");
+    *ack = session_for(frame->session_id())->integrate(*frame);
+  });
 }
 
 grpc::Status PlannerService::StreamFrames(
-    grpc::ServerContext*, grpc::ServerReaderWriter<ipp::v1::FrameAck, ipp::v1::SensorFrame>*) {
-  return not_yet("StreamFrames", "map engine");
+    grpc::ServerContext*,
+    grpc::ServerReaderWriter<ipp::v1::FrameAck, ipp::v1::SensorFrame>* stream) {
+  // One frame at a time: the next is read only once this one is integrated,
+  // so a client sending faster is held back by the transport's flow control.
+  return serve("StreamFrames", [&] {
+    ipp::v1::SensorFrame frame;
+    std::shared_ptr<Session> session;
+    while (stream->Read(&frame)) {
+      reject_while_draining("StreamFrames");
+      ipp::v1::FrameAck ack;
+      try {
+        if (!session || session->id() != frame.session_id()) {
+          session = session_for(frame.session_id());
+        }
+        ack = session->integrate(frame);
+      } catch (const RequestError& e) {
+        // A bad frame is refused on its own; the stream goes on.
+        ack.Clear();
+        ack.set_sequence_number(frame.sequence_number());
+        ack.set_outcome(ipp::v1::FRAME_OUTCOME_REJECTED);
+        ack.set_message(e.what());
+      }
+      if (!stream->Write(ack)) return;
+    }
+  });
 }
 
 grpc::Status PlannerService::NextTrajectory(grpc::ServerContext*,
@@ -132,25 +155,52 @@ grpc::Status PlannerService::GetTree(grpc::ServerContext*, const ipp::v1::GetTre
   return not_yet("GetTree", "planner engine");
 }
 
-grpc::Status PlannerService::QueryMap(grpc::ServerContext*, const ipp::v1::QueryMapRequest*,
-                                      ipp::v1::QueryMapResponse*) {
-  return not_yet("QueryMap", "map engine");
+grpc::Status PlannerService::QueryMap(grpc::ServerContext*, const ipp::v1::QueryMapRequest* request,
+                                      ipp::v1::QueryMapResponse* response) {
+  return serve("QueryMap",
+               [&] { *response = session_for(request->session_id())->query(*request); });
 }
 
-grpc::Status PlannerService::GetMesh(grpc::ServerContext*, const ipp::v1::GetMeshRequest*,
-                                     grpc::ServerWriter<ipp::v1::FileChunk>*) {
-  return not_yet("GetMesh", "map engine");
+grpc::Status PlannerService::GetMesh(grpc::ServerContext*, const ipp::v1::GetMeshRequest* request,
+                                     grpc::ServerWriter<ipp::v1::FileChunk>* writer) {
+  return serve("GetMesh", [&] {
+    require_field(ipp::v1::MeshFormat_IsValid(request->format()), "format",
+                  "unknown value " + std::to_string(request->format()));
+    write_chunks(session_for(request->session_id())->mesh_ply(), *writer);
+  });
 }
 
 grpc::Status PlannerService::GetOccupancyMap(grpc::ServerContext*,
-                                             const ipp::v1::GetOccupancyMapRequest*,
-                                             grpc::ServerWriter<ipp::v1::FileChunk>*) {
-  return not_yet("GetOccupancyMap", "map engine");
+                                             const ipp::v1::GetOccupancyMapRequest* request,
+                                             grpc::ServerWriter<ipp::v1::FileChunk>* writer) {
+  return serve("GetOccupancyMap", [&] {
+    require_field(ipp::v1::OccupancyFormat_IsValid(request->format()), "format",
+                  "unknown value " + std::to_string(request->format()));
+    write_chunks(session_for(request->session_id())->occupancy_map(request->format()), *writer);
+  });
 }
 
-grpc::Status PlannerService::GetStats(grpc::ServerContext*, const ipp::v1::GetStatsRequest*,
-                                      ipp::v1::SessionStats*) {
-  return not_yet("GetStats", "map engine");
+grpc::Status PlannerService::GetStats(grpc::ServerContext*, const ipp::v1::GetStatsRequest* request,
+                                      ipp::v1::SessionStats* response) {
+  return serve("GetStats", [&] { *response = session_for(request->session_id())->stats(); });
+}
+
+std::shared_ptr<Session> PlannerService::session_for(const std::string& session_id) const {
+  validate_session_id(session_id, "session_id");
+  return sessions_.get(session_id);
+}
+
+void PlannerService::write_chunks(const std::string& bytes,
+                                  grpc::ServerWriter<ipp::v1::FileChunk>& writer) const {
+  const std::size_t chunk = limits_.file_chunk_bytes;
+  ipp::v1::FileChunk message;
+  message.set_total_bytes(bytes.size());
+  for (std::size_t offset = 0; offset < bytes.size() || offset == 0; offset += chunk) {
+    message.set_offset(offset);
+    message.set_data(bytes.substr(offset, chunk));
+    if (!writer.Write(message)) return;  // the client went away
+    if (bytes.empty()) break;
+  }
 }
 
 }  // namespace ipp::service

@@ -47,6 +47,9 @@ class PlannerService final : public ipp::v1::PlannerService::Service {
 
  private:
   void reject_while_draining(const char* rpc) const;
+  // Validates the id; throws RequestError(NOT_FOUND) for unknown sessions.
+  std::shared_ptr<Session> session_for(const std::string& session_id) const;
+  void write_chunks(const std::string& bytes, grpc::ServerWriter<ipp::v1::FileChunk>& writer) const;
 
   const ServerLimits limits_;
   SessionRegistry& sessions_;

@@ -89,6 +89,8 @@ ServerConfig parse_server_config(const std::string& yaml_text) {
       {"max_query_points", positive_count(limits.max_query_points)},
       {"max_map_extent_m", positive_length(limits.max_map_extent_m)},
       {"max_camera_range_m", positive_length(limits.max_camera_range_m)},
+      {"max_pending_frames", positive_count(limits.max_pending_frames)},
+      {"file_chunk_bytes", positive_count(limits.file_chunk_bytes)},
   };
   const std::map<std::string, Reader> readers = {
       {"listen",

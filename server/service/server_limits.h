@@ -14,6 +14,11 @@ struct ServerLimits {
   // Longest side of a session's map bounds.
   double max_map_extent_m = 1000.0;
   double max_camera_range_m = 100.0;
+  // Frames of one session waiting for its map at once (unary calls and
+  // streams together); more are refused with RESOURCE_EXHAUSTED.
+  uint32_t max_pending_frames = 8;
+  // Size of the pieces GetMesh and GetOccupancyMap stream.
+  uint32_t file_chunk_bytes = 1u << 20;
 };
 
 }  // namespace ipp::service

@@ -6,8 +6,8 @@
 
 namespace ipp::service {
 
-SessionRegistry::SessionRegistry(uint32_t max_sessions)
-    : max_sessions_(max_sessions), id_generator_(std::random_device{}()) {}
+SessionRegistry::SessionRegistry(const ServerLimits& limits)
+    : limits_(limits), id_generator_(std::random_device{}()) {}
 
 std::string SessionRegistry::new_id() {
   // Ids are not part of any planning run, so they need not be reproducible;
@@ -20,9 +20,10 @@ std::string SessionRegistry::new_id() {
 
 std::shared_ptr<Session> SessionRegistry::create(ipp::v1::Session description) {
   std::lock_guard lock(mutex_);
-  if (sessions_.size() >= max_sessions_) {
-    throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                       fmt::format("the server holds its limit of {} sessions", max_sessions_));
+  if (sessions_.size() >= limits_.max_sessions) {
+    throw RequestError(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        fmt::format("the server holds its limit of {} sessions", limits_.max_sessions));
   }
   for (const auto& [id, session] : sessions_) {
     if (session->vehicle_id() == description.vehicle_id()) {
@@ -32,7 +33,7 @@ std::shared_ptr<Session> SessionRegistry::create(ipp::v1::Session description) {
     }
   }
   description.set_session_id(new_id());
-  auto session = std::make_shared<Session>(std::move(description));
+  auto session = std::make_shared<Session>(std::move(description), limits_);
   sessions_.emplace(session->id(), session);
   return session;
 }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "server_limits.h"
 #include "session.h"
 
 namespace ipp::service {
@@ -15,7 +16,7 @@ namespace ipp::service {
 // The live sessions of a server, at most one per vehicle. Thread-safe.
 class SessionRegistry {
  public:
-  explicit SessionRegistry(uint32_t max_sessions);
+  explicit SessionRegistry(const ServerLimits& limits);
 
   // Assigns the session id. Throws RequestError: RESOURCE_EXHAUSTED at the
   // session limit, ALREADY_EXISTS when the vehicle has a session.
@@ -30,7 +31,7 @@ class SessionRegistry {
  private:
   std::string new_id();
 
-  const uint32_t max_sessions_;
+  const ServerLimits limits_;
   mutable std::mutex mutex_;
   std::map<std::string, std::shared_ptr<Session>> sessions_;
   std::mt19937_64 id_generator_;

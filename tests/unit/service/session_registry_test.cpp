@@ -15,6 +15,12 @@ ipp::v1::Session for_vehicle(const std::string& vehicle) {
   return description;
 }
 
+ServerLimits with_max_sessions(uint32_t count) {
+  ServerLimits limits;
+  limits.max_sessions = count;
+  return limits;
+}
+
 grpc::StatusCode code_of(const std::function<void()>& action) {
   try {
     action();
@@ -25,7 +31,7 @@ grpc::StatusCode code_of(const std::function<void()>& action) {
 }
 
 TEST(SessionRegistry, CreatesDistinctIdsAndFindsThem) {
-  SessionRegistry registry(8);
+  SessionRegistry registry(with_max_sessions(8));
   std::set<std::string> ids;
   for (int i = 0; i < 5; ++i) {
     const auto session = registry.create(for_vehicle("mav-" + std::to_string(i)));
@@ -38,7 +44,7 @@ TEST(SessionRegistry, CreatesDistinctIdsAndFindsThem) {
 }
 
 TEST(SessionRegistry, OneSessionPerVehicle) {
-  SessionRegistry registry(8);
+  SessionRegistry registry(with_max_sessions(8));
   registry.create(for_vehicle("mav"));
   EXPECT_EQ(code_of([&] { registry.create(for_vehicle("mav")); }),
             grpc::StatusCode::ALREADY_EXISTS);
@@ -46,7 +52,7 @@ TEST(SessionRegistry, OneSessionPerVehicle) {
 }
 
 TEST(SessionRegistry, LimitIsResourceExhaustedAndFreedByRemove) {
-  SessionRegistry registry(2);
+  SessionRegistry registry(with_max_sessions(2));
   const auto first = registry.create(for_vehicle("a"));
   registry.create(for_vehicle("b"));
   EXPECT_EQ(code_of([&] { registry.create(for_vehicle("c")); }),
@@ -57,7 +63,7 @@ TEST(SessionRegistry, LimitIsResourceExhaustedAndFreedByRemove) {
 }
 
 TEST(SessionRegistry, UnknownIdsAreNotFound) {
-  SessionRegistry registry(2);
+  SessionRegistry registry(with_max_sessions(2));
   EXPECT_EQ(code_of([&] { registry.get("s-nope"); }), grpc::StatusCode::NOT_FOUND);
   EXPECT_EQ(code_of([&] { registry.remove("s-nope"); }), grpc::StatusCode::NOT_FOUND);
 }

@@ -1,0 +1,76 @@
+#include "frame_conversion.h"
+
+#include <cmath>
+
+#include "request_error.h"
+#include "request_validation.h"
+
+namespace ipp::service {
+namespace {
+
+map::DepthEncoding to_encoding(ipp::v1::DepthEncoding encoding) {
+  return encoding == ipp::v1::DEPTH_ENCODING_UINT16_MM ? map::DepthEncoding::kUint16Millimetres
+                                                       : map::DepthEncoding::kFloat32Metres;
+}
+
+const ipp::v1::CameraIntrinsics& intrinsics_of(const ipp::v1::SensorFrame& frame,
+                                               const ipp::v1::CameraModel& camera) {
+  return frame.has_intrinsics() ? frame.intrinsics() : camera.intrinsics();
+}
+
+}  // namespace
+
+Eigen::Isometry3d to_isometry(const ipp::v1::Pose& pose) {
+  const auto& q = pose.orientation();
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
+  out.translation() =
+      Eigen::Vector3d(pose.position_m().x(), pose.position_m().y(), pose.position_m().z());
+  return out;
+}
+
+void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::CameraModel& camera,
+                           const ServerLimits& limits) {
+  require_field(std::isfinite(frame.timestamp_s()), "timestamp_s", "must be finite");
+  require_field(frame.timestamp_s() >= 0.0, "timestamp_s", "must be >= 0");
+  require_field(frame.has_body_pose(), "body_pose", "required");
+  validate_pose(frame.body_pose(), "body_pose");
+  if (frame.has_intrinsics()) validate_intrinsics(frame.intrinsics(), limits, "intrinsics");
+  require_field(frame.has_depth(), "depth", "required");
+  const auto& depth = frame.depth();
+  require_field(depth.encoding() == ipp::v1::DEPTH_ENCODING_FLOAT32_M ||
+                    depth.encoding() == ipp::v1::DEPTH_ENCODING_UINT16_MM,
+                "depth.encoding", "must be DEPTH_ENCODING_FLOAT32_M or DEPTH_ENCODING_UINT16_MM");
+  const auto& intrinsics = intrinsics_of(frame, camera);
+  require_field(depth.width_px() == intrinsics.width_px(), "depth.width_px",
+                "is " + std::to_string(depth.width_px()) + " but the camera is " +
+                    std::to_string(intrinsics.width_px()) + " px wide");
+  require_field(depth.height_px() == intrinsics.height_px(), "depth.height_px",
+                "is " + std::to_string(depth.height_px()) + " but the camera is " +
+                    std::to_string(intrinsics.height_px()) + " px high");
+  const uint64_t expected = static_cast<uint64_t>(depth.width_px()) * depth.height_px() *
+                            map::bytes_per_pixel(to_encoding(depth.encoding()));
+  require_field(depth.data().size() == expected, "depth.data",
+                "holds " + std::to_string(depth.data().size()) + " bytes, expected " +
+                    std::to_string(expected) + " (width_px * height_px * bytes per pixel)");
+}
+
+map::DepthFrame to_depth_frame(const ipp::v1::SensorFrame& frame,
+                               const ipp::v1::CameraModel& camera) {
+  const auto& intrinsics = intrinsics_of(frame, camera);
+  map::DepthFrame out;
+  out.camera.width = static_cast<int>(intrinsics.width_px());
+  out.camera.height = static_cast<int>(intrinsics.height_px());
+  out.camera.fx = intrinsics.fx_px();
+  out.camera.fy = intrinsics.fy_px();
+  out.camera.cx = intrinsics.cx_px();
+  out.camera.cy = intrinsics.cy_px();
+  out.camera.min_range_m = camera.min_range_m();
+  out.camera.max_range_m = camera.max_range_m();
+  out.world_from_camera = to_isometry(frame.body_pose()) * to_isometry(camera.body_to_camera());
+  out.depth_m = map::decode_depth(frame.depth().data(), to_encoding(frame.depth().encoding()),
+                                  out.camera.width, out.camera.height);
+  return out;
+}
+
+}  // namespace ipp::service

@@ -1,0 +1,21 @@
+#pragma once
+
+#include "ipp/v1/sensing.pb.h"
+#include "map/depth_frame.h"
+#include "server_limits.h"
+
+namespace ipp::service {
+
+// Checks a frame against its session's camera and the server limits; throws
+// RequestError(INVALID_ARGUMENT or RESOURCE_EXHAUSTED) naming the field.
+void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::CameraModel& camera,
+                           const ServerLimits& limits);
+
+// A validated frame as the map takes it: depth decoded, camera pose in the
+// world from the body pose and the mount.
+map::DepthFrame to_depth_frame(const ipp::v1::SensorFrame& frame,
+                               const ipp::v1::CameraModel& camera);
+
+Eigen::Isometry3d to_isometry(const ipp::v1::Pose& pose);
+
+}  // namespace ipp::service

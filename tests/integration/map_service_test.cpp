@@ -1,0 +1,326 @@
+// Frames streamed into a real server; the map read back through every RPC.
+#include <grpcpp/create_channel.h>
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#include "integration/sensor_frames.h"
+#include "ipp/v1/planner_service.grpc.pb.h"
+#include "service/planner_server.h"
+#include "support/analytic_scene.h"
+
+namespace ipp::testing {
+namespace {
+
+using grpc::StatusCode;
+
+class MapServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    service::ServerConfig config;
+    config.listen = "127.0.0.1:0";
+    config.limits.max_query_points = 1000;
+    config.limits.file_chunk_bytes = 64 * 1024;  // several chunks per file
+    server_ = std::make_unique<service::PlannerServer>(config);
+    server_->start();
+    stub_ = ipp::v1::PlannerService::NewStub(
+        grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials()));
+
+    ipp::v1::CreateSessionRequest request;
+    request.set_vehicle_id("map-test");
+    *request.mutable_bounds() = make_box(-6, -6, -1, 6, 6, 4);
+    *request.mutable_camera() = camera_model(test_camera());
+    grpc::ClientContext context;
+    ipp::v1::Session session;
+    ASSERT_TRUE(stub_->CreateSession(&context, request, &session).ok());
+    session_id_ = session.session_id();
+  }
+
+  // Streams the room's views; returns the acks.
+  std::vector<ipp::v1::FrameAck> stream(const std::vector<ipp::v1::SensorFrame>& frames) {
+    grpc::ClientContext context;
+    auto call = stub_->StreamFrames(&context);
+    std::vector<ipp::v1::FrameAck> acks;
+    for (const auto& frame : frames) {
+      EXPECT_TRUE(call->Write(frame));
+      ipp::v1::FrameAck ack;
+      EXPECT_TRUE(call->Read(&ack));
+      acks.push_back(ack);
+    }
+    call->WritesDone();
+    EXPECT_TRUE(call->Finish().ok());
+    return acks;
+  }
+
+  std::vector<ipp::v1::SensorFrame> room_frames(int count, uint64_t first_sequence = 1) {
+    std::vector<ipp::v1::SensorFrame> frames;
+    uint64_t sequence = first_sequence;
+    for (const auto& pose : room_viewpoints(count)) {
+      frames.push_back(sensor_frame(session_id_, sequence++, scene_.render(test_camera(), pose)));
+    }
+    return frames;
+  }
+
+  ipp::v1::SessionStats stats() {
+    grpc::ClientContext context;
+    ipp::v1::GetStatsRequest request;
+    request.set_session_id(session_id_);
+    ipp::v1::SessionStats response;
+    EXPECT_TRUE(stub_->GetStats(&context, request, &response).ok());
+    return response;
+  }
+
+  grpc::Status integrate(const ipp::v1::SensorFrame& frame, ipp::v1::FrameAck* ack) {
+    grpc::ClientContext context;
+    return stub_->IntegrateFrame(&context, frame, ack);
+  }
+
+  std::string download(bool mesh, ipp::v1::OccupancyFormat format = {}) {
+    grpc::ClientContext context;
+    std::unique_ptr<grpc::ClientReader<ipp::v1::FileChunk>> reader;
+    if (mesh) {
+      ipp::v1::GetMeshRequest request;
+      request.set_session_id(session_id_);
+      reader = stub_->GetMesh(&context, request);
+    } else {
+      ipp::v1::GetOccupancyMapRequest request;
+      request.set_session_id(session_id_);
+      request.set_format(format);
+      reader = stub_->GetOccupancyMap(&context, request);
+    }
+    std::string file;
+    ipp::v1::FileChunk chunk;
+    while (reader->Read(&chunk)) {
+      EXPECT_EQ(chunk.offset(), file.size());
+      file += chunk.data();
+      EXPECT_LE(file.size(), chunk.total_bytes());
+    }
+    EXPECT_TRUE(reader->Finish().ok());
+    return file;
+  }
+
+  AnalyticScene scene_ = room_scene();
+  std::unique_ptr<service::PlannerServer> server_;
+  std::unique_ptr<ipp::v1::PlannerService::Stub> stub_;
+  std::string session_id_;
+};
+
+TEST_F(MapServiceTest, StreamedFramesAreAckedInOrderAndDuplicatesIgnored) {
+  const auto frames = room_frames(12);
+  const auto acks = stream(frames);
+  ASSERT_EQ(acks.size(), frames.size());
+  for (std::size_t i = 0; i < acks.size(); ++i) {
+    EXPECT_EQ(acks[i].sequence_number(), frames[i].sequence_number());
+    EXPECT_EQ(acks[i].outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED) << acks[i].message();
+  }
+  const auto before = stats();
+  EXPECT_EQ(before.frames_integrated(), 12u);
+
+  // The same frames again, as a client retrying over a flaky link would.
+  for (const auto& ack : stream({frames[3], frames[7]})) {
+    EXPECT_EQ(ack.outcome(), ipp::v1::FRAME_OUTCOME_DUPLICATE);
+  }
+  const auto after = stats();
+  EXPECT_EQ(after.frames_integrated(), 12u);
+  EXPECT_EQ(after.frames_duplicate(), 2u);
+  EXPECT_EQ(after.map_blocks(), before.map_blocks());
+  EXPECT_EQ(after.counters().at("sequence_intervals"), 1u);
+}
+
+TEST_F(MapServiceTest, BadFramesInAStreamAreRejectedOneByOne) {
+  auto frames = room_frames(3);
+  frames[1].mutable_depth()->mutable_data()->resize(10);
+  const auto acks = stream(frames);
+  EXPECT_EQ(acks[0].outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
+  EXPECT_EQ(acks[1].outcome(), ipp::v1::FRAME_OUTCOME_REJECTED);
+  EXPECT_EQ(acks[1].message().rfind("depth.data", 0), 0u) << acks[1].message();
+  EXPECT_EQ(acks[2].outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
+  EXPECT_EQ(stats().frames_rejected(), 1u);
+}
+
+TEST_F(MapServiceTest, InvalidFramesAreRejectedAndLeaveTheMapUnchanged) {
+  ipp::v1::FrameAck ack;
+  ASSERT_TRUE(integrate(room_frames(1)[0], &ack).ok());
+  const auto before = stats();
+  const auto valid = room_frames(2, 10)[1];
+  struct Case {
+    std::string field;
+    StatusCode code;
+    std::function<void(ipp::v1::SensorFrame&)> mutate;
+  };
+  const std::vector<Case> cases = {
+      {"session_id", StatusCode::INVALID_ARGUMENT, [](auto& f) { f.clear_session_id(); }},
+      {"session_id", StatusCode::NOT_FOUND, [](auto& f) { f.set_session_id("s-nobody"); }},
+      {"timestamp_s", StatusCode::INVALID_ARGUMENT, [](auto& f) { f.set_timestamp_s(NAN); }},
+      {"timestamp_s", StatusCode::INVALID_ARGUMENT, [](auto& f) { f.set_timestamp_s(-1); }},
+      {"body_pose", StatusCode::INVALID_ARGUMENT, [](auto& f) { f.clear_body_pose(); }},
+      {"body_pose.orientation", StatusCode::INVALID_ARGUMENT,
+       [](auto& f) { f.mutable_body_pose()->mutable_orientation()->set_w(3); }},
+      {"body_pose.position_m.x", StatusCode::INVALID_ARGUMENT,
+       [](auto& f) { f.mutable_body_pose()->mutable_position_m()->set_x(INFINITY); }},
+      {"depth", StatusCode::INVALID_ARGUMENT, [](auto& f) { f.clear_depth(); }},
+      {"depth.encoding", StatusCode::INVALID_ARGUMENT,
+       [](auto& f) { f.mutable_depth()->set_encoding(ipp::v1::DEPTH_ENCODING_UNSPECIFIED); }},
+      {"depth.width_px", StatusCode::INVALID_ARGUMENT,
+       [](auto& f) { f.mutable_depth()->set_width_px(100); }},
+      {"depth.data", StatusCode::INVALID_ARGUMENT,
+       [](auto& f) { f.mutable_depth()->mutable_data()->pop_back(); }},
+      {"depth.data", StatusCode::INVALID_ARGUMENT,
+       [](auto& f) { f.mutable_depth()->set_encoding(ipp::v1::DEPTH_ENCODING_UINT16_MM); }},
+      {"intrinsics.fx_px", StatusCode::INVALID_ARGUMENT,
+       [](auto& f) {
+         *f.mutable_intrinsics() = camera_model(test_camera()).intrinsics();
+         f.mutable_intrinsics()->set_fx_px(0);
+       }},
+      {"depth.height_px", StatusCode::INVALID_ARGUMENT,
+       [](auto& f) { *f.mutable_intrinsics() = camera_model(test_camera(160, 100)).intrinsics(); }},
+  };
+  for (const auto& c : cases) {
+    auto frame = valid;
+    c.mutate(frame);
+    const auto status = integrate(frame, &ack);
+    EXPECT_EQ(status.error_code(), c.code) << c.field << ": " << status.error_message();
+    EXPECT_EQ(status.error_message().rfind(c.field, 0), 0u) << status.error_message();
+  }
+  const auto after = stats();
+  EXPECT_EQ(after.frames_integrated(), before.frames_integrated());
+  EXPECT_EQ(after.map_blocks(), before.map_blocks());
+  EXPECT_EQ(after.map_bytes(), before.map_bytes());
+  // The valid frame still goes in afterwards: its sequence number was not
+  // burnt by the rejected attempts.
+  ASSERT_TRUE(integrate(valid, &ack).ok());
+  EXPECT_EQ(ack.outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
+}
+
+TEST_F(MapServiceTest, QueryMapClassifiesAndInterpolates) {
+  stream(room_frames(12));
+  ipp::v1::QueryMapRequest request;
+  request.set_session_id(session_id_);
+  const std::vector<Eigen::Vector3d> points = {
+      {0.0, 0.0, 2.0}, {0.0, 0.0, -0.05}, {9.0, 9.0, 1.0}, {1.6, 1.5, 1.3}};
+  for (const auto& p : points) {
+    auto* point = request.add_points_m();
+    point->set_x(p.x());
+    point->set_y(p.y());
+    point->set_z(p.z());
+  }
+  grpc::ClientContext context;
+  ipp::v1::QueryMapResponse response;
+  ASSERT_TRUE(stub_->QueryMap(&context, request, &response).ok());
+  ASSERT_EQ(response.samples_size(), 4);
+  EXPECT_EQ(response.samples(0).state(), ipp::v1::VOXEL_STATE_FREE);
+  EXPECT_EQ(response.samples(1).state(), ipp::v1::VOXEL_STATE_OCCUPIED);
+  EXPECT_EQ(response.samples(2).state(), ipp::v1::VOXEL_STATE_UNKNOWN);
+  EXPECT_TRUE(response.samples(3).interpolated());
+  EXPECT_LT(std::abs(response.samples(3).distance_m()), 0.05) << "on top of the box";
+  EXPECT_GT(response.samples(0).weight(), 0.0);
+}
+
+TEST_F(MapServiceTest, QueryMapLimitsAndValidation) {
+  ipp::v1::QueryMapRequest request;
+  request.set_session_id(session_id_);
+  for (int i = 0; i < 1001; ++i) request.add_points_m();
+  grpc::ClientContext context;
+  ipp::v1::QueryMapResponse response;
+  EXPECT_EQ(stub_->QueryMap(&context, request, &response).error_code(),
+            StatusCode::RESOURCE_EXHAUSTED);
+  request.clear_points_m();
+  request.add_points_m()->set_y(NAN);
+  grpc::ClientContext again;
+  const auto status = stub_->QueryMap(&again, request, &response);
+  EXPECT_EQ(status.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(), "points_m[0].y: must be finite");
+}
+
+TEST_F(MapServiceTest, MeshDownloadsAsAPlyNearTheSurfaces) {
+  stream(room_frames(12));
+  const std::string ply = download(true);
+  const auto header_end = ply.find("end_header\n");
+  ASSERT_NE(header_end, std::string::npos);
+  std::istringstream header(ply.substr(0, header_end));
+  std::string line;
+  std::size_t vertices = 0;
+  std::size_t faces = 0;
+  while (std::getline(header, line)) {
+    std::sscanf(line.c_str(), "element vertex %zu", &vertices);
+    std::sscanf(line.c_str(), "element face %zu", &faces);
+  }
+  ASSERT_GT(vertices, 1000u);
+  ASSERT_GT(faces, 1000u);
+  const char* body = ply.data() + header_end + std::strlen("end_header\n");
+  ASSERT_EQ(ply.size() - (body - ply.data()), vertices * 12 + faces * 13);
+  std::size_t near = 0;
+  for (std::size_t i = 0; i < vertices; ++i) {
+    float xyz[3];
+    std::memcpy(xyz, body + 12 * i, 12);
+    near += scene_.surface_distance(Eigen::Vector3d(xyz[0], xyz[1], xyz[2])) <= 0.05;
+  }
+  EXPECT_GE(static_cast<double>(near) / vertices, 0.97);
+}
+
+TEST_F(MapServiceTest, OccupancyMapsDownloadInBothOctomapFormats) {
+  stream(room_frames(6));
+  std::istringstream bt(download(false, ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_BT));
+  octomap::OcTree tree(0.1);
+  ASSERT_TRUE(tree.readBinary(bt));
+  EXPECT_GT(tree.getNumLeafNodes(), 1000u);
+  const auto* floor = tree.search(0.0, 0.0, -0.05);
+  ASSERT_NE(floor, nullptr);
+  EXPECT_TRUE(tree.isNodeOccupied(floor));
+  const auto* air = tree.search(0.0, 0.0, 2.0);
+  ASSERT_NE(air, nullptr);
+  EXPECT_FALSE(tree.isNodeOccupied(air));
+
+  std::istringstream ot(download(false, ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_OT));
+  std::unique_ptr<octomap::AbstractOcTree> full(octomap::AbstractOcTree::read(ot));
+  ASSERT_NE(full, nullptr);
+  EXPECT_EQ(full->getTreeType(), "OcTree");
+}
+
+TEST_F(MapServiceTest, StatsReportTheMapAndItsStageTimings) {
+  stream(room_frames(4));
+  const auto s = stats();
+  EXPECT_EQ(s.frames_received(), 4u);
+  EXPECT_GT(s.map_blocks(), 0u);
+  EXPECT_EQ(s.map_voxels(), s.map_blocks() * 4096);
+  EXPECT_GT(s.map_bytes(), 0u);
+  std::set<std::string> stages;
+  for (const auto& timing : s.timings()) {
+    stages.insert(timing.stage());
+    EXPECT_GT(timing.count(), 0u);
+  }
+  EXPECT_TRUE(stages.contains("tsdf_integration"));
+  EXPECT_TRUE(stages.contains("distance_field_update"));
+  EXPECT_TRUE(stages.contains("octomap_insertion"));
+  grpc::ClientContext context;
+  ipp::v1::GetSessionRequest request;
+  request.set_session_id(session_id_);
+  ipp::v1::Session session;
+  ASSERT_TRUE(stub_->GetSession(&context, request, &session).ok());
+  EXPECT_EQ(session.frames_integrated(), 4u);
+}
+
+TEST_F(MapServiceTest, UnknownSessionsAndFormatsAreRefused) {
+  grpc::ClientContext context;
+  ipp::v1::GetOccupancyMapRequest request;
+  request.set_session_id(session_id_);
+  request.set_format(static_cast<ipp::v1::OccupancyFormat>(5));
+  auto reader = stub_->GetOccupancyMap(&context, request);
+  ipp::v1::FileChunk chunk;
+  while (reader->Read(&chunk)) {
+  }
+  EXPECT_EQ(reader->Finish().error_code(), StatusCode::INVALID_ARGUMENT);
+
+  grpc::ClientContext stats_context;
+  ipp::v1::GetStatsRequest stats_request;
+  stats_request.set_session_id("s-unknown");
+  ipp::v1::SessionStats response;
+  EXPECT_EQ(stub_->GetStats(&stats_context, stats_request, &response).error_code(),
+            StatusCode::NOT_FOUND);
+}
+
+}  // namespace
+}  // namespace ipp::testing
