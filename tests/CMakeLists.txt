@@ -70,3 +70,8 @@ add_test(NAME interop.python_grpcio
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/python_client.py
           --server-binary $<TARGET_FILE:ipp-server> --stubs ${python_gen})
 set_tests_properties(interop.python_grpcio PROPERTIES LABELS integration TIMEOUT 60)
+
+# Benchmarks: figures as ratios against a baseline measured in the same run.
+add_executable(ipp-bench-map bench/map_bench.cpp)
+ipp_warnings(ipp-bench-map)
+target_link_libraries(ipp-bench-map PRIVATE ipp_test_support)

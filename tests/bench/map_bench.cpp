@@ -1,0 +1,92 @@
+// ipp-bench-map: per-frame cost of each map stage on the same synthetic
+// 640 x 480 frames, with OctoMap's discretized insertion of those frames as
+// the baseline measured in the same run.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <vector>
+
+#include "map/distance_field.h"
+#include "map/mesh_layer.h"
+#include "map/occupancy_layer.h"
+#include "map/tsdf_integrator.h"
+#include "support/analytic_scene.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double milliseconds(const std::function<void()>& work) {
+  const auto start = Clock::now();
+  work();
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  return values[values.size() / 2];
+}
+
+struct Result {
+  double tsdf_ms = 0;
+  double distance_field_ms = 0;
+  double mesh_ms = 0;
+  double octomap_ms = 0;
+  double bytes_per_voxel = 0;
+  std::size_t blocks = 0;
+};
+
+Result run(double voxel_size, const std::vector<ipp::map::DepthFrame>& frames) {
+  ipp::map::MapConfig config;
+  config.voxel_size_m = voxel_size;
+  ipp::map::TsdfLayer tsdf(config);
+  ipp::map::TsdfIntegrator integrator;
+  ipp::map::DistanceField field(tsdf, {.max_distance_m = 1.7, .unknown_is_obstacle = true});
+  ipp::map::MeshLayer mesh(tsdf);
+  ipp::map::OccupancyLayer octomap(voxel_size);
+  std::vector<double> tsdf_ms, field_ms, mesh_ms, octomap_ms;
+  for (const auto& frame : frames) {
+    ipp::map::IntegrationResult result;
+    tsdf_ms.push_back(milliseconds([&] { result = integrator.integrate(frame, tsdf); }));
+    field_ms.push_back(
+        milliseconds([&] { field.update(result.new_blocks, result.state_changes); }));
+    mesh.mark_changed(result.updated_blocks);
+    mesh_ms.push_back(milliseconds([&] { mesh.update(); }));
+    octomap_ms.push_back(milliseconds([&] { octomap.integrate(frame); }));
+  }
+  Result out;
+  out.tsdf_ms = median(tsdf_ms);
+  out.distance_field_ms = median(field_ms);
+  out.mesh_ms = median(mesh_ms);
+  out.octomap_ms = median(octomap_ms);
+  out.blocks = tsdf.block_count();
+  out.bytes_per_voxel =
+      static_cast<double>(tsdf.bytes()) / (tsdf.block_count() * ipp::map::kBlockVoxels);
+  return out;
+}
+
+}  // namespace
+
+int main() {
+  const auto scene = ipp::testing::room_scene();
+  const auto camera = ipp::testing::test_camera(640, 480);
+  std::vector<ipp::map::DepthFrame> frames;
+  for (const auto& pose : ipp::testing::room_viewpoints(24)) {
+    frames.push_back(scene.render(camera, pose));
+  }
+  std::printf("ipp-bench-map: %zu frames of 640x480, 5 m range, room scene; median per frame\n",
+              frames.size());
+  std::printf("%-8s %10s %12s %10s %12s %12s %8s %10s\n", "voxel_m", "tsdf_ms", "distance_ms",
+              "mesh_ms", "octomap_ms", "tsdf/octo", "blocks", "bytes/vox");
+  double ratio_at_10cm = 0.0;
+  for (const double voxel : {0.10, 0.05}) {
+    const Result r = run(voxel, frames);
+    const double ratio = r.tsdf_ms / r.octomap_ms;
+    if (voxel == 0.10) ratio_at_10cm = ratio;
+    std::printf("%-8.2f %10.2f %12.2f %10.2f %12.2f %12.3f %8zu %10.2f\n", voxel, r.tsdf_ms,
+                r.distance_field_ms, r.mesh_ms, r.octomap_ms, ratio, r.blocks, r.bytes_per_voxel);
+  }
+  std::printf("tsdf_over_octomap=%.3f\n", ratio_at_10cm);
+  return 0;
+}
