@@ -2,6 +2,7 @@ add_executable(ipp
   ipp_main.cpp
   connection.cpp
   health_command.cpp
+  map_commands.cpp
   output.cpp
   session_commands.cpp
 )

@@ -6,6 +6,7 @@
 
 #include "connection.h"
 #include "health_command.h"
+#include "map_commands.h"
 #include "session_commands.h"
 
 int main(int argc, char** argv) {
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
 
   ipp::client::add_health_command(app, options);
   ipp::client::add_session_commands(app, options);
+  ipp::client::add_map_commands(app, options);
 
   try {
     app.parse(argc, argv);

@@ -22,6 +22,7 @@ gtest_discover_tests(map_unit_tests PROPERTIES LABELS unit)
 add_executable(service_unit_tests
   unit/service/config_conversion_test.cpp
   unit/service/request_validation_test.cpp
+  unit/service/sequence_tracker_test.cpp
   unit/service/server_config_test.cpp
   unit/service/session_config_test.cpp
   unit/service/session_registry_test.cpp

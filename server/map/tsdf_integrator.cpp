@@ -55,16 +55,33 @@ Frustum make_frustum(const PinholeCamera& camera, double far) {
   return frustum;
 }
 
-// The point a pixel measured, in the camera frame; NaN when it has none.
-Eigen::Vector3f measured_point(const DepthFrame& frame, int u, int v) {
+// Unit-depth ray components of the pixel columns and rows.
+struct PixelRays {
+  std::vector<float> x;
+  std::vector<float> y;
+
+  explicit PixelRays(const PinholeCamera& camera) : x(camera.width), y(camera.height) {
+    for (int u = 0; u < camera.width; ++u) {
+      x[u] = static_cast<float>((u + 0.5 - camera.cx) / camera.fx);
+    }
+    for (int v = 0; v < camera.height; ++v) {
+      y[v] = static_cast<float>((v + 0.5 - camera.cy) / camera.fy);
+    }
+  }
+};
+
+// The point a pixel measured, in the camera frame; NaN when it has none or
+// lies outside the image.
+Eigen::Vector3f measured_point(const DepthFrame& frame, const PixelRays& rays, int u, int v) {
   const auto& camera = frame.camera;
+  if (u < 0 || v < 0 || u >= camera.width || v >= camera.height) {
+    return Eigen::Vector3f::Constant(NAN);
+  }
   const float depth = frame.depth_m[static_cast<std::size_t>(v) * camera.width + u];
   if (!(depth >= camera.min_range_m && depth <= camera.max_range_m)) {
     return Eigen::Vector3f::Constant(NAN);
   }
-  return Eigen::Vector3f(static_cast<float>((u + 0.5 - camera.cx) / camera.fx),
-                         static_cast<float>((v + 0.5 - camera.cy) / camera.fy), 1.0f) *
-         depth;
+  return {rays.x[u] * depth, rays.y[v] * depth, depth};
 }
 
 // The tangent along one image axis from the neighbours at +-kBaseline
@@ -90,25 +107,23 @@ std::optional<Eigen::Vector3f> tangent(const Eigen::Vector3f& centre, const Eige
 // a usable normal keep the plain planar difference (factor 1).
 std::vector<float> surface_distance_scale(const DepthFrame& frame) {
   const auto& camera = frame.camera;
+  const PixelRays rays(camera);
   std::vector<float> scale(frame.depth_m.size(), 1.0f);
 #pragma omp parallel for schedule(static)
   for (int v = 0; v < camera.height; ++v) {
     for (int u = 0; u < camera.width; ++u) {
-      const Eigen::Vector3f centre = measured_point(frame, u, v);
+      const Eigen::Vector3f centre = measured_point(frame, rays, u, v);
       if (std::isnan(centre.z())) continue;
-      const auto at = [&](int uu, int vv) {
-        if (uu < 0 || vv < 0 || uu >= camera.width || vv >= camera.height) {
-          return Eigen::Vector3f(Eigen::Vector3f::Constant(NAN));
-        }
-        return measured_point(frame, uu, vv);
-      };
-      const auto along_u = tangent(centre, at(u + kBaseline, v), at(u - kBaseline, v));
-      const auto along_v = tangent(centre, at(u, v + kBaseline), at(u, v - kBaseline));
-      if (!along_u || !along_v) continue;
+      const auto along_u = tangent(centre, measured_point(frame, rays, u + kBaseline, v),
+                                   measured_point(frame, rays, u - kBaseline, v));
+      if (!along_u) continue;
+      const auto along_v = tangent(centre, measured_point(frame, rays, u, v + kBaseline),
+                                   measured_point(frame, rays, u, v - kBaseline));
+      if (!along_v) continue;
       const Eigen::Vector3f normal = along_u->cross(*along_v);
       const float norm = normal.norm();
       if (!(norm > 0.0f)) continue;
-      const Eigen::Vector3f ray = centre / centre.z();
+      const Eigen::Vector3f ray(rays.x[u], rays.y[v], 1.0f);
       scale[static_cast<std::size_t>(v) * camera.width + u] =
           std::max(kMinScale, std::abs(ray.dot(normal)) / norm);
     }

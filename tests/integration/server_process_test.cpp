@@ -8,6 +8,9 @@
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "integration/child_process.h"
+#include "integration/sensor_frames.h"
+#include "ipp/v1/planner_service.grpc.pb.h"
+#include "support/analytic_scene.h"
 
 namespace ipp::testing {
 namespace {
@@ -95,6 +98,50 @@ TEST(ServerProcess, CliManagesSessions) {
 
   EXPECT_EQ(cli(server, {"session", "delete", id}).exit_code, 0);
   EXPECT_NE(cli(server, {"session", "list"}).out.find("no sessions"), std::string::npos);
+}
+
+TEST(ServerProcess, CliReadsTheMapBack) {
+  ServerProcess server;
+  const auto camera = test_camera();
+  const auto created = cli(server, {"session", "create", "--vehicle", "mapper", "--bounds",
+                                    "-6,-6,-1,6,6,4", "--image-size", "160,120", "--json"});
+  ASSERT_EQ(created.exit_code, 0) << created.err;
+  const std::string id = json_string_field(created.out, "session_id");
+  auto stub = ipp::v1::PlannerService::NewStub(
+      grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
+  const auto scene = room_scene();
+  uint64_t sequence = 0;
+  for (const auto& pose : room_viewpoints(6)) {
+    grpc::ClientContext context;
+    ipp::v1::FrameAck ack;
+    ASSERT_TRUE(stub->IntegrateFrame(&context,
+                                     sensor_frame(id, ++sequence, scene.render(camera, pose)), &ack)
+                    .ok());
+  }
+  const auto stats = cli(server, {"map", "stats", id});
+  EXPECT_EQ(stats.exit_code, 0) << stats.err;
+  EXPECT_NE(stats.out.find("6 integrated"), std::string::npos) << stats.out;
+  EXPECT_NE(stats.out.find("tsdf_integration"), std::string::npos);
+
+  const auto query = cli(server, {"map", "query", id, "--point", "0,0,2", "--point", "0,0,-0.05"});
+  EXPECT_EQ(query.exit_code, 0) << query.err;
+  EXPECT_NE(query.out.find("FREE"), std::string::npos) << query.out;
+  EXPECT_NE(query.out.find("OCCUPIED"), std::string::npos);
+
+  const std::string mesh_path = ::testing::TempDir() + "/ipp_cli_mesh.ply";
+  const auto mesh = cli(server, {"map", "mesh", id, "--out", mesh_path});
+  EXPECT_EQ(mesh.exit_code, 0) << mesh.err;
+  std::ifstream ply(mesh_path, std::ios::binary);
+  std::string magic;
+  std::getline(ply, magic);
+  EXPECT_EQ(magic, "ply");
+
+  const std::string bt_path = ::testing::TempDir() + "/ipp_cli_map.bt";
+  EXPECT_EQ(cli(server, {"map", "octomap", id, "--out", bt_path}).exit_code, 0);
+  std::ifstream bt(bt_path, std::ios::binary);
+  std::string bt_header;
+  std::getline(bt, bt_header);
+  EXPECT_NE(bt_header.find("# Octomap OcTree binary file"), std::string::npos) << bt_header;
 }
 
 TEST(ServerProcess, CliReportsServerErrorsAndExitsNonZero) {

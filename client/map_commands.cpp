@@ -1,0 +1,151 @@
+#include "map_commands.h"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <iostream>
+
+#include "ipp/v1/planner_service.grpc.pb.h"
+#include "output.h"
+
+namespace ipp::client {
+namespace {
+
+// Writes a streamed file to `path`; returns its size.
+template <typename Reader>
+std::size_t save_stream(Reader& reader, const std::string& path, const std::string& rpc) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw CommandError("cannot write " + path);
+  ipp::v1::FileChunk chunk;
+  std::size_t size = 0;
+  while (reader.Read(&chunk)) {
+    out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
+    size += chunk.data().size();
+  }
+  check_status(reader.Finish(), rpc);
+  if (!out) throw CommandError("writing " + path + " failed");
+  return size;
+}
+
+void report_file(const ClientOptions& options, const std::string& path, std::size_t bytes) {
+  std::cout << (options.json ? fmt::format("{{\"path\": \"{}\", \"bytes\": {}}}\n", path, bytes)
+                             : fmt::format("wrote {} ({} bytes)\n", path, bytes));
+}
+
+void add_stats(CLI::App& parent, const ClientOptions& options) {
+  auto* command = parent.add_subcommand("stats", "Frames, map size and stage timings");
+  auto id = std::make_shared<std::string>();
+  command->add_option("session_id", *id, "Session id")->required();
+  command->callback([&options, id] {
+    auto stub = ipp::v1::PlannerService::NewStub(open_channel(options));
+    ipp::v1::GetStatsRequest request;
+    request.set_session_id(*id);
+    ipp::v1::SessionStats stats;
+    const auto context = make_context(options);
+    check_status(stub->GetStats(context.get(), request, &stats), "GetStats");
+    if (options.json) {
+      std::cout << to_json(stats) << "\n";
+      return;
+    }
+    std::cout << fmt::format(
+        "frames   {} received, {} integrated, {} duplicate, {} rejected\n"
+        "map      {} blocks, {} voxels, {:.1f} MiB\n"
+        "tree     {} nodes\n",
+        stats.frames_received(), stats.frames_integrated(), stats.frames_duplicate(),
+        stats.frames_rejected(), stats.map_blocks(), stats.map_voxels(),
+        stats.map_bytes() / 1048576.0, stats.tree_size());
+    for (const auto& t : stats.timings()) {
+      std::cout << fmt::format("{:<24} {:>8} runs  mean {:8.2f} ms  max {:8.2f} ms\n", t.stage(),
+                               t.count(), t.mean_ms(), t.max_ms());
+    }
+  });
+}
+
+void add_query(CLI::App& parent, const ClientOptions& options) {
+  auto* command = parent.add_subcommand("query", "State, distance and weight at points");
+  auto id = std::make_shared<std::string>();
+  auto points = std::make_shared<std::vector<std::vector<double>>>();
+  command->add_option("session_id", *id, "Session id")->required();
+  command->add_option("--point", *points, "x,y,z in metres (repeatable)")
+      ->required()
+      ->expected(3)
+      ->delimiter(',')
+      ->allow_extra_args(false);
+  command->callback([&options, id, points] {
+    auto stub = ipp::v1::PlannerService::NewStub(open_channel(options));
+    ipp::v1::QueryMapRequest request;
+    request.set_session_id(*id);
+    for (const auto& p : *points) {
+      auto* point = request.add_points_m();
+      point->set_x(p[0]);
+      point->set_y(p[1]);
+      point->set_z(p[2]);
+    }
+    ipp::v1::QueryMapResponse response;
+    const auto context = make_context(options);
+    check_status(stub->QueryMap(context.get(), request, &response), "QueryMap");
+    if (options.json) {
+      std::cout << to_json(response) << "\n";
+      return;
+    }
+    for (int i = 0; i < response.samples_size(); ++i) {
+      const auto& s = response.samples(i);
+      const auto& p = request.points_m(i);
+      std::cout << fmt::format("[{:g}, {:g}, {:g}]  {:<8} distance {:+.3f} m{}  weight {:.4f}\n",
+                               p.x(), p.y(), p.z(), ipp::v1::VoxelState_Name(s.state()).substr(12),
+                               s.distance_m(), s.interpolated() ? "" : " (voxel)", s.weight());
+    }
+  });
+}
+
+void add_mesh(CLI::App& parent, const ClientOptions& options) {
+  auto* command = parent.add_subcommand("mesh", "Download the TSDF mesh as binary PLY");
+  auto id = std::make_shared<std::string>();
+  auto path = std::make_shared<std::string>("mesh.ply");
+  command->add_option("session_id", *id, "Session id")->required();
+  command->add_option("--out", *path, "Output file")->capture_default_str();
+  command->callback([&options, id, path] {
+    auto stub = ipp::v1::PlannerService::NewStub(open_channel(options));
+    ipp::v1::GetMeshRequest request;
+    request.set_session_id(*id);
+    request.set_format(ipp::v1::MESH_FORMAT_PLY_BINARY);
+    const auto context = make_context(options);
+    auto reader = stub->GetMesh(context.get(), request);
+    report_file(options, *path, save_stream(*reader, *path, "GetMesh"));
+  });
+}
+
+void add_octomap(CLI::App& parent, const ClientOptions& options) {
+  auto* command = parent.add_subcommand("octomap", "Download the OctoMap (.bt or .ot)");
+  auto id = std::make_shared<std::string>();
+  auto path = std::make_shared<std::string>("map.bt");
+  auto format = std::make_shared<std::string>("bt");
+  command->add_option("session_id", *id, "Session id")->required();
+  command->add_option("--out", *path, "Output file")->capture_default_str();
+  command->add_option("--format", *format, "bt (binary) or ot (full)")
+      ->check(CLI::IsMember({"bt", "ot"}))
+      ->capture_default_str();
+  command->callback([&options, id, path, format] {
+    auto stub = ipp::v1::PlannerService::NewStub(open_channel(options));
+    ipp::v1::GetOccupancyMapRequest request;
+    request.set_session_id(*id);
+    request.set_format(*format == "ot" ? ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_OT
+                                       : ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_BT);
+    const auto context = make_context(options);
+    auto reader = stub->GetOccupancyMap(context.get(), request);
+    report_file(options, *path, save_stream(*reader, *path, "GetOccupancyMap"));
+  });
+}
+
+}  // namespace
+
+void add_map_commands(CLI::App& app, const ClientOptions& options) {
+  auto* map = app.add_subcommand("map", "Read a session's map: stats, queries, mesh, OctoMap");
+  map->require_subcommand(1);
+  add_stats(*map, options);
+  add_query(*map, options);
+  add_mesh(*map, options);
+  add_octomap(*map, options);
+}
+
+}  // namespace ipp::client
