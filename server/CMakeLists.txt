@@ -14,9 +14,19 @@ target_include_directories(ipp_map PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ipp_map PUBLIC Eigen3::Eigen octomap OpenMP::OpenMP_CXX)
 
 # planning: the planner library on the map (no gRPC).
-add_library(ipp_planning INTERFACE)
-target_include_directories(ipp_planning INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ipp_planning INTERFACE ipp_map)
+add_library(ipp_planning STATIC
+  planning/gains/gain.cpp
+  planning/motion_model.cpp
+  planning/planner.cpp
+  planning/planning_tree.cpp
+  planning/spatial_index.cpp
+  planning/value_function.cpp
+  planning/viewpoint_evaluator.cpp
+  planning/visibility.cpp
+)
+ipp_warnings(ipp_planning)
+target_include_directories(ipp_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ipp_planning PUBLIC ipp_map)
 
 # service: gRPC services, sessions, validation and limits.
 file(GLOB preset_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/presets/*.yaml)

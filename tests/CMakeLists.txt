@@ -18,6 +18,17 @@ ipp_warnings(map_unit_tests)
 target_link_libraries(map_unit_tests PRIVATE ipp_test_support GTest::gtest_main)
 gtest_discover_tests(map_unit_tests PROPERTIES LABELS unit)
 
+# Unit tests of the planning library.
+add_executable(planning_unit_tests
+  unit/planning/motion_model_test.cpp
+  unit/planning/spatial_index_test.cpp
+  unit/planning/value_function_test.cpp
+  unit/planning/visibility_test.cpp
+)
+ipp_warnings(planning_unit_tests)
+target_link_libraries(planning_unit_tests PRIVATE ipp_planning ipp_test_support GTest::gtest_main)
+gtest_discover_tests(planning_unit_tests PROPERTIES LABELS unit)
+
 # Unit tests of the service library: validation, configuration, sessions.
 add_executable(service_unit_tests
   unit/service/config_conversion_test.cpp

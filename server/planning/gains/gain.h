@@ -1,0 +1,26 @@
+#pragma once
+
+#include <memory>
+
+#include "map/tsdf_layer.h"
+#include "planning/planner_config.h"
+
+namespace ipp::planning {
+
+// Information a viewpoint gains from one voxel it sees at `distance_m`; a
+// viewpoint's gain is the sum over its visible voxels (each counted once).
+class Gain {
+ public:
+  virtual ~Gain() = default;
+  virtual double voxel_gain(const map::TsdfLayer& tsdf, const map::VoxelIndex& voxel,
+                            const map::VoxelSample& sample, double distance_m) const = 0;
+};
+
+// Whether any of the six face neighbours of `voxel` is in `state`.
+bool has_neighbour_in_state(const map::TsdfLayer& tsdf, const map::VoxelIndex& voxel,
+                            map::VoxelState state);
+
+// `focal_length_px` is the real camera's, for the rays per voxel of g_rec.
+std::unique_ptr<Gain> make_gain(const PlannerConfig& config, double focal_length_px);
+
+}  // namespace ipp::planning

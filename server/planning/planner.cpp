@@ -1,0 +1,328 @@
+#include "planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace ipp::planning {
+namespace {
+
+// Extensions shorter than this add nothing worth a node.
+constexpr double kMinExtensionM = 0.1;
+constexpr double kScoreEpsilon = 1e-9;
+
+using Clock = std::chrono::steady_clock;
+
+}  // namespace
+
+Planner::Planner(const PlannerConfig& config, const map::TsdfLayer& tsdf,
+                 const map::DistanceField& distance_field, const PlanningSpace& space,
+                 uint64_t seed)
+    : config_(config),
+      tsdf_(tsdf),
+      distance_field_(distance_field),
+      space_(space),
+      motion_(config),
+      values_(config),
+      gain_(make_gain(config, space.focal_length_px)),
+      evaluator_(tsdf, *gain_, space.view, space.horizontal_fov_rad),
+      rng_(seed) {}
+
+void Planner::start(const Pose4& pose) {
+  tree_.reset(pose);
+  values_.update(tree_);
+}
+
+bool Planner::inside_bounds(const Eigen::Vector3d& p) const {
+  return (p.array() >= space_.bounds_min.array()).all() &&
+         (p.array() <= space_.bounds_max.array()).all();
+}
+
+bool Planner::point_is_free(const Eigen::Vector3d& p) const {
+  return inside_bounds(p) && distance_field_.distance(p) >= config_.collision_radius_m;
+}
+
+bool Planner::segment_is_free(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const {
+  const double length = (to - from).norm();
+  const int steps =
+      std::max(1, static_cast<int>(std::ceil(length / config_.collision_check_step_m)));
+  for (int i = 0; i <= steps; ++i) {
+    if (!point_is_free(from + (to - from) * (static_cast<double>(i) / steps))) return false;
+  }
+  return true;
+}
+
+Eigen::Vector3d Planner::sample_point() {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Eigen::Vector3d vehicle = tree_.node(tree_.root()).pose.position;
+  if (config_.local_sampling &&
+      tree_.index().count_within(vehicle, config_.local_sampling_radius_m) <
+          config_.local_sampling_count) {
+    ++counters_["local_samples"];
+    std::normal_distribution<double> normal;
+    const Eigen::Vector3d direction =
+        Eigen::Vector3d(normal(rng_), normal(rng_), normal(rng_)).normalized();
+    return vehicle + direction * config_.local_sampling_radius_m * std::cbrt(unit(rng_));
+  }
+  ++counters_["global_samples"];
+  const Eigen::Vector3d size = space_.bounds_max - space_.bounds_min;
+  return space_.bounds_min + size.cwiseProduct(Eigen::Vector3d(unit(rng_), unit(rng_), unit(rng_)));
+}
+
+NodeId Planner::best_parent(const Pose4& pose, double gain, NodeId exclude_subtree,
+                            double* cost) const {
+  NodeId best = kNoNode;
+  double best_score = -std::numeric_limits<double>::infinity();
+  for (const NodeId candidate : tree_.index().within(pose.position, config_.max_edge_length_m,
+                                                     config_.max_parent_candidates)) {
+    if (exclude_subtree != kNoNode && tree_.is_ancestor(exclude_subtree, candidate)) continue;
+    const TreeNode& parent = tree_.node(candidate);
+    if (!segment_is_free(parent.pose.position, pose.position)) continue;
+    const double edge_cost = config_.cost == CostKind::kExecutionTime
+                                 ? motion_.execution_time(parent.pose, pose)
+                                 : (pose.position - parent.pose.position).norm();
+    const double score = values_.extend(parent, gain, edge_cost).score;
+    if (score > best_score) {
+      best_score = score;
+      best = candidate;
+      *cost = edge_cost;
+    }
+  }
+  return best;
+}
+
+bool Planner::expand_once() {
+  if (tree_.size() >= config_.max_tree_nodes) return false;
+  const Eigen::Vector3d target = sample_point();
+  const NodeId nearest = *tree_.index().nearest(target);
+  const Eigen::Vector3d from = tree_.node(nearest).pose.position;
+  const Eigen::Vector3d offset = target - from;
+  const double length = std::min(offset.norm(), config_.max_edge_length_m);
+  if (length < kMinExtensionM) return false;
+  const Eigen::Vector3d direction = offset.normalized();
+  // Extend until the next step would come closer to non-traversable space
+  // than the collision radius.
+  double reach = 0.0;
+  for (double s = config_.collision_check_step_m; s <= length + 1e-9;
+       s += config_.collision_check_step_m) {
+    if (!point_is_free(from + direction * s)) break;
+    reach = s;
+  }
+  if (reach < kMinExtensionM) {
+    ++counters_["expansions_rejected"];
+    return false;
+  }
+  const Eigen::Vector3d end = from + direction * reach;
+  const ViewpointGain view = evaluator_.evaluate(end);
+  const Pose4 pose{end, view.yaw};
+  double cost = 0.0;
+  NodeId parent = nearest;
+  if (config_.rewiring) {
+    parent = best_parent(pose, view.gain, kNoNode, &cost);
+    if (parent == kNoNode) parent = nearest;
+  }
+  if (parent == nearest) {
+    cost = config_.cost == CostKind::kExecutionTime
+               ? motion_.execution_time(tree_.node(nearest).pose, pose)
+               : reach;
+  }
+  const NodeId id = tree_.add(parent, pose, view.gain, cost);
+  TreeNode& node = tree_.node(id);
+  const auto path = values_.extend(tree_.node(parent), view.gain, cost);
+  node.gain_sum = path.gain_sum;
+  node.cost_sum = path.cost_sum;
+  node.score = node.value = path.score;
+  for (NodeId n = parent; n != kNoNode; n = tree_.node(n).parent) {
+    tree_.node(n).value = std::max(tree_.node(n).value, node.value);
+  }
+  ++counters_["expansions"];
+  if (config_.rewiring) rewire_towards(id);
+  return true;
+}
+
+void Planner::rewire_towards(NodeId id) {
+  const TreeNode& hub = tree_.node(id);
+  bool changed = false;
+  for (const NodeId neighbour : tree_.index().within(hub.pose.position, config_.max_edge_length_m,
+                                                     config_.max_parent_candidates)) {
+    if (neighbour == tree_.root() || tree_.is_ancestor(neighbour, id)) continue;
+    TreeNode& n = tree_.node(neighbour);
+    if (n.parent == id) continue;
+    const double cost = config_.cost == CostKind::kExecutionTime
+                            ? motion_.execution_time(hub.pose, n.pose)
+                            : (n.pose.position - hub.pose.position).norm();
+    if (values_.extend(hub, n.gain, cost).score <= n.score + kScoreEpsilon) continue;
+    if (!segment_is_free(hub.pose.position, n.pose.position)) continue;
+    tree_.reparent(neighbour, id, cost);
+    ++counters_["rewires"];
+    changed = true;
+  }
+  if (changed) values_.update(tree_);
+}
+
+void Planner::rewire_all() {
+  for (const NodeId id : tree_.breadth_first()) {
+    if (id == tree_.root() || !tree_.contains(id)) continue;
+    TreeNode& n = tree_.node(id);
+    double cost = 0.0;
+    const NodeId parent = best_parent(n.pose, n.gain, id, &cost);
+    if (parent == kNoNode || parent == n.parent) continue;
+    if (values_.extend(tree_.node(parent), n.gain, cost).score <= n.score + kScoreEpsilon) continue;
+    tree_.reparent(id, parent, cost);
+    // Keep this node's score current for the nodes after it in the pass.
+    const auto path = values_.extend(tree_.node(parent), n.gain, cost);
+    n.gain_sum = path.gain_sum;
+    n.cost_sum = path.cost_sum;
+    n.score = path.score;
+    ++counters_["rewires"];
+  }
+}
+
+void Planner::refresh_gains() {
+  const Eigen::Vector3d vehicle = tree_.node(tree_.root()).pose.position;
+  for (const NodeId id : tree_.index().within(vehicle, config_.update_radius_m,
+                                              std::numeric_limits<std::size_t>::max())) {
+    TreeNode& n = tree_.node(id);
+    if (id == tree_.root() || n.gain <= 0.0) continue;
+    const ViewpointGain view = evaluator_.evaluate(n.pose.position);
+    n.gain = view.gain;
+    n.pose.yaw = view.yaw;
+    ++counters_["gain_refreshes"];
+  }
+}
+
+void Planner::drop_infeasible() {
+  // Only near the vehicle can the newest frames have changed the map.
+  const Eigen::Vector3d vehicle = tree_.node(tree_.root()).pose.position;
+  const double radius = config_.update_radius_m + config_.max_edge_length_m;
+  for (const NodeId id :
+       tree_.index().within(vehicle, radius, std::numeric_limits<std::size_t>::max())) {
+    if (id == tree_.root() || !tree_.contains(id)) continue;
+    TreeNode& n = tree_.node(id);
+    if (!point_is_free(n.pose.position)) {
+      tree_.remove_subtree(id);
+      ++counters_["infeasible_removed"];
+      continue;
+    }
+    if (segment_is_free(tree_.node(n.parent).pose.position, n.pose.position)) continue;
+    double cost = 0.0;
+    const NodeId parent = best_parent(n.pose, n.gain, id, &cost);
+    if (parent != kNoNode) {
+      tree_.reparent(id, parent, cost);
+      ++counters_["infeasible_rewired"];
+    } else {
+      tree_.remove_subtree(id);
+      ++counters_["infeasible_removed"];
+    }
+  }
+}
+
+void Planner::update() {
+  if (tree_.empty()) return;
+  const auto start = Clock::now();
+  {
+    map::ScopedStageTimer timer(timings_, "gain_refresh");
+    refresh_gains();
+  }
+  {
+    map::ScopedStageTimer timer(timings_, "feasibility_check");
+    drop_infeasible();
+  }
+  {
+    map::ScopedStageTimer timer(timings_, "value_pass");
+    values_.update(tree_);
+  }
+  if (config_.rewiring) {
+    map::ScopedStageTimer timer(timings_, "rewiring");
+    rewire_all();
+    values_.update(tree_);
+  }
+  timings_.record("update", std::chrono::duration<double>(Clock::now() - start).count());
+}
+
+int Planner::expand(int count) {
+  if (tree_.empty()) return 0;
+  map::ScopedStageTimer timer(timings_, "expansion");
+  int added = 0;
+  for (int i = 0; i < count; ++i) added += expand_once() ? 1 : 0;
+  return added;
+}
+
+int Planner::expand_for(std::chrono::nanoseconds budget) {
+  if (tree_.empty()) return 0;
+  map::ScopedStageTimer timer(timings_, "expansion");
+  const auto deadline = Clock::now() + budget;
+  int added = 0;
+  while (Clock::now() < deadline && tree_.size() < config_.max_tree_nodes) {
+    added += expand_once() ? 1 : 0;
+  }
+  return added;
+}
+
+Segment Planner::next() {
+  Segment segment;
+  if (tree_.empty()) return segment;
+  const TreeNode& root = tree_.node(tree_.root());
+  NodeId best = kNoNode;
+  for (const NodeId child : root.children) {
+    if (best == kNoNode || tree_.node(child).value > tree_.node(best).value) best = child;
+  }
+  if (best == kNoNode || tree_.node(best).value <= kScoreEpsilon) return backtrack();
+  const TreeNode& chosen = tree_.node(best);
+  segment.samples = motion_.sample(root.pose, chosen.pose, config_.trajectory_sample_period_s);
+  segment.reason = SegmentReason::kNormal;
+  segment.gain = chosen.gain;
+  segment.cost = chosen.cost;
+  segment.value = chosen.value;
+  segment.node = best;
+  flown_.push_back(root.pose);
+  if (config_.persistent_tree) {
+    tree_.make_root(best);
+  } else {
+    const Pose4 pose = chosen.pose;
+    tree_.reset(pose);
+    segment.node = tree_.root();
+  }
+  ++counters_["root_moves"];
+  values_.update(tree_);
+  return segment;
+}
+
+Segment Planner::backtrack() {
+  Segment segment;
+  const Pose4 here = tree_.node(tree_.root()).pose;
+  if (flown_.empty()) {
+    segment.reason = SegmentReason::kFinished;
+    segment.samples = motion_.sample(here, here, config_.trajectory_sample_period_s);
+    segment.node = tree_.root();
+    return segment;
+  }
+  const Pose4 back = flown_.back();
+  flown_.pop_back();
+  // Turn to face the way back, then fly it.
+  const Eigen::Vector3d way = back.position - here.position;
+  const double facing = way.head<2>().norm() > 1e-6 ? std::atan2(way.y(), way.x()) : here.yaw;
+  const Pose4 turned{here.position, facing};
+  const Pose4 target{back.position, facing};
+  segment.samples = motion_.sample(here, turned, config_.trajectory_sample_period_s);
+  const double offset = segment.samples.back().time_s;
+  auto flight = motion_.sample(turned, target, config_.trajectory_sample_period_s);
+  for (std::size_t i = 1; i < flight.size(); ++i) {
+    flight[i].time_s += offset;
+    segment.samples.push_back(flight[i]);
+  }
+  segment.reason = SegmentReason::kBacktracking;
+  segment.cost = motion_.execution_time(here, turned) + motion_.execution_time(turned, target);
+  const NodeId id = tree_.add(tree_.root(), target, 0.0, segment.cost);
+  if (config_.persistent_tree) {
+    tree_.make_root(id);
+  } else {
+    tree_.reset(target);
+  }
+  segment.node = tree_.root();
+  ++counters_["backtracks"];
+  values_.update(tree_);
+  return segment;
+}
+
+}  // namespace ipp::planning

@@ -1,0 +1,102 @@
+#pragma once
+
+#include <Eigen/Core>
+
+#include <chrono>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "gains/gain.h"
+#include "map/distance_field.h"
+#include "map/stage_timings.h"
+#include "motion_model.h"
+#include "planner_config.h"
+#include "planning_tree.h"
+#include "value_function.h"
+#include "viewpoint_evaluator.h"
+
+namespace ipp::planning {
+
+enum class SegmentReason { kNormal, kBacktracking, kFinished };
+
+struct Segment {
+  std::vector<TrajectorySample> samples;
+  SegmentReason reason = SegmentReason::kFinished;
+  double gain = 0.0;
+  double cost = 0.0;
+  double value = 0.0;
+  NodeId node = kNoNode;
+};
+
+// Where the planner may go and what it rewards.
+struct PlanningSpace {
+  Eigen::Vector3d bounds_min;
+  Eigen::Vector3d bounds_max;
+  ViewConfig view;  // carries the target region
+  double horizontal_fov_rad = 1.5707963267948966;
+  double focal_length_px = 320.0;
+};
+
+// The paper's planner (§III-IV): one RRT*-style tree of viewpoints that is
+// expanded, rewired and kept alive from step to step (or, for RH-NBVP,
+// discarded after every step). Reads the map it is given; the owner keeps
+// the map unchanged while a call runs.
+class Planner {
+ public:
+  Planner(const PlannerConfig& config, const map::TsdfLayer& tsdf,
+          const map::DistanceField& distance_field, const PlanningSpace& space, uint64_t seed);
+
+  bool started() const { return !tree_.empty(); }
+  // Roots the tree at the vehicle's pose (the first time).
+  void start(const Pose4& pose);
+
+  // Refreshes what the latest frames changed: gains near the vehicle,
+  // edges that became infeasible, values, then one rewiring pass.
+  void update();
+  // Adds up to `count` viewpoints (fewer when samples fail or the tree is
+  // full); returns how many were added.
+  int expand(int count);
+  int expand_for(std::chrono::nanoseconds budget);
+
+  // Hands out the next segment and moves the root to its end.
+  Segment next();
+
+  const PlanningTree& tree() const { return tree_; }
+  const std::map<std::string, uint64_t>& counters() const { return counters_; }
+  const map::StageTimings& timings() const { return timings_; }
+
+  // Whether the straight segment keeps the collision radius everywhere.
+  bool segment_is_free(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const;
+
+ private:
+  bool expand_once();
+  Eigen::Vector3d sample_point();
+  bool point_is_free(const Eigen::Vector3d& point) const;
+  bool inside_bounds(const Eigen::Vector3d& point) const;
+  // The best parent among the nodes near `pose` for a node of `gain`.
+  NodeId best_parent(const Pose4& pose, double gain, NodeId exclude_subtree, double* cost) const;
+  void rewire_towards(NodeId node);
+  void rewire_all();
+  void refresh_gains();
+  void drop_infeasible();
+  Segment backtrack();
+
+  PlannerConfig config_;
+  const map::TsdfLayer& tsdf_;
+  const map::DistanceField& distance_field_;
+  PlanningSpace space_;
+  MotionModel motion_;
+  ValueFunction values_;
+  std::unique_ptr<Gain> gain_;
+  ViewpointEvaluator evaluator_;
+  std::mt19937_64 rng_;
+  PlanningTree tree_;
+  std::vector<Pose4> flown_;  // poses the vehicle left, for back-tracking
+  std::map<std::string, uint64_t> counters_;
+  map::StageTimings timings_;
+};
+
+}  // namespace ipp::planning

@@ -1,0 +1,65 @@
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "motion_model.h"
+#include "spatial_index.h"
+
+namespace ipp::planning {
+
+inline constexpr NodeId kNoNode = std::numeric_limits<NodeId>::max();
+
+// A viewpoint reached by a straight segment from its parent.
+struct TreeNode {
+  NodeId id = kNoNode;
+  NodeId parent = kNoNode;
+  std::vector<NodeId> children;
+  Pose4 pose;
+  double gain = 0.0;  // of the viewpoint at the segment's end
+  double cost = 0.0;  // of the segment from the parent
+  // Along the path from the root, filled by the value pass.
+  double gain_sum = 0.0;
+  double cost_sum = 0.0;
+  double score = 0.0;
+  // Best score in the subtree (the node's value for choosing a branch).
+  double value = 0.0;
+  bool alive = false;
+};
+
+// The planning tree: nodes with parent and children links and a spatial
+// index over their positions. Node ids only grow, so they stay valid for
+// clients across steps.
+class PlanningTree {
+ public:
+  NodeId reset(const Pose4& root_pose);  // discards everything
+  NodeId add(NodeId parent, const Pose4& pose, double gain, double cost);
+  void reparent(NodeId node, NodeId new_parent, double cost);
+  // Makes `node` the root; the old root's other branches stay attached.
+  void make_root(NodeId node);
+  void remove_subtree(NodeId node);
+
+  bool empty() const { return root_ == kNoNode; }
+  NodeId root() const { return root_; }
+  const TreeNode& node(NodeId id) const { return nodes_[id - first_id_]; }
+  TreeNode& node(NodeId id) { return nodes_[id - first_id_]; }
+  bool contains(NodeId id) const;
+  std::size_t size() const { return index_.size(); }
+  const SpatialIndex& index() const { return index_; }
+
+  // True when `ancestor` lies on the path from the root to `node` (or is it).
+  bool is_ancestor(NodeId ancestor, NodeId node) const;
+  // The root first, then level by level.
+  std::vector<NodeId> breadth_first() const;
+
+ private:
+  void detach(NodeId node);
+
+  std::vector<TreeNode> nodes_;  // by id - first_id_
+  NodeId first_id_ = 1;
+  NodeId root_ = kNoNode;
+  SpatialIndex index_;
+};
+
+}  // namespace ipp::planning

@@ -1,0 +1,44 @@
+#include "viewpoint_evaluator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace ipp::planning {
+
+ViewpointEvaluator::ViewpointEvaluator(const map::TsdfLayer& tsdf, const Gain& gain,
+                                       const ViewConfig& view, double horizontal_fov_rad,
+                                       CastMode mode)
+    : tsdf_(tsdf),
+      gain_(gain),
+      caster_(tsdf, view),
+      mode_(mode),
+      sections_(view.yaw_sections),
+      window_(std::clamp(static_cast<int>(std::lround(
+                             horizontal_fov_rad / (2.0 * std::numbers::pi / view.yaw_sections))),
+                         1, view.yaw_sections)) {}
+
+ViewpointGain ViewpointEvaluator::evaluate(const Eigen::Vector3d& position) const {
+  const auto visible = caster_.cast(position, mode_);
+  std::vector<double> section_gain(sections_, 0.0);
+  for (int s = 0; s < sections_; ++s) {
+    for (const auto& voxel : visible[s]) {
+      section_gain[s] +=
+          gain_.voxel_gain(tsdf_, voxel.index, tsdf_.voxel(voxel.index), voxel.distance_m);
+    }
+  }
+  const double width = 2.0 * std::numbers::pi / sections_;
+  ViewpointGain best{-1.0, 0.0};
+  for (int first = 0; first < sections_; ++first) {
+    double total = 0.0;
+    for (int k = 0; k < window_; ++k) total += section_gain[(first + k) % sections_];
+    if (total > best.gain) {
+      double yaw = (first + window_ / 2.0) * width;
+      if (yaw > std::numbers::pi) yaw -= 2.0 * std::numbers::pi;
+      best = {total, yaw};
+    }
+  }
+  return best;
+}
+
+}  // namespace ipp::planning

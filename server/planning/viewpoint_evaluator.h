@@ -1,0 +1,34 @@
+#pragma once
+
+#include "gains/gain.h"
+#include "visibility.h"
+
+namespace ipp::planning {
+
+struct ViewpointGain {
+  double gain = 0.0;
+  double yaw = 0.0;
+};
+
+// The gain of a viewpoint at its best yaw: voxels are cast once over the full
+// circle and summed per yaw section; the camera's horizontal field of view
+// spans several neighbouring sections, and the best such window is chosen
+// greedily (yaw optimisation, as in the paper).
+class ViewpointEvaluator {
+ public:
+  ViewpointEvaluator(const map::TsdfLayer& tsdf, const Gain& gain, const ViewConfig& view,
+                     double horizontal_fov_rad, CastMode mode = CastMode::kIterative);
+
+  ViewpointGain evaluate(const Eigen::Vector3d& position) const;
+  const VisibilityCaster& caster() const { return caster_; }
+
+ private:
+  const map::TsdfLayer& tsdf_;
+  const Gain& gain_;
+  VisibilityCaster caster_;
+  CastMode mode_;
+  int sections_;
+  int window_;
+};
+
+}  // namespace ipp::planning

@@ -1,0 +1,66 @@
+#include "planning/spatial_index.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <random>
+
+namespace ipp::planning {
+namespace {
+
+TEST(SpatialIndex, AgreesWithBruteForceWhileNodesComeAndGo) {
+  SpatialIndex index;
+  std::map<NodeId, Eigen::Vector3d> reference;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> coordinate(-10, 10);
+  NodeId next = 1;
+  for (int round = 0; round < 3000; ++round) {
+    if (reference.empty() || rng() % 3 != 0) {
+      const Eigen::Vector3d p(coordinate(rng), coordinate(rng), coordinate(rng) / 4);
+      index.insert(next, p);
+      reference[next++] = p;
+    } else {
+      auto it = reference.begin();
+      std::advance(it, rng() % reference.size());
+      index.remove(it->first);
+      reference.erase(it);
+    }
+    if (round % 100 != 0) continue;
+    ASSERT_EQ(index.size(), reference.size());
+    const Eigen::Vector3d query(coordinate(rng), coordinate(rng), 0.0);
+    NodeId nearest = 0;
+    double best = 1e18;
+    std::vector<std::pair<double, NodeId>> close;
+    for (const auto& [id, p] : reference) {
+      const double d = (p - query).squaredNorm();
+      if (d < best) {
+        best = d;
+        nearest = id;
+      }
+      if (d <= 9.0) close.emplace_back(d, id);
+    }
+    EXPECT_EQ(index.nearest(query), nearest);
+    std::sort(close.begin(), close.end());
+    const auto found = index.within(query, 3.0, 1000);
+    ASSERT_EQ(found.size(), close.size());
+    for (std::size_t i = 0; i < found.size(); ++i) EXPECT_EQ(found[i], close[i].second);
+    EXPECT_EQ(index.within(query, 3.0, 5).size(), std::min<std::size_t>(5, close.size()));
+    EXPECT_EQ(index.count_within(query, 3.0), close.size());
+  }
+}
+
+TEST(SpatialIndex, MovingANodeReplacesItsPosition) {
+  SpatialIndex index;
+  index.insert(1, {0, 0, 0});
+  index.insert(2, {5, 0, 0});
+  index.insert(1, {10, 0, 0});
+  EXPECT_EQ(index.size(), 2u);
+  EXPECT_EQ(index.nearest({9, 0, 0}), 1u);
+  EXPECT_EQ(index.nearest({1, 0, 0}), 2u);
+  index.clear();
+  EXPECT_FALSE(index.nearest({0, 0, 0}).has_value());
+}
+
+}  // namespace
+}  // namespace ipp::planning

@@ -1,0 +1,178 @@
+#include "planning/visibility.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "map/tsdf_integrator.h"
+#include "planning/gains/reconstruction_gain.h"
+#include "planning/gains/surface_frontier_gain.h"
+#include "planning/gains/unknown_volume_gain.h"
+#include "planning/gains/voxel_confidence_gain.h"
+#include "planning/viewpoint_evaluator.h"
+#include "support/analytic_scene.h"
+
+namespace ipp::planning {
+namespace {
+
+std::set<std::tuple<int, int, int>> as_set(const std::vector<std::vector<VisibleVoxel>>& sections,
+                                           std::size_t* total = nullptr) {
+  std::set<std::tuple<int, int, int>> out;
+  std::size_t count = 0;
+  for (const auto& section : sections) {
+    for (const auto& v : section) {
+      out.emplace(v.index.x(), v.index.y(), v.index.z());
+      ++count;
+    }
+  }
+  if (total) *total = count;
+  return out;
+}
+
+map::TsdfLayer room_map(int views) {
+  map::TsdfLayer layer(map::MapConfig{});
+  const auto scene = testing::room_scene();
+  for (const auto& pose : testing::room_viewpoints(views)) {
+    map::TsdfIntegrator().integrate(scene.render(testing::test_camera(), pose), layer);
+  }
+  return layer;
+}
+
+TEST(Visibility, IterativeCastingFindsWhatDenseCastingFinds) {
+  const auto layer = room_map(12);
+  ViewConfig view;
+  view.subsampling = 1.0;  // every voxel at full range gets a ray
+  const VisibilityCaster caster(layer, view);
+  for (const Eigen::Vector3d& viewpoint :
+       {Eigen::Vector3d(0, 0, 1.5), Eigen::Vector3d(-3, 2, 1.0), Eigen::Vector3d(3, -3, 2.0)}) {
+    std::size_t dense_steps = 0;
+    std::size_t iterative_steps = 0;
+    const auto dense = as_set(caster.cast(viewpoint, CastMode::kDense, &dense_steps));
+    const auto iterative = as_set(caster.cast(viewpoint, CastMode::kIterative, &iterative_steps));
+    std::size_t found = 0;
+    for (const auto& voxel : dense) found += iterative.contains(voxel);
+    EXPECT_GE(static_cast<double>(found) / dense.size(), 0.99) << viewpoint.transpose();
+    EXPECT_LT(iterative_steps * 3, dense_steps * 2) << "iterative casting visits far fewer voxels";
+  }
+}
+
+TEST(Visibility, EachVoxelOnceAndRaysStopAtSurfaces) {
+  const auto layer = room_map(12);
+  const VisibilityCaster caster(layer, ViewConfig{});
+  std::size_t total = 0;
+  const auto unique = as_set(caster.cast({0, 0, 1.5}, CastMode::kIterative), &total);
+  EXPECT_EQ(unique.size(), total) << "no voxel counted twice";
+
+  // A wall observed head-on: no ray gets past its first occupied voxel
+  // (unknown space, by contrast, is looked through).
+  map::TsdfLayer wall(map::MapConfig{});
+  testing::AnalyticScene scene;
+  scene.add(testing::make_box({2.0, -6, -6}, {3.0, 6, 6}));
+  map::TsdfIntegrator().integrate(
+      scene.render(testing::test_camera(), testing::look_at({0, 0, 0}, {1, 0, 0})), wall);
+  ViewConfig view;
+  view.target_min = {-10, -1, -1};
+  view.target_max = {10, 1, 1};
+  for (const auto& [x, y, z] :
+       as_set(VisibilityCaster(wall, view).cast({0, 0, 0}, CastMode::kIterative))) {
+    EXPECT_LT(wall.grid().centre_of({x, y, z}).x(), 2.0) << x << " " << y << " " << z;
+  }
+}
+
+TEST(Visibility, OnlyTheTargetRegionCounts) {
+  const map::TsdfLayer empty(map::MapConfig{});
+  ViewConfig view;
+  view.target_min = {0, -10, -10};
+  view.target_max = {10, 10, 10};
+  const auto sections = VisibilityCaster(empty, view).cast({-0.05, 0, 0}, CastMode::kIterative);
+  for (const auto& section : sections) {
+    for (const auto& v : section) EXPECT_GE(v.index.x(), 0);
+  }
+}
+
+TEST(Gains, UnknownVolumeCountsHandCountedVoxels) {
+  // All unknown: a viewpoint sees the full cylinder-like volume; with the
+  // target cut down to a 1 m box in front, only its voxels count.
+  const map::TsdfLayer empty(map::MapConfig{});
+  ViewConfig view;
+  view.subsampling = 1.0;
+  view.target_min = {1.0, -0.5, -0.5};
+  view.target_max = {2.0, 0.5, 0.5};
+  const UnknownVolumeGain gain;
+  const ViewpointEvaluator evaluator(empty, gain, view, 90.0 * 3.14159265 / 180.0);
+  const auto best = evaluator.evaluate({0.05, 0.05, 0.05});
+  // Voxel centres with x in [1.05, 1.95] and y, z in [-0.45, 0.45]: 10^3.
+  EXPECT_DOUBLE_EQ(best.gain, 1000.0);
+  EXPECT_LT(std::abs(best.yaw), 0.8) << "faces the target at +x";
+}
+
+TEST(Gains, BestYawFacesTheUnknownSide) {
+  // Observe the half-space x < 0 from the origin; the unknown side is +x.
+  map::TsdfLayer layer(map::MapConfig{});
+  testing::AnalyticScene scene;
+  scene.add(testing::make_box({-4.5, -10, -10}, {-4.0, 10, 10}));
+  for (const double yaw : {2.4, 3.14159, -2.4}) {
+    const Eigen::Vector3d forward(std::cos(yaw), std::sin(yaw), 0.0);
+    map::TsdfIntegrator().integrate(
+        scene.render(testing::test_camera(), testing::look_at({0, 0, 0}, forward)), layer);
+  }
+  const UnknownVolumeGain gain;
+  const ViewpointEvaluator evaluator(layer, gain, ViewConfig{}, 1.5707963);
+  const auto best = evaluator.evaluate({0, 0, 0});
+  EXPECT_LT(std::abs(best.yaw), 1.0) << "yaw " << best.yaw;
+  EXPECT_GT(best.gain, 0.0);
+}
+
+TEST(Gains, VoxelKindsCountAsTheirDefinitionsSay) {
+  // A wall observed once from 2 m: its surface voxels have weight 1/4.
+  map::TsdfLayer layer(map::MapConfig{});
+  testing::AnalyticScene scene;
+  scene.add(testing::make_box({2.0, -5, -5}, {3.0, 5, 5}));
+  map::TsdfIntegrator().integrate(
+      scene.render(testing::test_camera(), testing::look_at({0, 0, 0}, {1, 0, 0})), layer);
+  const map::VoxelIndex surface = layer.grid().voxel_of({2.05, 0.05, 0.05});
+  const map::VoxelIndex front = layer.grid().voxel_of({1.95, 0.05, 0.05});
+  const map::VoxelIndex unknown = layer.grid().voxel_of({2.55, 0.05, 0.05});
+  const map::VoxelIndex beside_surface = layer.grid().voxel_of({2.35, 0.05, 0.05});
+  ASSERT_EQ(layer.voxel(surface).state, map::VoxelState::kOccupied);
+  ASSERT_EQ(layer.voxel(front).state, map::VoxelState::kOccupied);  // within a voxel of it
+  ASSERT_EQ(layer.voxel(unknown).state, map::VoxelState::kUnknown);
+
+  EXPECT_EQ(UnknownVolumeGain().voxel_gain(layer, unknown, layer.voxel(unknown), 2.5), 1.0);
+  EXPECT_EQ(UnknownVolumeGain().voxel_gain(layer, surface, layer.voxel(surface), 2.0), 0.0);
+
+  const double w = layer.voxel(surface).weight;
+  const VoxelConfidenceGain confidence(0.4);
+  EXPECT_NEAR(confidence.voxel_gain(layer, surface, layer.voxel(surface), 2.0), 1.0 - w / 0.4,
+              1e-6);
+  EXPECT_EQ(confidence.voxel_gain(layer, unknown, layer.voxel(unknown), 2.5), 1.0);
+
+  const ReconstructionGain reconstruction(0.01, 80.0);
+  const double eta = reconstruction.impact_factor(w, 2.0, 0.1);
+  EXPECT_NEAR(eta, 1.0 / (1.0 + 4.0 * w / (0.1 * 80.0 / 2.0 * 0.1 * 80.0 / 2.0)), 1e-9);
+  EXPECT_NEAR(reconstruction.voxel_gain(layer, surface, layer.voxel(surface), 2.0),
+              (eta - 0.01) / 0.99, 1e-9);
+  const bool beside = layer.voxel(beside_surface).state == map::VoxelState::kUnknown;
+  const map::VoxelIndex deep = layer.grid().voxel_of({2.85, 0.05, 0.05});
+  EXPECT_EQ(reconstruction.voxel_gain(layer, deep, layer.voxel(deep), 2.8), 0.0)
+      << "unknown voxels away from any surface do not count";
+  if (beside) {
+    EXPECT_EQ(
+        SurfaceFrontierGain().voxel_gain(layer, beside_surface, layer.voxel(beside_surface), 2.3),
+        0.0);
+  }
+  // A surface voxel next to unknown space is a surface frontier.
+  map::VoxelIndex frontier = surface;
+  for (int dx = 0; dx < 4; ++dx) {
+    const map::VoxelIndex v = surface + map::VoxelIndex(dx, 0, 0);
+    if (layer.voxel(v).state == map::VoxelState::kOccupied &&
+        layer.voxel(v + map::VoxelIndex(1, 0, 0)).state == map::VoxelState::kUnknown) {
+      frontier = v;
+    }
+  }
+  EXPECT_EQ(SurfaceFrontierGain().voxel_gain(layer, frontier, layer.voxel(frontier), 2.0), 1.0);
+  EXPECT_EQ(SurfaceFrontierGain().voxel_gain(layer, unknown, layer.voxel(unknown), 2.5), 0.0);
+}
+
+}  // namespace
+}  // namespace ipp::planning
