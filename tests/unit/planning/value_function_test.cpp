@@ -1,4 +1,5 @@
 #include "planning/value_function.h"
+#include "support/tree_checks.h"
 
 #include <gtest/gtest.h>
 
@@ -21,22 +22,6 @@ void fill_random(PlanningTree& tree, unsigned seed, int size) {
   }
 }
 
-// v_GN by its definition: the best sum(g) / sum(c) of any node in the subtree.
-double brute_force_gn(const PlanningTree& tree, NodeId id) {
-  double best = 0.0;
-  for (const NodeId other : tree.breadth_first()) {
-    if (!tree.is_ancestor(id, other)) continue;
-    double g = 0.0;
-    double c = 0.0;
-    for (NodeId n = other; n != tree.root(); n = tree.node(n).parent) {
-      g += tree.node(n).gain;
-      c += tree.node(n).cost;
-    }
-    best = std::max(best, c > 0 ? g / c : 0.0);
-  }
-  return best;
-}
-
 TEST(ValueFunction, GlobalNormalisationMatchesItsDefinition) {
   PlannerConfig config;
   config.value = ValueKind::kGlobalNormalization;
@@ -44,7 +29,7 @@ TEST(ValueFunction, GlobalNormalisationMatchesItsDefinition) {
   fill_random(tree, 3, 300);
   ValueFunction(config).update(tree);
   for (const NodeId id : tree.breadth_first()) {
-    EXPECT_NEAR(tree.node(id).value, brute_force_gn(tree, id), 1e-9) << id;
+    EXPECT_NEAR(tree.node(id).value, testing::brute_force_gn(tree, id), 1e-9) << id;
   }
 }
 
@@ -74,16 +59,9 @@ TEST(PlanningTree, MakeRootKeepsEveryNodeAndReversesThePath) {
   for (int i = 0; i < 50; ++i) {
     const auto order = tree.breadth_first();
     tree.make_root(order[rng() % order.size()]);
-    const auto after = tree.breadth_first();
-    ASSERT_EQ(after.size(), before) << "every node stays reachable from the root";
-    std::set<NodeId> unique(after.begin(), after.end());
-    ASSERT_EQ(unique.size(), before) << "no node is reached twice: no cycles";
+    EXPECT_EQ(tree.size(), before);
+    testing::expect_valid_tree(tree);
     EXPECT_EQ(tree.node(tree.root()).gain, 0.0);
-    for (const NodeId id : after) {
-      if (id == tree.root()) continue;
-      const auto& siblings = tree.node(tree.node(id).parent).children;
-      EXPECT_EQ(std::count(siblings.begin(), siblings.end(), id), 1);
-    }
   }
 }
 

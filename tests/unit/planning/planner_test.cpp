@@ -1,0 +1,160 @@
+#include "planning/planner.h"
+
+#include <gtest/gtest.h>
+
+#include "map/volumetric_map.h"
+#include "support/analytic_scene.h"
+#include "support/tree_checks.h"
+
+namespace ipp::planning {
+namespace {
+
+// A 10 x 10 x 3 m room with a box and a sphere, mapped by the frames the
+// vehicle's camera sees while it flies what the planner hands out.
+class ClosedLoop {
+ public:
+  explicit ClosedLoop(PlannerConfig config, uint64_t seed = 1)
+      : config_(config),
+        map_(map::MapConfig{}, {.max_distance_m = config.collision_radius_m + 0.5,
+                                .unknown_is_obstacle = true}),
+        planner_(config, map_.tsdf(), map_.distance_field(), space(), seed) {
+    map_.distance_field().add_clearing_sphere(pose_.position, config.clearing_radius_m);
+    sense();
+    planner_.start(pose_);
+  }
+
+  static PlanningSpace space() {
+    PlanningSpace space;
+    space.bounds_min = {-5, -5, 0};
+    space.bounds_max = {5, 5, 3};
+    space.view.target_min = space.bounds_min;
+    space.view.target_max = space.bounds_max;
+    space.focal_length_px = testing::test_camera().fx;
+    return space;
+  }
+
+  Segment step(int expansions) {
+    planner_.update();
+    planner_.expand(expansions);
+    const Segment segment = planner_.next();
+    // A frame every fifth sample (half a second of flight) and at the end.
+    for (std::size_t i = 0; i < segment.samples.size(); ++i) {
+      pose_ = {segment.samples[i].position, segment.samples[i].yaw};
+      if (i % 5 == 4 || i + 1 == segment.samples.size()) sense();
+    }
+    return segment;
+  }
+
+  std::size_t observed_voxels() const {
+    std::size_t count = 0;
+    for (const auto& index : map_.tsdf().block_indices()) {
+      const auto* block = map_.tsdf().block(index);
+      for (int i = 0; i < map::kBlockVoxels; ++i) count += block->weight(i) > 1e-4f;
+    }
+    return count;
+  }
+
+  const Planner& planner() const { return planner_; }
+  const testing::AnalyticScene& scene() const { return scene_; }
+
+ private:
+  void sense() {
+    const Eigen::Isometry3d camera = testing::look_at(
+        pose_.position, pose_.position + Eigen::Vector3d(std::cos(pose_.yaw), std::sin(pose_.yaw), 0));
+    map_.integrate(scene_.render(testing::test_camera(), camera));
+  }
+
+  PlannerConfig config_;
+  testing::AnalyticScene scene_ = testing::room_scene();
+  map::VolumetricMap map_;
+  Planner planner_;
+  Pose4 pose_{{-1.0, -2.5, 1.5}, 0.0};
+};
+
+PlannerConfig small_vehicle() {
+  PlannerConfig config;
+  config.gain = GainKind::kUnknownVolume;
+  config.collision_radius_m = 0.4;
+  config.clearing_radius_m = 1.0;
+  return config;
+}
+
+TEST(Planner, ClosedLoopExploresAndNeverFliesThroughObstacles) {
+  ClosedLoop loop(small_vehicle());
+  std::size_t observed = loop.observed_voxels();
+  const std::size_t start = observed;
+  int normal_steps = 0;
+  for (int step = 0; step < 12; ++step) {
+    const Segment segment = loop.step(40);
+    ASSERT_FALSE(segment.samples.empty());
+    for (const auto& sample : segment.samples) {
+      EXPECT_FALSE(loop.scene().inside_solid(sample.position)) << sample.position.transpose();
+      EXPECT_GT(loop.scene().surface_distance(sample.position), 0.4 - 0.1)
+          << "segment " << step << " passes " << sample.position.transpose();
+    }
+    normal_steps += segment.reason == SegmentReason::kNormal;
+    const std::size_t now = loop.observed_voxels();
+    EXPECT_GE(now, observed);
+    observed = now;
+    testing::expect_valid_tree(loop.planner().tree());
+  }
+  EXPECT_GT(normal_steps, 8);
+  EXPECT_GT(observed, start * 2) << "the map grew step after step";
+  EXPECT_GT(loop.planner().counters().at("expansions"), 100u);
+  EXPECT_GT(loop.planner().counters().at("rewires"), 0u);
+}
+
+TEST(Planner, ValuesStayTheGlobalNormalisationOfTheTree) {
+  ClosedLoop loop(small_vehicle());
+  for (int step = 0; step < 4; ++step) {
+    loop.step(30);
+    const auto& tree = loop.planner().tree();
+    for (const NodeId id : tree.breadth_first()) {
+      EXPECT_NEAR(tree.node(id).value, testing::brute_force_gn(tree, id), 1e-9);
+    }
+  }
+}
+
+TEST(Planner, SameSeedSameRun) {
+  std::vector<Eigen::Vector3d> first;
+  std::vector<Eigen::Vector3d> second;
+  for (auto* run : {&first, &second}) {
+    ClosedLoop loop(small_vehicle(), 42);
+    for (int step = 0; step < 5; ++step) run->push_back(loop.step(25).samples.back().position);
+  }
+  ASSERT_EQ(first.size(), second.size());
+  for (std::size_t i = 0; i < first.size(); ++i) EXPECT_EQ(first[i], second[i]) << i;
+}
+
+TEST(Planner, BaselineDiscardsTheTreeEveryStep) {
+  PlannerConfig config = small_vehicle();
+  config.persistent_tree = false;
+  config.local_sampling = false;
+  config.rewiring = false;
+  config.value = ValueKind::kExponential;
+  ClosedLoop loop(config);
+  for (int step = 0; step < 3; ++step) {
+    loop.step(30);
+    EXPECT_EQ(loop.planner().tree().size(), 1u) << "only the new root survives a step";
+  }
+  EXPECT_EQ(loop.planner().counters().count("rewires"), 0u);
+}
+
+TEST(Planner, NothingLeftToGainFinishes) {
+  // Everything inside a tiny target is already seen: back-track, then finish.
+  PlannerConfig config = small_vehicle();
+  map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
+  PlanningSpace space = ClosedLoop::space();
+  space.view.target_min = {100, 100, 100};
+  space.view.target_max = {101, 101, 101};
+  map.distance_field().add_clearing_sphere({0, 0, 1.5}, 1.5);
+  Planner planner(config, map.tsdf(), map.distance_field(), space, 3);
+  planner.start({{0, 0, 1.5}, 0.0});
+  planner.expand(20);
+  const Segment segment = planner.next();
+  EXPECT_EQ(segment.reason, SegmentReason::kFinished);
+  EXPECT_EQ(segment.samples.size(), 1u);
+}
+
+}  // namespace
+}  // namespace ipp::planning
