@@ -46,6 +46,7 @@ add_library(ipp_service STATIC
   service/frame_conversion.cpp
   service/planner_server.cpp
   service/planner_service.cpp
+  service/planning_space.cpp
   service/presets.cpp
   service/request_validation.cpp
   service/sequence_tracker.cpp

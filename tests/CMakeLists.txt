@@ -49,6 +49,7 @@ gtest_discover_tests(service_unit_tests PROPERTIES LABELS unit)
 add_executable(service_integration_tests
   integration/child_process.cpp
   integration/map_service_test.cpp
+  integration/planner_rpc_test.cpp
   integration/planner_service_test.cpp
   integration/sensor_frames.cpp
   integration/server_process_test.cpp

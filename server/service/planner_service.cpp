@@ -29,11 +29,6 @@ grpc::Status serve(const char* rpc, Body&& body) {
   }
 }
 
-grpc::Status not_yet(const char* rpc, const char* engine) {
-  return {grpc::StatusCode::UNIMPLEMENTED,
-          std::string(rpc) + " is not implemented yet: it needs the " + engine + ", still to come"};
-}
-
 double unix_now_s() {
   using namespace std::chrono;
   return duration<double>(system_clock::now().time_since_epoch()).count();
@@ -145,14 +140,17 @@ grpc::Status PlannerService::StreamFrames(
 }
 
 grpc::Status PlannerService::NextTrajectory(grpc::ServerContext*,
-                                            const ipp::v1::NextTrajectoryRequest*,
-                                            ipp::v1::NextTrajectoryResponse*) {
-  return not_yet("NextTrajectory", "planner engine");
+                                            const ipp::v1::NextTrajectoryRequest* request,
+                                            ipp::v1::NextTrajectoryResponse* response) {
+  return serve("NextTrajectory", [&] {
+    reject_while_draining("NextTrajectory");
+    *response = session_for(request->session_id())->next_trajectory(*request);
+  });
 }
 
-grpc::Status PlannerService::GetTree(grpc::ServerContext*, const ipp::v1::GetTreeRequest*,
-                                     ipp::v1::GetTreeResponse*) {
-  return not_yet("GetTree", "planner engine");
+grpc::Status PlannerService::GetTree(grpc::ServerContext*, const ipp::v1::GetTreeRequest* request,
+                                     ipp::v1::GetTreeResponse* response) {
+  return serve("GetTree", [&] { *response = session_for(request->session_id())->tree(); });
 }
 
 grpc::Status PlannerService::QueryMap(grpc::ServerContext*, const ipp::v1::QueryMapRequest* request,

@@ -91,6 +91,8 @@ ServerConfig parse_server_config(const std::string& yaml_text) {
       {"max_camera_range_m", positive_length(limits.max_camera_range_m)},
       {"max_pending_frames", positive_count(limits.max_pending_frames)},
       {"file_chunk_bytes", positive_count(limits.file_chunk_bytes)},
+      {"max_budget_expansions", positive_count(limits.max_budget_expansions)},
+      {"max_budget_cpu_ms", positive_length(limits.max_budget_cpu_ms)},
   };
   const std::map<std::string, Reader> readers = {
       {"listen",

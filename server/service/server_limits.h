@@ -17,6 +17,9 @@ struct ServerLimits {
   // Frames of one session waiting for its map at once (unary calls and
   // streams together); more are refused with RESOURCE_EXHAUSTED.
   uint32_t max_pending_frames = 8;
+  // Largest planning budget one lock-step NextTrajectory may ask for.
+  uint32_t max_budget_expansions = 100'000;
+  double max_budget_cpu_ms = 60'000.0;
   // Size of the pieces GetMesh and GetOccupancyMap stream.
   uint32_t file_chunk_bytes = 1u << 20;
 };

@@ -1,10 +1,13 @@
 #include "session.h"
 
 #include <chrono>
+#include <cmath>
+#include <numbers>
 
 #include "config_conversion.h"
 #include "frame_conversion.h"
 #include "map/ply_writer.h"
+#include "planning_space.h"
 #include "request_error.h"
 #include "request_validation.h"
 
@@ -39,6 +42,46 @@ class PendingSlot {
   std::atomic<uint32_t>& pending_;
 };
 
+// Yaw of a body orientation (rotation about world z).
+double yaw_of(const ipp::v1::Quaternion& q) {
+  return std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()),
+                    1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
+}
+
+ipp::v1::Vector3 to_proto(const Eigen::Vector3d& v) {
+  ipp::v1::Vector3 out;
+  out.set_x(v.x());
+  out.set_y(v.y());
+  out.set_z(v.z());
+  return out;
+}
+
+ipp::v1::SegmentReason to_proto(planning::SegmentReason reason) {
+  switch (reason) {
+    case planning::SegmentReason::kNormal:
+      return ipp::v1::SEGMENT_REASON_NORMAL;
+    case planning::SegmentReason::kBacktracking:
+      return ipp::v1::SEGMENT_REASON_BACKTRACKING;
+    case planning::SegmentReason::kFinished:
+      return ipp::v1::SEGMENT_REASON_FINISHED;
+  }
+  return ipp::v1::SEGMENT_REASON_UNSPECIFIED;
+}
+
+void add_stage_timings(const map::StageTimings& timings, ipp::v1::SessionStats& out) {
+  for (const auto& [name, stage] : timings.stages()) {
+    auto* timing = out.add_timings();
+    timing->set_stage(name);
+    timing->set_count(stage.count);
+    timing->set_total_s(stage.total_s);
+    timing->set_mean_ms(stage.count ? 1e3 * stage.total_s / stage.count : 0.0);
+    timing->set_max_ms(1e3 * stage.max_s);
+  }
+}
+
+// Expansions the real-time worker adds per turn at the map lock.
+constexpr int kRealTimeBatch = 4;
+
 ipp::v1::VoxelState to_proto(map::VoxelState state) {
   switch (state) {
     case map::VoxelState::kFree:
@@ -58,11 +101,53 @@ Session::Session(ipp::v1::Session description, const ServerLimits& limits)
       vehicle_id_(description.vehicle_id()),
       description_(std::move(description)),
       limits_(limits),
-      map_(from_proto(description_.config().map()), distance_config(description_.config())) {}
+      map_(from_proto(description_.config().map()), distance_config(description_.config())) {
+  if (description_.mode() == ipp::v1::PLANNING_MODE_REAL_TIME) {
+    worker_ = std::jthread([this](std::stop_token stop) { grow_tree_in_background(stop); });
+  }
+}
+
+Session::~Session() {
+  if (worker_.joinable()) {
+    worker_.request_stop();
+    worker_.join();
+  }
+}
+
+void Session::grow_tree_in_background(std::stop_token stop) {
+  while (!stop.stop_requested()) {
+    bool grew = false;
+    {
+      std::lock_guard lock(map_mutex_);
+      if (latest_pose_) {
+        auto& planner = planner_locked();
+        if (map_changed_) {
+          planner.update();
+          map_changed_ = false;
+        }
+        grew = planner.expand(kRealTimeBatch) > 0;
+        tree_size_ = static_cast<uint32_t>(planner.tree().size());
+      }
+    }
+    // Leave the lock to frames and requests; idle longer with nothing to do.
+    std::this_thread::sleep_for(std::chrono::milliseconds(grew ? 1 : 20));
+  }
+}
+
+planning::Planner& Session::planner_locked() {
+  if (!planner_) {
+    planner_ = std::make_unique<planning::Planner>(
+        from_proto(description_.config().planner()), map_.tsdf(), map_.distance_field(),
+        planning_space(description_), description_.seed());
+    planner_->start(*latest_pose_);
+  }
+  return *planner_;
+}
 
 ipp::v1::Session Session::describe() const {
   ipp::v1::Session out = description_;
   out.set_frames_integrated(frames_integrated_);
+  out.set_tree_size(tree_size_);
   return out;
 }
 
@@ -89,13 +174,16 @@ ipp::v1::FrameAck Session::integrate(const ipp::v1::SensorFrame& frame) {
   if (!cleared_start_) {
     // Unknown space around the first pose counts as free, so that the
     // vehicle can leave the spot it starts in.
-    const auto& p = frame.body_pose().position_m();
-    map_.distance_field().add_clearing_sphere({p.x(), p.y(), p.z()},
+    const auto& first = frame.body_pose().position_m();
+    map_.distance_field().add_clearing_sphere({first.x(), first.y(), first.z()},
                                               description_.config().planner().clearing_radius_m());
     cleared_start_ = true;
   }
   map_.integrate(depth_frame);
   sequences_.insert(frame.sequence_number());
+  const auto& p = frame.body_pose().position_m();
+  latest_pose_ = planning::Pose4{{p.x(), p.y(), p.z()}, yaw_of(frame.body_pose().orientation())};
+  map_changed_ = true;
   ++frames_integrated_;
   ack.set_outcome(ipp::v1::FRAME_OUTCOME_INTEGRATED);
   ack.set_integration_time_s(
@@ -157,15 +245,88 @@ ipp::v1::SessionStats Session::stats() {
   out.set_map_bytes(map_stats.tsdf_bytes + map_stats.distance_field_bytes);
   (*out.mutable_counters())["distance_field_blocks"] = map_.distance_field().block_count();
   (*out.mutable_counters())["sequence_intervals"] = sequences_.interval_count();
-  for (const auto& [name, stage] : map_.timings().stages()) {
-    auto* timing = out.add_timings();
-    timing->set_stage(name);
-    timing->set_count(stage.count);
-    timing->set_total_s(stage.total_s);
-    timing->set_mean_ms(stage.count ? 1e3 * stage.total_s / stage.count : 0.0);
-    timing->set_max_ms(1e3 * stage.max_s);
+  add_stage_timings(map_.timings(), out);
+  if (planner_) {
+    out.set_tree_size(static_cast<uint32_t>(planner_->tree().size()));
+    for (const auto& [name, count] : planner_->counters()) (*out.mutable_counters())[name] = count;
+    add_stage_timings(planner_->timings(), out);
   }
   return out;
+}
+
+ipp::v1::NextTrajectoryResponse Session::next_trajectory(
+    const ipp::v1::NextTrajectoryRequest& request) {
+  const bool lock_step = description_.mode() == ipp::v1::PLANNING_MODE_LOCK_STEP;
+  const auto& budget = request.budget();
+  if (lock_step) {
+    require_field(
+        request.has_budget() && budget.kind_case() != ipp::v1::PlanningBudget::KIND_NOT_SET,
+        "budget", "required in lock-step mode (expansions or cpu_time_ms)");
+    if (budget.kind_case() == ipp::v1::PlanningBudget::kExpansions) {
+      require_field(budget.expansions() <= limits_.max_budget_expansions, "budget.expansions",
+                    "exceeds the server limit of " + std::to_string(limits_.max_budget_expansions));
+    } else {
+      require_field(std::isfinite(budget.cpu_time_ms()) && budget.cpu_time_ms() >= 0.0,
+                    "budget.cpu_time_ms", "must be a finite number >= 0");
+      require_field(budget.cpu_time_ms() <= limits_.max_budget_cpu_ms, "budget.cpu_time_ms",
+                    "exceeds the server limit of " + std::to_string(limits_.max_budget_cpu_ms));
+    }
+  } else {
+    require_field(!request.has_budget(), "budget", "must be unset in real-time mode");
+  }
+  std::lock_guard lock(map_mutex_);
+  if (!latest_pose_) {
+    throw RequestError(grpc::StatusCode::FAILED_PRECONDITION,
+                       "session_id: no frame integrated yet; the planner needs a pose and a map");
+  }
+  auto& planner = planner_locked();
+  if (lock_step) {
+    planner.update();
+    map_changed_ = false;
+    if (budget.kind_case() == ipp::v1::PlanningBudget::kExpansions) {
+      planner.expand(static_cast<int>(budget.expansions()));
+    } else {
+      planner.expand_for(
+          std::chrono::microseconds(static_cast<int64_t>(budget.cpu_time_ms() * 1e3)));
+    }
+  }
+  const planning::Segment segment = planner.next();
+  tree_size_ = static_cast<uint32_t>(planner.tree().size());
+  ipp::v1::NextTrajectoryResponse response;
+  for (const auto& sample : segment.samples) {
+    auto* point = response.add_points();
+    point->set_time_from_start_s(sample.time_s);
+    *point->mutable_position_m() = to_proto(sample.position);
+    point->set_yaw_rad(std::remainder(sample.yaw, 2.0 * std::numbers::pi));
+    *point->mutable_velocity_mps() = to_proto(sample.velocity);
+    point->set_yaw_rate_radps(sample.yaw_rate);
+  }
+  response.set_reason(to_proto(segment.reason));
+  response.set_gain(segment.gain);
+  response.set_cost(segment.cost);
+  response.set_value(segment.value);
+  response.set_node_id(segment.node);
+  return response;
+}
+
+ipp::v1::GetTreeResponse Session::tree() {
+  ipp::v1::GetTreeResponse response;
+  std::lock_guard lock(map_mutex_);
+  if (!planner_) return response;
+  const auto& tree = planner_->tree();
+  response.set_root_id(tree.root());
+  for (const planning::NodeId id : tree.breadth_first()) {
+    const auto& node = tree.node(id);
+    auto* out = response.add_nodes();
+    out->set_node_id(id);
+    out->set_parent_id(node.parent == planning::kNoNode ? 0 : node.parent);
+    *out->mutable_position_m() = to_proto(node.pose.position);
+    out->set_yaw_rad(node.pose.yaw);
+    out->set_gain(node.gain);
+    out->set_cost(node.cost);
+    out->set_value(node.value);
+  }
+  return response;
 }
 
 }  // namespace ipp::service

@@ -1,25 +1,34 @@
 #pragma once
 
 #include <atomic>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
+#include <thread>
 
 #include "ipp/v1/mapping.pb.h"
+#include "ipp/v1/planning.pb.h"
 #include "ipp/v1/sensing.pb.h"
 #include "ipp/v1/session.pb.h"
 #include "ipp/v1/stats.pb.h"
 #include "map/volumetric_map.h"
+#include "planning/planner.h"
 #include "sequence_tracker.h"
 #include "server_limits.h"
 
 namespace ipp::service {
 
-// One vehicle's planning session: what it was created with and its map.
-// Thread-safe; map access is serialised, and at most
-// limits.max_pending_frames frames wait for it at once.
+// One vehicle's planning session: what it was created with, its map and
+// its planner. Thread-safe; map and planner access is serialised, and at most
+// limits.max_pending_frames frames wait for it at once. In real-time mode a
+// worker thread keeps growing the tree between requests.
 class Session {
  public:
   Session(ipp::v1::Session description, const ServerLimits& limits);
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
 
   const std::string& id() const { return id_; }
   const std::string& vehicle_id() const { return vehicle_id_; }
@@ -38,22 +47,38 @@ class Session {
   std::string occupancy_map(ipp::v1::OccupancyFormat format);
   ipp::v1::SessionStats stats();
 
+  // The next segment: lock-step requests carry the planning budget spent
+  // first; real-time ones answer from the tree as it is. FAILED_PRECONDITION
+  // before the first frame.
+  ipp::v1::NextTrajectoryResponse next_trajectory(const ipp::v1::NextTrajectoryRequest& request);
+  ipp::v1::GetTreeResponse tree();
+
  private:
   const std::string id_;
   const std::string vehicle_id_;
   const ipp::v1::Session description_;
   const ServerLimits limits_;
 
+  // Starts the planner at the latest pose if it has not started yet.
+  planning::Planner& planner_locked();
+  void grow_tree_in_background(std::stop_token stop);
+
   std::mutex map_mutex_;
   map::VolumetricMap map_;
   SequenceTracker sequences_;
   bool cleared_start_ = false;
+  std::optional<planning::Pose4> latest_pose_;
+  std::unique_ptr<planning::Planner> planner_;
+  bool map_changed_ = false;
+  std::atomic<uint32_t> tree_size_{0};
 
   std::atomic<uint32_t> pending_frames_{0};
   std::atomic<uint64_t> frames_received_{0};
   std::atomic<uint64_t> frames_integrated_{0};
   std::atomic<uint64_t> frames_duplicate_{0};
   std::atomic<uint64_t> frames_rejected_{0};
+  // Last, so that it stops before the members it uses go.
+  std::jthread worker_;
 };
 
 }  // namespace ipp::service

@@ -228,14 +228,6 @@ TEST_F(PlannerServiceTest, OversizedMessagesAreResourceExhausted) {
   EXPECT_EQ(list().sessions_size(), 0);
 }
 
-TEST_F(PlannerServiceTest, EnginesStillToComeAnswerUnimplemented) {
-  grpc::ClientContext context;
-  ipp::v1::NextTrajectoryResponse response;
-  const auto status = stub_->NextTrajectory(&context, {}, &response);
-  EXPECT_EQ(status.error_code(), StatusCode::UNIMPLEMENTED);
-  EXPECT_NE(status.error_message().find("not implemented yet"), std::string::npos);
-}
-
 TEST_F(PlannerServiceTest, HealthServingThenNotServingWhileDraining) {
   EXPECT_EQ(health(""), HealthStatus::SERVING);
   EXPECT_EQ(health("ipp.v1.PlannerService"), HealthStatus::SERVING);

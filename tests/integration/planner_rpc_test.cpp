@@ -1,0 +1,186 @@
+// The planner through gRPC: a vehicle in an analytic room streams what it
+// sees and flies what NextTrajectory hands out.
+#include <grpcpp/create_channel.h>
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "integration/sensor_frames.h"
+#include "ipp/v1/planner_service.grpc.pb.h"
+#include "service/planner_server.h"
+#include "support/analytic_scene.h"
+
+namespace ipp::testing {
+namespace {
+
+using grpc::StatusCode;
+
+class PlannerRpcTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    service::ServerConfig config;
+    config.listen = "127.0.0.1:0";
+    config.limits.max_budget_expansions = 500;
+    server_ = std::make_unique<service::PlannerServer>(config);
+    server_->start();
+    stub_ = ipp::v1::PlannerService::NewStub(
+        grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials()));
+  }
+
+  std::string create(const std::string& vehicle, ipp::v1::PlanningMode mode, uint64_t seed = 5) {
+    ipp::v1::CreateSessionRequest request;
+    request.set_vehicle_id(vehicle);
+    request.set_preset("exploration");
+    request.set_config_yaml("planner: {collision_radius_m: 0.4, clearing_radius_m: 1.0}");
+    *request.mutable_bounds() = make_box(-5, -5, 0, 5, 5, 3);
+    *request.mutable_camera() = camera_model(test_camera());
+    request.set_seed(seed);
+    request.set_mode(mode);
+    grpc::ClientContext context;
+    ipp::v1::Session session;
+    EXPECT_TRUE(stub_->CreateSession(&context, request, &session).ok());
+    return session.session_id();
+  }
+
+  void sense(const std::string& session, const Eigen::Vector3d& position, double yaw) {
+    const auto camera =
+        look_at(position, position + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0));
+    grpc::ClientContext context;
+    ipp::v1::FrameAck ack;
+    ASSERT_TRUE(stub_
+                    ->IntegrateFrame(
+                        &context,
+                        sensor_frame(session, ++sequence_, scene_.render(test_camera(), camera)),
+                        &ack)
+                    .ok());
+  }
+
+  grpc::Status next(const std::string& session, std::optional<uint32_t> expansions,
+                    ipp::v1::NextTrajectoryResponse* response) {
+    ipp::v1::NextTrajectoryRequest request;
+    request.set_session_id(session);
+    if (expansions) request.mutable_budget()->set_expansions(*expansions);
+    grpc::ClientContext context;
+    return stub_->NextTrajectory(&context, request, response);
+  }
+
+  // Flies `steps` segments, sensing along the way; returns their end points.
+  std::vector<Eigen::Vector3d> fly(const std::string& session, int steps) {
+    Eigen::Vector3d position(-1.0, -2.5, 1.5);
+    double yaw = 0.0;
+    sense(session, position, yaw);
+    std::vector<Eigen::Vector3d> ends;
+    for (int step = 0; step < steps; ++step) {
+      ipp::v1::NextTrajectoryResponse response;
+      const auto status = next(session, 30, &response);
+      EXPECT_TRUE(status.ok()) << status.error_message();
+      for (int i = 0; i < response.points_size(); ++i) {
+        const auto& p = response.points(i);
+        position = {p.position_m().x(), p.position_m().y(), p.position_m().z()};
+        yaw = p.yaw_rad();
+        EXPECT_GT(scene_.surface_distance(position), 0.3) << position.transpose();
+        if (i % 5 == 4 || i + 1 == response.points_size()) sense(session, position, yaw);
+      }
+      ends.push_back(position);
+    }
+    return ends;
+  }
+
+  ipp::v1::SessionStats stats(const std::string& session) {
+    grpc::ClientContext context;
+    ipp::v1::GetStatsRequest request;
+    request.set_session_id(session);
+    ipp::v1::SessionStats response;
+    EXPECT_TRUE(stub_->GetStats(&context, request, &response).ok());
+    return response;
+  }
+
+  ipp::v1::GetTreeResponse tree(const std::string& session) {
+    grpc::ClientContext context;
+    ipp::v1::GetTreeRequest request;
+    request.set_session_id(session);
+    ipp::v1::GetTreeResponse response;
+    EXPECT_TRUE(stub_->GetTree(&context, request, &response).ok());
+    return response;
+  }
+
+  AnalyticScene scene_ = room_scene();
+  uint64_t sequence_ = 0;
+  std::unique_ptr<service::PlannerServer> server_;
+  std::unique_ptr<ipp::v1::PlannerService::Stub> stub_;
+};
+
+TEST_F(PlannerRpcTest, PlanningBeforeAnyFrameIsAFailedPrecondition) {
+  const auto session = create("early", ipp::v1::PLANNING_MODE_LOCK_STEP);
+  ipp::v1::NextTrajectoryResponse response;
+  EXPECT_EQ(next(session, 10, &response).error_code(), StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(tree(session).nodes_size(), 0);
+}
+
+TEST_F(PlannerRpcTest, BudgetsAreValidated) {
+  const auto lock_step = create("budget", ipp::v1::PLANNING_MODE_LOCK_STEP);
+  sense(lock_step, {-1.0, -2.5, 1.5}, 0.0);
+  ipp::v1::NextTrajectoryResponse response;
+  auto status = next(lock_step, std::nullopt, &response);
+  EXPECT_EQ(status.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message().rfind("budget", 0), 0u);
+  status = next(lock_step, 501, &response);
+  EXPECT_EQ(status.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message().rfind("budget.expansions", 0), 0u);
+  ipp::v1::NextTrajectoryRequest request;
+  request.set_session_id(lock_step);
+  request.mutable_budget()->set_cpu_time_ms(NAN);
+  grpc::ClientContext context;
+  EXPECT_EQ(stub_->NextTrajectory(&context, request, &response).error_code(),
+            StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(tree(lock_step).nodes_size(), 0) << "rejected requests planned nothing";
+}
+
+TEST_F(PlannerRpcTest, LockStepSegmentsExploreTheRoom) {
+  const auto session = create("explorer", ipp::v1::PLANNING_MODE_LOCK_STEP);
+  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  const auto first_blocks = stats(session).map_blocks();
+  const auto ends = fly(session, 8);
+  const auto s = stats(session);
+  EXPECT_GT(s.map_blocks(), first_blocks);
+  EXPECT_GT(s.tree_size(), 20u);
+  EXPECT_GT(s.counters().at("expansions"), 100u);
+  EXPECT_GT((ends.back() - Eigen::Vector3d(-1.0, -2.5, 1.5)).norm(), 0.5) << "the vehicle moved";
+
+  const auto t = tree(session);
+  ASSERT_GT(t.nodes_size(), 1);
+  EXPECT_EQ(t.nodes(0).node_id(), t.root_id());
+  std::set<uint64_t> seen{t.root_id()};
+  for (int i = 1; i < t.nodes_size(); ++i) {
+    EXPECT_TRUE(seen.contains(t.nodes(i).parent_id())) << "parents come first, breadth first";
+    seen.insert(t.nodes(i).node_id());
+  }
+}
+
+TEST_F(PlannerRpcTest, SameSeedSameLockStepRun) {
+  const auto a = fly(create("twin-a", ipp::v1::PLANNING_MODE_LOCK_STEP, 9), 4);
+  sequence_ = 0;
+  const auto b = fly(create("twin-b", ipp::v1::PLANNING_MODE_LOCK_STEP, 9), 4);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]) << i;
+}
+
+TEST_F(PlannerRpcTest, RealTimeTreesGrowBetweenRequests) {
+  const auto session = create("realtime", ipp::v1::PLANNING_MODE_REAL_TIME);
+  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  std::size_t size = 0;
+  for (int i = 0; i < 100 && size < 10; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    size = tree(session).nodes_size();
+  }
+  EXPECT_GE(size, 10u) << "the worker grew the tree with no request";
+  ipp::v1::NextTrajectoryResponse response;
+  EXPECT_EQ(next(session, 10, &response).error_code(), StatusCode::INVALID_ARGUMENT)
+      << "real-time requests carry no budget";
+  const auto status = next(session, std::nullopt, &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_GT(response.points_size(), 0);
+}
+
+}  // namespace
+}  // namespace ipp::testing
