@@ -89,3 +89,7 @@ set_tests_properties(interop.python_grpcio PROPERTIES LABELS integration TIMEOUT
 add_executable(ipp-bench-map bench/map_bench.cpp)
 ipp_warnings(ipp-bench-map)
 target_link_libraries(ipp-bench-map PRIVATE ipp_test_support)
+
+add_executable(ipp-bench-planner bench/planner_bench.cpp)
+ipp_warnings(ipp-bench-planner)
+target_link_libraries(ipp-bench-planner PRIVATE ipp_planning ipp_test_support)

@@ -70,25 +70,34 @@ Eigen::Vector3d Planner::sample_point() {
 }
 
 NodeId Planner::best_parent(const Pose4& pose, double gain, NodeId exclude_subtree,
-                            double* cost) const {
-  NodeId best = kNoNode;
-  double best_score = -std::numeric_limits<double>::infinity();
-  for (const NodeId candidate : tree_.index().within(pose.position, config_.max_edge_length_m,
-                                                     config_.max_parent_candidates)) {
-    if (exclude_subtree != kNoNode && tree_.is_ancestor(exclude_subtree, candidate)) continue;
-    const TreeNode& parent = tree_.node(candidate);
-    if (!segment_is_free(parent.pose.position, pose.position)) continue;
+                            double* cost, double must_beat) const {
+  // Scores are cheap and collision checks are not: check candidates best
+  // first and stop at the first feasible one.
+  struct Candidate {
+    double score;
+    double cost;
+    NodeId id;
+  };
+  std::vector<Candidate> candidates;
+  for (const NodeId id : tree_.index().within(pose.position, config_.max_edge_length_m,
+                                              config_.max_parent_candidates)) {
+    if (exclude_subtree != kNoNode && tree_.is_ancestor(exclude_subtree, id)) continue;
+    const TreeNode& parent = tree_.node(id);
     const double edge_cost = config_.cost == CostKind::kExecutionTime
                                  ? motion_.execution_time(parent.pose, pose)
                                  : (pose.position - parent.pose.position).norm();
     const double score = values_.extend(parent, gain, edge_cost).score;
-    if (score > best_score) {
-      best_score = score;
-      best = candidate;
-      *cost = edge_cost;
-    }
+    if (score > must_beat) candidates.push_back({score, edge_cost, id});
   }
-  return best;
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    return a.score != b.score ? a.score > b.score : a.id < b.id;
+  });
+  for (const auto& candidate : candidates) {
+    if (!segment_is_free(tree_.node(candidate.id).pose.position, pose.position)) continue;
+    *cost = candidate.cost;
+    return candidate.id;
+  }
+  return kNoNode;
 }
 
 bool Planner::expand_once() {
@@ -165,9 +174,8 @@ void Planner::rewire_all() {
     if (id == tree_.root() || !tree_.contains(id)) continue;
     TreeNode& n = tree_.node(id);
     double cost = 0.0;
-    const NodeId parent = best_parent(n.pose, n.gain, id, &cost);
+    const NodeId parent = best_parent(n.pose, n.gain, id, &cost, n.score + kScoreEpsilon);
     if (parent == kNoNode || parent == n.parent) continue;
-    if (values_.extend(tree_.node(parent), n.gain, cost).score <= n.score + kScoreEpsilon) continue;
     tree_.reparent(id, parent, cost);
     // Keep this node's score current for the nodes after it in the pass.
     const auto path = values_.extend(tree_.node(parent), n.gain, cost);
@@ -178,17 +186,43 @@ void Planner::rewire_all() {
   }
 }
 
-void Planner::refresh_gains() {
+void Planner::mark_gains_stale() {
+  // Gains change only where the map did: near the vehicle, and not once
+  // they are zero (paper §IV-C).
   const Eigen::Vector3d vehicle = tree_.node(tree_.root()).pose.position;
   for (const NodeId id : tree_.index().within(vehicle, config_.update_radius_m,
                                               std::numeric_limits<std::size_t>::max())) {
     TreeNode& n = tree_.node(id);
-    if (id == tree_.root() || n.gain <= 0.0) continue;
+    if (id == tree_.root() || n.gain <= 0.0 || n.gain_stale) continue;
+    n.gain_stale = true;
+    stale_.push_back(id);
+  }
+  std::sort(stale_.begin(), stale_.end(), [&](NodeId a, NodeId b) {
+    const double da = (tree_.node(a).pose.position - vehicle).squaredNorm();
+    const double db = (tree_.node(b).pose.position - vehicle).squaredNorm();
+    return da != db ? da > db : a > b;
+  });
+}
+
+bool Planner::refresh_one_gain() {
+  while (!stale_.empty()) {
+    const NodeId id = stale_.back();
+    stale_.pop_back();
+    if (!tree_.contains(id)) continue;
+    TreeNode& n = tree_.node(id);
+    n.gain_stale = false;
     const ViewpointGain view = evaluator_.evaluate(n.pose.position);
     n.gain = view.gain;
     n.pose.yaw = view.yaw;
     ++counters_["gain_refreshes"];
+    return true;
   }
+  return false;
+}
+
+bool Planner::work_once() {
+  if (refresh_one_gain()) return false;
+  return expand_once();
 }
 
 void Planner::drop_infeasible() {
@@ -221,8 +255,8 @@ void Planner::update() {
   if (tree_.empty()) return;
   const auto start = Clock::now();
   {
-    map::ScopedStageTimer timer(timings_, "gain_refresh");
-    refresh_gains();
+    map::ScopedStageTimer timer(timings_, "gain_marking");
+    mark_gains_stale();
   }
   {
     map::ScopedStageTimer timer(timings_, "feasibility_check");
@@ -244,7 +278,8 @@ int Planner::expand(int count) {
   if (tree_.empty()) return 0;
   map::ScopedStageTimer timer(timings_, "expansion");
   int added = 0;
-  for (int i = 0; i < count; ++i) added += expand_once() ? 1 : 0;
+  for (int i = 0; i < count; ++i) added += work_once() ? 1 : 0;
+  if (count > 0) values_.update(tree_);
   return added;
 }
 
@@ -253,15 +288,18 @@ int Planner::expand_for(std::chrono::nanoseconds budget) {
   map::ScopedStageTimer timer(timings_, "expansion");
   const auto deadline = Clock::now() + budget;
   int added = 0;
-  while (Clock::now() < deadline && tree_.size() < config_.max_tree_nodes) {
-    added += expand_once() ? 1 : 0;
+  while (Clock::now() < deadline &&
+         (!stale_.empty() || tree_.size() < config_.max_tree_nodes)) {
+    added += work_once() ? 1 : 0;
   }
+  values_.update(tree_);
   return added;
 }
 
 Segment Planner::next() {
   Segment segment;
   if (tree_.empty()) return segment;
+  values_.update(tree_);
   const TreeNode& root = tree_.node(tree_.root());
   NodeId best = kNoNode;
   for (const NodeId child : root.children) {

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 
 #include <chrono>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
@@ -53,13 +54,16 @@ class Planner {
   // Roots the tree at the vehicle's pose (the first time).
   void start(const Pose4& pose);
 
-  // Refreshes what the latest frames changed: gains near the vehicle,
-  // edges that became infeasible, values, then one rewiring pass.
+  // Takes in what the latest frames changed: marks the gains near the
+  // vehicle stale, rewires or drops edges that became infeasible, recomputes
+  // the values and runs one rewiring pass over every node.
   void update();
-  // Adds up to `count` viewpoints (fewer when samples fail or the tree is
-  // full); returns how many were added.
+  // Spends `count` gain evaluations: stale gains are refreshed first,
+  // nearest the vehicle first, then new viewpoints are added (fewer when
+  // samples fail or the tree is full). Returns how many nodes were added.
   int expand(int count);
   int expand_for(std::chrono::nanoseconds budget);
+  std::size_t stale_gains() const { return stale_.size(); }
 
   // Hands out the next segment and moves the root to its end.
   Segment next();
@@ -73,14 +77,20 @@ class Planner {
 
  private:
   bool expand_once();
+  // Refreshes the stale gain nearest the vehicle; false when none is left.
+  bool refresh_one_gain();
+  // One unit of planning work; returns whether a node was added.
+  bool work_once();
   Eigen::Vector3d sample_point();
   bool point_is_free(const Eigen::Vector3d& point) const;
   bool inside_bounds(const Eigen::Vector3d& point) const;
-  // The best parent among the nodes near `pose` for a node of `gain`.
-  NodeId best_parent(const Pose4& pose, double gain, NodeId exclude_subtree, double* cost) const;
+  // The parent among the nodes near `pose`, reachable by a free segment,
+  // that gives a node of `gain` the best score above `must_beat`.
+  NodeId best_parent(const Pose4& pose, double gain, NodeId exclude_subtree, double* cost,
+                     double must_beat = -std::numeric_limits<double>::infinity()) const;
   void rewire_towards(NodeId node);
   void rewire_all();
-  void refresh_gains();
+  void mark_gains_stale();
   void drop_infeasible();
   Segment backtrack();
 
@@ -95,6 +105,7 @@ class Planner {
   std::mt19937_64 rng_;
   PlanningTree tree_;
   std::vector<Pose4> flown_;  // poses the vehicle left, for back-tracking
+  std::vector<NodeId> stale_;  // farthest first, so the nearest pops first
   std::map<std::string, uint64_t> counters_;
   map::StageTimings timings_;
 };

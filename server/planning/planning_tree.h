@@ -25,6 +25,8 @@ struct TreeNode {
   double score = 0.0;
   // Best score in the subtree (the node's value for choosing a branch).
   double value = 0.0;
+  // The map changed near it since its gain was computed.
+  bool gain_stale = false;
   bool alive = false;
 };
 

@@ -23,8 +23,7 @@ ViewpointGain ViewpointEvaluator::evaluate(const Eigen::Vector3d& position) cons
   std::vector<double> section_gain(sections_, 0.0);
   for (int s = 0; s < sections_; ++s) {
     for (const auto& voxel : visible[s]) {
-      section_gain[s] +=
-          gain_.voxel_gain(tsdf_, voxel.index, tsdf_.voxel(voxel.index), voxel.distance_m);
+      section_gain[s] += gain_.voxel_gain(tsdf_, voxel.index, voxel.sample, voxel.distance_m);
     }
   }
   const double width = 2.0 * std::numbers::pi / sections_;

@@ -9,12 +9,6 @@
 namespace ipp::planning {
 namespace {
 
-uint64_t pack(const map::VoxelIndex& v) {
-  constexpr uint64_t kMask = (1u << 21) - 1;
-  return (static_cast<uint64_t>(v.x() & kMask) << 42) |
-         (static_cast<uint64_t>(v.y() & kMask) << 21) | static_cast<uint64_t>(v.z() & kMask);
-}
-
 // Finds voxels of one layer along a ray, remembering the last block.
 class BlockCursor {
  public:
@@ -44,10 +38,54 @@ class BlockCursor {
   bool valid_ = false;
 };
 
+// Voxel index range whose centres lie in [min, max], clamped so that an
+// unbounded target cannot overflow.
+map::VoxelIndex clamped_index(const Eigen::Vector3d& scaled) {
+  constexpr double kLimit = 1 << 28;
+  return scaled.cwiseMax(-kLimit).cwiseMin(kLimit).cast<int>();
+}
+map::VoxelIndex first_voxel_within(const Eigen::Vector3d& min, double voxel) {
+  return clamped_index((min / voxel - Eigen::Vector3d::Constant(0.5)).array().ceil());
+}
+map::VoxelIndex last_voxel_within(const Eigen::Vector3d& max, double voxel) {
+  return clamped_index((max / voxel - Eigen::Vector3d::Constant(0.5)).array().floor());
+}
+
 }  // namespace
 
+// Marks voxels of a cube around the viewpoint already reported, so that each
+// is reported once without sorting.
+class VisibilityCaster::Visited {
+ public:
+  Visited(const map::VoxelIndex& centre, int radius)
+      : origin_(centre - map::VoxelIndex::Constant(radius)),
+        side_(2 * radius + 1),
+        bits_((static_cast<std::size_t>(side_) * side_ * side_ + 63) / 64, 0) {}
+
+  // True the first time a voxel is offered.
+  bool first_visit(const map::VoxelIndex& voxel) {
+    const map::VoxelIndex local = voxel - origin_;
+    if ((local.array() < 0).any() || (local.array() >= side_).any()) return false;
+    const std::size_t bit =
+        (static_cast<std::size_t>(local.z()) * side_ + local.y()) * side_ + local.x();
+    uint64_t& word = bits_[bit / 64];
+    const uint64_t mask = uint64_t{1} << (bit % 64);
+    if (word & mask) return false;
+    word |= mask;
+    return true;
+  }
+
+ private:
+  map::VoxelIndex origin_;
+  int side_;
+  std::vector<uint64_t> bits_;
+};
+
 VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig& config)
-    : tsdf_(tsdf), config_(config) {
+    : tsdf_(tsdf),
+      config_(config),
+      target_first_(first_voxel_within(config.target_min, tsdf.grid().voxel_size())),
+      target_last_(last_voxel_within(config.target_max, tsdf.grid().voxel_size())) {
   // Angular spacing so that neighbouring rays are f_sub voxels apart at the
   // full range.
   const double spacing = config.subsampling * tsdf.grid().voxel_size() / config.range_m;
@@ -61,7 +99,7 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
 }
 
 double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
-                              double start_m, std::vector<std::vector<VisibleVoxel>>& sections,
+                              double start_m, Visited& visited, std::vector<VisibleVoxel>& found,
                               std::size_t* voxel_steps) const {
   // Amanatides-Woo traversal from the start point to the range.
   const double voxel = tsdf_.grid().voxel_size();
@@ -74,25 +112,26 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector
     const double d = direction[axis];
     step[axis] = d > 0 ? 1 : (d < 0 ? -1 : 0);
     const double boundary = (current[axis] + (d > 0 ? 1 : 0)) * voxel;
-    t_max[axis] =
-        d != 0 ? start_m + (boundary - start[axis]) / d : std::numeric_limits<double>::infinity();
+    t_max[axis] = d != 0 ? start_m + (boundary - start[axis]) / d
+                         : std::numeric_limits<double>::infinity();
     t_delta[axis] = d != 0 ? voxel / std::abs(d) : std::numeric_limits<double>::infinity();
   }
   BlockCursor cursor(tsdf_);
-  const double section_width = 2.0 * std::numbers::pi / config_.yaw_sections;
   double t = start_m;
   while (t <= config_.range_m) {
     ++*voxel_steps;
+    bool inside = true;
+    for (int axis = 0; axis < 3; ++axis) {
+      const bool below = current[axis] < target_first_[axis];
+      const bool above = current[axis] > target_last_[axis];
+      // Outside the box and moving away from it: the ray cannot come back.
+      if ((below && step[axis] <= 0) || (above && step[axis] >= 0)) return t;
+      inside = inside && !below && !above;
+    }
     const map::VoxelSample sample = cursor.sample(current);
-    const Eigen::Vector3d centre = tsdf_.grid().centre_of(current);
-    if ((centre.array() >= config_.target_min.array()).all() &&
-        (centre.array() <= config_.target_max.array()).all()) {
-      const Eigen::Vector3d offset = centre - origin;
-      double azimuth = std::atan2(offset.y(), offset.x());
-      if (azimuth < 0) azimuth += 2.0 * std::numbers::pi;
-      const int section =
-          std::min(config_.yaw_sections - 1, static_cast<int>(azimuth / section_width));
-      sections[section].push_back({current, static_cast<float>(offset.norm())});
+    if (inside && visited.first_visit(current)) {
+      const Eigen::Vector3d centre = tsdf_.grid().centre_of(current);
+      found.push_back({current, sample, static_cast<float>((centre - origin).norm())});
     }
     if (sample.state == map::VoxelState::kOccupied) return t;
     int axis = 0;
@@ -108,7 +147,9 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector
 std::vector<std::vector<VisibleVoxel>> VisibilityCaster::cast(const Eigen::Vector3d& viewpoint,
                                                               CastMode mode,
                                                               std::size_t* voxel_steps) const {
-  std::vector<std::vector<VisibleVoxel>> sections(config_.yaw_sections);
+  std::vector<VisibleVoxel> found;
+  Visited visited(tsdf_.grid().voxel_of(viewpoint),
+                  static_cast<int>(std::ceil(config_.range_m / tsdf_.grid().voxel_size())) + 2);
   std::size_t ignored_steps = 0;
   if (voxel_steps == nullptr) voxel_steps = &ignored_steps;
   const double elevation_spacing =
@@ -122,7 +163,7 @@ std::vector<std::vector<VisibleVoxel>> VisibilityCaster::cast(const Eigen::Vecto
   if (mode == CastMode::kDense) {
     for (int e = 0; e < elevation_steps_; ++e) {
       for (int a = 0; a < azimuth_steps_; ++a) {
-        walk(viewpoint, direction(a, e), 0.0, sections, voxel_steps);
+        walk(viewpoint, direction(a, e), 0.0, visited, found, voxel_steps);
       }
     }
   } else {
@@ -144,7 +185,8 @@ std::vector<std::vector<VisibleVoxel>> VisibilityCaster::cast(const Eigen::Vecto
           if (level_of(a, e) != level) continue;
           double start = 0.0;
           if (level < levels_) {
-            start = config_.range_m / (1 << (level + 1));
+            // Where this level's coarser neighbours are one voxel apart.
+            start = config_.range_m / ((1 << (level + 1)) * config_.subsampling);
             // The coarser rays around this one: it is blocked before its
             // start only if all of them are.
             const int coarse = stride * 2;
@@ -170,21 +212,20 @@ std::vector<std::vector<VisibleVoxel>> VisibilityCaster::cast(const Eigen::Vecto
             start = std::max(0.0, std::min(start, first_blocked - tsdf_.grid().voxel_size()));
           }
           blocked[static_cast<std::size_t>(e) * azimuth_steps_ + a] =
-              walk(viewpoint, direction(a, e), start, sections, voxel_steps);
+              walk(viewpoint, direction(a, e), start, visited, found, voxel_steps);
         }
       }
     }
   }
-  // Each voxel counts once per viewpoint.
-  for (auto& section : sections) {
-    std::sort(section.begin(), section.end(), [](const VisibleVoxel& a, const VisibleVoxel& b) {
-      return pack(a.index) < pack(b.index);
-    });
-    section.erase(std::unique(section.begin(), section.end(),
-                              [](const VisibleVoxel& a, const VisibleVoxel& b) {
-                                return a.index == b.index;
-                              }),
-                  section.end());
+  // Binned by the azimuth of the voxel centre, so that each counts once.
+  std::vector<std::vector<VisibleVoxel>> sections(config_.yaw_sections);
+  const double section_width = 2.0 * std::numbers::pi / config_.yaw_sections;
+  for (const auto& voxel : found) {
+    const Eigen::Vector3d offset = tsdf_.grid().centre_of(voxel.index) - viewpoint;
+    double azimuth = std::atan2(offset.y(), offset.x());
+    if (azimuth < 0) azimuth += 2.0 * std::numbers::pi;
+    sections[std::min(config_.yaw_sections - 1, static_cast<int>(azimuth / section_width))]
+        .push_back(voxel);
   }
   return sections;
 }

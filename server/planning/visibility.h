@@ -11,6 +11,7 @@ namespace ipp::planning {
 
 struct VisibleVoxel {
   map::VoxelIndex index;
+  map::VoxelSample sample;
   float distance_m;
 };
 
@@ -28,16 +29,17 @@ enum class CastMode {
   // Every ray from the viewpoint.
   kDense,
   // The paper's iterative ray casting: a ray starts only where its neighbours
-  // of the next coarser level have spread one ray spacing apart, and is not
-  // cast when all four of them were blocked before that.
+  // of the next coarser level have spread one voxel apart, and is not cast
+  // when all four of them were blocked before that.
   kIterative,
 };
 
 // The voxels a viewpoint sees over the full circle of yaw (a camera with the
 // configured vertical field of view turned all the way round), binned by the
 // azimuth of their centres into yaw sections. Rays pass through free and
-// unknown voxels and stop after the first occupied one; only voxels inside the
-// target region are reported; each voxel at most once.
+// unknown voxels and stop after the first occupied one, or once they leave
+// the target region for good; only voxels inside it are reported, each at
+// most once.
 class VisibilityCaster {
  public:
   VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig& config);
@@ -50,11 +52,14 @@ class VisibilityCaster {
  private:
   // Walks one ray from `start_m` to the range; returns the distance at which
   // it was blocked (or the range).
+  class Visited;
   double walk(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double start_m,
-              std::vector<std::vector<VisibleVoxel>>& sections, std::size_t* voxel_steps) const;
+              Visited& visited, std::vector<VisibleVoxel>& found, std::size_t* voxel_steps) const;
 
   const map::TsdfLayer& tsdf_;
   ViewConfig config_;
+  map::VoxelIndex target_first_;
+  map::VoxelIndex target_last_;
   int azimuth_steps_;
   int elevation_steps_;
   int levels_;

@@ -144,7 +144,8 @@ TEST_F(PlannerRpcTest, LockStepSegmentsExploreTheRoom) {
   const auto s = stats(session);
   EXPECT_GT(s.map_blocks(), first_blocks);
   EXPECT_GT(s.tree_size(), 20u);
-  EXPECT_GT(s.counters().at("expansions"), 100u);
+  EXPECT_GT(s.counters().at("expansions"), 40u);
+  EXPECT_GT(s.counters().at("expansions") + s.counters().at("gain_refreshes"), 150u);
   EXPECT_GT((ends.back() - Eigen::Vector3d(-1.0, -2.5, 1.5)).norm(), 0.5) << "the vehicle moved";
 
   const auto t = tree(session);

@@ -100,7 +100,8 @@ TEST(Planner, ClosedLoopExploresAndNeverFliesThroughObstacles) {
   }
   EXPECT_GT(normal_steps, 8);
   EXPECT_GT(observed, start * 2) << "the map grew step after step";
-  EXPECT_GT(loop.planner().counters().at("expansions"), 100u);
+  EXPECT_GT(loop.planner().counters().at("expansions"), 60u);
+  EXPECT_GT(loop.planner().counters().at("gain_refreshes"), 0u);
   EXPECT_GT(loop.planner().counters().at("rewires"), 0u);
 }
 

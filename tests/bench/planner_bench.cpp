@@ -1,0 +1,111 @@
+// ipp-bench-planner: gain evaluation (iterative against dense casting of the
+// same viewpoints), the full update step on trees of several sizes, and
+// expansions per second, on a map of the analytic room.
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <set>
+#include <vector>
+
+#include "map/volumetric_map.h"
+#include "planning/gains/unknown_volume_gain.h"
+#include "planning/planner.h"
+#include "support/analytic_scene.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds(const std::function<void()>& work) {
+  const auto start = Clock::now();
+  work();
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+ipp::planning::PlanningSpace room_space() {
+  ipp::planning::PlanningSpace space;
+  space.bounds_min = {-5, -5, 0};
+  space.bounds_max = {5, 5, 3};
+  space.view.target_min = space.bounds_min;
+  space.view.target_max = space.bounds_max;
+  return space;
+}
+
+std::size_t unique_count(const std::vector<std::vector<ipp::planning::VisibleVoxel>>& sections,
+                         std::set<std::tuple<int, int, int>>* out) {
+  for (const auto& section : sections) {
+    for (const auto& v : section) out->emplace(v.index.x(), v.index.y(), v.index.z());
+  }
+  return out->size();
+}
+
+}  // namespace
+
+int main() {
+  const auto scene = ipp::testing::room_scene();
+  ipp::map::VolumetricMap map(ipp::map::MapConfig{},
+                              {.max_distance_m = 1.0, .unknown_is_obstacle = true});
+  // Half the room mapped, so that gains are neither zero nor everything.
+  const auto poses = ipp::testing::room_viewpoints(12);
+  for (std::size_t i = 0; i < poses.size(); i += 2) {
+    map.integrate(scene.render(ipp::testing::test_camera(640, 480), poses[i]));
+  }
+  map.distance_field().add_clearing_sphere({0, 0, 1.5}, 2.0);
+
+  std::printf("ipp-bench-planner: room scene, voxel 0.10 m, range 5 m, f_sub 3\n\n");
+  // Gain evaluation: the same viewpoints cast densely and iteratively.
+  ipp::planning::ViewConfig view = room_space().view;
+  const ipp::planning::VisibilityCaster caster(map.tsdf(), view);
+  std::vector<Eigen::Vector3d> viewpoints;
+  for (int i = 0; i < 40; ++i) {
+    viewpoints.emplace_back(-3.5 + 0.18 * i, -2.0 + 0.1 * (i % 7), 0.8 + 0.05 * (i % 11));
+  }
+  std::size_t dense_found = 0;
+  std::size_t both_found = 0;
+  const double dense_s = seconds([&] {
+    for (const auto& p : viewpoints) caster.cast(p, ipp::planning::CastMode::kDense);
+  });
+  const double iterative_s = seconds([&] {
+    for (const auto& p : viewpoints) caster.cast(p, ipp::planning::CastMode::kIterative);
+  });
+  for (const auto& p : viewpoints) {
+    std::set<std::tuple<int, int, int>> dense;
+    std::set<std::tuple<int, int, int>> iterative;
+    dense_found += unique_count(caster.cast(p, ipp::planning::CastMode::kDense), &dense);
+    unique_count(caster.cast(p, ipp::planning::CastMode::kIterative), &iterative);
+    for (const auto& v : dense) both_found += iterative.contains(v);
+  }
+  std::printf("gain evaluation (%zu viewpoints, %d rays each)\n", viewpoints.size(),
+              caster.ray_count());
+  std::printf("  dense      %8.3f ms per viewpoint\n", 1e3 * dense_s / viewpoints.size());
+  std::printf("  iterative  %8.3f ms per viewpoint\n", 1e3 * iterative_s / viewpoints.size());
+  std::printf("  speed-up   %8.2fx   recall %.2f%%\n\n", dense_s / iterative_s,
+              100.0 * both_found / dense_found);
+
+  // Update step on trees of growing size.
+  std::printf("%-8s %12s %12s %14s\n", "nodes", "grow_s", "update_ms", "expansions/s");
+  double update_5k = 0.0;
+  for (const int size : {1000, 5000, 20000}) {
+    ipp::planning::PlannerConfig config;
+    config.gain = ipp::planning::GainKind::kUnknownVolume;
+    config.collision_radius_m = 0.4;
+    config.max_tree_nodes = static_cast<uint32_t>(size);
+    ipp::planning::Planner planner(config, map.tsdf(), map.distance_field(), room_space(), 1);
+    planner.start({{0, 0, 1.5}, 0.0});
+    int added = 0;
+    const double grow_s = seconds([&] {
+      for (int attempts = 0; planner.tree().size() < static_cast<std::size_t>(size) &&
+                             attempts < 50 * size;
+           ++attempts) {
+        added += planner.expand(1);
+      }
+    });
+    planner.next();  // a root move, then the update that follows it
+    const double update_s = seconds([&] { planner.update(); });
+    if (size == 5000) update_5k = 1e3 * update_s;
+    std::printf("%-8zu %12.2f %12.2f %14.0f\n", planner.tree().size(), grow_s, 1e3 * update_s,
+                added / grow_s);
+  }
+  std::printf("update_ms_5k=%.2f\n", update_5k);
+  return 0;
+}
