@@ -43,13 +43,22 @@ bool Planner::point_is_free(const Eigen::Vector3d& p) const {
 }
 
 bool Planner::segment_is_free(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const {
+  // Sphere tracing: a point with clearance d leaves d - radius to the next
+  // point that could be too close, less a voxel for the field's discretisation;
+  // never more than the check step apart otherwise.
   const double length = (to - from).norm();
-  const int steps =
-      std::max(1, static_cast<int>(std::ceil(length / config_.collision_check_step_m)));
-  for (int i = 0; i <= steps; ++i) {
-    if (!point_is_free(from + (to - from) * (static_cast<double>(i) / steps))) return false;
+  const Eigen::Vector3d direction =
+      length > 0 ? Eigen::Vector3d((to - from) / length) : Eigen::Vector3d::Zero();
+  const double slack = tsdf_.grid().voxel_size();
+  double s = 0.0;
+  for (;;) {
+    const Eigen::Vector3d p = from + direction * std::min(s, length);
+    if (!inside_bounds(p)) return false;
+    const double clearance = distance_field_.distance(p) - config_.collision_radius_m;
+    if (clearance < 0.0) return false;
+    if (s >= length) return true;
+    s += std::max(config_.collision_check_step_m, clearance - slack);
   }
-  return true;
 }
 
 Eigen::Vector3d Planner::sample_point() {
@@ -69,8 +78,8 @@ Eigen::Vector3d Planner::sample_point() {
   return space_.bounds_min + size.cwiseProduct(Eigen::Vector3d(unit(rng_), unit(rng_), unit(rng_)));
 }
 
-NodeId Planner::best_parent(const Pose4& pose, double gain, NodeId exclude_subtree,
-                            double* cost, double must_beat) const {
+NodeId Planner::best_parent(const Pose4& pose, double gain, NodeId exclude_subtree, double* cost,
+                            double must_beat) const {
   // Scores are cheap and collision checks are not: check candidates best
   // first and stop at the first feasible one.
   struct Candidate {
@@ -288,8 +297,7 @@ int Planner::expand_for(std::chrono::nanoseconds budget) {
   map::ScopedStageTimer timer(timings_, "expansion");
   const auto deadline = Clock::now() + budget;
   int added = 0;
-  while (Clock::now() < deadline &&
-         (!stale_.empty() || tree_.size() < config_.max_tree_nodes)) {
+  while (Clock::now() < deadline && (!stale_.empty() || tree_.size() < config_.max_tree_nodes)) {
     added += work_once() ? 1 : 0;
   }
   values_.update(tree_);

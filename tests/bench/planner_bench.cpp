@@ -94,8 +94,8 @@ int main() {
     planner.start({{0, 0, 1.5}, 0.0});
     int added = 0;
     const double grow_s = seconds([&] {
-      for (int attempts = 0; planner.tree().size() < static_cast<std::size_t>(size) &&
-                             attempts < 50 * size;
+      for (int attempts = 0;
+           planner.tree().size() < static_cast<std::size_t>(size) && attempts < 50 * size;
            ++attempts) {
         added += planner.expand(1);
       }
@@ -103,8 +103,14 @@ int main() {
     planner.next();  // a root move, then the update that follows it
     const double update_s = seconds([&] { planner.update(); });
     if (size == 5000) update_5k = 1e3 * update_s;
-    std::printf("%-8zu %12.2f %12.2f %14.0f\n", planner.tree().size(), grow_s, 1e3 * update_s,
+    std::printf("%-8zu %12.2f %12.2f %14.0f   ", planner.tree().size(), grow_s, 1e3 * update_s,
                 added / grow_s);
+    for (const char* stage : {"gain_marking", "feasibility_check", "value_pass", "rewiring"}) {
+      const auto& stages = planner.timings().stages();
+      const auto it = stages.find(stage);
+      std::printf(" %s %.2f ms", stage, it == stages.end() ? 0.0 : 1e3 * it->second.total_s);
+    }
+    std::printf("\n");
   }
   std::printf("update_ms_5k=%.2f\n", update_5k);
   return 0;

@@ -15,8 +15,8 @@ class ClosedLoop {
  public:
   explicit ClosedLoop(PlannerConfig config, uint64_t seed = 1)
       : config_(config),
-        map_(map::MapConfig{}, {.max_distance_m = config.collision_radius_m + 0.5,
-                                .unknown_is_obstacle = true}),
+        map_(map::MapConfig{},
+             {.max_distance_m = config.collision_radius_m + 0.5, .unknown_is_obstacle = true}),
         planner_(config, map_.tsdf(), map_.distance_field(), space(), seed) {
     map_.distance_field().add_clearing_sphere(pose_.position, config.clearing_radius_m);
     sense();
@@ -55,12 +55,14 @@ class ClosedLoop {
   }
 
   const Planner& planner() const { return planner_; }
+  Planner& planner() { return planner_; }
   const testing::AnalyticScene& scene() const { return scene_; }
 
  private:
   void sense() {
     const Eigen::Isometry3d camera = testing::look_at(
-        pose_.position, pose_.position + Eigen::Vector3d(std::cos(pose_.yaw), std::sin(pose_.yaw), 0));
+        pose_.position,
+        pose_.position + Eigen::Vector3d(std::cos(pose_.yaw), std::sin(pose_.yaw), 0));
     map_.integrate(scene_.render(testing::test_camera(), camera));
   }
 
@@ -113,6 +115,19 @@ TEST(Planner, ValuesStayTheGlobalNormalisationOfTheTree) {
     for (const NodeId id : tree.breadth_first()) {
       EXPECT_NEAR(tree.node(id).value, testing::brute_force_gn(tree, id), 1e-9);
     }
+  }
+}
+
+TEST(Planner, RootMovesLoseNoNode) {
+  ClosedLoop loop(small_vehicle());
+  for (int step = 0; step < 4; ++step) {
+    loop.step(30);
+    const std::size_t before = loop.planner().tree().size();
+    // next() alone: the root moves to the chosen child, the old root hangs
+    // from it with its other branches.
+    loop.planner().next();
+    EXPECT_GE(loop.planner().tree().size(), before);
+    testing::expect_valid_tree(loop.planner().tree());
   }
 }
 
