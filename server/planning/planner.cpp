@@ -78,7 +78,11 @@ Eigen::Vector3d Planner::sample_point() {
   return space_.bounds_min + size.cwiseProduct(Eigen::Vector3d(unit(rng_), unit(rng_), unit(rng_)));
 }
 
-NodeId Planner::best_parent(const Pose4& pose, double gain, NodeId exclude_subtree, double* cost,
+Planner::Excluded Planner::subtree_of(NodeId node) const {
+  return [this, node](NodeId candidate) { return tree_.is_ancestor(node, candidate); };
+}
+
+NodeId Planner::best_parent(const Pose4& pose, double gain, const Excluded& excluded, double* cost,
                             double must_beat) const {
   // Scores are cheap and collision checks are not: check candidates best
   // first and stop at the first feasible one.
@@ -90,13 +94,16 @@ NodeId Planner::best_parent(const Pose4& pose, double gain, NodeId exclude_subtr
   std::vector<Candidate> candidates;
   for (const NodeId id : tree_.index().within(pose.position, config_.max_edge_length_m,
                                               config_.max_parent_candidates)) {
-    if (exclude_subtree != kNoNode && tree_.is_ancestor(exclude_subtree, id)) continue;
     const TreeNode& parent = tree_.node(id);
     const double edge_cost = config_.cost == CostKind::kExecutionTime
                                  ? motion_.execution_time(parent.pose, pose)
                                  : (pose.position - parent.pose.position).norm();
     const double score = values_.extend(parent, gain, edge_cost).score;
-    if (score > must_beat) candidates.push_back({score, edge_cost, id});
+    if (score <= must_beat) continue;
+    // Exclusion may walk the tree, which costs more than scoring: only for
+    // candidates that would be chosen.
+    if (excluded && excluded(id)) continue;
+    candidates.push_back({score, edge_cost, id});
   }
   std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
     return a.score != b.score ? a.score > b.score : a.id < b.id;
@@ -136,7 +143,7 @@ bool Planner::expand_once() {
   double cost = 0.0;
   NodeId parent = nearest;
   if (config_.rewiring) {
-    parent = best_parent(pose, view.gain, kNoNode, &cost);
+    parent = best_parent(pose, view.gain, nullptr, &cost);
     if (parent == kNoNode) parent = nearest;
   }
   if (parent == nearest) {
@@ -171,7 +178,7 @@ void Planner::rewire_towards(NodeId id) {
                             : (n.pose.position - hub.pose.position).norm();
     if (values_.extend(hub, n.gain, cost).score <= n.score + kScoreEpsilon) continue;
     if (!segment_is_free(hub.pose.position, n.pose.position)) continue;
-    tree_.reparent(neighbour, id, cost);
+    if (!tree_.reparent(neighbour, id, cost)) continue;
     ++counters_["rewires"];
     changed = true;
   }
@@ -179,13 +186,44 @@ void Planner::rewire_towards(NodeId id) {
 }
 
 void Planner::rewire_all() {
-  for (const NodeId id : tree_.breadth_first()) {
+  // Reparenting moves no node, so one static index serves the whole pass.
+  tree_.freeze_index();
+  // Subtrees as depth-first intervals, labelled once: walking up a deep tree
+  // for every candidate would make the pass quadratic. Labels go stale as
+  // the pass reparents; a final walk before each reparent keeps it exact.
+  const auto order = tree_.breadth_first();
+  std::vector<std::pair<std::size_t, std::size_t>> interval(tree_.slot_count());
+  std::size_t clock = 0;
+  std::vector<std::pair<NodeId, bool>> stack{{tree_.root(), false}};
+  while (!stack.empty()) {
+    const auto [id, done] = stack.back();
+    stack.pop_back();
+    if (done) {
+      interval[tree_.slot(id)].second = clock++;
+      continue;
+    }
+    interval[tree_.slot(id)].first = clock++;
+    stack.emplace_back(id, true);
+    for (const NodeId child : tree_.node(id).children) stack.emplace_back(child, false);
+  }
+  for (const NodeId id : order) {
     if (id == tree_.root() || !tree_.contains(id)) continue;
     TreeNode& n = tree_.node(id);
+    // The parent came earlier in the pass: score this node through it as it
+    // is now, so that only a truly better parent wins.
+    const auto current = values_.extend(tree_.node(n.parent), n.gain, n.cost);
+    n.gain_sum = current.gain_sum;
+    n.cost_sum = current.cost_sum;
+    n.score = current.score;
+    const auto own = interval[tree_.slot(id)];
+    const Excluded labelled_subtree = [&](NodeId candidate) {
+      const auto& other = interval[tree_.slot(candidate)];
+      return other.first >= own.first && other.second <= own.second;
+    };
     double cost = 0.0;
-    const NodeId parent = best_parent(n.pose, n.gain, id, &cost, n.score + kScoreEpsilon);
-    if (parent == kNoNode || parent == n.parent) continue;
-    tree_.reparent(id, parent, cost);
+    const NodeId parent =
+        best_parent(n.pose, n.gain, labelled_subtree, &cost, n.score + kScoreEpsilon);
+    if (parent == kNoNode || parent == n.parent || !tree_.reparent(id, parent, cost)) continue;
     // Keep this node's score current for the nodes after it in the pass.
     const auto path = values_.extend(tree_.node(parent), n.gain, cost);
     n.gain_sum = path.gain_sum;
@@ -249,9 +287,8 @@ void Planner::drop_infeasible() {
     }
     if (segment_is_free(tree_.node(n.parent).pose.position, n.pose.position)) continue;
     double cost = 0.0;
-    const NodeId parent = best_parent(n.pose, n.gain, id, &cost);
-    if (parent != kNoNode) {
-      tree_.reparent(id, parent, cost);
+    const NodeId parent = best_parent(n.pose, n.gain, subtree_of(id), &cost);
+    if (parent != kNoNode && tree_.reparent(id, parent, cost)) {
       ++counters_["infeasible_rewired"];
     } else {
       tree_.remove_subtree(id);

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 
 #include <chrono>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -84,10 +85,13 @@ class Planner {
   Eigen::Vector3d sample_point();
   bool point_is_free(const Eigen::Vector3d& point) const;
   bool inside_bounds(const Eigen::Vector3d& point) const;
-  // The parent among the nodes near `pose`, reachable by a free segment,
-  // that gives a node of `gain` the best score above `must_beat`.
-  NodeId best_parent(const Pose4& pose, double gain, NodeId exclude_subtree, double* cost,
+  // The parent among the nodes near `pose`, reachable by a free segment and
+  // not `excluded`, that gives a node of `gain` the best score above
+  // `must_beat`.
+  using Excluded = std::function<bool(NodeId)>;
+  NodeId best_parent(const Pose4& pose, double gain, const Excluded& excluded, double* cost,
                      double must_beat = -std::numeric_limits<double>::infinity()) const;
+  Excluded subtree_of(NodeId node) const;
   void rewire_towards(NodeId node);
   void rewire_all();
   void mark_gains_stale();
@@ -104,7 +108,7 @@ class Planner {
   ViewpointEvaluator evaluator_;
   std::mt19937_64 rng_;
   PlanningTree tree_;
-  std::vector<Pose4> flown_;  // poses the vehicle left, for back-tracking
+  std::vector<Pose4> flown_;   // poses the vehicle left, for back-tracking
   std::vector<NodeId> stale_;  // farthest first, so the nearest pops first
   std::map<std::string, uint64_t> counters_;
   map::StageTimings timings_;

@@ -1,7 +1,6 @@
 #include "planning_tree.h"
 
 #include <algorithm>
-#include <stdexcept>
 
 namespace ipp::planning {
 
@@ -41,12 +40,13 @@ void PlanningTree::detach(NodeId id) {
   n.parent = kNoNode;
 }
 
-void PlanningTree::reparent(NodeId id, NodeId new_parent, double cost) {
-  if (is_ancestor(id, new_parent)) throw std::logic_error("reparenting would make a cycle");
+bool PlanningTree::reparent(NodeId id, NodeId new_parent, double cost) {
+  if (is_ancestor(id, new_parent)) return false;
   detach(id);
   node(id).parent = new_parent;
   node(id).cost = cost;
   node(new_parent).children.push_back(id);
+  return true;
 }
 
 void PlanningTree::make_root(NodeId id) {

@@ -37,7 +37,8 @@ class PlanningTree {
  public:
   NodeId reset(const Pose4& root_pose);  // discards everything
   NodeId add(NodeId parent, const Pose4& pose, double gain, double cost);
-  void reparent(NodeId node, NodeId new_parent, double cost);
+  // Refuses (false) what would make a cycle: `new_parent` in `node`'s subtree.
+  bool reparent(NodeId node, NodeId new_parent, double cost);
   // Makes `node` the root; the old root's other branches stay attached.
   void make_root(NodeId node);
   void remove_subtree(NodeId node);
@@ -47,8 +48,14 @@ class PlanningTree {
   const TreeNode& node(NodeId id) const { return nodes_[id - first_id_]; }
   TreeNode& node(NodeId id) { return nodes_[id - first_id_]; }
   bool contains(NodeId id) const;
+  // Dense numbering of the nodes since the last reset, for per-node arrays:
+  // slot(id) < slot_count().
+  std::size_t slot(NodeId id) const { return id - first_id_; }
+  std::size_t slot_count() const { return nodes_.size(); }
   std::size_t size() const { return index_.size(); }
   const SpatialIndex& index() const { return index_; }
+  // See SpatialIndex::freeze.
+  void freeze_index() { index_.freeze(); }
 
   // True when `ancestor` lies on the path from the root to `node` (or is it).
   bool is_ancestor(NodeId ancestor, NodeId node) const;

@@ -30,6 +30,11 @@ class SpatialIndex {
   void clear();
   std::size_t size() const { return slot_of_.size(); }
 
+  // Builds a static k-d tree of the current nodes that serves within()
+  // until the next insert or remove: for passes that query every node
+  // (rewiring), where the dynamic index's many sub-trees cost too much.
+  void freeze();
+
   std::optional<NodeId> nearest(const Eigen::Vector3d& point) const;
   // Up to `max_count` nodes within `radius`, nearest first.
   std::vector<NodeId> within(const Eigen::Vector3d& point, double radius,
@@ -49,7 +54,22 @@ class SpatialIndex {
       nanoflann::KDTreeSingleIndexDynamicAdaptor<nanoflann::L2_Simple_Adaptor<double, SpatialIndex>,
                                                  SpatialIndex, 3>;
 
+  // The live nodes in one static tree.
+  struct Frozen {
+    std::vector<Eigen::Vector3d> points;
+    std::vector<NodeId> ids;
+    std::size_t kdtree_get_point_count() const { return points.size(); }
+    double kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][dim]; }
+    template <class Box>
+    bool kdtree_get_bbox(Box&) const {
+      return false;
+    }
+  };
+  using StaticTree =
+      nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Frozen>, Frozen, 3>;
+
   void rebuild();
+  void thaw();
   std::vector<std::pair<std::size_t, double>> radius_query(const Eigen::Vector3d& point,
                                                            double radius) const;
 
@@ -57,6 +77,8 @@ class SpatialIndex {
   std::vector<NodeId> ids_;              // by slot
   std::unordered_map<NodeId, std::size_t> slot_of_;
   std::unique_ptr<Tree> tree_;
+  std::unique_ptr<Frozen> frozen_;
+  std::unique_ptr<StaticTree> static_tree_;
 };
 
 }  // namespace ipp::planning

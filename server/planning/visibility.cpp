@@ -38,6 +38,25 @@ class BlockCursor {
   bool valid_ = false;
 };
 
+// The azimuth of (x, y) as a fraction of the full turn, in [0, 1), with
+// atan from the polynomial of Abramowitz & Stegun 4.4.49 (error below 1e-5
+// rad): the binning into sections needs no more, and the many voxels of a
+// view make atan2 itself a large share of a gain evaluation.
+double pseudo_azimuth(double x, double y) {
+  const double ax = std::abs(x);
+  const double ay = std::abs(y);
+  if (ax == 0.0 && ay == 0.0) return 0.0;
+  const double t = std::min(ax, ay) / std::max(ax, ay);
+  const double t2 = t * t;
+  const double atan_t =
+      t * (0.9998660 + t2 * (-0.3302995 + t2 * (0.1801410 + t2 * (-0.0851330 + t2 * 0.0208351))));
+  double a = atan_t / (2.0 * std::numbers::pi);  // angle to the nearer axis
+  if (ay > ax) a = 0.25 - a;
+  if (x < 0) a = 0.5 - a;
+  if (y < 0) a = 1.0 - a;
+  return a >= 1.0 ? 0.0 : a;
+}
+
 // Voxel index range whose centres lie in [min, max], clamped so that an
 // unbounded target cannot overflow.
 map::VoxelIndex clamped_index(const Eigen::Vector3d& scaled) {
@@ -112,8 +131,8 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector
     const double d = direction[axis];
     step[axis] = d > 0 ? 1 : (d < 0 ? -1 : 0);
     const double boundary = (current[axis] + (d > 0 ? 1 : 0)) * voxel;
-    t_max[axis] = d != 0 ? start_m + (boundary - start[axis]) / d
-                         : std::numeric_limits<double>::infinity();
+    t_max[axis] =
+        d != 0 ? start_m + (boundary - start[axis]) / d : std::numeric_limits<double>::infinity();
     t_delta[axis] = d != 0 ? voxel / std::abs(d) : std::numeric_limits<double>::infinity();
   }
   BlockCursor cursor(tsdf_);
@@ -222,8 +241,7 @@ std::vector<std::vector<VisibleVoxel>> VisibilityCaster::cast(const Eigen::Vecto
   const double section_width = 2.0 * std::numbers::pi / config_.yaw_sections;
   for (const auto& voxel : found) {
     const Eigen::Vector3d offset = tsdf_.grid().centre_of(voxel.index) - viewpoint;
-    double azimuth = std::atan2(offset.y(), offset.x());
-    if (azimuth < 0) azimuth += 2.0 * std::numbers::pi;
+    const double azimuth = pseudo_azimuth(offset.x(), offset.y()) * (2.0 * std::numbers::pi);
     sections[std::min(config_.yaw_sections - 1, static_cast<int>(azimuth / section_width))]
         .push_back(voxel);
   }

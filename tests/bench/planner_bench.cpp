@@ -3,6 +3,7 @@
 // expansions per second, on a map of the analytic room.
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <set>
 #include <vector>
@@ -41,7 +42,9 @@ std::size_t unique_count(const std::vector<std::vector<ipp::planning::VisibleVox
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  // An optional argument caps the largest tree, for quick runs.
+  const int largest = argc > 1 ? std::atoi(argv[1]) : 20000;
   const auto scene = ipp::testing::room_scene();
   ipp::map::VolumetricMap map(ipp::map::MapConfig{},
                               {.max_distance_m = 1.0, .unknown_is_obstacle = true});
@@ -86,6 +89,7 @@ int main() {
   std::printf("%-8s %12s %12s %14s\n", "nodes", "grow_s", "update_ms", "expansions/s");
   double update_5k = 0.0;
   for (const int size : {1000, 5000, 20000}) {
+    if (size > largest) break;
     ipp::planning::PlannerConfig config;
     config.gain = ipp::planning::GainKind::kUnknownVolume;
     config.collision_radius_m = 0.4;

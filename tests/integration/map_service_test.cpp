@@ -7,6 +7,7 @@
 #include <cstring>
 #include <sstream>
 
+#include "integration/loopback_server.h"
 #include "integration/sensor_frames.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "service/planner_server.h"
@@ -21,13 +22,10 @@ class MapServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
     service::ServerConfig config;
-    config.listen = "127.0.0.1:0";
     config.limits.max_query_points = 1000;
     config.limits.file_chunk_bytes = 64 * 1024;  // several chunks per file
-    server_ = std::make_unique<service::PlannerServer>(config);
-    server_->start();
-    stub_ = ipp::v1::PlannerService::NewStub(
-        grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials()));
+    loopback_ = std::make_unique<LoopbackServer>(config);
+    stub_ = loopback_->stub.get();
 
     ipp::v1::CreateSessionRequest request;
     request.set_vehicle_id("map-test");
@@ -103,8 +101,8 @@ class MapServiceTest : public ::testing::Test {
   }
 
   AnalyticScene scene_ = room_scene();
-  std::unique_ptr<service::PlannerServer> server_;
-  std::unique_ptr<ipp::v1::PlannerService::Stub> stub_;
+  std::unique_ptr<LoopbackServer> loopback_;
+  ipp::v1::PlannerService::Stub* stub_ = nullptr;
   std::string session_id_;
 };
 

@@ -5,6 +5,7 @@
 
 #include <thread>
 
+#include "integration/loopback_server.h"
 #include "integration/sensor_frames.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "service/planner_server.h"
@@ -19,12 +20,9 @@ class PlannerRpcTest : public ::testing::Test {
  protected:
   void SetUp() override {
     service::ServerConfig config;
-    config.listen = "127.0.0.1:0";
     config.limits.max_budget_expansions = 500;
-    server_ = std::make_unique<service::PlannerServer>(config);
-    server_->start();
-    stub_ = ipp::v1::PlannerService::NewStub(
-        grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials()));
+    loopback_ = std::make_unique<LoopbackServer>(config);
+    stub_ = loopback_->stub.get();
   }
 
   std::string create(const std::string& vehicle, ipp::v1::PlanningMode mode, uint64_t seed = 5) {
@@ -106,8 +104,8 @@ class PlannerRpcTest : public ::testing::Test {
 
   AnalyticScene scene_ = room_scene();
   uint64_t sequence_ = 0;
-  std::unique_ptr<service::PlannerServer> server_;
-  std::unique_ptr<ipp::v1::PlannerService::Stub> stub_;
+  std::unique_ptr<LoopbackServer> loopback_;
+  ipp::v1::PlannerService::Stub* stub_ = nullptr;
 };
 
 TEST_F(PlannerRpcTest, PlanningBeforeAnyFrameIsAFailedPrecondition) {

@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "integration/loopback_server.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "service/planner_server.h"
 
@@ -19,17 +20,13 @@ class PlannerServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ServerConfig config;
-    config.listen = "127.0.0.1:0";
     config.limits.max_sessions = 3;
     config.limits.max_message_bytes = 1 << 20;
     config.shutdown_deadline_s = 1.0;
-    server_ = std::make_unique<PlannerServer>(config);
-    server_->start();
-    grpc::ChannelArguments arguments;
-    arguments.SetMaxSendMessageSize(8 << 20);
-    channel_ = grpc::CreateCustomChannel(server_->address(), grpc::InsecureChannelCredentials(),
-                                         arguments);
-    stub_ = ipp::v1::PlannerService::NewStub(channel_);
+    loopback_ = std::make_unique<testing::LoopbackServer>(config);
+    server_ = loopback_->server.get();
+    channel_ = loopback_->channel;
+    stub_ = loopback_->stub.get();
   }
 
   static ipp::v1::CreateSessionRequest valid_request(const std::string& vehicle = "mav-1") {
@@ -82,9 +79,10 @@ class PlannerServiceTest : public ::testing::Test {
     EXPECT_EQ(list().SerializeAsString(), before) << "a rejected request changed the sessions";
   }
 
-  std::unique_ptr<PlannerServer> server_;
+  std::unique_ptr<testing::LoopbackServer> loopback_;
+  PlannerServer* server_ = nullptr;
   std::shared_ptr<grpc::Channel> channel_;
-  std::unique_ptr<ipp::v1::PlannerService::Stub> stub_;
+  ipp::v1::PlannerService::Stub* stub_ = nullptr;
 };
 
 TEST_F(PlannerServiceTest, CreateGetListDelete) {

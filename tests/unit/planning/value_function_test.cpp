@@ -70,8 +70,9 @@ TEST(PlanningTree, ReparentRefusesCycles) {
   const NodeId root = tree.reset({});
   const NodeId a = tree.add(root, {}, 1, 1);
   const NodeId b = tree.add(a, {}, 1, 1);
-  EXPECT_THROW(tree.reparent(a, b, 1.0), std::logic_error);
-  tree.reparent(b, root, 2.0);
+  EXPECT_FALSE(tree.reparent(a, b, 1.0));
+  EXPECT_EQ(tree.node(a).parent, root) << "a refused reparent changes nothing";
+  EXPECT_TRUE(tree.reparent(b, root, 2.0));
   EXPECT_EQ(tree.node(b).parent, root);
   EXPECT_TRUE(tree.node(a).children.empty());
   tree.remove_subtree(a);
