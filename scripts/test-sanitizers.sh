@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 scripts/install-deps.sh
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DIPP_SANITIZE=ON -DIPP_WERROR=ON \
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIPP_SANITIZE=ON -DIPP_WERROR=ON \
   >/dev/null
 mapfile -t unit_targets < <(sed -n 's/^add_executable(\([a-z_]*_unit_tests\)$/\1/p' \
   tests/CMakeLists.txt)
