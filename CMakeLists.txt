@@ -48,6 +48,7 @@ endfunction()
 add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(sim_backend)
 
 if(IPP_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,106 @@
+#include "sim_backend/depth_camera.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+namespace ipp::sim {
+namespace {
+
+std::string write_world(const std::string& name, const std::string& worldbody) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path)
+      << "<mujoco model=\"" << name << "\">\n"
+      << "<asset><mesh name=\"wedge\" vertex=\"0 0 0  1 0 0  0 1 0  0 0 1\"/></asset>\n"
+      << "<worldbody>\n"
+      << worldbody << "</worldbody>\n</mujoco>\n";
+  return path;
+}
+
+const char* kBoxes =
+    "<geom type=\"plane\" size=\"20 20 0.1\"/>\n"
+    "<geom type=\"box\" pos=\"3 0 1\" size=\"0.5 2 1\"/>\n"
+    "<geom type=\"box\" pos=\"1.5 -1.5 0.5\" size=\"0.3 0.3 0.5\" euler=\"0 0 30\"/>\n"
+    "<geom type=\"box\" pos=\"-2 2 1\" size=\"1 0.2 1\"/>\n";
+
+const char* kEveryGeomType =
+    "<geom type=\"plane\" size=\"20 20 0.1\"/>\n"
+    "<geom type=\"box\" pos=\"3 0 1\" size=\"0.5 2 1\"/>\n"
+    "<geom type=\"sphere\" pos=\"2 2 1\" size=\"0.5\"/>\n"
+    "<geom type=\"cylinder\" pos=\"2 -2 1\" size=\"0.4 1\"/>\n"
+    "<geom type=\"capsule\" pos=\"-2 2 1\" size=\"0.3 0.6\"/>\n"
+    "<geom type=\"ellipsoid\" pos=\"-2 -2 1\" size=\"0.6 0.3 0.4\"/>\n"
+    "<geom type=\"mesh\" mesh=\"wedge\" pos=\"0 3 0.5\"/>\n";
+
+// Fraction of pixels on a grid whose rendered depth agrees with mj_ray
+// through the pixel centre within `tolerance`; counts compared pixels.
+double agreement(MujocoWorld& world, DepthCamera& camera, const Eigen::Vector3d& position,
+                 double yaw, double tolerance, int* compared) {
+  const Eigen::Quaterniond orientation(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  world.set_vehicle_pose(position, orientation);
+  const auto depth = camera.render();
+  const auto& spec = camera.spec();
+  const double f = camera.focal_length_px();
+  int agree = 0;
+  *compared = 0;
+  for (int v = 4; v < spec.height; v += 9) {
+    for (int u = 4; u < spec.width; u += 9) {
+      const float rendered = depth[static_cast<std::size_t>(v) * spec.width + u];
+      // Optical frame (x right, y down, z forward) to body (x forward, z up).
+      const Eigen::Vector3d optical((u + 0.5 - spec.width / 2.0) / f,
+                                    (v + 0.5 - spec.height / 2.0) / f, 1.0);
+      const Eigen::Vector3d body(optical.z(), -optical.x(), -optical.y());
+      const auto hit = world.ray(position, (orientation * body).normalized());
+      const double planar = hit ? *hit / optical.norm() : INFINITY;
+      if (!std::isfinite(rendered) && !(planar <= spec.max_range_m)) continue;
+      ++*compared;
+      agree += std::abs(rendered - planar) <= tolerance;
+    }
+  }
+  return static_cast<double>(agree) / std::max(*compared, 1);
+}
+
+TEST(DepthCamera, RenderedDepthAgreesWithRayCastingToAMillimetre) {
+  MujocoWorld world(write_world("boxes.xml", kBoxes));
+  DepthCamera camera(world, {320, 240, 5.0});
+  for (const auto& [position, yaw] : std::vector<std::pair<Eigen::Vector3d, double>>{
+           {{0, 0, 1}, 0.0}, {{0, 0, 1.5}, 2.3}, {{0.5, -0.5, 0.8}, -0.7}}) {
+    int compared = 0;
+    EXPECT_GE(agreement(world, camera, position, yaw, 1e-3, &compared), 0.99)
+        << position.transpose() << " yaw " << yaw;
+    EXPECT_GT(compared, 200);
+  }
+}
+
+TEST(DepthCamera, EveryGeomTypeLoadsAndRenders) {
+  MujocoWorld world(write_world("every_geom.xml", kEveryGeomType));
+  EXPECT_EQ(world.model()->ngeom, 7);
+  DepthCamera camera(world, {160, 120, 5.0});
+  for (const double yaw : {0.0, 1.57, 3.14, -1.57}) {
+    int compared = 0;
+    // Curved geoms are drawn tessellated: a centimetre.
+    EXPECT_GE(agreement(world, camera, {0, 0, 1}, yaw, 0.01, &compared), 0.97) << yaw;
+  }
+}
+
+TEST(DepthCamera, NothingInRangeIsInfinite) {
+  MujocoWorld world(write_world("far.xml", "<geom type=\"box\" pos=\"20 0 0\" size=\"1 1 1\"/>\n"));
+  DepthCamera camera(world, {64, 48, 5.0});
+  world.set_vehicle_pose({0, 0, 0}, Eigen::Quaterniond::Identity());
+  for (const float d : camera.render()) EXPECT_TRUE(std::isinf(d));
+  EXPECT_NEAR(camera.focal_length_px(), 24.0 / std::tan(73.7 / 2 * M_PI / 180), 1e-9);
+}
+
+TEST(MujocoWorld, BadFilesAreReportedNotFatal) {
+  EXPECT_THROW(MujocoWorld("/nonexistent/world.xml"), std::runtime_error);
+  const std::string broken = ::testing::TempDir() + "/broken.xml";
+  std::ofstream(broken) << "<mujoco><worldbody><geom type=\"box\"/></worldbody></mujoco>";
+  EXPECT_THROW(MujocoWorld{broken}, std::runtime_error);
+  const std::string not_mjcf = ::testing::TempDir() + "/not_mjcf.xml";
+  std::ofstream(not_mjcf) << "hello";
+  EXPECT_THROW(MujocoWorld{not_mjcf}, std::runtime_error);
+}
+
+}  // namespace
+}  // namespace ipp::sim
