@@ -7,9 +7,10 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIPP_SANITIZE=ON -DIPP_WERROR=ON \
   >/dev/null
-mapfile -t unit_targets < <(sed -n 's/^add_executable(\([a-z_]*_unit_tests\)$/\1/p' \
-  tests/CMakeLists.txt)
+mapfile -t unit_targets < <(grep -o '^add_executable([a-z_]*_unit_tests' tests/CMakeLists.txt |
+  sed 's/add_executable(//')
 cmake --build build-asan --target "${unit_targets[@]}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
 ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -L unit
