@@ -7,6 +7,7 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 add_library(ipp_sim STATIC
   depth_camera.cpp
   mujoco_world.cpp
+  sensor_noise.cpp
 )
 ipp_warnings(ipp_sim)
 target_include_directories(ipp_sim PUBLIC ${PROJECT_SOURCE_DIR})

@@ -31,7 +31,10 @@ target_link_libraries(planning_unit_tests PRIVATE ipp_planning ipp_test_support 
 gtest_discover_tests(planning_unit_tests PROPERTIES LABELS unit)
 
 # Unit tests of the simulator backend: real MuJoCo rendering through OSMesa.
-add_executable(sim_unit_tests unit/sim/depth_camera_test.cpp)
+add_executable(sim_unit_tests
+  unit/sim/depth_camera_test.cpp
+  unit/sim/sensor_noise_test.cpp
+)
 ipp_warnings(sim_unit_tests)
 target_link_libraries(sim_unit_tests PRIVATE ipp_sim GTest::gtest_main)
 gtest_discover_tests(sim_unit_tests PROPERTIES LABELS unit)

@@ -1,0 +1,62 @@
+#include "sim_backend/sensor_noise.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace ipp::sim {
+namespace {
+
+TEST(DepthNoise, MeanAndSpreadGrowWithTheSquareOfDepth) {
+  for (const float z : {1.0f, 3.0f, 5.0f}) {
+    std::vector<float> depth(200000, z);
+    DepthNoise(0.0024, 1).apply(depth);
+    double sum = 0.0;
+    double squares = 0.0;
+    for (const float d : depth) {
+      sum += d - z;
+      squares += (d - z) * (d - z);
+    }
+    const double mean = sum / depth.size();
+    const double sigma = std::sqrt(squares / depth.size() - mean * mean);
+    const double expected = 0.0024 * z * z;
+    EXPECT_NEAR(mean, expected, 0.02 * expected + 1e-5) << z;
+    EXPECT_NEAR(sigma, expected, 0.02 * expected + 1e-5) << z;
+  }
+}
+
+TEST(DepthNoise, MissingReturnsStayAndSeedsRepeat) {
+  std::vector<float> a = {INFINITY, NAN, 2.0f, 0.0f};
+  std::vector<float> b = a;
+  DepthNoise(0.0024, 7).apply(a);
+  DepthNoise(0.0024, 7).apply(b);
+  EXPECT_TRUE(std::isinf(a[0]));
+  EXPECT_TRUE(std::isnan(a[1]));
+  EXPECT_EQ(a[3], 0.0f);
+  EXPECT_EQ(a[2], b[2]);
+  EXPECT_NE(a[2], 2.0f);
+}
+
+TEST(PoseNoise, StaysWithinItsBoundsAndMoves) {
+  PoseNoiseLimits limits;
+  PoseNoise noise(limits, 3);
+  const Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  double largest_position = 0.0;
+  double largest_yaw = 0.0;
+  for (int i = 0; i < 20000; ++i) {
+    const Eigen::Isometry3d noisy = noise.apply(truth);
+    EXPECT_LE(noise.position_offset().norm(), limits.position_m + 1e-12);
+    EXPECT_LE(std::abs(noise.angle_offsets().x()), limits.roll_pitch_rad + 1e-12);
+    EXPECT_LE(std::abs(noise.angle_offsets().y()), limits.roll_pitch_rad + 1e-12);
+    EXPECT_LE(std::abs(noise.angle_offsets().z()), limits.yaw_rad + 1e-12);
+    EXPECT_NEAR((noisy.translation() - truth.translation()).norm(), noise.position_offset().norm(),
+                1e-12);
+    largest_position = std::max(largest_position, noise.position_offset().norm());
+    largest_yaw = std::max(largest_yaw, std::abs(noise.angle_offsets().z()));
+  }
+  EXPECT_GT(largest_position, 0.5 * limits.position_m) << "the walk explores its range";
+  EXPECT_GT(largest_yaw, 0.5 * limits.yaw_rad);
+}
+
+}  // namespace
+}  // namespace ipp::sim
