@@ -40,6 +40,7 @@ DepthCamera::DepthCamera(const MujocoWorld& world, const DepthImageSpec& spec)
   mjv_makeScene(model, &scene_, 2000);
   mjr_makeContext(model, &render_context_, mjFONTSCALE_100);
   mjr_setBuffer(mjFB_OFFSCREEN, &render_context_);
+  options_.geomgroup[kVehicleGeomGroup] = 0;  // the MAV's own sphere
   camera_.type = mjCAMERA_FIXED;
   camera_.fixedcamid = world.camera_id();
   buffer_.resize(static_cast<std::size_t>(spec.width) * spec.height);

@@ -11,6 +11,7 @@ namespace {
 
 constexpr const char* kVehicleBody = "ipp_mav";
 constexpr const char* kCamera = "ipp_depth_camera";
+constexpr const char* kVehicleGeom = "ipp_mav_collision";
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -28,11 +29,12 @@ std::string with_vehicle(const std::string& mjcf, const VehicleSpec& vehicle) {
   std::ostringstream body;
   // euler="90 -90 0" turns MuJoCo's camera (looking along its -z, y up)
   // to look along the body's x axis with z up.
-  body << "<worldbody><body name=\"" << kVehicleBody << "\" mocap=\"true\">"
+  body << "<worldbody><body name=\"" << kVehicleBody << "\"><freejoint/>"
        << "<camera name=\"" << kCamera << "\" euler=\"90 -90 0\" fovy=\""
        << vehicle.vertical_fov_deg << "\"/>"
-       << "<site name=\"ipp_mav_collision\" type=\"sphere\" size=\"" << vehicle.collision_radius_m
-       << "\" rgba=\"0 0 0 0\"/>"
+       << "<geom name=\"" << kVehicleGeom << "\" type=\"sphere\" size=\""
+       << vehicle.collision_radius_m << "\" group=\"" << kVehicleGeomGroup
+       << "\" contype=\"1\" conaffinity=\"1\"/>"
        << "</body></worldbody>\n";
   return mjcf.substr(0, end) + body.str() + mjcf.substr(end);
 }
@@ -63,7 +65,8 @@ MujocoWorld::MujocoWorld(const std::string& mjcf_path, const VehicleSpec& vehicl
   data_ = mj_makeData(model_);
   camera_id_ = mj_name2id(model_, mjOBJ_CAMERA, kCamera);
   vehicle_body_ = mj_name2id(model_, mjOBJ_BODY, kVehicleBody);
-  mocap_id_ = model_->body_mocapid[vehicle_body_];
+  vehicle_geom_ = mj_name2id(model_, mjOBJ_GEOM, kVehicleGeom);
+  qpos_address_ = model_->jnt_qposadr[model_->body_jntadr[vehicle_body_]];
   mj_forward(model_, data_);
 }
 
@@ -74,12 +77,25 @@ MujocoWorld::~MujocoWorld() {
 
 void MujocoWorld::set_vehicle_pose(const Eigen::Vector3d& position,
                                    const Eigen::Quaterniond& orientation) {
-  for (int i = 0; i < 3; ++i) data_->mocap_pos[3 * mocap_id_ + i] = position[i];
-  data_->mocap_quat[4 * mocap_id_ + 0] = orientation.w();
-  data_->mocap_quat[4 * mocap_id_ + 1] = orientation.x();
-  data_->mocap_quat[4 * mocap_id_ + 2] = orientation.y();
-  data_->mocap_quat[4 * mocap_id_ + 3] = orientation.z();
+  mjtNum* qpos = data_->qpos + qpos_address_;
+  for (int i = 0; i < 3; ++i) qpos[i] = position[i];
+  qpos[3] = orientation.w();
+  qpos[4] = orientation.x();
+  qpos[5] = orientation.y();
+  qpos[6] = orientation.z();
+  // Kinematics and collision detection only: the vehicle is never stepped.
   mj_forward(model_, data_);
+}
+
+bool MujocoWorld::in_collision(Eigen::Vector3d* where) const {
+  for (int i = 0; i < data_->ncon; ++i) {
+    const mjContact& contact = data_->contact[i];
+    if ((contact.geom1 == vehicle_geom_ || contact.geom2 == vehicle_geom_) && contact.dist <= 0) {
+      if (where) *where = Eigen::Vector3d(contact.pos[0], contact.pos[1], contact.pos[2]);
+      return true;
+    }
+  }
+  return false;
 }
 
 std::optional<double> MujocoWorld::ray(const Eigen::Vector3d& origin,

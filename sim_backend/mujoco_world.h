@@ -9,6 +9,8 @@
 
 namespace ipp::sim {
 
+inline constexpr int kVehicleGeomGroup = 5;
+
 struct VehicleSpec {
   // Physical collision sphere of the MAV.
   double collision_radius_m = 1.2;
@@ -17,8 +19,11 @@ struct VehicleSpec {
 };
 
 // A user's MJCF world of static geoms with the simulator's MAV added: a
-// mocap body carrying a forward-looking camera (optical axis along body x)
-// and a collision probe. The user's file needs no edits.
+// free body carrying a forward-looking camera (optical axis along body x) and
+// a collision sphere (geom group kVehicleGeomGroup, hidden from the camera).
+// The MAV is placed kinematically, never simulated; MuJoCo's collision
+// detection reports when its sphere touches the world. The user's file needs
+// no edits.
 class MujocoWorld {
  public:
   // Throws std::runtime_error with MuJoCo's message when the file does not
@@ -36,6 +41,10 @@ class MujocoWorld {
   // kinematics.
   void set_vehicle_pose(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation);
 
+  // Whether the MAV's collision sphere touches any world geom at its current
+  // pose; `where` receives a contact point.
+  bool in_collision(Eigen::Vector3d* where = nullptr) const;
+
   // Distance along the unit `direction` to the nearest world geom, ignoring
   // the MAV's own; nothing when the ray hits nothing.
   std::optional<double> ray(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const;
@@ -45,7 +54,8 @@ class MujocoWorld {
   mjData* data_ = nullptr;
   int camera_id_ = -1;
   int vehicle_body_ = -1;
-  int mocap_id_ = -1;
+  int vehicle_geom_ = -1;
+  int qpos_address_ = -1;
 };
 
 // Makes MuJoCo report errors by throwing instead of waiting on stdin.

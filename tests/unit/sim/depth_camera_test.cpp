@@ -75,7 +75,7 @@ TEST(DepthCamera, RenderedDepthAgreesWithRayCastingToAMillimetre) {
 
 TEST(DepthCamera, EveryGeomTypeLoadsAndRenders) {
   MujocoWorld world(write_world("every_geom.xml", kEveryGeomType));
-  EXPECT_EQ(world.model()->ngeom, 7);
+  EXPECT_EQ(world.model()->ngeom, 7 + 1) << "the seven of the world and the MAV's sphere";
   DepthCamera camera(world, {160, 120, 5.0});
   for (const double yaw : {0.0, 1.57, 3.14, -1.57}) {
     int compared = 0;
@@ -100,6 +100,26 @@ TEST(MujocoWorld, BadFilesAreReportedNotFatal) {
   const std::string not_mjcf = ::testing::TempDir() + "/not_mjcf.xml";
   std::ofstream(not_mjcf) << "hello";
   EXPECT_THROW(MujocoWorld{not_mjcf}, std::runtime_error);
+}
+
+}  // namespace
+}  // namespace ipp::sim
+
+namespace ipp::sim {
+namespace {
+
+TEST(MujocoWorld, TheCollisionSphereTouchingAGeomIsACollision) {
+  MujocoWorld world(write_world("collide.xml", kEveryGeomType), {.collision_radius_m = 0.5});
+  world.set_vehicle_pose({0, 0, 1.5}, Eigen::Quaterniond::Identity());
+  EXPECT_FALSE(world.in_collision());
+  world.set_vehicle_pose({2.1, 0, 1.0}, Eigen::Quaterniond::Identity());  // box face at x = 2.5
+  Eigen::Vector3d where;
+  EXPECT_TRUE(world.in_collision(&where));
+  EXPECT_NEAR(where.x(), 2.5, 0.2);
+  world.set_vehicle_pose({0, 0, 0.4}, Eigen::Quaterniond::Identity());  // the floor
+  EXPECT_TRUE(world.in_collision());
+  world.set_vehicle_pose({1.9, 0, 1.0}, Eigen::Quaterniond::Identity());  // 0.1 m clear
+  EXPECT_FALSE(world.in_collision());
 }
 
 }  // namespace
