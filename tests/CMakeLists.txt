@@ -33,6 +33,7 @@ gtest_discover_tests(planning_unit_tests PROPERTIES LABELS unit)
 # Unit tests of the simulator backend: real MuJoCo rendering through OSMesa.
 add_executable(sim_unit_tests
   unit/sim/depth_camera_test.cpp
+  unit/sim/ground_truth_test.cpp
   unit/sim/sensor_noise_test.cpp
 )
 ipp_warnings(sim_unit_tests)

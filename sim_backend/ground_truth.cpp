@@ -1,0 +1,253 @@
+#include "ground_truth.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+namespace ipp::sim {
+namespace {
+
+struct GeomFrame {
+  Eigen::Vector3d position;
+  Eigen::Matrix3d rotation;  // geom to world
+  Eigen::Vector3d size;
+};
+
+GeomFrame frame_of(const mjModel* m, const mjData* d, int g) {
+  GeomFrame f;
+  f.position = Eigen::Map<const Eigen::Vector3d>(d->geom_xpos + 3 * g);
+  f.rotation = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->geom_xmat + 9 * g);
+  f.size = Eigen::Map<const Eigen::Vector3d>(m->geom_size + 3 * g);
+  return f;
+}
+
+bool is_world_geom(const MujocoWorld& world, int g) {
+  return world.model()->geom_group[g] != kVehicleGeomGroup;
+}
+
+// Local-frame inside tests, `margin` deep.
+bool inside_local(int type, const Eigen::Vector3d& s, const Eigen::Vector3d& p, double margin) {
+  switch (type) {
+    case mjGEOM_PLANE:
+      return p.z() < -margin;
+    case mjGEOM_BOX:
+      return (p.cwiseAbs().array() < (s.array() - margin)).all();
+    case mjGEOM_SPHERE:
+      return p.norm() < s.x() - margin;
+    case mjGEOM_CAPSULE: {
+      const double z = std::clamp(p.z(), -s.y(), s.y());
+      return (p - Eigen::Vector3d(0, 0, z)).norm() < s.x() - margin;
+    }
+    case mjGEOM_CYLINDER:
+      return p.head<2>().norm() < s.x() - margin && std::abs(p.z()) < s.y() - margin;
+    case mjGEOM_ELLIPSOID:
+      return p.cwiseQuotient(s).norm() < 1.0 - margin / s.minCoeff();
+    default:
+      return false;  // meshes: surfaces only
+  }
+}
+
+class SurfaceSampler {
+ public:
+  SurfaceSampler(const Region& target, double spacing, uint64_t seed)
+      : target_(target), spacing_(spacing), rng_(seed) {}
+
+  // Points on a patch of `area`, drawn by `draw` in geom coordinates (it
+  // returns a Vector3d, not an Eigen expression that would outlive its
+  // operands).
+  template <typename Draw>
+  void patch(double area, const GeomFrame& f, Draw&& draw, std::vector<Eigen::Vector3d>& out) {
+    const double expected = area / (spacing_ * spacing_);
+    std::poisson_distribution<long> count(std::max(expected, 1e-9));
+    for (long i = count(rng_); i > 0; --i) {
+      const Eigen::Vector3d p = f.position + f.rotation * draw();
+      if (target_.contains(p)) out.push_back(p);
+    }
+  }
+
+  double uniform(double low, double high) {
+    return std::uniform_real_distribution<double>(low, high)(rng_);
+  }
+  Eigen::Vector3d direction() {
+    std::normal_distribution<double> n;
+    return Eigen::Vector3d(n(rng_), n(rng_), n(rng_)).normalized();
+  }
+
+  const Region& target() const { return target_; }
+
+ private:
+  Region target_;
+  double spacing_;
+  std::mt19937_64 rng_;
+};
+
+void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
+                 std::vector<Eigen::Vector3d>& out) {
+  const GeomFrame f = frame_of(m, d, g);
+  const Eigen::Vector3d& z = f.size;
+  switch (m->geom_type[g]) {
+    case mjGEOM_PLANE: {
+      // Infinite planes (size 0) are cut to the target's extent.
+      const double reach = (s.target().max - s.target().min).norm();
+      const double hx = z.x() > 0 ? z.x() : reach;
+      const double hy = z.y() > 0 ? z.y() : reach;
+      const Eigen::Vector3d centre_local =
+          f.rotation.transpose() * ((s.target().min + s.target().max) / 2 - f.position);
+      const double cx = z.x() > 0 ? 0.0 : centre_local.x();
+      const double cy = z.y() > 0 ? 0.0 : centre_local.y();
+      s.patch(
+          4 * hx * hy, f,
+          [&]() -> Eigen::Vector3d {
+            return Eigen::Vector3d(cx + s.uniform(-hx, hx), cy + s.uniform(-hy, hy), 0.0);
+          },
+          out);
+      break;
+    }
+    case mjGEOM_BOX:
+      for (int axis = 0; axis < 3; ++axis) {
+        const int a = (axis + 1) % 3;
+        const int b = (axis + 2) % 3;
+        for (const double side : {-1.0, 1.0}) {
+          s.patch(
+              4 * z[a] * z[b], f,
+              [&]() -> Eigen::Vector3d {
+                Eigen::Vector3d p;
+                p[axis] = side * z[axis];
+                p[a] = s.uniform(-z[a], z[a]);
+                p[b] = s.uniform(-z[b], z[b]);
+                return p;
+              },
+              out);
+        }
+      }
+      break;
+    case mjGEOM_SPHERE:
+      s.patch(
+          4 * std::numbers::pi * z.x() * z.x(), f,
+          [&]() -> Eigen::Vector3d { return z.x() * s.direction(); }, out);
+      break;
+    case mjGEOM_ELLIPSOID:
+      // Knud Thomsen's approximation of the area; points by scaling a sphere.
+      s.patch(
+          4 * std::numbers::pi *
+              std::pow((std::pow(z.x() * z.y(), 1.6) + std::pow(z.x() * z.z(), 1.6) +
+                        std::pow(z.y() * z.z(), 1.6)) /
+                           3.0,
+                       1.0 / 1.6),
+          f, [&]() -> Eigen::Vector3d { return Eigen::Vector3d(s.direction().cwiseProduct(z)); },
+          out);
+      break;
+    case mjGEOM_CAPSULE:
+    case mjGEOM_CYLINDER: {
+      const double r = z.x();
+      const double h = z.y();
+      s.patch(
+          2 * std::numbers::pi * r * 2 * h, f,
+          [&]() -> Eigen::Vector3d {
+            const double angle = s.uniform(0, 2 * std::numbers::pi);
+            return Eigen::Vector3d(r * std::cos(angle), r * std::sin(angle), s.uniform(-h, h));
+          },
+          out);
+      for (const double side : {-1.0, 1.0}) {
+        if (m->geom_type[g] == mjGEOM_CAPSULE) {
+          s.patch(
+              2 * std::numbers::pi * r * r, f,
+              [&]() -> Eigen::Vector3d {
+                Eigen::Vector3d dir = s.direction();
+                dir.z() = side * std::abs(dir.z());
+                return Eigen::Vector3d(r * dir + Eigen::Vector3d(0, 0, side * h));
+              },
+              out);
+        } else {
+          s.patch(
+              std::numbers::pi * r * r, f,
+              [&]() -> Eigen::Vector3d {
+                const double radius = r * std::sqrt(s.uniform(0, 1));
+                const double angle = s.uniform(0, 2 * std::numbers::pi);
+                return Eigen::Vector3d(radius * std::cos(angle), radius * std::sin(angle),
+                                       side * h);
+              },
+              out);
+        }
+      }
+      break;
+    }
+    case mjGEOM_MESH: {
+      const int mesh = m->geom_dataid[g];
+      const float* vertices = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
+      const int* faces = m->mesh_face + 3 * m->mesh_faceadr[mesh];
+      for (int t = 0; t < m->mesh_facenum[mesh]; ++t) {
+        const auto corner = [&](int k) {
+          return Eigen::Vector3d(
+              Eigen::Map<const Eigen::Vector3f>(vertices + 3 * faces[3 * t + k]).cast<double>());
+        };
+        const Eigen::Vector3d a = corner(0);
+        const Eigen::Vector3d b = corner(1);
+        const Eigen::Vector3d c = corner(2);
+        s.patch(
+            0.5 * (b - a).cross(c - a).norm(), f,
+            [&]() -> Eigen::Vector3d {
+              double u = s.uniform(0, 1);
+              double v = s.uniform(0, 1);
+              if (u + v > 1) {
+                u = 1 - u;
+                v = 1 - v;
+              }
+              return Eigen::Vector3d(a + u * (b - a) + v * (c - a));
+            },
+            out);
+      }
+      break;
+    }
+    default:
+      break;
+  }
+}
+
+}  // namespace
+
+bool inside_any_geom(const MujocoWorld& world, const Eigen::Vector3d& point, double margin_m) {
+  const mjModel* m = world.model();
+  const mjData* d = world.data();
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (!is_world_geom(world, g)) continue;
+    const GeomFrame f = frame_of(m, d, g);
+    if (inside_local(m->geom_type[g], f.size, f.rotation.transpose() * (point - f.position),
+                     margin_m)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target, double spacing_m,
+                                uint64_t seed) {
+  GroundTruth truth;
+  SurfaceSampler sampler(target, spacing_m, seed);
+  std::vector<Eigen::Vector3d> candidates;
+  for (int g = 0; g < world.model()->ngeom; ++g) {
+    if (is_world_geom(world, g)) sample_geom(world.model(), world.data(), g, sampler, candidates);
+  }
+  // Surfaces buried in another geom cannot be seen; a small margin keeps
+  // points on shared faces.
+  for (const auto& p : candidates) {
+    if (!inside_any_geom(world, p, 1e-6)) truth.surface_points.push_back(p);
+  }
+  // Free space on a jittered grid.
+  std::mt19937_64 rng(seed + 1);
+  std::uniform_real_distribution<double> jitter(0.0, spacing_m);
+  for (double x = target.min.x(); x < target.max.x(); x += spacing_m) {
+    for (double y = target.min.y(); y < target.max.y(); y += spacing_m) {
+      for (double z = target.min.z(); z < target.max.z(); z += spacing_m) {
+        const Eigen::Vector3d p(x + jitter(rng), y + jitter(rng), z + jitter(rng));
+        if (target.contains(p) && !inside_any_geom(world, p)) truth.free_points.push_back(p);
+      }
+    }
+  }
+  return truth;
+}
+
+}  // namespace ipp::sim

@@ -1,0 +1,37 @@
+#pragma once
+
+#include <Eigen/Core>
+
+#include <vector>
+
+#include "mujoco_world.h"
+
+namespace ipp::sim {
+
+struct Region {
+  Eigen::Vector3d min;
+  Eigen::Vector3d max;
+  bool contains(const Eigen::Vector3d& p) const {
+    return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
+  }
+};
+
+// What the evaluation compares the server's map against: points spread over
+// the surfaces of the world's geoms inside the target region (none buried
+// inside another geom), and points of the region's free space, where a
+// perfect map would be observed.
+struct GroundTruth {
+  std::vector<Eigen::Vector3d> surface_points;
+  std::vector<Eigen::Vector3d> free_points;
+};
+
+// About one surface point per `spacing_m`^2 of area and one free point per
+// `spacing_m`^3 of volume, seeded. Planes, boxes, spheres, capsules,
+// cylinders, ellipsoids and meshes; the MAV's own geom is ignored.
+GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target, double spacing_m,
+                                uint64_t seed);
+
+// Whether `point` lies strictly inside a world geom (planes: below them).
+bool inside_any_geom(const MujocoWorld& world, const Eigen::Vector3d& point, double margin_m = 0.0);
+
+}  // namespace ipp::sim

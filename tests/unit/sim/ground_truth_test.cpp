@@ -1,0 +1,76 @@
+#include "sim_backend/ground_truth.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+
+namespace ipp::sim {
+namespace {
+
+std::string world_file(const std::string& name, const std::string& body) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << "<mujoco><asset><mesh name=\"tetra\" vertex=\"0 0 0 1 0 0 0 1 0 0 0 1\"/>"
+                      << "</asset><worldbody>" << body << "</worldbody></mujoco>";
+  return path;
+}
+
+const Region kAroundOrigin{{-2.5, -2.5, -0.5}, {2.5, 2.5, 2.5}};
+
+TEST(GroundTruth, SurfacePointsLieOnTheSurfaceAtTheRequestedDensity) {
+  MujocoWorld world(
+      world_file("gt_sphere.xml", "<geom type=\"sphere\" pos=\"1 2 3\" size=\"0.5\"/>"));
+  const auto truth = sample_ground_truth(world, {{0, 1, 2}, {2, 3, 4}}, 0.05, 1);
+  const double expected = 4 * std::numbers::pi * 0.25 / (0.05 * 0.05);
+  EXPECT_NEAR(truth.surface_points.size(), expected, 0.1 * expected);
+  for (const auto& p : truth.surface_points) {
+    EXPECT_NEAR((p - Eigen::Vector3d(1, 2, 3)).norm(), 0.5, 1e-9);
+  }
+}
+
+TEST(GroundTruth, BuriedSurfacesAndTheOutsideOfTheTargetAreLeftOut) {
+  MujocoWorld world(world_file("gt_nested.xml",
+                               "<geom type=\"box\" size=\"1 1 1\"/>"
+                               "<geom type=\"box\" size=\"0.3 0.3 0.3\" euler=\"0 0 20\"/>"));
+  const Region half{{0, -2, -2}, {2, 2, 2}};
+  const auto truth = sample_ground_truth(world, half, 0.05, 2);
+  ASSERT_FALSE(truth.surface_points.empty());
+  for (const auto& p : truth.surface_points) {
+    EXPECT_NEAR(p.cwiseAbs().maxCoeff(), 1.0, 1e-9) << "only the outer box shows";
+    EXPECT_GE(p.x(), 0.0);
+  }
+  // Half the outer box's area: 3 faces of 4 m^2 minus... the x = 1 face whole, four faces half.
+  const double area = 4.0 + 4 * 2.0;
+  EXPECT_NEAR(truth.surface_points.size(), area / 0.0025, 0.1 * area / 0.0025);
+  for (const auto& p : truth.free_points) {
+    EXPECT_FALSE(p.cwiseAbs().maxCoeff() < 1.0) << p.transpose();
+    EXPECT_TRUE(half.contains(p));
+  }
+  const double free_volume = 2 * 4 * 4 - 1.0 * 2 * 2;  // less the half of the box in the region
+  EXPECT_NEAR(truth.free_points.size(), free_volume / 0.05 / 0.05 / 0.05,
+              0.05 * free_volume / 1.25e-4);
+}
+
+TEST(GroundTruth, EveryGeomTypeYieldsSurfacePoints) {
+  const std::vector<std::string> geoms = {
+      "<geom type=\"plane\" size=\"2 2 0.1\"/>",
+      "<geom type=\"box\" size=\"0.5 0.2 0.3\" pos=\"0 0 1\"/>",
+      "<geom type=\"sphere\" size=\"0.4\" pos=\"0 0 1\"/>",
+      "<geom type=\"cylinder\" size=\"0.3 0.5\" pos=\"0 0 1\"/>",
+      "<geom type=\"capsule\" size=\"0.3 0.5\" pos=\"0 0 1\"/>",
+      "<geom type=\"ellipsoid\" size=\"0.3 0.5 0.4\" pos=\"0 0 1\"/>",
+      "<geom type=\"mesh\" mesh=\"tetra\" pos=\"0 0 1\"/>"};
+  for (std::size_t i = 0; i < geoms.size(); ++i) {
+    MujocoWorld world(world_file("gt_type" + std::to_string(i) + ".xml", geoms[i]));
+    const auto truth = sample_ground_truth(world, kAroundOrigin, 0.05, 3);
+    EXPECT_GT(truth.surface_points.size(), 100u) << geoms[i];
+    EXPECT_GT(truth.free_points.size(), 100000u) << geoms[i];
+    for (const auto& p : truth.surface_points) {
+      EXPECT_FALSE(inside_any_geom(world, p, 1e-6)) << geoms[i];
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ipp::sim
