@@ -24,9 +24,39 @@ DistanceField::Slot DistanceField::slot(const VoxelIndex& voxel) const {
   return {it->second.get(), VoxelGrid::linear_in_block(voxel)};
 }
 
+DistanceField::Slot DistanceField::nearby_slot(const VoxelIndex& voxel) {
+  const BlockIndex index = VoxelGrid::block_of(voxel);
+  if (!cache_valid_ || index != cached_index_) {
+    const auto it = blocks_.find(index);
+    cached_block_ = it == blocks_.end() ? nullptr : it->second.get();
+    cached_index_ = index;
+    cache_valid_ = true;
+  }
+  if (cached_block_ == nullptr) return {};
+  return {cached_block_, VoxelGrid::linear_in_block(voxel)};
+}
+
+bool DistanceField::nearby_is_obstacle(const VoxelIndex& voxel) {
+  const BlockIndex index = VoxelGrid::block_of(voxel);
+  if (!tsdf_cache_valid_ || index != cached_tsdf_index_) {
+    cached_tsdf_block_ = tsdf_.block(index);
+    cached_tsdf_index_ = index;
+    tsdf_cache_valid_ = true;
+  }
+  VoxelState state = VoxelState::kUnknown;
+  if (cached_tsdf_block_ != nullptr) {
+    const int i = VoxelGrid::linear_in_block(voxel);
+    state = classify(cached_tsdf_block_->distance(i), cached_tsdf_block_->weight(i),
+                     static_cast<float>(tsdf_.config().unknown_weight_epsilon),
+                     static_cast<float>(tsdf_.grid().voxel_size()));
+  }
+  return obstacle_in_state(state, voxel);
+}
+
 DistanceField::Block& DistanceField::allocate(const BlockIndex& index) {
   auto& block = blocks_[index];
   if (block) return *block;
+  cache_valid_ = false;
   block = std::make_unique<Block>();
   // A voxel of an unallocated block was unknown: an obstacle when unknown
   // space is, with nothing near it otherwise (the lower wave allocates
@@ -45,7 +75,11 @@ bool DistanceField::is_cleared(const VoxelIndex& voxel) const {
 }
 
 bool DistanceField::is_obstacle(const VoxelIndex& voxel) const {
-  switch (tsdf_.state(voxel)) {
+  return obstacle_in_state(tsdf_.state(voxel), voxel);
+}
+
+bool DistanceField::obstacle_in_state(VoxelState state, const VoxelIndex& voxel) const {
+  switch (state) {
     case VoxelState::kOccupied:
       return true;
     case VoxelState::kFree:
@@ -57,9 +91,9 @@ bool DistanceField::is_obstacle(const VoxelIndex& voxel) const {
 }
 
 void DistanceField::reconsider(const VoxelIndex& voxel) {
-  const Slot s = slot(voxel);
+  const Slot s = nearby_slot(voxel);
   const bool was = !s.far() && s.offset().isZero();
-  const bool now = is_obstacle(voxel);
+  const bool now = nearby_is_obstacle(voxel);
   if (now && !was) {
     s.set_offset(VoxelIndex::Zero());
     lower_.push_back(voxel);
@@ -71,12 +105,14 @@ void DistanceField::reconsider(const VoxelIndex& voxel) {
 
 void DistanceField::update(const std::vector<BlockIndex>& new_blocks,
                            const std::vector<VoxelIndex>& state_changes) {
+  tsdf_cache_valid_ = false;  // the TSDF may have new blocks since
   for (const auto& index : new_blocks) allocate(index);
   for (const auto& voxel : state_changes) reconsider(voxel);
   propagate();
 }
 
 void DistanceField::add_clearing_sphere(const Eigen::Vector3d& centre, double radius_m) {
+  tsdf_cache_valid_ = false;
   clearing_spheres_.emplace_back(centre, radius_m);
   const auto& grid = tsdf_.grid();
   const VoxelIndex low = grid.voxel_of(centre - Eigen::Vector3d::Constant(radius_m));
@@ -120,10 +156,10 @@ void DistanceField::propagate() {
 void DistanceField::raise(const VoxelIndex& voxel, const VoxelIndex& removed) {
   // The voxel forgot `removed`; neighbours that learnt it from here forget it
   // too, and those that know another obstacle start the lower wave again.
-  const Slot self = slot(voxel);
+  const Slot self = nearby_slot(voxel);
   for (const auto& step : kNeighbours) {
     const VoxelIndex neighbour = voxel + step;
-    const Slot s = slot(neighbour);
+    const Slot s = nearby_slot(neighbour);
     if (s.block == nullptr) {
       // Unallocated space is unknown: an obstacle right next door.
       if (config_.unknown_is_obstacle && self.far()) {
@@ -143,10 +179,10 @@ void DistanceField::raise(const VoxelIndex& voxel, const VoxelIndex& removed) {
 }
 
 void DistanceField::lower(const VoxelIndex& voxel) {
-  const Slot self = slot(voxel);
+  const Slot self = nearby_slot(voxel);
   if (self.far()) return;
   const VoxelIndex obstacle = voxel + self.offset();
-  if (!self.offset().isZero() && !is_obstacle(obstacle)) {
+  if (!self.offset().isZero() && !nearby_is_obstacle(obstacle)) {
     // A stale obstacle whose raise wave did not pass here.
     self.set_far();
     raise_.emplace_back(voxel, obstacle);
@@ -158,11 +194,11 @@ void DistanceField::lower(const VoxelIndex& voxel) {
     const VoxelIndex offset = obstacle - neighbour;
     const int squared = offset.squaredNorm();
     if (squared > max_squared) continue;
-    Slot s = slot(neighbour);
+    Slot s = nearby_slot(neighbour);
     if (s.block == nullptr) {
       if (config_.unknown_is_obstacle) continue;  // unknown: an obstacle itself
       allocate(VoxelGrid::block_of(neighbour));
-      s = slot(neighbour);
+      s = nearby_slot(neighbour);
     }
     if (!s.far() && s.offset().squaredNorm() <= squared) continue;
     s.set_offset(offset);

@@ -72,6 +72,10 @@ class DistanceField {
   };
 
   Slot slot(const VoxelIndex& voxel) const;
+  // The wavefronts' lookups: they move voxel by voxel, so the last block
+  // (of this field and of the TSDF) is remembered instead of hashed again.
+  Slot nearby_slot(const VoxelIndex& voxel);
+  bool nearby_is_obstacle(const VoxelIndex& voxel);
   Block& allocate(const BlockIndex& index);
   // Re-examines one voxel whose obstacle status may have changed.
   void reconsider(const VoxelIndex& voxel);
@@ -79,6 +83,7 @@ class DistanceField {
   void raise(const VoxelIndex& voxel, const VoxelIndex& removed);
   void lower(const VoxelIndex& voxel);
   bool is_cleared(const VoxelIndex& voxel) const;
+  bool obstacle_in_state(VoxelState state, const VoxelIndex& voxel) const;
 
   const TsdfLayer& tsdf_;
   DistanceFieldConfig config_;
@@ -88,6 +93,12 @@ class DistanceField {
   // Voxels whose obstacle was removed, with that obstacle.
   std::deque<std::pair<VoxelIndex, VoxelIndex>> raise_;
   std::deque<VoxelIndex> lower_;
+  BlockIndex cached_index_ = BlockIndex::Zero();
+  Block* cached_block_ = nullptr;
+  bool cache_valid_ = false;
+  BlockIndex cached_tsdf_index_ = BlockIndex::Zero();
+  const TsdfBlock* cached_tsdf_block_ = nullptr;
+  bool tsdf_cache_valid_ = false;
 };
 
 }  // namespace ipp::map
