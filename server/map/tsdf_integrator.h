@@ -36,8 +36,9 @@ class TsdfIntegrator {
  public:
   IntegrationResult integrate(const DepthFrame& frame, TsdfLayer& layer) const;
 
+ private:
   // Blocks whose bounding sphere meets the camera frustum up to max range
-  // plus truncation; exposed for tests.
+  // plus truncation.
   static std::vector<BlockIndex> frustum_blocks(const DepthFrame& frame, const TsdfLayer& layer);
 };
 

@@ -19,12 +19,6 @@ TsdfBlock* TsdfLayer::block(const BlockIndex& index) {
   return it == blocks_.end() ? nullptr : it->second.get();
 }
 
-TsdfBlock& TsdfLayer::allocate(const BlockIndex& index) {
-  auto& slot = blocks_[index];
-  if (!slot) slot = std::make_unique<TsdfBlock>(truncation_);
-  return *slot;
-}
-
 void TsdfLayer::insert(const BlockIndex& index, std::unique_ptr<TsdfBlock> block) {
   blocks_[index] = std::move(block);
 }

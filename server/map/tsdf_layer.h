@@ -29,7 +29,6 @@ class TsdfLayer {
 
   const TsdfBlock* block(const BlockIndex& index) const;
   TsdfBlock* block(const BlockIndex& index);
-  TsdfBlock& allocate(const BlockIndex& index);
   // Adopts a block built elsewhere (the integrator fills blocks off-layer).
   void insert(const BlockIndex& index, std::unique_ptr<TsdfBlock> block);
   std::vector<BlockIndex> block_indices() const;

@@ -20,7 +20,6 @@ class ViewpointEvaluator {
                      double horizontal_fov_rad, CastMode mode = CastMode::kIterative);
 
   ViewpointGain evaluate(const Eigen::Vector3d& position) const;
-  const VisibilityCaster& caster() const { return caster_; }
 
  private:
   const map::TsdfLayer& tsdf_;

@@ -39,8 +39,6 @@ class Session {
   // RequestError for invalid frames (nothing changes) and RESOURCE_EXHAUSTED
   // when too many frames are waiting.
   ipp::v1::FrameAck integrate(const ipp::v1::SensorFrame& frame);
-  // Counts a frame rejected before it reached integrate().
-  void count_rejected() { ++frames_rejected_; }
 
   ipp::v1::QueryMapResponse query(const ipp::v1::QueryMapRequest& request);
   std::string mesh_ply();
