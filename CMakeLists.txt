@@ -47,8 +47,8 @@ endfunction()
 
 add_subdirectory(proto)
 add_subdirectory(server)
-add_subdirectory(client)
 add_subdirectory(sim_backend)
+add_subdirectory(client)
 
 if(IPP_BUILD_TESTS)
   enable_testing()

@@ -1,11 +1,42 @@
+find_package(nlohmann_json REQUIRED)
+
+# The plotting script runs with Debian's python3-matplotlib; it is embedded so
+# that the ipp binary needs no files beside it.
+set(scripts_source ${CMAKE_CURRENT_BINARY_DIR}/embedded_scripts.cpp)
+set(script_files ${CMAKE_CURRENT_SOURCE_DIR}/mission/plot_mission.py)
+add_custom_command(
+  OUTPUT ${scripts_source}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${scripts_source} -DNAME=embedded_scripts
+          -DNAMESPACE=ipp::client "-DFILES=${script_files}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedTextFiles.cmake
+  DEPENDS ${script_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedTextFiles.cmake
+  COMMENT "Embedding the mission plotting script"
+  VERBATIM)
+
+# The client library: connections, downloads and simulated missions.
+add_library(ipp_client STATIC
+  connection.cpp
+  output.cpp
+  mission/local_server.cpp
+  mission/mission_report.cpp
+  mission/mission_runner.cpp
+  mission/mission_series.cpp
+  mission/mission_spec.cpp
+  mission/planner_link.cpp
+  mission/subprocess.cpp
+  ${scripts_source}
+)
+ipp_warnings(ipp_client)
+target_include_directories(ipp_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ipp_client PUBLIC ipp_proto ipp_sim fmt::fmt yaml-cpp
+                      nlohmann_json::nlohmann_json)
+
 add_executable(ipp
   ipp_main.cpp
-  connection.cpp
   health_command.cpp
   map_commands.cpp
-  output.cpp
+  mission_commands.cpp
   session_commands.cpp
 )
 ipp_warnings(ipp)
-target_include_directories(ipp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ipp PRIVATE ipp_proto CLI11::CLI11 fmt::fmt)
+target_link_libraries(ipp PRIVATE ipp_client CLI11::CLI11)

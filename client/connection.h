@@ -9,9 +9,12 @@
 
 namespace ipp::client {
 
+inline constexpr const char* kDefaultServer = "127.0.0.1:50051";
+
 // Options every command shares.
 struct ClientOptions {
-  std::string server = "127.0.0.1:50051";
+  // HOST:PORT; empty means kDefaultServer (missions start their own then).
+  std::string server;
   bool json = false;
   double timeout_s = 30.0;
   int max_message_bytes = 32 << 20;

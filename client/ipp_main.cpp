@@ -7,6 +7,7 @@
 #include "connection.h"
 #include "health_command.h"
 #include "map_commands.h"
+#include "mission_commands.h"
 #include "session_commands.h"
 
 int main(int argc, char** argv) {
@@ -18,8 +19,9 @@ int main(int argc, char** argv) {
   }
   // Shared options may stand before or after the subcommand.
   app.fallthrough();
-  app.add_option("--server", options.server, "Server HOST:PORT (env IPP_SERVER)")
-      ->capture_default_str();
+  app.add_option("--server", options.server,
+                 "Server HOST:PORT (env IPP_SERVER; default 127.0.0.1:50051, except that a "
+                 "mission without one starts its own local server)");
   app.add_flag("--json", options.json, "Print JSON for scripts");
   app.add_option("--timeout-s", options.timeout_s, "Deadline of each call")
       ->capture_default_str()
@@ -28,6 +30,7 @@ int main(int argc, char** argv) {
   ipp::client::add_health_command(app, options);
   ipp::client::add_session_commands(app, options);
   ipp::client::add_map_commands(app, options);
+  ipp::client::add_mission_commands(app, options);
 
   try {
     app.parse(argc, argv);

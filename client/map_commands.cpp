@@ -5,27 +5,12 @@
 #include <fstream>
 #include <iostream>
 
+#include "file_download.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "output.h"
 
 namespace ipp::client {
 namespace {
-
-// Writes a streamed file to `path`; returns its size.
-template <typename Reader>
-std::size_t save_stream(Reader& reader, const std::string& path, const std::string& rpc) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw CommandError("cannot write " + path);
-  ipp::v1::FileChunk chunk;
-  std::size_t size = 0;
-  while (reader.Read(&chunk)) {
-    out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
-    size += chunk.data().size();
-  }
-  check_status(reader.Finish(), rpc);
-  if (!out) throw CommandError("writing " + path + " failed");
-  return size;
-}
 
 void report_file(const ClientOptions& options, const std::string& path, std::size_t bytes) {
   std::cout << (options.json ? fmt::format("{{\"path\": \"{}\", \"bytes\": {}}}\n", path, bytes)

@@ -6,9 +6,12 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 add_library(ipp_sim STATIC
   depth_camera.cpp
+  evaluation.cpp
   ground_truth.cpp
   mujoco_world.cpp
   sensor_noise.cpp
+  top_view.cpp
+  trajectory_follower.cpp
 )
 ipp_warnings(ipp_sim)
 target_include_directories(ipp_sim PUBLIC ${PROJECT_SOURCE_DIR})

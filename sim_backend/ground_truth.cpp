@@ -223,10 +223,10 @@ bool inside_any_geom(const MujocoWorld& world, const Eigen::Vector3d& point, dou
   return false;
 }
 
-GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target, double spacing_m,
-                                uint64_t seed) {
+GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target,
+                                const GroundTruthSpacing& spacing, uint64_t seed) {
   GroundTruth truth;
-  SurfaceSampler sampler(target, spacing_m, seed);
+  SurfaceSampler sampler(target, spacing.surface_m, seed);
   std::vector<Eigen::Vector3d> candidates;
   for (int g = 0; g < world.model()->ngeom; ++g) {
     if (is_world_geom(world, g)) sample_geom(world.model(), world.data(), g, sampler, candidates);
@@ -238,10 +238,11 @@ GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target, 
   }
   // Free space on a jittered grid.
   std::mt19937_64 rng(seed + 1);
-  std::uniform_real_distribution<double> jitter(0.0, spacing_m);
-  for (double x = target.min.x(); x < target.max.x(); x += spacing_m) {
-    for (double y = target.min.y(); y < target.max.y(); y += spacing_m) {
-      for (double z = target.min.z(); z < target.max.z(); z += spacing_m) {
+  const double step = spacing.volume_m;
+  std::uniform_real_distribution<double> jitter(0.0, step);
+  for (double x = target.min.x(); x < target.max.x(); x += step) {
+    for (double y = target.min.y(); y < target.max.y(); y += step) {
+      for (double z = target.min.z(); z < target.max.z(); z += step) {
         const Eigen::Vector3d p(x + jitter(rng), y + jitter(rng), z + jitter(rng));
         if (target.contains(p) && !inside_any_geom(world, p)) truth.free_points.push_back(p);
       }

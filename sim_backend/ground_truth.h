@@ -25,11 +25,17 @@ struct GroundTruth {
   std::vector<Eigen::Vector3d> free_points;
 };
 
-// About one surface point per `spacing_m`^2 of area and one free point per
-// `spacing_m`^3 of volume, seeded. Planes, boxes, spheres, capsules,
-// cylinders, ellipsoids and meshes; the MAV's own geom is ignored.
-GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target, double spacing_m,
-                                uint64_t seed);
+// About one surface point per `surface_m`^2 of area and one free point per
+// `volume_m`^3 of volume.
+struct GroundTruthSpacing {
+  double surface_m = 0.1;
+  double volume_m = 0.25;
+};
+
+// Seeded. Planes, boxes, spheres, capsules, cylinders, ellipsoids and meshes;
+// the MAV's own geom is ignored.
+GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target,
+                                const GroundTruthSpacing& spacing, uint64_t seed);
 
 // Whether `point` lies strictly inside a world geom (planes: below them).
 bool inside_any_geom(const MujocoWorld& world, const Eigen::Vector3d& point, double margin_m = 0.0);

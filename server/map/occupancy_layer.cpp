@@ -40,6 +40,28 @@ void OccupancyLayer::integrate(const DepthFrame& frame) {
   if (misses.size() > 0) tree_.insertPointCloud(misses, sensor, camera.max_range_m, false, true);
 }
 
+OccupancyLayer OccupancyLayer::from_tsdf(const TsdfLayer& tsdf) {
+  OccupancyLayer layer(tsdf.grid().voxel_size());
+  auto& tree = layer.tree_;
+  const float occupied = tree.getClampingThresMaxLog();
+  const float free = tree.getClampingThresMinLog();
+  for (const auto& index : tsdf.block_indices()) {
+    const VoxelIndex first = VoxelGrid::first_voxel_of(index);
+    for (int i = 0; i < kBlockVoxels; ++i) {
+      const VoxelIndex voxel = first + VoxelGrid::local_of(i);
+      const auto state = tsdf.state(voxel);
+      if (state == VoxelState::kUnknown) continue;
+      const Eigen::Vector3d c = tsdf.grid().centre_of(voxel);
+      // Lazy: inner nodes are updated once, at the end.
+      tree.setNodeValue(octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()),
+                                         static_cast<float>(c.z())),
+                        state == VoxelState::kOccupied ? occupied : free, true);
+    }
+  }
+  tree.updateInnerOccupancy();
+  return layer;
+}
+
 std::string OccupancyLayer::serialise(OctomapFormat format) const {
   std::ostringstream out;
   const bool ok = format == OctomapFormat::kBinary ? tree_.writeBinaryConst(out) : tree_.write(out);

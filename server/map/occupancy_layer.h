@@ -5,6 +5,7 @@
 #include <string>
 
 #include "depth_frame.h"
+#include "tsdf_layer.h"
 
 namespace ipp::map {
 
@@ -16,6 +17,11 @@ enum class OctomapFormat { kBinary, kFull };  // .bt, .ot
 class OccupancyLayer {
  public:
   explicit OccupancyLayer(double resolution_m) : tree_(resolution_m) {}
+
+  // The TSDF's observed voxels as a tree at the voxel size (occupied and free
+  // at OctoMap's clamping bounds, unknown left out): an export for maps that
+  // keep no OctoMap layer of their own.
+  static OccupancyLayer from_tsdf(const TsdfLayer& tsdf);
 
   void integrate(const DepthFrame& frame);
 

@@ -223,13 +223,13 @@ std::string Session::mesh_ply() {
 
 std::string Session::occupancy_map(ipp::v1::OccupancyFormat format) {
   std::lock_guard lock(map_mutex_);
+  const auto file_format = format == ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_OT
+                               ? map::OctomapFormat::kFull
+                               : map::OctomapFormat::kBinary;
   if (map_.occupancy() == nullptr) {
-    throw RequestError(grpc::StatusCode::FAILED_PRECONDITION,
-                       "the session's map has config.map.octomap_enabled = false");
+    return map::OccupancyLayer::from_tsdf(map_.tsdf()).serialise(file_format);
   }
-  return map_.occupancy()->serialise(format == ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_OT
-                                         ? map::OctomapFormat::kFull
-                                         : map::OctomapFormat::kBinary);
+  return map_.occupancy()->serialise(file_format);
 }
 
 ipp::v1::SessionStats Session::stats() {

@@ -47,6 +47,33 @@ TEST(OccupancyLayer, AgreesWithTheTsdfOnTheSameFrames) {
   EXPECT_GE(static_cast<double>(agree) / both_known, 0.95);
 }
 
+TEST(OccupancyLayer, ConvertsTheTsdfVoxelForVoxel) {
+  const auto scene = testing::room_scene();
+  MapConfig config;
+  TsdfLayer tsdf(config);
+  TsdfIntegrator integrator;
+  for (const auto& pose : testing::room_viewpoints(4)) {
+    integrator.integrate(scene.render(testing::test_camera(), pose), tsdf);
+  }
+  const auto layer = OccupancyLayer::from_tsdf(tsdf);
+  int known = 0;
+  for (const auto& index : tsdf.block_indices()) {
+    const VoxelIndex first = VoxelGrid::first_voxel_of(index);
+    for (int i = 0; i < kBlockVoxels; i += 7) {
+      const VoxelIndex voxel = first + VoxelGrid::local_of(i);
+      const Eigen::Vector3d centre = tsdf.grid().centre_of(voxel);
+      const auto state = tsdf.state(voxel);
+      if (state == VoxelState::kUnknown) continue;
+      ++known;
+      const auto* node = layer.tree().search(centre.x(), centre.y(), centre.z());
+      ASSERT_NE(node, nullptr) << centre.transpose();
+      EXPECT_EQ(layer.tree().isNodeOccupied(node), state == VoxelState::kOccupied)
+          << centre.transpose();
+    }
+  }
+  EXPECT_GT(known, 5000);
+}
+
 TEST(OccupancyLayer, SerialisesFilesOctomapReadsBack) {
   const auto scene = testing::room_scene();
   OccupancyLayer layer(0.1);

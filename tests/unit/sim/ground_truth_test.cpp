@@ -21,7 +21,7 @@ const Region kAroundOrigin{{-2.5, -2.5, -0.5}, {2.5, 2.5, 2.5}};
 TEST(GroundTruth, SurfacePointsLieOnTheSurfaceAtTheRequestedDensity) {
   MujocoWorld world(
       world_file("gt_sphere.xml", "<geom type=\"sphere\" pos=\"1 2 3\" size=\"0.5\"/>"));
-  const auto truth = sample_ground_truth(world, {{0, 1, 2}, {2, 3, 4}}, 0.05, 1);
+  const auto truth = sample_ground_truth(world, {{0, 1, 2}, {2, 3, 4}}, {0.05, 0.05}, 1);
   const double expected = 4 * std::numbers::pi * 0.25 / (0.05 * 0.05);
   EXPECT_NEAR(truth.surface_points.size(), expected, 0.1 * expected);
   for (const auto& p : truth.surface_points) {
@@ -34,7 +34,7 @@ TEST(GroundTruth, BuriedSurfacesAndTheOutsideOfTheTargetAreLeftOut) {
                                "<geom type=\"box\" size=\"1 1 1\"/>"
                                "<geom type=\"box\" size=\"0.3 0.3 0.3\" euler=\"0 0 20\"/>"));
   const Region half{{0, -2, -2}, {2, 2, 2}};
-  const auto truth = sample_ground_truth(world, half, 0.05, 2);
+  const auto truth = sample_ground_truth(world, half, {0.05, 0.05}, 2);
   ASSERT_FALSE(truth.surface_points.empty());
   for (const auto& p : truth.surface_points) {
     EXPECT_NEAR(p.cwiseAbs().maxCoeff(), 1.0, 1e-9) << "only the outer box shows";
@@ -63,7 +63,7 @@ TEST(GroundTruth, EveryGeomTypeYieldsSurfacePoints) {
       "<geom type=\"mesh\" mesh=\"tetra\" pos=\"0 0 1\"/>"};
   for (std::size_t i = 0; i < geoms.size(); ++i) {
     MujocoWorld world(world_file("gt_type" + std::to_string(i) + ".xml", geoms[i]));
-    const auto truth = sample_ground_truth(world, kAroundOrigin, 0.05, 3);
+    const auto truth = sample_ground_truth(world, kAroundOrigin, {0.05, 0.05}, 3);
     EXPECT_GT(truth.surface_points.size(), 100u) << geoms[i];
     EXPECT_GT(truth.free_points.size(), 100000u) << geoms[i];
     for (const auto& p : truth.surface_points) {

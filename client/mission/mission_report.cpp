@@ -1,0 +1,178 @@
+#include "mission_report.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "connection.h"
+
+namespace ipp::client {
+
+// The plotting script, embedded at build time (client/mission/plot_mission.py).
+const std::vector<std::pair<std::string_view, std::string_view>>& embedded_scripts();
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::ofstream open_output(const fs::path& path) {
+  std::ofstream out(path);
+  if (!out) throw CommandError("cannot write " + path.string());
+  return out;
+}
+
+void write_metrics(const MissionRecord& record, const fs::path& path) {
+  auto out = open_output(path);
+  out << "sim_time_s,wall_time_s,explored_ratio,surface_coverage,mean_error_m,rmse_m,distance_m,"
+         "tree_size\n";
+  for (const auto& row : record.metrics) {
+    out << fmt::format("{:.3f},{:.3f},{:.6f},{:.6f},{:.6f},{:.6f},{:.3f},{}\n", row.sim_time_s,
+                       row.wall_time_s, row.quality.explored_ratio, row.quality.surface_coverage,
+                       row.quality.mean_error_m, row.quality.rmse_m, row.distance_m, row.tree_size);
+  }
+}
+
+void write_trajectory(const MissionRecord& record, const fs::path& path) {
+  auto out = open_output(path);
+  out << "sim_time_s,x_m,y_m,z_m,yaw_rad,vx_mps,vy_mps,vz_mps,segment\n";
+  for (const auto& row : record.trajectory) {
+    out << fmt::format("{:.3f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{}\n",
+                       row.sim_time_s, row.position.x(), row.position.y(), row.position.z(),
+                       row.yaw_rad, row.velocity.x(), row.velocity.y(), row.velocity.z(),
+                       row.segment);
+  }
+}
+
+// Header line, then one line per row of heights (row 0 at min y), empty
+// where nothing is below.
+void write_top_view(const sim::HeightMap& map, const fs::path& path) {
+  auto out = open_output(path);
+  out << fmt::format("min_x_m={},min_y_m={},cell_m={},columns={},rows={}\n", map.min_x, map.min_y,
+                     map.cell_m, map.columns, map.rows);
+  for (int row = 0; row < map.rows; ++row) {
+    for (int column = 0; column < map.columns; ++column) {
+      const double h = map.heights[static_cast<std::size_t>(row) * map.columns + column];
+      if (column > 0) out << ',';
+      if (std::isfinite(h)) out << fmt::format("{:.2f}", h);
+    }
+    out << '\n';
+  }
+}
+
+nlohmann::json to_json(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+
+nlohmann::json to_json(const AxisBox& box) {
+  return {{"min_m", to_json(box.min)}, {"max_m", to_json(box.max)}};
+}
+
+nlohmann::json or_null(double seconds) {
+  return seconds >= 0.0 ? nlohmann::json(seconds) : nlohmann::json(nullptr);
+}
+
+nlohmann::json summary(const MissionRecord& record) {
+  const auto& spec = record.spec;
+  const MetricsRow last = record.metrics.empty() ? MetricsRow{} : record.metrics.back();
+  nlohmann::json stats;
+  for (const auto& [name, value] : record.final_stats.counters()) stats["counters"][name] = value;
+  for (const auto& t : record.final_stats.timings()) {
+    stats["timings_ms"][t.stage()] = {
+        {"count", t.count()}, {"mean", t.mean_ms()}, {"max", t.max_ms()}};
+  }
+  stats["tree_size"] = record.final_stats.tree_size();
+  stats["frames_integrated"] = record.final_stats.frames_integrated();
+  stats["map_voxels"] = record.final_stats.map_voxels();
+  stats["map_bytes"] = record.final_stats.map_bytes();
+  return {
+      {"mission", spec.source_path},
+      {"scene", spec.scene_path},
+      {"planner", spec.planner},
+      {"seed", spec.seed},
+      {"mode", spec.real_time ? "real-time" : "lock-step"},
+      {"server", record.server},
+      {"session_id", record.session_id},
+      {"bounds", to_json(spec.bounds)},
+      {"target", to_json(spec.target)},
+      {"duration_s", spec.duration_s},
+      {"sim_time_s", record.sim_time_s},
+      {"wall_time_s", record.wall_time_s},
+      {"wall_over_sim", record.sim_time_s > 0.0 ? record.wall_time_s / record.sim_time_s : 0.0},
+      {"evaluation_wall_s", record.evaluation_wall_s},
+      {"explored_ratio", last.quality.explored_ratio},
+      {"surface_coverage", last.quality.surface_coverage},
+      {"mean_error_m", last.quality.mean_error_m},
+      {"rmse_m", last.quality.rmse_m},
+      {"distance_m", record.distance_m},
+      {"time_to_explored_95_s", or_null(time_to_reach(record, 0.95, false))},
+      {"time_to_surface_95_s", or_null(time_to_reach(record, 0.95, true))},
+      {"collided", record.collided},
+      {"collision", record.collided
+                        ? nlohmann::json{{"time_s", record.collision_time_s},
+                                         {"position_m", to_json(record.collision_point)}}
+                        : nlohmann::json(nullptr)},
+      {"finished", record.finished},
+      {"segments", record.segments_by_reason},
+      {"frames_sent", record.frames_sent},
+      {"max_speed_mps", record.max_speed_mps},
+      {"max_tracking_error_m", record.max_tracking_error_m},
+      {"ground_truth",
+       {{"surface_points", last.quality.surface_points},
+        {"volume_points", last.quality.volume_points}}},
+      {"planner_stats", stats},
+  };
+}
+
+std::string_view plot_script() {
+  for (const auto& [name, text] : embedded_scripts()) {
+    if (name == "plot_mission") return text;
+  }
+  return {};
+}
+
+// Runs the embedded matplotlib script with Debian's python3 (where
+// python3-matplotlib lives); returns what went wrong, empty on success.
+std::string make_plots(const fs::path& out_dir) {
+  const fs::path script = out_dir / ".plot_mission.py";
+  open_output(script) << plot_script();
+  const fs::path log = out_dir / "plots.log";
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string command = fmt::format("'{}' '{}' '{}' > '{}' 2>&1", python, script.string(),
+                                          out_dir.string(), log.string());
+  const int status = std::system(command.c_str());
+  fs::remove(script);
+  if (status == 0) {
+    fs::remove(log);
+    return "";
+  }
+  return "plotting failed; see " + log.string();
+}
+
+}  // namespace
+
+double time_to_reach(const MissionRecord& record, double level, bool surface) {
+  for (const auto& row : record.metrics) {
+    const double ratio = surface ? row.quality.surface_coverage : row.quality.explored_ratio;
+    if (ratio >= level) return row.sim_time_s;
+  }
+  return -1.0;
+}
+
+std::string write_mission_report(const MissionRecord& record, const std::string& out_dir) {
+  const fs::path out(out_dir);
+  write_metrics(record, out / "metrics.csv");
+  write_trajectory(record, out / "trajectory.csv");
+  write_top_view(record.top_view, out / "top_view.csv");
+  auto json = summary(record);
+  open_output(out / "summary.json") << json.dump(2) << "\n";
+  const std::string plot_problem = make_plots(out);
+  json["plots"] = plot_problem.empty() ? "ok" : plot_problem;
+  open_output(out / "summary.json") << json.dump(2) << "\n";
+  return plot_problem;
+}
+
+}  // namespace ipp::client

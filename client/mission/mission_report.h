@@ -1,0 +1,19 @@
+#pragma once
+
+#include <string>
+
+#include "mission_record.h"
+
+namespace ipp::client {
+
+// Writes metrics.csv, trajectory.csv, top_view.csv and summary.json into
+// `out_dir`, then the PNG plots (exploration.png, error.png, path.png) with
+// matplotlib; a plotting failure is reported in summary.json and returned,
+// never fatal. Returns the plotting problem, empty when the plots exist.
+std::string write_mission_report(const MissionRecord& record, const std::string& out_dir);
+
+// First evaluation time at which `ratio` (explored or surface) reached
+// `level`; negative when never.
+double time_to_reach(const MissionRecord& record, double level, bool surface);
+
+}  // namespace ipp::client

@@ -1,0 +1,190 @@
+#include "mission_series.h"
+
+#include <fmt/format.h>
+#include <sys/types.h>
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "connection.h"
+#include "mission_spec.h"
+#include "subprocess.h"
+
+namespace ipp::client {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Run {
+  std::string planner;
+  int seed = 0;
+  fs::path out_dir;
+  int exit_code = -1;
+  nlohmann::json summary;
+};
+
+// The figures tabulated, as summary.json keys, with how to show them.
+struct Column {
+  const char* key;
+  const char* heading;
+  double scale;
+  const char* format;
+};
+
+constexpr Column kColumns[] = {
+    {"explored_ratio", "explored [%]", 100.0, "{:.1f}"},
+    {"surface_coverage", "surface [%]", 100.0, "{:.1f}"},
+    {"mean_error_m", "mean error [cm]", 100.0, "{:.2f}"},
+    {"rmse_m", "RMSE [cm]", 100.0, "{:.2f}"},
+    {"distance_m", "flown [m]", 1.0, "{:.0f}"},
+    {"time_to_explored_95_s", "t explored 95% [s]", 1.0, "{:.0f}"},
+    {"time_to_surface_95_s", "t surface 95% [s]", 1.0, "{:.0f}"},
+    {"wall_over_sim", "wall/sim", 1.0, "{:.3f}"},
+};
+
+std::vector<std::string> run_arguments(const SeriesOptions& options, const Run& run) {
+  std::vector<std::string> argv = {own_executable(),
+                                   "mission",
+                                   "run",
+                                   options.mission_path,
+                                   "--out",
+                                   run.out_dir.string(),
+                                   "--seed",
+                                   std::to_string(run.seed),
+                                   "--planner",
+                                   run.planner,
+                                   "--quiet"};
+  if (options.duration_s > 0.0) {
+    argv.insert(argv.end(), {"--duration-s", fmt::format("{}", options.duration_s)});
+  }
+  if (!options.server.empty()) argv.insert(argv.end(), {"--server", options.server});
+  return argv;
+}
+
+void execute(const SeriesOptions& options, std::vector<Run>& runs) {
+  std::deque<std::size_t> waiting;
+  for (std::size_t i = 0; i < runs.size(); ++i) waiting.push_back(i);
+  std::map<pid_t, std::size_t> running;
+  while (!waiting.empty() || !running.empty()) {
+    while (!waiting.empty() && static_cast<int>(running.size()) < options.jobs) {
+      auto& run = runs[waiting.front()];
+      waiting.pop_front();
+      fs::create_directories(run.out_dir);
+      std::cerr << fmt::format("series: {} seed {} -> {}\n", run.planner, run.seed,
+                               run.out_dir.string());
+      running[spawn_logged(run_arguments(options, run), (run.out_dir / "mission.log").string())] =
+          static_cast<std::size_t>(&run - runs.data());
+    }
+    for (auto it = running.begin(); it != running.end();) {
+      if (const auto code = wait_for_exit(it->first, std::chrono::milliseconds(0))) {
+        auto& run = runs[it->second];
+        run.exit_code = *code;
+        std::ifstream in(run.out_dir / "summary.json");
+        if (in) run.summary = nlohmann::json::parse(in, nullptr, false);
+        std::cerr << fmt::format("series: {} seed {} {}\n", run.planner, run.seed,
+                                 *code == 0 ? "done" : "FAILED (see mission.log)");
+        it = running.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+}
+
+std::string cell(const std::vector<double>& values, const Column& column, std::size_t runs) {
+  if (values.empty()) return "never";
+  double mean = 0.0;
+  for (double v : values) mean += v;
+  mean /= values.size();
+  double variance = 0.0;
+  for (double v : values) variance += (v - mean) * (v - mean);
+  const double std_dev = values.size() > 1 ? std::sqrt(variance / (values.size() - 1)) : 0.0;
+  std::string text =
+      fmt::format("{} ± {}", fmt::format(fmt::runtime(column.format), mean * column.scale),
+                  fmt::format(fmt::runtime(column.format), std_dev * column.scale));
+  // Times reached by only some runs say so.
+  if (values.size() < runs) text += fmt::format(" ({}/{})", values.size(), runs);
+  return text;
+}
+
+std::string markdown_table(const SeriesOptions& options, const std::vector<Run>& runs,
+                           const std::vector<std::string>& planners) {
+  std::string out = fmt::format("# {} — {} seed(s) per planner\n\n| planner | runs | collisions |",
+                                fs::path(options.mission_path).filename().string(), options.seeds);
+  std::string rule = "|---|---|---|";
+  for (const auto& column : kColumns) {
+    out += fmt::format(" {} |", column.heading);
+    rule += "---|";
+  }
+  out += "\n" + rule + "\n";
+  for (const auto& planner : planners) {
+    std::size_t ok = 0;
+    int collisions = 0;
+    std::map<std::string, std::vector<double>> values;
+    for (const auto& run : runs) {
+      if (run.planner != planner || run.exit_code != 0 || !run.summary.is_object()) continue;
+      ++ok;
+      collisions += run.summary.value("collided", false) ? 1 : 0;
+      for (const auto& column : kColumns) {
+        const auto& v = run.summary[column.key];
+        if (v.is_number()) values[column.key].push_back(v.get<double>());
+      }
+    }
+    out += fmt::format("| {} | {} | {} |", planner, ok, collisions);
+    for (const auto& column : kColumns) {
+      out += fmt::format(" {} |", cell(values[column.key], column, ok));
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+void write_csv(const std::vector<Run>& runs, const fs::path& path) {
+  std::ofstream out(path);
+  if (!out) throw CommandError("cannot write " + path.string());
+  out << "planner,seed,exit_code,collided";
+  for (const auto& column : kColumns) out << ',' << column.key;
+  out << '\n';
+  for (const auto& run : runs) {
+    const bool has = run.summary.is_object();
+    out << run.planner << ',' << run.seed << ',' << run.exit_code << ','
+        << (has && run.summary.value("collided", false) ? 1 : 0);
+    for (const auto& column : kColumns) {
+      out << ',';
+      if (has && run.summary[column.key].is_number()) out << run.summary[column.key].get<double>();
+    }
+    out << '\n';
+  }
+}
+
+}  // namespace
+
+std::string run_series(const SeriesOptions& options) {
+  std::vector<std::string> planners = options.planners;
+  if (planners.empty()) planners.push_back(load_mission(options.mission_path).planner);
+  std::vector<Run> runs;
+  for (const auto& planner : planners) {
+    for (int seed = 1; seed <= options.seeds; ++seed) {
+      Run run;
+      run.planner = planner;
+      run.seed = seed;
+      run.out_dir = fs::path(options.out_dir) / planner / fmt::format("seed-{}", seed);
+      runs.push_back(std::move(run));
+    }
+  }
+  execute(options, runs);
+  write_csv(runs, fs::path(options.out_dir) / "series.csv");
+  const std::string table = markdown_table(options, runs, planners);
+  std::ofstream(fs::path(options.out_dir) / "series.md") << table;
+  return table;
+}
+
+}  // namespace ipp::client

@@ -1,0 +1,23 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace ipp::client {
+
+struct SeriesOptions {
+  std::string mission_path;
+  std::string out_dir = "results/series";
+  std::vector<std::string> planners;  // empty: the mission's own
+  int seeds = 3;                      // seeds 1..seeds
+  int jobs = 1;                       // missions run at once
+  double duration_s = 0.0;            // 0: the mission's own
+  std::string server;                 // empty: each run starts its own
+};
+
+// Runs every planner x seed as a separate `ipp mission run` (each into
+// OUT/<planner>/seed-<n>/), then writes series.csv (one row per run) and
+// series.md (mean +- std per planner) into OUT and returns the Markdown.
+std::string run_series(const SeriesOptions& options);
+
+}  // namespace ipp::client

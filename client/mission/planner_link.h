@@ -1,0 +1,57 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "connection.h"
+#include "ipp/v1/planner_service.grpc.pb.h"
+#include "sim_backend/evaluation.h"
+
+namespace ipp::client {
+
+// The vehicle's side of one planning session: frames go up one long-lived
+// StreamFrames call (the server integrates while the vehicle renders the
+// next), everything else is a unary call with a deadline. Every failure is
+// a CommandError naming the RPC and the server's status.
+class PlannerLink {
+ public:
+  explicit PlannerLink(const ClientOptions& options);
+  ~PlannerLink();
+  PlannerLink(const PlannerLink&) = delete;
+  PlannerLink& operator=(const PlannerLink&) = delete;
+
+  const ipp::v1::Session& create_session(const ipp::v1::CreateSessionRequest& request);
+  const ipp::v1::Session& session() const { return session_; }
+
+  void send_frame(ipp::v1::SensorFrame frame);
+  // Blocks until the server has acknowledged every frame sent; a rejected
+  // frame is an error (the simulator never sends a bad one).
+  void wait_for_acks();
+
+  // Lock-step with an expansion budget, real-time without one.
+  ipp::v1::NextTrajectoryResponse next_trajectory(std::optional<uint32_t> expansions);
+  // The map at `points`, in batches the server accepts.
+  std::vector<sim::MapSample> query(const std::vector<Eigen::Vector3d>& points);
+  ipp::v1::SessionStats stats();
+  void download_mesh(const std::string& path);
+  void download_occupancy_map(const std::string& path);
+  // Closes the frame stream and deletes the session.
+  void close();
+
+ private:
+  void open_stream();
+  void close_stream();
+
+  ClientOptions options_;
+  std::unique_ptr<ipp::v1::PlannerService::Stub> stub_;
+  ipp::v1::Session session_;
+  std::unique_ptr<grpc::ClientContext> stream_context_;
+  std::unique_ptr<grpc::ClientReaderWriter<ipp::v1::SensorFrame, ipp::v1::FrameAck>> stream_;
+  uint64_t frames_sent_ = 0;
+  uint64_t frames_acknowledged_ = 0;
+};
+
+}  // namespace ipp::client

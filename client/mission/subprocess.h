@@ -1,0 +1,23 @@
+#pragma once
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ipp::client {
+
+// Starts `argv` (argv[0] a path or a name on PATH) with stdout and stderr
+// appended to `log_path`; throws std::runtime_error when it cannot start.
+pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log_path);
+
+// The exit code (128 + signal when killed), or nothing if `pid` is still
+// running after `timeout`.
+std::optional<int> wait_for_exit(pid_t pid, std::chrono::milliseconds timeout);
+
+// The path of the running executable.
+std::string own_executable();
+
+}  // namespace ipp::client

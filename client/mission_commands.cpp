@@ -1,0 +1,136 @@
+#include "mission_commands.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "mission/mission_report.h"
+#include "mission/mission_runner.h"
+#include "mission/mission_series.h"
+#include "mission/mission_spec.h"
+
+namespace ipp::client {
+namespace {
+
+struct RunArguments {
+  std::string mission_path;
+  std::string out_dir;
+  std::optional<uint64_t> seed;
+  std::optional<double> duration_s;
+  std::string planner;
+  bool real_time = false;
+  bool quiet = false;
+};
+
+std::string default_out_dir(const MissionSpec& spec) {
+  return (std::filesystem::path("results") /
+          fmt::format("{}-{}-seed{}", std::filesystem::path(spec.source_path).stem().string(),
+                      spec.planner, spec.seed))
+      .string();
+}
+
+void print_result(const ClientOptions& options, const MissionRecord& record,
+                  const std::string& out_dir, const std::string& plot_problem) {
+  if (options.json) {
+    std::cout << fmt::format("{{\"out_dir\": \"{}\", \"collided\": {}}}\n", out_dir,
+                             record.collided);
+    return;
+  }
+  const MetricsRow last = record.metrics.empty() ? MetricsRow{} : record.metrics.back();
+  std::cout << fmt::format(
+      "mission {} with {} (seed {}): {}\n"
+      "  simulated {:.0f} s in {:.0f} s of wall time (wall/sim {:.3f})\n"
+      "  explored {:.1f} %, surface coverage {:.1f} %, mean error {:.1f} mm, RMSE {:.1f} mm\n"
+      "  flown {:.0f} m, tree {} nodes\n"
+      "  results in {}/ (summary.json, metrics.csv, trajectory.csv, mesh.ply, map.bt, "
+      "exploration.png, error.png, path.png)\n",
+      std::filesystem::path(record.spec.source_path).filename().string(), record.spec.planner,
+      record.spec.seed,
+      record.collided ? fmt::format("COLLIDED at t = {:.1f} s near ({:.2f}, {:.2f}, {:.2f})",
+                                    record.collision_time_s, record.collision_point.x(),
+                                    record.collision_point.y(), record.collision_point.z())
+                      : (record.finished ? "finished, nothing left to gain" : "completed"),
+      record.sim_time_s, record.wall_time_s,
+      record.sim_time_s > 0 ? record.wall_time_s / record.sim_time_s : 0.0,
+      100 * last.quality.explored_ratio, 100 * last.quality.surface_coverage,
+      1000 * last.quality.mean_error_m, 1000 * last.quality.rmse_m, record.distance_m,
+      last.tree_size, out_dir);
+  if (!plot_problem.empty()) std::cout << "  warning: " << plot_problem << "\n";
+}
+
+void add_run(CLI::App& parent, const ClientOptions& options) {
+  auto* command = parent.add_subcommand(
+      "run", "Fly a mission in the simulator against the planner and report how it went");
+  auto args = std::make_shared<RunArguments>();
+  command->add_option("mission", args->mission_path, "Mission file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  command->add_option("--out", args->out_dir,
+                      "Output directory (default results/<mission>-<planner>-seed<N>)");
+  command->add_option("--seed", args->seed, "Seed of every random choice (overrides the file)");
+  command->add_option("--duration-s", args->duration_s, "Simulated duration (overrides the file)")
+      ->check(CLI::PositiveNumber);
+  command->add_option("--planner", args->planner, "Planner preset (overrides the file)");
+  command->add_flag("--real-time", args->real_time,
+                    "Fly in real time with the server planning continuously (default lock-step)");
+  command->add_flag("--quiet", args->quiet, "No progress line");
+  command->callback([&options, args] {
+    MissionSpec spec;
+    try {
+      spec = load_mission(args->mission_path);
+    } catch (const std::runtime_error& e) {
+      throw CommandError(e.what());
+    }
+    if (args->seed) spec.seed = *args->seed;
+    if (args->duration_s) spec.duration_s = *args->duration_s;
+    if (!args->planner.empty()) spec.planner = args->planner;
+    if (args->real_time) spec.real_time = true;
+    MissionOptions mission;
+    mission.out_dir = args->out_dir.empty() ? default_out_dir(spec) : args->out_dir;
+    mission.server = options.server;
+    mission.client = options;
+    mission.progress = !args->quiet;
+    const auto record = run_mission(spec, mission);
+    const std::string plot_problem = write_mission_report(record, mission.out_dir);
+    print_result(options, record, mission.out_dir, plot_problem);
+    if (record.collided) throw CommandError("the vehicle collided; see " + mission.out_dir);
+  });
+}
+
+void add_series(CLI::App& parent, const ClientOptions& options) {
+  auto* command = parent.add_subcommand(
+      "series", "Run a mission for several seeds and planners; tabulate mean and spread");
+  auto args = std::make_shared<SeriesOptions>();
+  command->add_option("mission", args->mission_path, "Mission file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  command->add_option("--seeds", args->seeds, "Seeds 1..N per planner")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  command->add_option("--planner", args->planners, "Planner presets, comma separated")
+      ->delimiter(',');
+  command->add_option("--out", args->out_dir, "Output directory")->capture_default_str();
+  command->add_option("--jobs", args->jobs, "Missions run at once")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  command->add_option("--duration-s", args->duration_s, "Simulated duration of each run")
+      ->check(CLI::PositiveNumber);
+  command->callback([&options, args] {
+    args->server = options.server;
+    std::cout << run_series(*args);
+    std::cout << "runs and tables in " << args->out_dir << "/ (series.md, series.csv)\n";
+  });
+}
+
+}  // namespace
+
+void add_mission_commands(CLI::App& app, const ClientOptions& options) {
+  auto* mission = app.add_subcommand("mission", "Simulated missions: fly, sense, measure");
+  mission->require_subcommand(1);
+  add_run(*mission, options);
+  add_series(*mission, options);
+}
+
+}  // namespace ipp::client
