@@ -1,7 +1,7 @@
 # Accurate TSDF reconstruction of the city block's central building (paper
 # §VII-B) with the reconstruction gain g_rec. Compare with `--planner rh-nbvp`.
 scene: ../worlds/city.xml
-start: {position_m: [-15, -15, 2], yaw_rad: 0.785}
+start: {position_m: [-9, -9, 2], yaw_rad: 0.785}
 bounds: {min_m: [-20, -20, 0], max_m: [20, 20, 12]}
 target: {min_m: [-7, -5, 0], max_m: [7, 5, 10.5]}
 duration_s: 1800            # the paper reports the building after 30 minutes

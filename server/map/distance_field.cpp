@@ -68,10 +68,8 @@ DistanceField::Block& DistanceField::allocate(const BlockIndex& index) {
 }
 
 bool DistanceField::is_cleared(const VoxelIndex& voxel) const {
-  const Eigen::Vector3d centre = tsdf_.grid().centre_of(voxel);
-  return std::any_of(clearing_spheres_.begin(), clearing_spheres_.end(), [&](const auto& sphere) {
-    return (centre - sphere.first).squaredNorm() <= sphere.second * sphere.second;
-  });
+  const Slot s = slot(voxel);
+  return s.block != nullptr && s.block->cleared[s.linear];
 }
 
 bool DistanceField::is_obstacle(const VoxelIndex& voxel) const {
@@ -113,7 +111,6 @@ void DistanceField::update(const std::vector<BlockIndex>& new_blocks,
 
 void DistanceField::add_clearing_sphere(const Eigen::Vector3d& centre, double radius_m) {
   tsdf_cache_valid_ = false;
-  clearing_spheres_.emplace_back(centre, radius_m);
   const auto& grid = tsdf_.grid();
   const VoxelIndex low = grid.voxel_of(centre - Eigen::Vector3d::Constant(radius_m));
   const VoxelIndex high = grid.voxel_of(centre + Eigen::Vector3d::Constant(radius_m));
@@ -128,9 +125,11 @@ void DistanceField::add_clearing_sphere(const Eigen::Vector3d& centre, double ra
     for (int y = low.y(); y <= high.y(); ++y) {
       for (int x = low.x(); x <= high.x(); ++x) {
         const VoxelIndex voxel(x, y, z);
-        if ((grid.centre_of(voxel) - centre).squaredNorm() <= radius_m * radius_m) {
-          reconsider(voxel);
-        }
+        if ((grid.centre_of(voxel) - centre).squaredNorm() > radius_m * radius_m) continue;
+        const Slot s = nearby_slot(voxel);
+        if (s.block->cleared[s.linear]) continue;
+        s.block->cleared[s.linear] = true;
+        reconsider(voxel);
       }
     }
   }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <array>
+#include <bitset>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -36,8 +37,8 @@ class DistanceField {
   void update(const std::vector<BlockIndex>& new_blocks,
               const std::vector<VoxelIndex>& state_changes);
 
-  // Unknown voxels inside the sphere count as free from now on (the space
-  // the vehicle starts in).
+  // Unknown voxels inside the sphere count as free from now on (space the
+  // vehicle has been in).
   void add_clearing_sphere(const Eigen::Vector3d& centre, double radius_m);
 
   // Distance in metres, capped at max_distance_m; 0 inside obstacles.
@@ -45,6 +46,8 @@ class DistanceField {
   double distance(const VoxelIndex& voxel) const;
 
   bool is_obstacle(const VoxelIndex& voxel) const;
+  // Inside a clearing sphere.
+  bool is_cleared(const VoxelIndex& voxel) const;
   std::size_t block_count() const { return blocks_.size(); }
   std::size_t bytes() const;
 
@@ -55,6 +58,8 @@ class DistanceField {
     std::array<int8_t, kBlockVoxels> dx;
     std::array<int8_t, kBlockVoxels> dy;
     std::array<int8_t, kBlockVoxels> dz;
+    // Inside a clearing sphere: unknown counts as free.
+    std::bitset<kBlockVoxels> cleared;
   };
 
   // A voxel's slot in an allocated block.
@@ -82,14 +87,12 @@ class DistanceField {
   void propagate();
   void raise(const VoxelIndex& voxel, const VoxelIndex& removed);
   void lower(const VoxelIndex& voxel);
-  bool is_cleared(const VoxelIndex& voxel) const;
   bool obstacle_in_state(VoxelState state, const VoxelIndex& voxel) const;
 
   const TsdfLayer& tsdf_;
   DistanceFieldConfig config_;
   int max_voxels_;
   std::unordered_map<BlockIndex, std::unique_ptr<Block>, IndexHash> blocks_;
-  std::vector<std::pair<Eigen::Vector3d, double>> clearing_spheres_;
   // Voxels whose obstacle was removed, with that obstacle.
   std::deque<std::pair<VoxelIndex, VoxelIndex>> raise_;
   std::deque<VoxelIndex> lower_;

@@ -371,15 +371,40 @@ Segment Planner::next() {
   return segment;
 }
 
+Segment Planner::look_around() {
+  Segment segment;
+  const Pose4 here = tree_.node(tree_.root()).pose;
+  // A third of a turn: short enough to stay one unambiguous rotation.
+  const Pose4 turned{here.position, yaw_difference(0.0, here.yaw + 2.0 * std::numbers::pi / 3.0)};
+  segment.samples = motion_.sample(here, turned, config_.trajectory_sample_period_s);
+  segment.reason = SegmentReason::kBacktracking;
+  segment.cost = motion_.execution_time(here, turned);
+  move_root_to(turned, segment.cost);
+  segment.node = tree_.root();
+  ++counters_["look_arounds"];
+  values_.update(tree_);
+  return segment;
+}
+
+void Planner::move_root_to(const Pose4& pose, double cost) {
+  const NodeId id = tree_.add(tree_.root(), pose, 0.0, cost);
+  if (config_.persistent_tree) {
+    tree_.make_root(id);
+  } else {
+    tree_.reset(pose);
+  }
+}
+
 Segment Planner::backtrack() {
   Segment segment;
   const Pose4 here = tree_.node(tree_.root()).pose;
-  if (flown_.empty()) {
+  if (flown_.empty() && tree_.size() >= config_.min_nodes_to_finish) {
     segment.reason = SegmentReason::kFinished;
     segment.samples = motion_.sample(here, here, config_.trajectory_sample_period_s);
     segment.node = tree_.root();
     return segment;
   }
+  if (flown_.empty()) return look_around();
   const Pose4 back = flown_.back();
   flown_.pop_back();
   // Turn to face the way back, then fly it.
@@ -396,12 +421,7 @@ Segment Planner::backtrack() {
   }
   segment.reason = SegmentReason::kBacktracking;
   segment.cost = motion_.execution_time(here, turned) + motion_.execution_time(turned, target);
-  const NodeId id = tree_.add(tree_.root(), target, 0.0, segment.cost);
-  if (config_.persistent_tree) {
-    tree_.make_root(id);
-  } else {
-    tree_.reset(target);
-  }
+  move_root_to(target, segment.cost);
   segment.node = tree_.root();
   ++counters_["backtracks"];
   values_.update(tree_);

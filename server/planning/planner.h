@@ -97,6 +97,9 @@ class Planner {
   void mark_gains_stale();
   void drop_infeasible();
   Segment backtrack();
+  Segment look_around();
+  // Adds `pose` under the root, reached at `cost`, and makes it the root.
+  void move_root_to(const Pose4& pose, double cost);
 
   PlannerConfig config_;
   const map::TsdfLayer& tsdf_;

@@ -25,7 +25,7 @@ struct PlannerConfig {
   uint32_t max_parent_candidates = 20;
   double collision_radius_m = 1.2;
   double collision_check_step_m = 0.05;
-  double clearing_radius_m = 1.5;
+  double clearing_radius_m = 2.0;
   double max_velocity_mps = 1.0;
   double max_acceleration_mps2 = 1.0;
   double max_yaw_rate_radps = std::numbers::pi / 2.0;
@@ -37,6 +37,7 @@ struct PlannerConfig {
   double confidence_weight_threshold = 0.4;
   uint32_t max_tree_nodes = 20000;
   double trajectory_sample_period_s = 0.1;
+  uint32_t min_nodes_to_finish = 200;
 };
 
 }  // namespace ipp::planning

@@ -85,6 +85,7 @@ const std::vector<Binding<planning::PlannerConfig>>& planner_bindings() {
       {"confidence_weight_threshold", &C::confidence_weight_threshold, {0.0, 1e12}},
       {"max_tree_nodes", &C::max_tree_nodes, {1, 10'000'000}},
       {"trajectory_sample_period_s", &C::trajectory_sample_period_s, {1e-3, 10.0}},
+      {"min_nodes_to_finish", &C::min_nodes_to_finish, {1, 10'000'000}},
   };
   return bindings;
 }

@@ -171,14 +171,15 @@ ipp::v1::FrameAck Session::integrate(const ipp::v1::SensorFrame& frame) {
     return ack;
   }
   const auto start = std::chrono::steady_clock::now();
-  if (!cleared_start_) {
-    // Unknown space around the first pose counts as free, so that the
-    // vehicle can leave the spot it starts in.
-    const auto& first = frame.body_pose().position_m();
-    map_.distance_field().add_clearing_sphere({first.x(), first.y(), first.z()},
-                                              description_.config().planner().clearing_radius_m());
-    cleared_start_ = true;
-  }
+  // Unknown space where the vehicle's body has been counts as free, and at
+  // the start within the clearing radius: a forward camera never sees the
+  // space right below and above itself, and the vehicle must leave the spot
+  // it starts in.
+  const auto& body = frame.body_pose().position_m();
+  const auto& planner = description_.config().planner();
+  map_.distance_field().add_clearing_sphere(
+      {body.x(), body.y(), body.z()},
+      latest_pose_ ? planner.collision_radius_m() : planner.clearing_radius_m());
   map_.integrate(depth_frame);
   sequences_.insert(frame.sequence_number());
   const auto& p = frame.body_pose().position_m();

@@ -64,7 +64,6 @@ class Session {
   std::mutex map_mutex_;
   map::VolumetricMap map_;
   SequenceTracker sequences_;
-  bool cleared_start_ = false;
   std::optional<planning::Pose4> latest_pose_;
   std::unique_ptr<planning::Planner> planner_;
   bool map_changed_ = false;

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+#include <numbers>
+
 #include "map/volumetric_map.h"
 #include "support/analytic_scene.h"
 #include "support/tree_checks.h"
@@ -156,20 +159,41 @@ TEST(Planner, BaselineDiscardsTheTreeEveryStep) {
   EXPECT_EQ(loop.planner().counters().count("rewires"), 0u);
 }
 
-TEST(Planner, NothingLeftToGainFinishes) {
-  // Everything inside a tiny target is already seen: back-track, then finish.
-  PlannerConfig config = small_vehicle();
-  map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
+// A planner whose target lies far out of sight: nothing in reach has value.
+std::unique_ptr<Planner> planner_without_gain(const PlannerConfig& config,
+                                              map::VolumetricMap& map) {
   PlanningSpace space = ClosedLoop::space();
   space.view.target_min = {100, 100, 100};
   space.view.target_max = {101, 101, 101};
   map.distance_field().add_clearing_sphere({0, 0, 1.5}, 1.5);
-  Planner planner(config, map.tsdf(), map.distance_field(), space, 3);
-  planner.start({{0, 0, 1.5}, 0.0});
-  planner.expand(20);
-  const Segment segment = planner.next();
+  auto planner = std::make_unique<Planner>(config, map.tsdf(), map.distance_field(), space, 3);
+  planner->start({{0, 0, 1.5}, 0.0});
+  planner->expand(20);
+  return planner;
+}
+
+TEST(Planner, NothingLeftToGainFinishes) {
+  PlannerConfig config = small_vehicle();
+  config.min_nodes_to_finish = 1;
+  map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
+  const auto planner = planner_without_gain(config, map);
+  const Segment segment = planner->next();
   EXPECT_EQ(segment.reason, SegmentReason::kFinished);
   EXPECT_EQ(segment.samples.size(), 1u);
+}
+
+TEST(Planner, AYoungTreeWithoutGainLooksAroundInsteadOfFinishing) {
+  PlannerConfig config = small_vehicle();
+  config.min_nodes_to_finish = 1000;
+  map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
+  const auto planner = planner_without_gain(config, map);
+  const Segment segment = planner->next();
+  EXPECT_EQ(segment.reason, SegmentReason::kBacktracking);
+  ASSERT_GT(segment.samples.size(), 1u);
+  EXPECT_LT((segment.samples.back().position - segment.samples.front().position).norm(), 1e-9);
+  EXPECT_NEAR(std::abs(yaw_difference(segment.samples.front().yaw, segment.samples.back().yaw)),
+              2.0 * std::numbers::pi / 3.0, 1e-6);
+  EXPECT_EQ(planner->counters().at("look_arounds"), 1u);
 }
 
 }  // namespace
