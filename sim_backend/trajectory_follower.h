@@ -10,6 +10,7 @@ struct ReferencePoint {
   double time_s = 0.0;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
 };
 
 struct DynamicLimits {
@@ -18,9 +19,10 @@ struct DynamicLimits {
   double max_yaw_rate_radps = 1.5707963267948966;
 };
 
-// The vehicle's flight: follows a timed reference, but never faster,
-// harder or turning quicker than its limits allow, so an infeasible
-// reference shows up as tracking error instead of an impossible motion.
+// The vehicle's flight: follows a timed reference (cubic between samples,
+// from their positions and velocities), but never faster, harder or turning
+// quicker than its limits allow, so an infeasible reference shows up as
+// tracking error instead of an impossible motion.
 class TrajectoryFollower {
  public:
   TrajectoryFollower(const DynamicLimits& limits, const Eigen::Vector3d& position, double yaw_rad);

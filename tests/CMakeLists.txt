@@ -34,7 +34,9 @@ gtest_discover_tests(planning_unit_tests PROPERTIES LABELS unit)
 add_executable(sim_unit_tests
   unit/sim/depth_camera_test.cpp
   unit/sim/ground_truth_test.cpp
+  unit/sim/evaluation_test.cpp
   unit/sim/sensor_noise_test.cpp
+  unit/sim/trajectory_follower_test.cpp
 )
 ipp_warnings(sim_unit_tests)
 target_link_libraries(sim_unit_tests PRIVATE ipp_sim GTest::gtest_main)
@@ -103,3 +105,18 @@ target_link_libraries(ipp-bench-map PRIVATE ipp_test_support)
 add_executable(ipp-bench-planner bench/planner_bench.cpp)
 ipp_warnings(ipp-bench-planner)
 target_link_libraries(ipp-bench-planner PRIVATE ipp_planning ipp_test_support)
+
+# End to end: missions flown by the ipp CLI in MuJoCo against ipp-server.
+find_package(nlohmann_json REQUIRED)
+add_executable(e2e_tests
+  e2e/mission_test.cpp
+  integration/child_process.cpp
+)
+ipp_warnings(e2e_tests)
+target_include_directories(e2e_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(e2e_tests PRIVATE octomap nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(e2e_tests PRIVATE
+  IPP_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+  IPP_E2E_DIR="${CMAKE_CURRENT_SOURCE_DIR}/e2e")
+add_dependencies(e2e_tests ipp-server ipp)
+gtest_discover_tests(e2e_tests PROPERTIES LABELS e2e TIMEOUT 900)

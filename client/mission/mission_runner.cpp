@@ -89,7 +89,8 @@ Eigen::Quaterniond level_orientation(double yaw_rad) {
 std::vector<sim::ReferencePoint> reference_of(const ipp::v1::NextTrajectoryResponse& segment) {
   std::vector<sim::ReferencePoint> reference;
   for (const auto& p : segment.points()) {
-    reference.push_back({p.time_from_start_s(), from_proto(p.position_m()), p.yaw_rad()});
+    reference.push_back({p.time_from_start_s(), from_proto(p.position_m()), p.yaw_rad(),
+                         from_proto(p.velocity_mps())});
   }
   return reference;
 }

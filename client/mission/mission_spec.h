@@ -52,7 +52,7 @@ struct MissionSpec {
   double expansions_per_s = 30.0;
   // The simulated body; the planner's 1.2 m collision radius keeps a margin
   // over it for map discretisation, pose noise and tracking error.
-  double vehicle_collision_radius_m = 1.0;
+  double vehicle_collision_radius_m = 0.8;
   double step_s = 0.05;  // flight and collision-check period
   CameraSpec camera;
   PoseNoiseSpec pose_noise;

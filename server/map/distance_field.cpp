@@ -1,5 +1,7 @@
 #include "distance_field.h"
 
+#include <functional>
+
 #include <algorithm>
 #include <cmath>
 
@@ -110,10 +112,25 @@ void DistanceField::update(const std::vector<BlockIndex>& new_blocks,
 }
 
 void DistanceField::add_clearing_sphere(const Eigen::Vector3d& centre, double radius_m) {
+  clear_inside(centre, Eigen::Vector3d::Constant(radius_m), [&](const Eigen::Vector3d& p) {
+    return (p - centre).squaredNorm() <= radius_m * radius_m;
+  });
+}
+
+void DistanceField::add_clearing_cylinder(const Eigen::Vector3d& centre, double radius_m,
+                                          double half_height_m) {
+  clear_inside(centre, {radius_m, radius_m, half_height_m}, [&](const Eigen::Vector3d& p) {
+    return (p - centre).head<2>().squaredNorm() <= radius_m * radius_m &&
+           std::abs(p.z() - centre.z()) <= half_height_m;
+  });
+}
+
+void DistanceField::clear_inside(const Eigen::Vector3d& centre, const Eigen::Vector3d& half_extent,
+                                 const std::function<bool(const Eigen::Vector3d&)>& inside) {
   tsdf_cache_valid_ = false;
   const auto& grid = tsdf_.grid();
-  const VoxelIndex low = grid.voxel_of(centre - Eigen::Vector3d::Constant(radius_m));
-  const VoxelIndex high = grid.voxel_of(centre + Eigen::Vector3d::Constant(radius_m));
+  const VoxelIndex low = grid.voxel_of(centre - half_extent);
+  const VoxelIndex high = grid.voxel_of(centre + half_extent);
   const BlockIndex first_block = VoxelGrid::block_of(low);
   const BlockIndex last_block = VoxelGrid::block_of(high);
   for (int z = first_block.z(); z <= last_block.z(); ++z) {
@@ -125,7 +142,7 @@ void DistanceField::add_clearing_sphere(const Eigen::Vector3d& centre, double ra
     for (int y = low.y(); y <= high.y(); ++y) {
       for (int x = low.x(); x <= high.x(); ++x) {
         const VoxelIndex voxel(x, y, z);
-        if ((grid.centre_of(voxel) - centre).squaredNorm() > radius_m * radius_m) continue;
+        if (!inside(grid.centre_of(voxel))) continue;
         const Slot s = nearby_slot(voxel);
         if (s.block->cleared[s.linear]) continue;
         s.block->cleared[s.linear] = true;

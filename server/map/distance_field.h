@@ -4,6 +4,7 @@
 #include <bitset>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <unordered_map>
 #include <vector>
@@ -40,6 +41,9 @@ class DistanceField {
   // Unknown voxels inside the sphere count as free from now on (space the
   // vehicle has been in).
   void add_clearing_sphere(const Eigen::Vector3d& centre, double radius_m);
+  // The same for an upright cylinder (the start: wide, but no deeper than
+  // the vehicle is tall, so that an unseen floor stays an obstacle).
+  void add_clearing_cylinder(const Eigen::Vector3d& centre, double radius_m, double half_height_m);
 
   // Distance in metres, capped at max_distance_m; 0 inside obstacles.
   double distance(const Eigen::Vector3d& point) const;
@@ -82,6 +86,10 @@ class DistanceField {
   Slot nearby_slot(const VoxelIndex& voxel);
   bool nearby_is_obstacle(const VoxelIndex& voxel);
   Block& allocate(const BlockIndex& index);
+  // Clears the voxels of the box centre +- half_extent whose centres are
+  // `inside`.
+  void clear_inside(const Eigen::Vector3d& centre, const Eigen::Vector3d& half_extent,
+                    const std::function<bool(const Eigen::Vector3d&)>& inside);
   // Re-examines one voxel whose obstacle status may have changed.
   void reconsider(const VoxelIndex& voxel);
   void propagate();

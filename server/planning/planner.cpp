@@ -138,7 +138,9 @@ bool Planner::expand_once() {
     return false;
   }
   const Eigen::Vector3d end = from + direction * reach;
-  const ViewpointGain view = evaluator_.evaluate(end);
+  const ViewpointGain view = evaluator_.evaluate(end, direction.head<2>().norm() > 1e-6
+                                                          ? std::atan2(direction.y(), direction.x())
+                                                          : tree_.node(nearest).pose.yaw);
   const Pose4 pose{end, view.yaw};
   double cost = 0.0;
   NodeId parent = nearest;
@@ -258,7 +260,7 @@ bool Planner::refresh_one_gain() {
     if (!tree_.contains(id)) continue;
     TreeNode& n = tree_.node(id);
     n.gain_stale = false;
-    const ViewpointGain view = evaluator_.evaluate(n.pose.position);
+    const ViewpointGain view = evaluator_.evaluate(n.pose.position, n.pose.yaw);
     n.gain = view.gain;
     n.pose.yaw = view.yaw;
     ++counters_["gain_refreshes"];

@@ -4,7 +4,15 @@
 #include <cmath>
 #include <numbers>
 
+#include "motion_model.h"
+
 namespace ipp::planning {
+namespace {
+
+// Gains this close count as equal.
+constexpr double kTieTolerance = 1e-9;
+
+}  // namespace
 
 ViewpointEvaluator::ViewpointEvaluator(const map::TsdfLayer& tsdf, const Gain& gain,
                                        const ViewConfig& view, double horizontal_fov_rad,
@@ -18,7 +26,8 @@ ViewpointEvaluator::ViewpointEvaluator(const map::TsdfLayer& tsdf, const Gain& g
                              horizontal_fov_rad / (2.0 * std::numbers::pi / view.yaw_sections))),
                          1, view.yaw_sections)) {}
 
-ViewpointGain ViewpointEvaluator::evaluate(const Eigen::Vector3d& position) const {
+ViewpointGain ViewpointEvaluator::evaluate(const Eigen::Vector3d& position,
+                                           double preferred_yaw) const {
   const auto visible = caster_.cast(position, mode_);
   std::vector<double> section_gain(sections_, 0.0);
   for (int s = 0; s < sections_; ++s) {
@@ -28,13 +37,16 @@ ViewpointGain ViewpointEvaluator::evaluate(const Eigen::Vector3d& position) cons
   }
   const double width = 2.0 * std::numbers::pi / sections_;
   ViewpointGain best{-1.0, 0.0};
+  double best_turn = 0.0;
   for (int first = 0; first < sections_; ++first) {
     double total = 0.0;
     for (int k = 0; k < window_; ++k) total += section_gain[(first + k) % sections_];
-    if (total > best.gain) {
-      double yaw = (first + window_ / 2.0) * width;
-      if (yaw > std::numbers::pi) yaw -= 2.0 * std::numbers::pi;
+    const double yaw = yaw_difference(0.0, (first + window_ / 2.0) * width);
+    const double turn = std::abs(yaw_difference(preferred_yaw, yaw));
+    const double tie = kTieTolerance * std::max(1.0, std::abs(best.gain));
+    if (total > best.gain + tie || (total >= best.gain - tie && turn < best_turn)) {
       best = {total, yaw};
+      best_turn = turn;
     }
   }
   return best;

@@ -19,7 +19,10 @@ class ViewpointEvaluator {
   ViewpointEvaluator(const map::TsdfLayer& tsdf, const Gain& gain, const ViewConfig& view,
                      double horizontal_fov_rad, CastMode mode = CastMode::kIterative);
 
-  ViewpointGain evaluate(const Eigen::Vector3d& position) const;
+  // Among equally good yaws, the one nearest `preferred_yaw` (for a new node,
+  // the direction it is reached in: with nothing to gain the camera looks
+  // where the vehicle flies).
+  ViewpointGain evaluate(const Eigen::Vector3d& position, double preferred_yaw) const;
 
  private:
   const map::TsdfLayer& tsdf_;

@@ -172,14 +172,18 @@ ipp::v1::FrameAck Session::integrate(const ipp::v1::SensorFrame& frame) {
   }
   const auto start = std::chrono::steady_clock::now();
   // Unknown space where the vehicle's body has been counts as free, and at
-  // the start within the clearing radius: a forward camera never sees the
+  // the start around it at its own height: a forward camera never sees the
   // space right below and above itself, and the vehicle must leave the spot
   // it starts in.
-  const auto& body = frame.body_pose().position_m();
+  const Eigen::Vector3d body(frame.body_pose().position_m().x(), frame.body_pose().position_m().y(),
+                             frame.body_pose().position_m().z());
   const auto& planner = description_.config().planner();
-  map_.distance_field().add_clearing_sphere(
-      {body.x(), body.y(), body.z()},
-      latest_pose_ ? planner.collision_radius_m() : planner.clearing_radius_m());
+  if (latest_pose_) {
+    map_.distance_field().add_clearing_sphere(body, planner.collision_radius_m());
+  } else {
+    map_.distance_field().add_clearing_cylinder(body, planner.clearing_radius_m(),
+                                                planner.collision_radius_m());
+  }
   map_.integrate(depth_frame);
   sequences_.insert(frame.sequence_number());
   const auto& p = frame.body_pose().position_m();

@@ -128,5 +128,17 @@ TEST(DistanceField, ClearingSphereFreesUnknownSpaceAroundTheStart) {
   EXPECT_EQ(field.distance(Eigen::Vector3d(2.0, 0, 1)), 0.0);
 }
 
+TEST(DistanceField, ClearingCylinderIsWideButNoTallerThanAsked) {
+  TsdfLayer tsdf(MapConfig{});
+  DistanceField field(tsdf, {.max_distance_m = 2.0, .unknown_is_obstacle = true});
+  field.add_clearing_cylinder({0, 0, 1.5}, 2.0, 1.2);
+  // Nearest obstacle from the axis: the cap 1.2 m below or above.
+  EXPECT_NEAR(field.distance(Eigen::Vector3d(0.05, 0.05, 1.55)), 1.2, 0.1);
+  // Off the axis, the wall of the cylinder comes first.
+  EXPECT_NEAR(field.distance(Eigen::Vector3d(1.55, 0.05, 1.55)), 0.5, 0.1);
+  EXPECT_EQ(field.distance(Eigen::Vector3d(0, 0, 0.2)), 0.0) << "below the cylinder stays unknown";
+  EXPECT_GT(field.distance(Eigen::Vector3d(0, 0, 0.4)), 0.0);
+}
+
 }  // namespace
 }  // namespace ipp::map

@@ -9,6 +9,7 @@
 #include "planning/gains/surface_frontier_gain.h"
 #include "planning/gains/unknown_volume_gain.h"
 #include "planning/gains/voxel_confidence_gain.h"
+#include "planning/motion_model.h"
 #include "planning/viewpoint_evaluator.h"
 #include "support/analytic_scene.h"
 
@@ -100,10 +101,25 @@ TEST(Gains, UnknownVolumeCountsHandCountedVoxels) {
   view.target_max = {2.0, 0.5, 0.5};
   const UnknownVolumeGain gain;
   const ViewpointEvaluator evaluator(empty, gain, view, 90.0 * 3.14159265 / 180.0);
-  const auto best = evaluator.evaluate({0.05, 0.05, 0.05});
+  const auto best = evaluator.evaluate({0.05, 0.05, 0.05}, 0.0);
   // Voxel centres with x in [1.05, 1.95] and y, z in [-0.45, 0.45]: 10^3.
   EXPECT_DOUBLE_EQ(best.gain, 1000.0);
   EXPECT_LT(std::abs(best.yaw), 0.8) << "faces the target at +x";
+}
+
+TEST(Gains, WithNothingToGainTheCameraLooksTheWayItIsAsked) {
+  const map::TsdfLayer empty(map::MapConfig{});
+  ViewConfig view;
+  view.target_min = {50, 50, 50};
+  view.target_max = {51, 51, 51};
+  const UnknownVolumeGain gain;
+  const ViewpointEvaluator evaluator(empty, gain, view, 90.0 * 3.14159265 / 180.0);
+  for (const double preferred : {-2.9, -1.0, 0.3, 2.0, 3.1}) {
+    const auto best = evaluator.evaluate({0, 0, 0}, preferred);
+    EXPECT_EQ(best.gain, 0.0);
+    // Yaws come in 30 degree steps: the nearest is at most 15 degrees off.
+    EXPECT_LE(std::abs(yaw_difference(preferred, best.yaw)), 0.2618 + 1e-6) << preferred;
+  }
 }
 
 TEST(Gains, BestYawFacesTheUnknownSide) {
@@ -118,7 +134,7 @@ TEST(Gains, BestYawFacesTheUnknownSide) {
   }
   const UnknownVolumeGain gain;
   const ViewpointEvaluator evaluator(layer, gain, ViewConfig{}, 1.5707963);
-  const auto best = evaluator.evaluate({0, 0, 0});
+  const auto best = evaluator.evaluate({0, 0, 0}, 0.0);
   EXPECT_LT(std::abs(best.yaw), 1.0) << "yaw " << best.yaw;
   EXPECT_GT(best.gain, 0.0);
 }

@@ -1,0 +1,182 @@
+// End to end: `ipp mission run` and `ipp mission series` fly the MuJoCo
+// vehicle (real OSMesa rendering) against a real ipp-server over gRPC.
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "integration/child_process.h"
+#include "integration/server_process.h"
+
+namespace ipp::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::string kMission = std::string(IPP_E2E_DIR) + "/missions/two_rooms.yaml";
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("ipp_e2e_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+CommandResult mission(std::vector<std::string> args) {
+  args.insert(args.begin(), {kCli, "mission"});
+  return run_command(args, 600s);
+}
+
+// Rows of a CSV file as maps from column name to text.
+std::vector<std::map<std::string, std::string>> read_csv(const fs::path& path,
+                                                         std::string* header = nullptr) {
+  std::istringstream in(read_text(path));
+  std::string line;
+  std::getline(in, line);
+  if (header != nullptr) *header = line;
+  std::vector<std::string> columns;
+  std::stringstream names(line);
+  for (std::string name; std::getline(names, name, ',');) columns.push_back(name);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream cells(line);
+    std::map<std::string, std::string> row;
+    std::string cell;
+    for (const auto& column : columns) {
+      std::getline(cells, cell, ',');
+      row[column] = cell;
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+bool is_png(const fs::path& path) {
+  const std::string bytes = read_text(path);
+  return bytes.size() > 1000 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
+}
+
+TEST(MissionRun, ExploresNeverCollidesAndWritesEveryOutput) {
+  const fs::path out = fresh_dir("run");
+  const auto result = mission({"run", kMission, "--out", out.string(), "--quiet"});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  EXPECT_NE(result.out.find("results in " + out.string()), std::string::npos) << result.out;
+
+  const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
+  EXPECT_FALSE(summary["collided"].get<bool>());
+  EXPECT_NEAR(summary["sim_time_s"].get<double>(), 60.0, 0.1);
+  EXPECT_EQ(summary["plots"], "ok");
+  EXPECT_GT(summary["ground_truth"]["surface_points"].get<int>(), 1000);
+
+  std::string header;
+  const auto metrics = read_csv(out / "metrics.csv", &header);
+  EXPECT_EQ(header,
+            "sim_time_s,wall_time_s,explored_ratio,surface_coverage,mean_error_m,rmse_m,"
+            "distance_m,tree_size");
+  ASSERT_GE(metrics.size(), 12u);
+  const double first = std::stod(metrics.front().at("explored_ratio"));
+  const double last = std::stod(metrics.back().at("explored_ratio"));
+  EXPECT_GT(last, first + 0.3) << "exploration must make progress";
+  EXPECT_GT(last, 0.6);
+  EXPECT_GT(std::stod(metrics.back().at("surface_coverage")), 0.5);
+  EXPECT_LT(std::stod(metrics.back().at("mean_error_m")), 0.15);
+  EXPECT_GT(std::stod(metrics.back().at("distance_m")), 5.0);
+  EXPECT_NEAR(summary["explored_ratio"].get<double>(), last, 1e-6);
+
+  const auto trajectory = read_csv(out / "trajectory.csv", &header);
+  EXPECT_EQ(header, "sim_time_s,x_m,y_m,z_m,yaw_rad,vx_mps,vy_mps,vz_mps,segment");
+  EXPECT_GT(trajectory.size(), 1000u);
+  for (const auto& row : trajectory) {
+    ASSERT_LE(std::hypot(std::stod(row.at("vx_mps")), std::stod(row.at("vy_mps")),
+                         std::stod(row.at("vz_mps"))),
+              1.0 + 1e-3);
+  }
+
+  const std::string ply = read_text(out / "mesh.ply");
+  EXPECT_EQ(ply.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
+  EXPECT_NE(ply.find("end_header\n"), std::string::npos);
+  octomap::OcTree tree(0.1);
+  std::ifstream bt(out / "map.bt", std::ios::binary);
+  ASSERT_TRUE(tree.readBinary(bt));
+  EXPECT_GT(tree.getNumLeafNodes(), 1000u);
+  for (const char* plot : {"exploration.png", "error.png", "path.png"}) {
+    EXPECT_TRUE(is_png(out / plot)) << plot;
+  }
+  EXPECT_TRUE(fs::exists(out / "top_view.csv"));
+}
+
+TEST(MissionRun, TheSameSeedFliesTheSameTrajectory) {
+  const auto fly = [](const std::string& name, const std::string& seed) {
+    const fs::path out = fresh_dir(name);
+    const auto result = mission(
+        {"run", kMission, "--out", out.string(), "--quiet", "--duration-s", "20", "--seed", seed});
+    EXPECT_EQ(result.exit_code, 0) << result.out << result.err;
+    return read_text(out / "trajectory.csv");
+  };
+  const std::string first = fly("seed_a", "3");
+  const std::string again = fly("seed_b", "3");
+  const std::string other = fly("seed_c", "4");
+  EXPECT_GT(first.size(), 1000u);
+  EXPECT_EQ(first, again);
+  EXPECT_NE(first, other) << "the seed must matter";
+}
+
+TEST(MissionRun, FliesAgainstARemoteServerAndCleansUp) {
+  ServerProcess server;
+  const fs::path out = fresh_dir("remote");
+  const auto result = mission({"run", kMission, "--out", out.string(), "--quiet", "--duration-s",
+                               "8", "--server", server.address()});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
+  EXPECT_EQ(summary["server"], server.address());
+  EXPECT_FALSE(fs::exists(out / "server.log")) << "no local server was started";
+  const auto sessions = run_command({kCli, "--server", server.address(), "session", "list"});
+  EXPECT_EQ(sessions.exit_code, 0);
+  EXPECT_EQ(sessions.out.find("s-"), std::string::npos) << "the session was deleted";
+}
+
+TEST(MissionRun, AMistakeInTheMissionFileNamesTheKey) {
+  const fs::path dir = fresh_dir("bad");
+  fs::create_directories(dir);
+  std::string text = read_text(kMission);
+  text.replace(text.find("duration_s"), 10, "durration_s");
+  // Paths in a mission are relative to its file.
+  const fs::path copy = fs::path(IPP_E2E_DIR) / "missions" / "bad_key.yaml.tmp";
+  std::ofstream(copy) << text;
+  const auto result = mission({"run", copy.string(), "--out", dir.string()});
+  fs::remove(copy);
+  EXPECT_NE(result.exit_code, 0);
+  EXPECT_NE(result.err.find("durration_s is not a mission key"), std::string::npos) << result.err;
+}
+
+TEST(MissionSeries, TabulatesMeanAndSpreadPerPlanner) {
+  const fs::path out = fresh_dir("series");
+  const auto result =
+      mission({"series", kMission, "--seeds", "2", "--planner", "exploration,rh-nbvp",
+               "--duration-s", "8", "--jobs", "2", "--out", out.string()});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  const std::string table = read_text(out / "series.md");
+  EXPECT_NE(table.find("| exploration | 2 | 0 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| rh-nbvp | 2 | 0 |"), std::string::npos) << table;
+  EXPECT_NE(table.find(" ± "), std::string::npos);
+  const auto rows = read_csv(out / "series.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  for (const auto& row : rows) {
+    EXPECT_EQ(row.at("exit_code"), "0");
+    EXPECT_GT(std::stod(row.at("explored_ratio")), 0.0);
+  }
+  EXPECT_TRUE(fs::exists(out / "rh-nbvp" / "seed-2" / "summary.json"));
+}
+
+}  // namespace
+}  // namespace ipp::testing

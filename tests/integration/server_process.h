@@ -1,0 +1,45 @@
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <memory>
+#include <regex>
+#include <stdexcept>
+#include <string>
+
+#include "integration/child_process.h"
+
+namespace ipp::testing {
+
+inline const std::string kServer = std::string(IPP_BIN_DIR) + "/ipp-server";
+inline const std::string kCli = std::string(IPP_BIN_DIR) + "/ipp";
+
+// An ipp-server on a free loopback port.
+class ServerProcess {
+ public:
+  explicit ServerProcess(const std::string& config_yaml = "drain_period_s: 0\n") {
+    const std::string path = ::testing::TempDir() + "/ipp_server_" +
+                             std::to_string(reinterpret_cast<uintptr_t>(this)) + ".yaml";
+    std::ofstream(path) << config_yaml;
+    process_ = std::make_unique<ChildProcess>(
+        std::vector<std::string>{kServer, "--listen", "127.0.0.1:0", "--config", path});
+    const auto line = process_->wait_for_stderr_line("listening on", std::chrono::seconds(10));
+    if (!line) throw std::runtime_error("ipp-server did not report its port");
+    std::smatch match;
+    if (!std::regex_search(*line, match, std::regex(R"(listening on (127\.0\.0\.1:\d+))"))) {
+      throw std::runtime_error("unexpected listening line: " + *line);
+    }
+    address_ = match[1];
+  }
+
+  const std::string& address() const { return address_; }
+  ChildProcess& process() { return *process_; }
+
+ private:
+  std::unique_ptr<ChildProcess> process_;
+  std::string address_;
+};
+
+}  // namespace ipp::testing
