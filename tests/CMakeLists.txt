@@ -42,6 +42,14 @@ ipp_warnings(sim_unit_tests)
 target_link_libraries(sim_unit_tests PRIVATE ipp_sim GTest::gtest_main)
 gtest_discover_tests(sim_unit_tests PROPERTIES LABELS unit)
 
+# Unit tests of the client library (mission files).
+add_executable(client_unit_tests
+  unit/client/mission_spec_test.cpp
+)
+ipp_warnings(client_unit_tests)
+target_link_libraries(client_unit_tests PRIVATE ipp_client GTest::gtest_main)
+gtest_discover_tests(client_unit_tests PROPERTIES LABELS unit)
+
 # Unit tests of the service library: validation, configuration, sessions.
 add_executable(service_unit_tests
   unit/service/config_conversion_test.cpp
