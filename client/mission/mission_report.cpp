@@ -154,6 +154,17 @@ std::string make_plots(const fs::path& out_dir) {
 
 }  // namespace
 
+std::string metrics_csv_header() {
+  return "sim_time_s,wall_time_s,explored_ratio,surface_coverage,mean_error_m,rmse_m,distance_m,"
+         "tree_size\n";
+}
+
+std::string metrics_csv_line(const MetricsRow& row) {
+  return fmt::format("{:.3f},{:.3f},{:.6f},{:.6f},{:.6f},{:.6f},{:.3f},{}\n", row.sim_time_s,
+                     row.wall_time_s, row.quality.explored_ratio, row.quality.surface_coverage,
+                     row.quality.mean_error_m, row.quality.rmse_m, row.distance_m, row.tree_size);
+}
+
 double time_to_reach(const MissionRecord& record, double level, bool surface) {
   for (const auto& row : record.metrics) {
     const double ratio = surface ? row.quality.surface_coverage : row.quality.explored_ratio;

@@ -12,6 +12,11 @@ namespace ipp::client {
 // never fatal. Returns the plotting problem, empty when the plots exist.
 std::string write_mission_report(const MissionRecord& record, const std::string& out_dir);
 
+// metrics.csv, row by row: the runner appends each tick as it comes, so that
+// an interrupted mission keeps what it measured.
+std::string metrics_csv_header();
+std::string metrics_csv_line(const MetricsRow& row);
+
 // First evaluation time at which `ratio` (explored or surface) reached
 // `level`; negative when never.
 double time_to_reach(const MissionRecord& record, double level, bool surface);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <numbers>
@@ -14,6 +15,7 @@
 #include <thread>
 
 #include "local_server.h"
+#include "mission_report.h"
 #include "planner_link.h"
 #include "sim_backend/depth_camera.h"
 #include "sim_backend/ground_truth.h"
@@ -123,9 +125,11 @@ class Mission {
             world_, {spec.target.min, spec.target.max},
             {spec.evaluation.surface_spacing_m, spec.evaluation.volume_spacing_m}, spec.seed)),
         link_(client_options(options, server)),
-        follower_(sim::DynamicLimits{}, spec.start_position, spec.start_yaw_rad) {
+        follower_(sim::DynamicLimits{}, spec.start_position, spec.start_yaw_rad),
+        metrics_file_(std::filesystem::path(options.out_dir) / "metrics.csv") {
     record_.spec = spec;
     record_.server = server;
+    metrics_file_ << metrics_csv_header();
   }
 
   MissionRecord run() {
@@ -262,6 +266,7 @@ class Mission {
     record_.evaluation_wall_s += seconds_since(begin);
     row.wall_time_s = seconds_since(start_);
     record_.metrics.push_back(row);
+    metrics_file_ << metrics_csv_line(row) << std::flush;
     next_evaluation_s_ += spec_.evaluation.interval_s;
     report_progress(row);
   }
@@ -303,6 +308,7 @@ class Mission {
   PlannerLink link_;
   sim::TrajectoryFollower follower_;
   MissionRecord record_;
+  std::ofstream metrics_file_;
   Clock::time_point start_;
   double truncation_m_ = 0.3;
   double time_s_ = 0.0;

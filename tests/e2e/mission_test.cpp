@@ -145,6 +145,19 @@ TEST(MissionRun, FliesAgainstARemoteServerAndCleansUp) {
   EXPECT_EQ(sessions.out.find("s-"), std::string::npos) << "the session was deleted";
 }
 
+TEST(MissionRun, RealTimeFliesAtWallClockPaceWhileTheServerPlans) {
+  const fs::path out = fresh_dir("real_time");
+  const auto result = mission(
+      {"run", kMission, "--out", out.string(), "--quiet", "--duration-s", "6", "--real-time"});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
+  EXPECT_EQ(summary["mode"], "real-time");
+  EXPECT_FALSE(summary["collided"].get<bool>());
+  EXPECT_GE(summary["wall_time_s"].get<double>(), summary["sim_time_s"].get<double>())
+      << "paced by the wall clock";
+  EXPECT_GT(summary["planner_stats"]["counters"]["expansions"].get<int>(), 0);
+}
+
 TEST(MissionRun, AMistakeInTheMissionFileNamesTheKey) {
   const fs::path dir = fresh_dir("bad");
   fs::create_directories(dir);
