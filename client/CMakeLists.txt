@@ -37,6 +37,7 @@ add_executable(ipp
   map_commands.cpp
   mission_commands.cpp
   session_commands.cpp
+  world_command.cpp
 )
 ipp_warnings(ipp)
 target_link_libraries(ipp PRIVATE ipp_client CLI11::CLI11)

@@ -9,6 +9,7 @@
 #include "map_commands.h"
 #include "mission_commands.h"
 #include "session_commands.h"
+#include "world_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"ipp: online informative path planning client"};
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
   ipp::client::add_session_commands(app, options);
   ipp::client::add_map_commands(app, options);
   ipp::client::add_mission_commands(app, options);
+  ipp::client::add_world_command(app, options);
 
   try {
     app.parse(argc, argv);

@@ -172,6 +172,20 @@ TEST(MissionRun, AMistakeInTheMissionFileNamesTheKey) {
   EXPECT_NE(result.err.find("durration_s is not a mission key"), std::string::npos) << result.err;
 }
 
+TEST(WorldCheck, ListsAWorldsGeomsAndChecksAStart) {
+  const std::string world = std::string(IPP_E2E_DIR) + "/worlds/two_rooms.xml";
+  const auto free = run_command({kCli, "world", "check", world, "--start", "-3,0,1.5"});
+  EXPECT_EQ(free.exit_code, 0) << free.err;
+  EXPECT_NE(free.out.find("13 geoms (7 box, 1 capsule, 1 cylinder, 1 ellipsoid, 1 mesh, 1 plane, "
+                          "1 sphere)"),
+            std::string::npos)
+      << free.out;
+  EXPECT_NE(free.out.find("is free"), std::string::npos);
+  const auto touching = run_command({kCli, "world", "check", world, "--start", "-5.5,0,1.5"});
+  EXPECT_NE(touching.exit_code, 0);
+  EXPECT_NE(touching.err.find("touches the world"), std::string::npos) << touching.err;
+}
+
 TEST(MissionSeries, TabulatesMeanAndSpreadPerPlanner) {
   const fs::path out = fresh_dir("series");
   const auto result =
