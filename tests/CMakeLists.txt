@@ -45,6 +45,7 @@ gtest_discover_tests(sim_unit_tests PROPERTIES LABELS unit)
 # Unit tests of the client library (mission files).
 add_executable(client_unit_tests
   unit/client/mission_spec_test.cpp
+  unit/client/subprocess_test.cpp
 )
 ipp_warnings(client_unit_tests)
 target_link_libraries(client_unit_tests PRIVATE ipp_client GTest::gtest_main)

@@ -10,7 +10,9 @@
 namespace ipp::client {
 
 // Starts `argv` (argv[0] a path or a name on PATH) with stdout and stderr
-// appended to `log_path`; throws std::runtime_error when it cannot start.
+// appended to `log_path`; the child gets SIGTERM when its parent dies.
+// Throws std::runtime_error when it cannot fork; a program that cannot be
+// executed exits with 127.
 pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log_path);
 
 // The exit code (128 + signal when killed), or nothing if `pid` is still
