@@ -15,7 +15,7 @@ namespace {
 struct CheckArguments {
   std::string world_path;
   std::vector<double> start;
-  double radius_m = 0.8;
+  double radius_m = 0.6;
 };
 
 const char* geom_type_name(int type) {

@@ -50,9 +50,10 @@ struct MissionSpec {
   bool real_time = false;
   // Lock-step: expansions the server spends per simulated second flown.
   double expansions_per_s = 30.0;
-  // The simulated body; the planner's 1.2 m collision radius keeps a margin
-  // over it for map discretisation, pose noise and tracking error.
-  double vehicle_collision_radius_m = 0.8;
+  // The simulated body. The planner's 1.2 m collision radius keeps 0.6 m
+  // over it: the paper's pose noise alone (5 degrees of yaw) misplaces a
+  // surface seen 5 m away by 0.44 m.
+  double vehicle_collision_radius_m = 0.6;
   double step_s = 0.05;  // flight and collision-check period
   CameraSpec camera;
   PoseNoiseSpec pose_noise;
