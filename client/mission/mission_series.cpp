@@ -77,6 +77,7 @@ void execute(const SeriesOptions& options, std::vector<Run>& runs) {
       auto& run = runs[waiting.front()];
       waiting.pop_front();
       fs::create_directories(run.out_dir);
+      fs::remove(run.out_dir / "summary.json");  // never read a previous run's figures
       std::cerr << fmt::format("series: {} seed {} -> {}\n", run.planner, run.seed,
                                run.out_dir.string());
       running[spawn_logged(run_arguments(options, run), (run.out_dir / "mission.log").string())] =
@@ -130,7 +131,8 @@ std::string markdown_table(const SeriesOptions& options, const std::vector<Run>&
     int collisions = 0;
     std::map<std::string, std::vector<double>> values;
     for (const auto& run : runs) {
-      if (run.planner != planner || run.exit_code != 0 || !run.summary.is_object()) continue;
+      // A collided run ends non-zero but still has its figures: it counts.
+      if (run.planner != planner || !run.summary.is_object()) continue;
       ++ok;
       collisions += run.summary.value("collided", false) ? 1 : 0;
       for (const auto& column : kColumns) {
