@@ -41,5 +41,7 @@ endforeach()
 
 add_library(ipp_proto STATIC ${gen_sources})
 target_include_directories(ipp_proto SYSTEM PUBLIC ${gen_dir})
-target_link_libraries(ipp_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+# conversion/: header-only Eigen bindings of the wire types.
+target_include_directories(ipp_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ipp_proto PUBLIC protobuf::libprotobuf gRPC::grpc++ Eigen3::Eigen)
 set_target_properties(ipp_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -14,6 +14,7 @@
 #include <optional>
 #include <thread>
 
+#include "conversion/vector_conversion.h"
 #include "local_server.h"
 #include "mission_report.h"
 #include "planner_link.h"
@@ -27,6 +28,9 @@
 namespace ipp::client {
 namespace {
 
+using conversion::from_proto;
+using conversion::to_proto;
+
 using Clock = std::chrono::steady_clock;
 
 constexpr double kMinRange_m = 0.1;
@@ -36,23 +40,11 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-ipp::v1::Vector3 to_proto(const Eigen::Vector3d& v) {
-  ipp::v1::Vector3 out;
-  out.set_x(v.x());
-  out.set_y(v.y());
-  out.set_z(v.z());
-  return out;
-}
-
 ipp::v1::Box to_proto(const AxisBox& box) {
   ipp::v1::Box out;
   *out.mutable_min_m() = to_proto(box.min);
   *out.mutable_max_m() = to_proto(box.max);
   return out;
-}
-
-Eigen::Vector3d from_proto(const ipp::v1::Vector3& v) {
-  return {v.x(), v.y(), v.z()};
 }
 
 std::string vehicle_id(const MissionSpec& spec) {

@@ -33,35 +33,20 @@ def title(summary):
         os.path.basename(summary["mission"]), summary["planner"], summary["seed"])
 
 
-def plot_exploration(out, metrics, summary):
+def plot_over_time(out, name, metrics, summary, curves, ylabel, legend_loc, top=None):
+    """One figure of `curves` ((column, scale, label), ...) against simulated minutes."""
     fig, ax = plt.subplots(figsize=(7, 4))
     minutes = [t / 60.0 for t in metrics["sim_time_s"]]
-    ax.plot(minutes, [100 * r for r in metrics["explored_ratio"]], label="explored volume")
-    ax.plot(minutes, [100 * r for r in metrics["surface_coverage"]], label="surface coverage")
+    for column, scale, label in curves:
+        ax.plot(minutes, [scale * v for v in metrics[column]], label=label)
     ax.set_xlabel("simulated time [min]")
-    ax.set_ylabel("[%]")
-    ax.set_ylim(0, 100)
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(0, top)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower right")
+    ax.legend(loc=legend_loc)
     ax.set_title(title(summary))
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "exploration.png"), dpi=120)
-    plt.close(fig)
-
-
-def plot_error(out, metrics, summary):
-    fig, ax = plt.subplots(figsize=(7, 4))
-    minutes = [t / 60.0 for t in metrics["sim_time_s"]]
-    ax.plot(minutes, [100 * e for e in metrics["mean_error_m"]], label="mean |TSDF| error")
-    ax.plot(minutes, [100 * e for e in metrics["rmse_m"]], label="RMSE")
-    ax.set_xlabel("simulated time [min]")
-    ax.set_ylabel("reconstruction error [cm]")
-    ax.set_ylim(bottom=0)
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper right")
-    ax.set_title(title(summary))
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "error.png"), dpi=120)
+    fig.savefig(os.path.join(out, name), dpi=120)
     plt.close(fig)
 
 
@@ -98,8 +83,13 @@ def main():
         summary = json.load(f)
     metrics = read_csv(os.path.join(out, "metrics.csv"))
     trajectory = read_csv(os.path.join(out, "trajectory.csv"))
-    plot_exploration(out, metrics, summary)
-    plot_error(out, metrics, summary)
+    plot_over_time(out, "exploration.png", metrics, summary,
+                   (("explored_ratio", 100, "explored volume"),
+                    ("surface_coverage", 100, "surface coverage")),
+                   "[%]", "lower right", top=100)
+    plot_over_time(out, "error.png", metrics, summary,
+                   (("mean_error_m", 100, "mean |TSDF| error"), ("rmse_m", 100, "RMSE")),
+                   "reconstruction error [cm]", "upper right")
     plot_path(out, trajectory, summary)
 
 

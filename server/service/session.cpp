@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "config_conversion.h"
+#include "conversion/vector_conversion.h"
 #include "frame_conversion.h"
 #include "map/ply_writer.h"
 #include "planning_space.h"
@@ -48,13 +49,7 @@ double yaw_of(const ipp::v1::Quaternion& q) {
                     1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
 }
 
-ipp::v1::Vector3 to_proto(const Eigen::Vector3d& v) {
-  ipp::v1::Vector3 out;
-  out.set_x(v.x());
-  out.set_y(v.y());
-  out.set_z(v.z());
-  return out;
-}
+using conversion::to_proto;
 
 ipp::v1::SegmentReason to_proto(planning::SegmentReason reason) {
   switch (reason) {
