@@ -45,6 +45,21 @@ function(ipp_warnings target)
   target_compile_options(${target} PRIVATE ${IPP_WARNINGS})
 endfunction()
 
+# Generates ${CMAKE_CURRENT_BINARY_DIR}/NAME.cpp defining NAME() in NAMESPACE:
+# each of FILES' stems paired with its text (cmake/EmbedTextFiles.cmake).
+# Sets NAME_source in the caller for the target's sources.
+function(ipp_embed_text_files name namespace comment)
+  set(output ${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp)
+  add_custom_command(
+    OUTPUT ${output}
+    COMMAND ${CMAKE_COMMAND} -DOUTPUT=${output} -DNAME=${name} -DNAMESPACE=${namespace}
+            "-DFILES=${ARGN}" -P ${PROJECT_SOURCE_DIR}/cmake/EmbedTextFiles.cmake
+    DEPENDS ${ARGN} ${PROJECT_SOURCE_DIR}/cmake/EmbedTextFiles.cmake
+    COMMENT "${comment}"
+    VERBATIM)
+  set(${name}_source ${output} PARENT_SCOPE)
+endfunction()
+
 add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(sim_backend)

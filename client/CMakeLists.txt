@@ -2,16 +2,8 @@ find_package(nlohmann_json REQUIRED)
 
 # The plotting script runs with Debian's python3-matplotlib; it is embedded so
 # that the ipp binary needs no files beside it.
-set(scripts_source ${CMAKE_CURRENT_BINARY_DIR}/embedded_scripts.cpp)
-set(script_files ${CMAKE_CURRENT_SOURCE_DIR}/mission/plot_mission.py)
-add_custom_command(
-  OUTPUT ${scripts_source}
-  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${scripts_source} -DNAME=embedded_scripts
-          -DNAMESPACE=ipp::client "-DFILES=${script_files}"
-          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedTextFiles.cmake
-  DEPENDS ${script_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedTextFiles.cmake
-  COMMENT "Embedding the mission plotting script"
-  VERBATIM)
+ipp_embed_text_files(embedded_scripts ipp::client "Embedding the mission plotting script"
+                     ${CMAKE_CURRENT_SOURCE_DIR}/mission/plot_mission.py)
 
 # The client library: connections, downloads and simulated missions.
 add_library(ipp_client STATIC
@@ -24,7 +16,7 @@ add_library(ipp_client STATIC
   mission/mission_spec.cpp
   mission/planner_link.cpp
   mission/subprocess.cpp
-  ${scripts_source}
+  ${embedded_scripts_source}
 )
 ipp_warnings(ipp_client)
 target_include_directories(ipp_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -30,15 +30,7 @@ target_link_libraries(ipp_planning PUBLIC ipp_map)
 
 # service: gRPC services, sessions, validation and limits.
 file(GLOB preset_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/presets/*.yaml)
-set(presets_source ${CMAKE_CURRENT_BINARY_DIR}/embedded_presets.cpp)
-add_custom_command(
-  OUTPUT ${presets_source}
-  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${presets_source} -DNAME=embedded_presets
-          -DNAMESPACE=ipp::service "-DFILES=${preset_files}"
-          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedTextFiles.cmake
-  DEPENDS ${preset_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedTextFiles.cmake
-  COMMENT "Embedding planner presets"
-  VERBATIM)
+ipp_embed_text_files(embedded_presets ipp::service "Embedding planner presets" ${preset_files})
 
 add_library(ipp_service STATIC
   service/camera_defaults.cpp
@@ -55,7 +47,7 @@ add_library(ipp_service STATIC
   service/session_config.cpp
   service/session_registry.cpp
   service/yaml_message.cpp
-  ${presets_source}
+  ${embedded_presets_source}
 )
 ipp_warnings(ipp_service)
 target_include_directories(ipp_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
