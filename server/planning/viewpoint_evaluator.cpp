@@ -28,12 +28,10 @@ ViewpointEvaluator::ViewpointEvaluator(const map::TsdfLayer& tsdf, const Gain& g
 
 ViewpointGain ViewpointEvaluator::evaluate(const Eigen::Vector3d& position,
                                            double preferred_yaw) const {
-  const auto visible = caster_.cast(position, mode_);
   std::vector<double> section_gain(sections_, 0.0);
-  for (int s = 0; s < sections_; ++s) {
-    for (const auto& voxel : visible[s]) {
-      section_gain[s] += gain_.voxel_gain(tsdf_, voxel.index, voxel.sample, voxel.distance_m);
-    }
+  for (const auto& voxel : caster_.cast(position, mode_)) {
+    section_gain[voxel.section] +=
+        gain_.voxel_gain(tsdf_, voxel.index, voxel.sample, voxel.distance_m);
   }
   const double width = 2.0 * std::numbers::pi / sections_;
   ViewpointGain best{-1.0, 0.0};

@@ -149,8 +149,11 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector
     }
     const map::VoxelSample sample = cursor.sample(current);
     if (inside && visited.first_visit(current)) {
-      const Eigen::Vector3d centre = tsdf_.grid().centre_of(current);
-      found.push_back({current, sample, static_cast<float>((centre - origin).norm())});
+      const Eigen::Vector3d offset = tsdf_.grid().centre_of(current) - origin;
+      const int section =
+          std::min(config_.yaw_sections - 1,
+                   static_cast<int>(pseudo_azimuth(offset.x(), offset.y()) * config_.yaw_sections));
+      found.push_back({current, sample, static_cast<float>(offset.norm()), section});
     }
     if (sample.state == map::VoxelState::kOccupied) return t;
     int axis = 0;
@@ -163,9 +166,8 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector
   return config_.range_m;
 }
 
-std::vector<std::vector<VisibleVoxel>> VisibilityCaster::cast(const Eigen::Vector3d& viewpoint,
-                                                              CastMode mode,
-                                                              std::size_t* voxel_steps) const {
+std::vector<VisibleVoxel> VisibilityCaster::cast(const Eigen::Vector3d& viewpoint, CastMode mode,
+                                                 std::size_t* voxel_steps) const {
   std::vector<VisibleVoxel> found;
   Visited visited(tsdf_.grid().voxel_of(viewpoint),
                   static_cast<int>(std::ceil(config_.range_m / tsdf_.grid().voxel_size())) + 2);
@@ -204,8 +206,9 @@ std::vector<std::vector<VisibleVoxel>> VisibilityCaster::cast(const Eigen::Vecto
           if (level_of(a, e) != level) continue;
           double start = 0.0;
           if (level < levels_) {
-            // Where this level's coarser neighbours are one voxel apart.
-            start = config_.range_m / ((1 << (level + 1)) * config_.subsampling);
+            // Where this level's coarser neighbours are as far apart as the
+            // finest rays are at full range.
+            start = config_.range_m / (1 << (level + 1));
             // The coarser rays around this one: it is blocked before its
             // start only if all of them are.
             const int coarse = stride * 2;
@@ -236,16 +239,7 @@ std::vector<std::vector<VisibleVoxel>> VisibilityCaster::cast(const Eigen::Vecto
       }
     }
   }
-  // Binned by the azimuth of the voxel centre, so that each counts once.
-  std::vector<std::vector<VisibleVoxel>> sections(config_.yaw_sections);
-  const double section_width = 2.0 * std::numbers::pi / config_.yaw_sections;
-  for (const auto& voxel : found) {
-    const Eigen::Vector3d offset = tsdf_.grid().centre_of(voxel.index) - viewpoint;
-    const double azimuth = pseudo_azimuth(offset.x(), offset.y()) * (2.0 * std::numbers::pi);
-    sections[std::min(config_.yaw_sections - 1, static_cast<int>(azimuth / section_width))]
-        .push_back(voxel);
-  }
-  return sections;
+  return found;
 }
 
 }  // namespace ipp::planning

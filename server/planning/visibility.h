@@ -13,6 +13,8 @@ struct VisibleVoxel {
   map::VoxelIndex index;
   map::VoxelSample sample;
   float distance_m;
+  // The yaw section holding the azimuth of the voxel's centre.
+  int section;
 };
 
 struct ViewConfig {
@@ -29,8 +31,9 @@ enum class CastMode {
   // Every ray from the viewpoint.
   kDense,
   // The paper's iterative ray casting: a ray starts only where its neighbours
-  // of the next coarser level have spread one voxel apart, and is not cast
-  // when all four of them were blocked before that.
+  // of the next coarser level have spread as far apart as all rays are at
+  // full range (f_sub voxels), and is not cast when all four of them were
+  // blocked before that.
   kIterative,
 };
 
@@ -39,14 +42,14 @@ enum class CastMode {
 // azimuth of their centres into yaw sections. Rays pass through free and
 // unknown voxels and stop after the first occupied one, or once they leave
 // the target region for good; only voxels inside it are reported, each at
-// most once.
+// most once, with the yaw section of its azimuth.
 class VisibilityCaster {
  public:
   VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig& config);
 
   // `voxel_steps`, when given, receives the number of voxels the rays visited.
-  std::vector<std::vector<VisibleVoxel>> cast(const Eigen::Vector3d& viewpoint, CastMode mode,
-                                              std::size_t* voxel_steps = nullptr) const;
+  std::vector<VisibleVoxel> cast(const Eigen::Vector3d& viewpoint, CastMode mode,
+                                 std::size_t* voxel_steps = nullptr) const;
   int ray_count() const { return azimuth_steps_ * elevation_steps_; }
 
  private:

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "map/volumetric_map.h"
-#include "planning/gains/unknown_volume_gain.h"
 #include "planning/planner.h"
+#include "planning/visibility.h"
 #include "support/analytic_scene.h"
 
 namespace {
@@ -32,12 +32,38 @@ ipp::planning::PlanningSpace room_space() {
   return space;
 }
 
-std::size_t unique_count(const std::vector<std::vector<ipp::planning::VisibleVoxel>>& sections,
-                         std::set<std::tuple<int, int, int>>* out) {
-  for (const auto& section : sections) {
-    for (const auto& v : section) out->emplace(v.index.x(), v.index.y(), v.index.z());
+std::set<std::tuple<int, int, int>> as_set(const std::vector<ipp::planning::VisibleVoxel>& found) {
+  std::set<std::tuple<int, int, int>> out;
+  for (const auto& v : found) out.emplace(v.index.x(), v.index.y(), v.index.z());
+  return out;
+}
+
+// One row: time and voxel steps per viewpoint of both modes, and the share
+// of the voxels dense casting finds that iterative casting finds too.
+void compare_casting(const ipp::map::TsdfLayer& tsdf, const ipp::planning::ViewConfig& view,
+                     const std::vector<Eigen::Vector3d>& viewpoints) {
+  using ipp::planning::CastMode;
+  const ipp::planning::VisibilityCaster caster(tsdf, view);
+  std::size_t dense_steps = 0;
+  std::size_t iterative_steps = 0;
+  const double dense_s = seconds([&] {
+    for (const auto& p : viewpoints) caster.cast(p, CastMode::kDense, &dense_steps);
+  });
+  const double iterative_s = seconds([&] {
+    for (const auto& p : viewpoints) caster.cast(p, CastMode::kIterative, &iterative_steps);
+  });
+  std::size_t dense_found = 0;
+  std::size_t both_found = 0;
+  for (const auto& p : viewpoints) {
+    const auto dense = as_set(caster.cast(p, CastMode::kDense));
+    const auto iterative = as_set(caster.cast(p, CastMode::kIterative));
+    dense_found += dense.size();
+    for (const auto& v : dense) both_found += iterative.contains(v);
   }
-  return out->size();
+  const double n = static_cast<double>(viewpoints.size());
+  std::printf("%-6.0f %6d %12.3f %12.3f %14.0f %14.0f %8.2fx %7.2f%%\n", view.subsampling,
+              caster.ray_count(), 1e3 * dense_s / n, 1e3 * iterative_s / n, dense_steps / n,
+              iterative_steps / n, dense_s / iterative_s, 100.0 * both_found / dense_found);
 }
 
 }  // namespace
@@ -55,35 +81,23 @@ int main(int argc, char** argv) {
   }
   map.distance_field().add_clearing_sphere({0, 0, 1.5}, 2.0);
 
-  std::printf("ipp-bench-planner: room scene, voxel 0.10 m, range 5 m, f_sub 3\n\n");
-  // Gain evaluation: the same viewpoints cast densely and iteratively.
-  ipp::planning::ViewConfig view = room_space().view;
-  const ipp::planning::VisibilityCaster caster(map.tsdf(), view);
+  std::printf("ipp-bench-planner: room scene, voxel 0.10 m, range 5 m\n\n");
   std::vector<Eigen::Vector3d> viewpoints;
   for (int i = 0; i < 40; ++i) {
     viewpoints.emplace_back(-3.5 + 0.18 * i, -2.0 + 0.1 * (i % 7), 0.8 + 0.05 * (i % 11));
   }
-  std::size_t dense_found = 0;
-  std::size_t both_found = 0;
-  const double dense_s = seconds([&] {
-    for (const auto& p : viewpoints) caster.cast(p, ipp::planning::CastMode::kDense);
-  });
-  const double iterative_s = seconds([&] {
-    for (const auto& p : viewpoints) caster.cast(p, ipp::planning::CastMode::kIterative);
-  });
-  for (const auto& p : viewpoints) {
-    std::set<std::tuple<int, int, int>> dense;
-    std::set<std::tuple<int, int, int>> iterative;
-    dense_found += unique_count(caster.cast(p, ipp::planning::CastMode::kDense), &dense);
-    unique_count(caster.cast(p, ipp::planning::CastMode::kIterative), &iterative);
-    for (const auto& v : dense) both_found += iterative.contains(v);
+  // f_sub 1 is the paper's comparison (a ray per voxel at full range);
+  // f_sub 3 is what the presets use.
+  std::printf("gain evaluation, %zu viewpoints: dense against iterative casting\n",
+              viewpoints.size());
+  std::printf("%-6s %6s %12s %12s %14s %14s %9s %8s\n", "f_sub", "rays", "dense_ms", "iterative_ms",
+              "dense_steps", "iter_steps", "speed-up", "recall");
+  for (const double subsampling : {1.0, 3.0}) {
+    ipp::planning::ViewConfig view = room_space().view;
+    view.subsampling = subsampling;
+    compare_casting(map.tsdf(), view, viewpoints);
   }
-  std::printf("gain evaluation (%zu viewpoints, %d rays each)\n", viewpoints.size(),
-              caster.ray_count());
-  std::printf("  dense      %8.3f ms per viewpoint\n", 1e3 * dense_s / viewpoints.size());
-  std::printf("  iterative  %8.3f ms per viewpoint\n", 1e3 * iterative_s / viewpoints.size());
-  std::printf("  speed-up   %8.2fx   recall %.2f%%\n\n", dense_s / iterative_s,
-              100.0 * both_found / dense_found);
+  std::printf("\n");
 
   // Update step on trees of growing size.
   std::printf("%-8s %12s %12s %14s\n", "nodes", "grow_s", "update_ms", "expansions/s");

@@ -16,17 +16,11 @@
 namespace ipp::planning {
 namespace {
 
-std::set<std::tuple<int, int, int>> as_set(const std::vector<std::vector<VisibleVoxel>>& sections,
+std::set<std::tuple<int, int, int>> as_set(const std::vector<VisibleVoxel>& visible,
                                            std::size_t* total = nullptr) {
   std::set<std::tuple<int, int, int>> out;
-  std::size_t count = 0;
-  for (const auto& section : sections) {
-    for (const auto& v : section) {
-      out.emplace(v.index.x(), v.index.y(), v.index.z());
-      ++count;
-    }
-  }
-  if (total) *total = count;
+  for (const auto& v : visible) out.emplace(v.index.x(), v.index.y(), v.index.z());
+  if (total) *total = visible.size();
   return out;
 }
 
@@ -80,15 +74,36 @@ TEST(Visibility, EachVoxelOnceAndRaysStopAtSurfaces) {
   }
 }
 
+TEST(Visibility, EachVoxelCarriesTheYawSectionOfItsAzimuth) {
+  const auto layer = room_map(12);
+  const ViewConfig view;
+  const Eigen::Vector3d viewpoint(0.3, -0.2, 1.5);
+  const auto visible = VisibilityCaster(layer, view).cast(viewpoint, CastMode::kIterative);
+  ASSERT_FALSE(visible.empty());
+  std::vector<int> per_section(view.yaw_sections, 0);
+  for (const auto& v : visible) {
+    const Eigen::Vector3d offset = layer.grid().centre_of(v.index) - viewpoint;
+    double azimuth = std::atan2(offset.y(), offset.x());
+    if (azimuth < 0) azimuth += 2.0 * 3.14159265358979;
+    const double width = 2.0 * 3.14159265358979 / view.yaw_sections;
+    // Within 1e-4 rad of a border either side is right.
+    const int low = static_cast<int>((azimuth - 1e-4) / width);
+    const int high = static_cast<int>((azimuth + 1e-4) / width) % view.yaw_sections;
+    EXPECT_TRUE(v.section == low || v.section == high) << v.section << " at " << azimuth;
+    EXPECT_NEAR(v.distance_m, offset.norm(), 1e-4);
+    ++per_section[v.section];
+  }
+  for (int s = 0; s < view.yaw_sections; ++s) EXPECT_GT(per_section[s], 0) << "section " << s;
+}
+
 TEST(Visibility, OnlyTheTargetRegionCounts) {
   const map::TsdfLayer empty(map::MapConfig{});
   ViewConfig view;
   view.target_min = {0, -10, -10};
   view.target_max = {10, 10, 10};
-  const auto sections = VisibilityCaster(empty, view).cast({-0.05, 0, 0}, CastMode::kIterative);
-  for (const auto& section : sections) {
-    for (const auto& v : section) EXPECT_GE(v.index.x(), 0);
-  }
+  const auto visible = VisibilityCaster(empty, view).cast({-0.05, 0, 0}, CastMode::kIterative);
+  EXPECT_FALSE(visible.empty());
+  for (const auto& v : visible) EXPECT_GE(v.index.x(), 0);
 }
 
 TEST(Gains, UnknownVolumeCountsHandCountedVoxels) {
