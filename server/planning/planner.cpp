@@ -26,7 +26,8 @@ Planner::Planner(const PlannerConfig& config, const map::TsdfLayer& tsdf,
       values_(config),
       gain_(make_gain(config, space.focal_length_px)),
       evaluator_(tsdf, *gain_, space.view, space.horizontal_fov_rad),
-      rng_(seed) {}
+      rng_(seed),
+      tree_(Neighbourhood{config.max_edge_length_m, config.max_parent_candidates}) {}
 
 void Planner::start(const Pose4& pose) {
   tree_.reset(pose);
@@ -82,8 +83,8 @@ Planner::Excluded Planner::subtree_of(NodeId node) const {
   return [this, node](NodeId candidate) { return tree_.is_ancestor(node, candidate); };
 }
 
-NodeId Planner::best_parent(const Pose4& pose, double gain, const Excluded& excluded, double* cost,
-                            double must_beat) const {
+NodeId Planner::best_parent(const Pose4& pose, double gain, const std::vector<NodeId>& candidates,
+                            const Excluded& excluded, double* cost, double must_beat) const {
   // Scores are cheap and collision checks are not: check candidates best
   // first and stop at the first feasible one.
   struct Candidate {
@@ -91,9 +92,8 @@ NodeId Planner::best_parent(const Pose4& pose, double gain, const Excluded& excl
     double cost;
     NodeId id;
   };
-  std::vector<Candidate> candidates;
-  for (const NodeId id : tree_.index().within(pose.position, config_.max_edge_length_m,
-                                              config_.max_parent_candidates)) {
+  std::vector<Candidate> ranked;
+  for (const NodeId id : candidates) {
     const TreeNode& parent = tree_.node(id);
     const double edge_cost = config_.cost == CostKind::kExecutionTime
                                  ? motion_.execution_time(parent.pose, pose)
@@ -103,12 +103,12 @@ NodeId Planner::best_parent(const Pose4& pose, double gain, const Excluded& excl
     // Exclusion may walk the tree, which costs more than scoring: only for
     // candidates that would be chosen.
     if (excluded && excluded(id)) continue;
-    candidates.push_back({score, edge_cost, id});
+    ranked.push_back({score, edge_cost, id});
   }
-  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+  std::sort(ranked.begin(), ranked.end(), [](const Candidate& a, const Candidate& b) {
     return a.score != b.score ? a.score > b.score : a.id < b.id;
   });
-  for (const auto& candidate : candidates) {
+  for (const auto& candidate : ranked) {
     if (!segment_is_free(tree_.node(candidate.id).pose.position, pose.position)) continue;
     *cost = candidate.cost;
     return candidate.id;
@@ -145,7 +145,10 @@ bool Planner::expand_once() {
   double cost = 0.0;
   NodeId parent = nearest;
   if (config_.rewiring) {
-    parent = best_parent(pose, view.gain, nullptr, &cost);
+    parent = best_parent(
+        pose, view.gain,
+        tree_.index().within(end, config_.max_edge_length_m, config_.max_parent_candidates),
+        nullptr, &cost);
     if (parent == kNoNode) parent = nearest;
   }
   if (parent == nearest) {
@@ -170,8 +173,7 @@ bool Planner::expand_once() {
 void Planner::rewire_towards(NodeId id) {
   const TreeNode& hub = tree_.node(id);
   bool changed = false;
-  for (const NodeId neighbour : tree_.index().within(hub.pose.position, config_.max_edge_length_m,
-                                                     config_.max_parent_candidates)) {
+  for (const NodeId neighbour : tree_.index().neighbourhood(id)) {
     if (neighbour == tree_.root() || tree_.is_ancestor(neighbour, id)) continue;
     TreeNode& n = tree_.node(neighbour);
     if (n.parent == id) continue;
@@ -188,8 +190,6 @@ void Planner::rewire_towards(NodeId id) {
 }
 
 void Planner::rewire_all() {
-  // Reparenting moves no node, so one static index serves the whole pass.
-  tree_.freeze_index();
   // Subtrees as depth-first intervals, labelled once: walking up a deep tree
   // for every candidate would make the pass quadratic. Labels go stale as
   // the pass reparents; a final walk before each reparent keeps it exact.
@@ -223,8 +223,8 @@ void Planner::rewire_all() {
       return other.first >= own.first && other.second <= own.second;
     };
     double cost = 0.0;
-    const NodeId parent =
-        best_parent(n.pose, n.gain, labelled_subtree, &cost, n.score + kScoreEpsilon);
+    const NodeId parent = best_parent(n.pose, n.gain, tree_.index().neighbourhood(id),
+                                      labelled_subtree, &cost, n.score + kScoreEpsilon);
     if (parent == kNoNode || parent == n.parent || !tree_.reparent(id, parent, cost)) continue;
     // Keep this node's score current for the nodes after it in the pass.
     const auto path = values_.extend(tree_.node(parent), n.gain, cost);
@@ -289,7 +289,8 @@ void Planner::drop_infeasible() {
     }
     if (segment_is_free(tree_.node(n.parent).pose.position, n.pose.position)) continue;
     double cost = 0.0;
-    const NodeId parent = best_parent(n.pose, n.gain, subtree_of(id), &cost);
+    const NodeId parent =
+        best_parent(n.pose, n.gain, tree_.index().neighbourhood(id), subtree_of(id), &cost);
     if (parent != kNoNode && tree_.reparent(id, parent, cost)) {
       ++counters_["infeasible_rewired"];
     } else {

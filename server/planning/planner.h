@@ -85,11 +85,12 @@ class Planner {
   Eigen::Vector3d sample_point();
   bool point_is_free(const Eigen::Vector3d& point) const;
   bool inside_bounds(const Eigen::Vector3d& point) const;
-  // The parent among the nodes near `pose`, reachable by a free segment and
-  // not `excluded`, that gives a node of `gain` the best score above
-  // `must_beat`.
+  // The parent among `candidates` (nodes near `pose`), reachable by a free
+  // segment and not `excluded`, that gives a node of `gain` the best score
+  // above `must_beat`.
   using Excluded = std::function<bool(NodeId)>;
-  NodeId best_parent(const Pose4& pose, double gain, const Excluded& excluded, double* cost,
+  NodeId best_parent(const Pose4& pose, double gain, const std::vector<NodeId>& candidates,
+                     const Excluded& excluded, double* cost,
                      double must_beat = -std::numeric_limits<double>::infinity()) const;
   Excluded subtree_of(NodeId node) const;
   void rewire_towards(NodeId node);

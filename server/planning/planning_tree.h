@@ -35,6 +35,9 @@ struct TreeNode {
 // clients across steps.
 class PlanningTree {
  public:
+  // `kept`: the neighbourhood each node's index entry keeps (see SpatialIndex).
+  explicit PlanningTree(const Neighbourhood& kept = {}) : index_(kept) {}
+
   NodeId reset(const Pose4& root_pose);  // discards everything
   NodeId add(NodeId parent, const Pose4& pose, double gain, double cost);
   // Refuses (false) what would make a cycle: `new_parent` in `node`'s subtree.
@@ -54,8 +57,6 @@ class PlanningTree {
   std::size_t slot_count() const { return nodes_.size(); }
   std::size_t size() const { return index_.size(); }
   const SpatialIndex& index() const { return index_; }
-  // See SpatialIndex::freeze.
-  void freeze_index() { index_.freeze(); }
 
   // True when `ancestor` lies on the path from the root to `node` (or is it).
   bool is_ancestor(NodeId ancestor, NodeId node) const;

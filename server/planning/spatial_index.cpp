@@ -8,41 +8,24 @@
 
 namespace ipp::planning {
 
-SpatialIndex::SpatialIndex() {
+SpatialIndex::SpatialIndex(const Neighbourhood& kept) : kept_(kept) {
   clear();
 }
 SpatialIndex::~SpatialIndex() = default;
 
 void SpatialIndex::clear() {
-  thaw();
+  reset_points();
+  slot_of_.clear();
+  neighbourhoods_.clear();
+}
+
+void SpatialIndex::reset_points() {
   points_.clear();
   ids_.clear();
-  slot_of_.clear();
   tree_ = std::make_unique<Tree>(3, *this, nanoflann::KDTreeSingleIndexAdaptorParams(10));
 }
 
-void SpatialIndex::thaw() {
-  static_tree_.reset();
-  frozen_.reset();
-}
-
-void SpatialIndex::freeze() {
-  thaw();
-  frozen_ = std::make_unique<Frozen>();
-  std::vector<std::pair<NodeId, std::size_t>> live(slot_of_.begin(), slot_of_.end());
-  std::sort(live.begin(), live.end());
-  for (const auto& [id, slot] : live) {
-    frozen_->ids.push_back(id);
-    frozen_->points.push_back(points_[slot]);
-  }
-  static_tree_ =
-      std::make_unique<StaticTree>(3, *frozen_, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  static_tree_->buildIndex();
-}
-
-void SpatialIndex::insert(NodeId id, const Eigen::Vector3d& position) {
-  thaw();
-  if (slot_of_.contains(id)) remove(id);
+void SpatialIndex::add_point(NodeId id, const Eigen::Vector3d& position) {
   const std::size_t slot = points_.size();
   points_.push_back(position);
   ids_.push_back(id);
@@ -50,12 +33,53 @@ void SpatialIndex::insert(NodeId id, const Eigen::Vector3d& position) {
   tree_->addPoints(slot, slot);
 }
 
+void SpatialIndex::insert(NodeId id, const Eigen::Vector3d& position) {
+  if (slot_of_.contains(id)) remove(id);
+  add_point(id, position);
+  if (kept_.count == 0) return;
+  auto& own = neighbourhoods_[id];
+  for (const auto& [squared, other] : radius_query(position, kept_.radius)) {
+    if (own.size() < kept_.count) own.push_back(other);
+    if (other != id) offer(other, id, squared);
+  }
+}
+
+void SpatialIndex::offer(NodeId id, NodeId candidate, double squared) {
+  auto& list = neighbourhoods_.at(id);
+  const Eigen::Vector3d& centre = position(id);
+  const auto ranks_before = [&](NodeId member) {
+    const double d = (position(member) - centre).squaredNorm();
+    return std::pair(squared, candidate) < std::pair(d, member);
+  };
+  const auto place = std::find_if(list.begin(), list.end(), ranks_before);
+  if (place == list.end() && list.size() >= kept_.count) return;
+  list.insert(place, candidate);
+  if (list.size() > kept_.count) list.pop_back();
+}
+
+void SpatialIndex::refill(NodeId id) {
+  auto& list = neighbourhoods_.at(id);
+  list.clear();
+  for (const auto& [squared, other] : radius_query(position(id), kept_.radius)) {
+    if (list.size() == kept_.count) break;
+    list.push_back(other);
+  }
+}
+
 void SpatialIndex::remove(NodeId id) {
   const auto it = slot_of_.find(id);
   if (it == slot_of_.end()) return;
-  thaw();
+  const Eigen::Vector3d where = points_[it->second];
   tree_->removePoint(it->second);
   slot_of_.erase(it);
+  if (kept_.count > 0) {
+    neighbourhoods_.erase(id);
+    // Only nodes within the radius can have held it.
+    for (const auto& [squared, other] : radius_query(where, kept_.radius)) {
+      const auto& list = neighbourhoods_.at(other);
+      if (std::find(list.begin(), list.end(), id) != list.end()) refill(other);
+    }
+  }
   if (points_.size() > 2 * slot_of_.size() + 1000) rebuild();
 }
 
@@ -67,8 +91,8 @@ void SpatialIndex::rebuild() {
   // hash-map iteration order.
   std::sort(live.begin(), live.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
-  clear();
-  for (const auto& [id, position] : live) insert(id, position);
+  reset_points();
+  for (const auto& [id, position] : live) add_point(id, position);
 }
 
 std::optional<NodeId> SpatialIndex::nearest(const Eigen::Vector3d& point) const {
@@ -81,35 +105,21 @@ std::optional<NodeId> SpatialIndex::nearest(const Eigen::Vector3d& point) const 
   return ids_[slot];
 }
 
-std::vector<std::pair<std::size_t, double>> SpatialIndex::radius_query(const Eigen::Vector3d& point,
-                                                                       double radius) const {
+SpatialIndex::Ranked SpatialIndex::radius_query(const Eigen::Vector3d& point, double radius) const {
   std::vector<std::pair<std::size_t, double>> matches;
   nanoflann::RadiusResultSet<double, std::size_t> result(radius * radius, matches);
   tree_->findNeighbors(result, point.data(), nanoflann::SearchParams());
-  // Ties broken by slot so that results never depend on traversal order.
-  std::sort(matches.begin(), matches.end(), [](const auto& a, const auto& b) {
-    return a.second != b.second ? a.second < b.second : a.first < b.first;
-  });
-  return matches;
+  Ranked ranked;
+  ranked.reserve(matches.size());
+  for (const auto& [slot, squared] : matches) ranked.emplace_back(squared, ids_[slot]);
+  // Ties broken by id so that results never depend on traversal order.
+  std::sort(ranked.begin(), ranked.end());
+  return ranked;
 }
 
 std::vector<NodeId> SpatialIndex::within(const Eigen::Vector3d& point, double radius,
                                          std::size_t max_count) const {
-  std::vector<NodeId> out;
-  if (static_tree_ && max_count < frozen_->ids.size()) {
-    std::vector<std::size_t> slots(max_count);
-    std::vector<double> squared(max_count);
-    nanoflann::KNNResultSet<double> result(max_count);
-    result.init(slots.data(), squared.data());
-    static_tree_->findNeighbors(result, point.data(), nanoflann::SearchParams());
-    std::vector<std::pair<double, std::size_t>> found;
-    for (std::size_t i = 0; i < result.size(); ++i) {
-      if (squared[i] <= radius * radius) found.emplace_back(squared[i], slots[i]);
-    }
-    std::sort(found.begin(), found.end());
-    for (const auto& [d, slot] : found) out.push_back(frozen_->ids[slot]);
-    return out;
-  }
+  Ranked ranked;
   if (max_count < slot_of_.size()) {
     // The k nearest, cut at the radius: cheaper than every node in the
     // radius when the tree is dense.
@@ -118,15 +128,16 @@ std::vector<NodeId> SpatialIndex::within(const Eigen::Vector3d& point, double ra
     nanoflann::KNNResultSet<double> result(max_count);
     result.init(slots.data(), squared.data());
     tree_->findNeighbors(result, point.data(), nanoflann::SearchParams());
-    std::vector<std::pair<double, std::size_t>> found;
     for (std::size_t i = 0; i < result.size(); ++i) {
-      if (squared[i] <= radius * radius) found.emplace_back(squared[i], slots[i]);
+      if (squared[i] <= radius * radius) ranked.emplace_back(squared[i], ids_[slots[i]]);
     }
-    std::sort(found.begin(), found.end());
-    for (const auto& [d, slot] : found) out.push_back(ids_[slot]);
-    return out;
+    std::sort(ranked.begin(), ranked.end());
+  } else {
+    ranked = radius_query(point, radius);
   }
-  for (const auto& [slot, squared] : radius_query(point, radius)) out.push_back(ids_[slot]);
+  std::vector<NodeId> out;
+  out.reserve(ranked.size());
+  for (const auto& [squared, id] : ranked) out.push_back(id);
   return out;
 }
 

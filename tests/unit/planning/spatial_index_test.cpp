@@ -50,6 +50,50 @@ TEST(SpatialIndex, AgreesWithBruteForceWhileNodesComeAndGo) {
   }
 }
 
+TEST(SpatialIndex, KeptNeighbourhoodsMatchBruteForceWhileNodesComeMoveAndGo) {
+  const Neighbourhood kept{1.5, 6};
+  SpatialIndex index(kept);
+  std::map<NodeId, Eigen::Vector3d> reference;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> coordinate(-3, 3);
+  const auto random_point = [&] {
+    return Eigen::Vector3d(coordinate(rng), coordinate(rng), coordinate(rng) / 3);
+  };
+  NodeId next = 1;
+  for (int round = 0; round < 1500; ++round) {
+    const unsigned action = rng() % 4;
+    if (reference.empty() || action < 2) {
+      reference[next] = random_point();
+      index.insert(next, reference[next]);
+      ++next;
+    } else {
+      auto it = reference.begin();
+      std::advance(it, rng() % reference.size());
+      if (action == 2) {
+        it->second = random_point();  // a move
+        index.insert(it->first, it->second);
+      } else {
+        index.remove(it->first);
+        reference.erase(it);
+      }
+    }
+    if (round % 50 != 0) continue;
+    for (const auto& [id, centre] : reference) {
+      std::vector<std::pair<double, NodeId>> close;
+      for (const auto& [other, p] : reference) {
+        const double d = (p - centre).squaredNorm();
+        if (d <= kept.radius * kept.radius) close.emplace_back(d, other);
+      }
+      std::sort(close.begin(), close.end());
+      close.resize(std::min(close.size(), kept.count));
+      const auto& held = index.neighbourhood(id);
+      ASSERT_EQ(held.size(), close.size()) << "node " << id << " round " << round;
+      for (std::size_t k = 0; k < held.size(); ++k) EXPECT_EQ(held[k], close[k].second);
+      EXPECT_EQ(held.front(), id) << "a node is its own nearest";
+    }
+  }
+}
+
 TEST(SpatialIndex, MovingANodeReplacesItsPosition) {
   SpatialIndex index;
   index.insert(1, {0, 0, 0});
