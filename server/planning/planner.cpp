@@ -116,14 +116,13 @@ NodeId Planner::best_parent(const Pose4& pose, double gain, const std::vector<No
   return kNoNode;
 }
 
-bool Planner::expand_once() {
-  if (tree_.size() >= config_.max_tree_nodes) return false;
-  const Eigen::Vector3d target = sample_point();
-  const NodeId nearest = *tree_.index().nearest(target);
+std::optional<Planner::Extension> Planner::extension_towards(
+    const Eigen::Vector3d& sample) const {
+  const NodeId nearest = *tree_.index().nearest(sample);
   const Eigen::Vector3d from = tree_.node(nearest).pose.position;
-  const Eigen::Vector3d offset = target - from;
+  const Eigen::Vector3d offset = sample - from;
   const double length = std::min(offset.norm(), config_.max_edge_length_m);
-  if (length < kMinExtensionM) return false;
+  if (length < kMinExtensionM) return std::nullopt;
   const Eigen::Vector3d direction = offset.normalized();
   // Extend until the next step would come closer to non-traversable space
   // than the collision radius.
@@ -133,10 +132,26 @@ bool Planner::expand_once() {
     if (!point_is_free(from + direction * s)) break;
     reach = s;
   }
-  if (reach < kMinExtensionM) {
+  if (reach < kMinExtensionM) return std::nullopt;
+  return Extension{nearest, direction, reach};
+}
+
+std::optional<Planner::Extension> Planner::find_extension() {
+  for (uint32_t attempt = 0; attempt < config_.sample_attempts; ++attempt) {
+    if (auto extension = extension_towards(sample_point())) return extension;
     ++counters_["expansions_rejected"];
-    return false;
   }
+  return std::nullopt;
+}
+
+bool Planner::expand_once() {
+  if (tree_.size() >= config_.max_tree_nodes) return false;
+  const auto extension = find_extension();
+  if (!extension) return false;
+  const NodeId nearest = extension->from;
+  const Eigen::Vector3d from = tree_.node(nearest).pose.position;
+  const Eigen::Vector3d& direction = extension->direction;
+  const double reach = extension->reach;
   const Eigen::Vector3d end = from + direction * reach;
   const ViewpointGain view = evaluator_.evaluate(end, direction.head<2>().norm() > 1e-6
                                                           ? std::atan2(direction.y(), direction.x())
@@ -269,8 +284,17 @@ bool Planner::refresh_one_gain() {
   return false;
 }
 
-bool Planner::work_once() {
-  if (refresh_one_gain()) return false;
+bool Planner::work_once(WorkShare& share) {
+  // A backlog of stale gains (every node near the vehicle after a step)
+  // could otherwise eat whole budgets and the tree would stop growing.
+  ++share.units;
+  const bool full = tree_.size() >= config_.max_tree_nodes;
+  if (full || share.refreshes < config_.refresh_share * share.units) {
+    if (refresh_one_gain()) {
+      ++share.refreshes;
+      return false;
+    }
+  }
   return expand_once();
 }
 
@@ -327,7 +351,8 @@ int Planner::expand(int count) {
   if (tree_.empty()) return 0;
   map::ScopedStageTimer timer(timings_, "expansion");
   int added = 0;
-  for (int i = 0; i < count; ++i) added += work_once() ? 1 : 0;
+  WorkShare share;
+  for (int i = 0; i < count; ++i) added += work_once(share) ? 1 : 0;
   if (count > 0) values_.update(tree_);
   return added;
 }
@@ -337,8 +362,9 @@ int Planner::expand_for(std::chrono::nanoseconds budget) {
   map::ScopedStageTimer timer(timings_, "expansion");
   const auto deadline = Clock::now() + budget;
   int added = 0;
+  WorkShare share;
   while (Clock::now() < deadline && (!stale_.empty() || tree_.size() < config_.max_tree_nodes)) {
-    added += work_once() ? 1 : 0;
+    added += work_once(share) ? 1 : 0;
   }
   values_.update(tree_);
   return added;

@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -59,9 +60,11 @@ class Planner {
   // vehicle stale, rewires or drops edges that became infeasible, recomputes
   // the values and runs one rewiring pass over every node.
   void update();
-  // Spends `count` gain evaluations: stale gains are refreshed first,
-  // nearest the vehicle first, then new viewpoints are added (fewer when
-  // samples fail or the tree is full). Returns how many nodes were added.
+  // Spends `count` gain evaluations: up to `refresh_share` of them refresh
+  // stale gains, nearest the vehicle first, the rest add new viewpoints
+  // (fewer when every sample of an expansion fails; none once the tree is
+  // full, when refreshing takes everything). Returns how many nodes were
+  // added.
   int expand(int count);
   int expand_for(std::chrono::nanoseconds budget);
   std::size_t stale_gains() const { return stale_.size(); }
@@ -77,11 +80,26 @@ class Planner {
   bool segment_is_free(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const;
 
  private:
+  // A straight extension from a node towards a sample, cut before it comes
+  // closer to non-traversable space than the collision radius.
+  struct Extension {
+    NodeId from;
+    Eigen::Vector3d direction;
+    double reach;
+  };
+  // Draws up to `sample_attempts` samples until one gives an extension.
+  std::optional<Extension> find_extension();
+  std::optional<Extension> extension_towards(const Eigen::Vector3d& sample) const;
   bool expand_once();
   // Refreshes the stale gain nearest the vehicle; false when none is left.
   bool refresh_one_gain();
+  // Units of work and refreshes among them, within one budget.
+  struct WorkShare {
+    int units = 0;
+    int refreshes = 0;
+  };
   // One unit of planning work; returns whether a node was added.
-  bool work_once();
+  bool work_once(WorkShare& share);
   Eigen::Vector3d sample_point();
   bool point_is_free(const Eigen::Vector3d& point) const;
   bool inside_bounds(const Eigen::Vector3d& point) const;

@@ -38,6 +38,8 @@ struct PlannerConfig {
   uint32_t max_tree_nodes = 20000;
   double trajectory_sample_period_s = 0.1;
   uint32_t min_nodes_to_finish = 200;
+  uint32_t sample_attempts = 100;
+  double refresh_share = 0.5;
 };
 
 }  // namespace ipp::planning

@@ -86,6 +86,8 @@ const std::vector<Binding<planning::PlannerConfig>>& planner_bindings() {
       {"max_tree_nodes", &C::max_tree_nodes, {1, 10'000'000}},
       {"trajectory_sample_period_s", &C::trajectory_sample_period_s, {1e-3, 10.0}},
       {"min_nodes_to_finish", &C::min_nodes_to_finish, {1, 10'000'000}},
+      {"sample_attempts", &C::sample_attempts, {1, 1'000'000}},
+      {"refresh_share", &C::refresh_share, {0.0, 1.0}},
   };
   return bindings;
 }

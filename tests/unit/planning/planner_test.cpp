@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <numbers>
 
@@ -194,6 +195,56 @@ TEST(Planner, AYoungTreeWithoutGainLooksAroundInsteadOfFinishing) {
   EXPECT_NEAR(std::abs(yaw_difference(segment.samples.front().yaw, segment.samples.back().yaw)),
               2.0 * std::numbers::pi / 3.0, 1e-6);
   EXPECT_EQ(planner->counters().at("look_arounds"), 1u);
+}
+
+// Global samples in bounds far larger than the traversable space around
+// the start often fail; the budget counts gain evaluations, so an
+// expansion keeps drawing samples until one leads somewhere.
+TEST(Planner, AnExpansionDrawsSamplesUntilOneLeadsIntoTraversableSpace) {
+  const auto grow = [](uint32_t attempts) {
+    PlannerConfig config = small_vehicle();
+    config.local_sampling = false;
+    config.sample_attempts = attempts;
+    map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
+    map.distance_field().add_clearing_sphere({0, 0, 5}, 8.0);
+    PlanningSpace space = ClosedLoop::space();
+    space.bounds_min = {-50, -50, 0};
+    space.bounds_max = {50, 50, 10};
+    Planner planner(config, map.tsdf(), map.distance_field(), space, 5);
+    planner.start({{0, 0, 5}, 0.0});
+    const int added = planner.expand(30);
+    EXPECT_EQ(planner.counters().at("expansions"), static_cast<uint64_t>(added));
+    return std::pair(added, planner.counters().at("expansions_rejected"));
+  };
+  const auto [persistent, persistent_rejected] = grow(200);
+  const auto [single, single_rejected] = grow(1);
+  EXPECT_EQ(persistent, 30) << "every unit of the budget became a node";
+  EXPECT_GT(persistent_rejected, 0u);
+  EXPECT_LT(single, persistent);
+  EXPECT_EQ(single + single_rejected, 30u) << "one sample per unit: a node or a rejection";
+}
+
+TEST(Planner, RefreshingStaleGainsTakesAtMostItsShareOfABudget) {
+  for (const double share : {0.25, 1.0}) {
+    PlannerConfig config = small_vehicle();
+    config.refresh_share = share;
+    ClosedLoop loop(config);
+    loop.step(80);
+    Planner& planner = loop.planner();
+    planner.update();
+    const std::size_t stale = planner.stale_gains();
+    ASSERT_GE(stale, 20u) << "a backlog: the nodes near the vehicle";
+    const auto count = [&](const char* name) {
+      const auto it = planner.counters().find(name);
+      return it == planner.counters().end() ? uint64_t{0} : it->second;
+    };
+    const uint64_t refreshed = count("gain_refreshes");
+    const int added = planner.expand(20);
+    const uint64_t refreshes = count("gain_refreshes") - refreshed;
+    EXPECT_EQ(refreshes, static_cast<uint64_t>(std::ceil(share * 20))) << "share " << share;
+    EXPECT_EQ(static_cast<uint64_t>(added), 20 - refreshes) << "the rest grew the tree";
+    EXPECT_EQ(planner.stale_gains(), stale - refreshes);
+  }
 }
 
 }  // namespace
