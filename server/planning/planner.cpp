@@ -79,10 +79,6 @@ Eigen::Vector3d Planner::sample_point() {
   return space_.bounds_min + size.cwiseProduct(Eigen::Vector3d(unit(rng_), unit(rng_), unit(rng_)));
 }
 
-Planner::Excluded Planner::subtree_of(NodeId node) const {
-  return [this, node](NodeId candidate) { return tree_.is_ancestor(node, candidate); };
-}
-
 NodeId Planner::best_parent(const Pose4& pose, double gain, const std::vector<NodeId>& candidates,
                             const Excluded& excluded, double* cost, double must_beat) const {
   // Scores are cheap and collision checks are not: check candidates best
@@ -116,8 +112,7 @@ NodeId Planner::best_parent(const Pose4& pose, double gain, const std::vector<No
   return kNoNode;
 }
 
-std::optional<Planner::Extension> Planner::extension_towards(
-    const Eigen::Vector3d& sample) const {
+std::optional<Planner::Extension> Planner::extension_towards(const Eigen::Vector3d& sample) const {
   const NodeId nearest = *tree_.index().nearest(sample);
   const Eigen::Vector3d from = tree_.node(nearest).pose.position;
   const Eigen::Vector3d offset = sample - from;
@@ -307,19 +302,46 @@ void Planner::drop_infeasible() {
     if (id == tree_.root() || !tree_.contains(id)) continue;
     TreeNode& n = tree_.node(id);
     if (!point_is_free(n.pose.position)) {
-      tree_.remove_subtree(id);
-      ++counters_["infeasible_removed"];
+      remove_rescuing_descendants(id);
       continue;
     }
     if (segment_is_free(tree_.node(n.parent).pose.position, n.pose.position)) continue;
-    double cost = 0.0;
-    const NodeId parent =
-        best_parent(n.pose, n.gain, tree_.index().neighbourhood(id), subtree_of(id), &cost);
-    if (parent != kNoNode && tree_.reparent(id, parent, cost)) {
+    if (reattach(id)) {
       ++counters_["infeasible_rewired"];
     } else {
-      tree_.remove_subtree(id);
-      ++counters_["infeasible_removed"];
+      remove_rescuing_descendants(id);
+    }
+  }
+}
+
+bool Planner::reattach(NodeId id) {
+  const TreeNode& n = tree_.node(id);
+  // Neither into its own subtree nor into another detached one.
+  const Excluded unreachable = [this, id](NodeId candidate) {
+    return tree_.is_ancestor(id, candidate) || !tree_.is_ancestor(tree_.root(), candidate);
+  };
+  double cost = 0.0;
+  const NodeId parent =
+      best_parent(n.pose, n.gain, tree_.index().neighbourhood(id), unreachable, &cost);
+  return parent != kNoNode && tree_.reparent(id, parent, cost);
+}
+
+void Planner::remove_rescuing_descendants(NodeId id) {
+  // Descendants that are still feasible hang from the best node in reach;
+  // only those with none go too.
+  std::vector<NodeId> doomed{id};
+  while (!doomed.empty()) {
+    const NodeId n = doomed.back();
+    doomed.pop_back();
+    const std::vector<NodeId> orphans = tree_.release_children(n);
+    tree_.remove_subtree(n);
+    ++counters_["infeasible_removed"];
+    for (const NodeId orphan : orphans) {
+      if (point_is_free(tree_.node(orphan).pose.position) && reattach(orphan)) {
+        ++counters_["orphans_rescued"];
+      } else {
+        doomed.push_back(orphan);
+      }
     }
   }
 }

@@ -110,11 +110,14 @@ class Planner {
   NodeId best_parent(const Pose4& pose, double gain, const std::vector<NodeId>& candidates,
                      const Excluded& excluded, double* cost,
                      double must_beat = -std::numeric_limits<double>::infinity()) const;
-  Excluded subtree_of(NodeId node) const;
   void rewire_towards(NodeId node);
   void rewire_all();
   void mark_gains_stale();
   void drop_infeasible();
+  // Hangs a detached or badly linked node from its best parent in reach
+  // that the root reaches; false when there is none.
+  bool reattach(NodeId node);
+  void remove_rescuing_descendants(NodeId node);
   Segment backtrack();
   Segment look_around();
   // Adds `pose` under the root, reached at `cost`, and makes it the root.

@@ -90,6 +90,13 @@ void PlanningTree::remove_subtree(NodeId id) {
   if (id == root_) root_ = kNoNode;
 }
 
+std::vector<NodeId> PlanningTree::release_children(NodeId id) {
+  std::vector<NodeId> children = std::move(node(id).children);
+  node(id).children.clear();
+  for (const NodeId child : children) node(child).parent = kNoNode;
+  return children;
+}
+
 bool PlanningTree::is_ancestor(NodeId ancestor, NodeId id) const {
   for (NodeId n = id; n != kNoNode; n = node(n).parent) {
     if (n == ancestor) return true;

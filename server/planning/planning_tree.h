@@ -45,6 +45,9 @@ class PlanningTree {
   // Makes `node` the root; the old root's other branches stay attached.
   void make_root(NodeId node);
   void remove_subtree(NodeId node);
+  // Cuts the links to `node`'s children and returns them; each is then the
+  // top of a detached subtree until reparented or removed.
+  std::vector<NodeId> release_children(NodeId node);
 
   bool empty() const { return root_ == kNoNode; }
   NodeId root() const { return root_; }

@@ -1,13 +1,17 @@
 // ipp-bench-planner: gain evaluation (iterative against dense casting of the
-// same viewpoints), the full update step on trees of several sizes, and
-// expansions per second, on a map of the analytic room.
+// same viewpoints) in a half-mapped room and in mapped maze corridors, then
+// the full update step on trees of several sizes and expansions per second
+// in the room.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <numbers>
+#include <random>
 #include <set>
 #include <vector>
 
+#include "map/tsdf_integrator.h"
 #include "map/volumetric_map.h"
 #include "planning/planner.h"
 #include "planning/visibility.h"
@@ -40,7 +44,8 @@ std::set<std::tuple<int, int, int>> as_set(const std::vector<ipp::planning::Visi
 
 // One row: time and voxel steps per viewpoint of both modes, and the share
 // of the voxels dense casting finds that iterative casting finds too.
-void compare_casting(const ipp::map::TsdfLayer& tsdf, const ipp::planning::ViewConfig& view,
+void compare_casting(const char* scene, const ipp::map::TsdfLayer& tsdf,
+                     const ipp::planning::ViewConfig& view,
                      const std::vector<Eigen::Vector3d>& viewpoints) {
   using ipp::planning::CastMode;
   const ipp::planning::VisibilityCaster caster(tsdf, view);
@@ -61,9 +66,42 @@ void compare_casting(const ipp::map::TsdfLayer& tsdf, const ipp::planning::ViewC
     for (const auto& v : dense) both_found += iterative.contains(v);
   }
   const double n = static_cast<double>(viewpoints.size());
-  std::printf("%-6.0f %6d %12.3f %12.3f %14.0f %14.0f %8.2fx %7.2f%%\n", view.subsampling,
-              caster.ray_count(), 1e3 * dense_s / n, 1e3 * iterative_s / n, dense_steps / n,
-              iterative_steps / n, dense_s / iterative_s, 100.0 * both_found / dense_found);
+  std::printf("%-10s %5.0f %6d %12.3f %12.3f %12.0f %12.0f %8.2fx %7.2f%%\n", scene,
+              view.subsampling, caster.ray_count(), 1e3 * dense_s / n, 1e3 * iterative_s / n,
+              dense_steps / n, iterative_steps / n, dense_s / iterative_s,
+              100.0 * both_found / dense_found);
+}
+
+// 5 m cells with 0.2 m walls, 3 m high, each wall with a 2 m doorway in its
+// middle, mapped from every cell centre looking round; viewpoints scattered
+// over the cells.
+struct Corridors {
+  ipp::testing::AnalyticScene scene;
+  std::vector<Eigen::Vector3d> viewpoints;
+};
+Corridors corridors() {
+  Corridors out;
+  out.scene.add(ipp::testing::make_floor(0.0));
+  constexpr double kCell = 5.0;
+  constexpr double kHalfWall = 0.1;
+  for (int line = -2; line <= 2; ++line) {
+    const double at = line * kCell;
+    for (int cell = -2; cell < 2; ++cell) {
+      const double from = cell * kCell;
+      const double door = from + kCell / 2;
+      for (const auto& [a, b] :
+           {std::pair(from, door - 1.0), std::pair(door + 1.0, from + kCell)}) {
+        out.scene.add(ipp::testing::make_box({at - kHalfWall, a, 0}, {at + kHalfWall, b, 3}));
+        out.scene.add(ipp::testing::make_box({a, at - kHalfWall, 0}, {b, at + kHalfWall, 3}));
+      }
+    }
+  }
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int i = 0; i < 40; ++i) {
+    out.viewpoints.emplace_back(-9 + 18 * unit(rng), -9 + 18 * unit(rng), 0.8 + 1.4 * unit(rng));
+  }
+  return out;
 }
 
 }  // namespace
@@ -81,21 +119,38 @@ int main(int argc, char** argv) {
   }
   map.distance_field().add_clearing_sphere({0, 0, 1.5}, 2.0);
 
-  std::printf("ipp-bench-planner: room scene, voxel 0.10 m, range 5 m\n\n");
+  std::printf("ipp-bench-planner: voxel 0.10 m, range 5 m\n\n");
   std::vector<Eigen::Vector3d> viewpoints;
   for (int i = 0; i < 40; ++i) {
     viewpoints.emplace_back(-3.5 + 0.18 * i, -2.0 + 0.1 * (i % 7), 0.8 + 0.05 * (i % 11));
   }
+  const Corridors maze = corridors();
+  ipp::map::TsdfLayer maze_map(ipp::map::MapConfig{});
+  for (int x = -2; x < 2; ++x) {
+    for (int y = -2; y < 2; ++y) {
+      const Eigen::Vector3d centre(5.0 * x + 2.5, 5.0 * y + 2.5, 1.5);
+      for (int k = 0; k < 4; ++k) {
+        const double yaw = k * std::numbers::pi / 2;
+        const Eigen::Vector3d forward(std::cos(yaw), std::sin(yaw), 0);
+        ipp::map::TsdfIntegrator().integrate(
+            maze.scene.render(ipp::testing::test_camera(640, 480),
+                              ipp::testing::look_at(centre, centre + forward)),
+            maze_map);
+      }
+    }
+  }
   // f_sub 1 is the paper's comparison (a ray per voxel at full range);
   // f_sub 3 is what the presets use.
-  std::printf("gain evaluation, %zu viewpoints: dense against iterative casting\n",
-              viewpoints.size());
-  std::printf("%-6s %6s %12s %12s %14s %14s %9s %8s\n", "f_sub", "rays", "dense_ms", "iterative_ms",
-              "dense_steps", "iter_steps", "speed-up", "recall");
+  std::printf("gain evaluation, 40 viewpoints per scene: dense against iterative casting\n");
+  std::printf("%-10s %5s %6s %12s %12s %12s %12s %9s %8s\n", "scene", "f_sub", "rays", "dense_ms",
+              "iterative_ms", "dense_steps", "iter_steps", "speed-up", "recall");
   for (const double subsampling : {1.0, 3.0}) {
     ipp::planning::ViewConfig view = room_space().view;
     view.subsampling = subsampling;
-    compare_casting(map.tsdf(), view, viewpoints);
+    compare_casting("room", map.tsdf(), view, viewpoints);
+    view.target_min = {-10, -10, 0};
+    view.target_max = {10, 10, 3};
+    compare_casting("corridors", maze_map, view, maze.viewpoints);
   }
   std::printf("\n");
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <memory>
 #include <numbers>
 
@@ -245,6 +246,55 @@ TEST(Planner, RefreshingStaleGainsTakesAtMostItsShareOfABudget) {
     EXPECT_EQ(static_cast<uint64_t>(added), 20 - refreshes) << "the rest grew the tree";
     EXPECT_EQ(planner.stale_gains(), stale - refreshes);
   }
+}
+
+// A tree grown in cleared space; then an obstacle appears among its nodes.
+// Those it makes infeasible go, and of their descendants only those that
+// no remaining node can reach by a free segment.
+TEST(Planner, AnObstacleTakesOnlyTheNodesWithNowhereElseToGo) {
+  PlannerConfig config = small_vehicle();
+  config.local_sampling = false;
+  map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
+  map.distance_field().add_clearing_sphere({0, 0, 3}, 6.0);
+  PlanningSpace space = ClosedLoop::space();
+  space.bounds_min = {-4, -4, 0.5};
+  space.bounds_max = {4, 4, 5.5};
+  Planner planner(config, map.tsdf(), map.distance_field(), space, 9);
+  planner.start({{0, 0, 3}, 0.0});
+  planner.expand(300);
+  std::map<NodeId, Eigen::Vector3d> before;
+  for (const NodeId id : planner.tree().breadth_first()) {
+    before[id] = planner.tree().node(id).pose.position;
+  }
+
+  testing::AnalyticScene scene;
+  scene.add(testing::make_sphere({1.5, 0.0, 3.0}, 0.6));
+  map.integrate(
+      scene.render(testing::test_camera(320, 240), testing::look_at({-1, 0, 3}, {1.5, 0, 3})));
+  planner.update();
+  testing::expect_valid_tree(planner.tree());
+
+  const auto free_at = [&](const Eigen::Vector3d& p) {
+    return map.distance_field().distance(p) >= config.collision_radius_m;
+  };
+  std::size_t infeasible = 0;
+  std::size_t lost_feasible = 0;
+  for (const auto& [id, position] : before) {
+    if (planner.tree().contains(id)) continue;
+    if (!free_at(position)) {
+      ++infeasible;
+      continue;
+    }
+    ++lost_feasible;
+    for (const NodeId other :
+         planner.tree().index().within(position, config.max_edge_length_m, 1000)) {
+      EXPECT_FALSE(planner.segment_is_free(planner.tree().node(other).pose.position, position))
+          << "node " << id << " was lost although " << other << " could carry it";
+    }
+  }
+  EXPECT_GT(infeasible, 0u) << "the obstacle struck the tree";
+  EXPECT_GT(planner.counters().at("orphans_rescued"), 0u);
+  EXPECT_EQ(planner.counters().at("infeasible_removed"), infeasible + lost_feasible);
 }
 
 }  // namespace
