@@ -75,8 +75,24 @@ Eigen::Vector3d Planner::sample_point() {
     return vehicle + direction * config_.local_sampling_radius_m * std::cbrt(unit(rng_));
   }
   ++counters_["global_samples"];
-  const Eigen::Vector3d size = space_.bounds_max - space_.bounds_min;
-  return space_.bounds_min + size.cwiseProduct(Eigen::Vector3d(unit(rng_), unit(rng_), unit(rng_)));
+  Eigen::Vector3d low = space_.bounds_min;
+  Eigen::Vector3d high = space_.bounds_max;
+  if (config_.global_sampling_margin_m > 0.0) {
+    const Eigen::Vector3d margin = Eigen::Vector3d::Constant(config_.global_sampling_margin_m);
+    low = low.cwiseMax(tree_min_ - margin);
+    high = high.cwiseMin(tree_max_ + margin);
+  }
+  return low + (high - low).cwiseProduct(Eigen::Vector3d(unit(rng_), unit(rng_), unit(rng_)));
+}
+
+void Planner::measure_tree_extent() {
+  tree_min_ = tree_max_ = tree_.node(tree_.root()).pose.position;
+  for (const NodeId id : tree_.breadth_first()) include_in_extent(tree_.node(id).pose.position);
+}
+
+void Planner::include_in_extent(const Eigen::Vector3d& position) {
+  tree_min_ = tree_min_.cwiseMin(position);
+  tree_max_ = tree_max_.cwiseMax(position);
 }
 
 NodeId Planner::best_parent(const Pose4& pose, double gain, const std::vector<NodeId>& candidates,
@@ -167,6 +183,7 @@ bool Planner::expand_once() {
                : reach;
   }
   const NodeId id = tree_.add(parent, pose, view.gain, cost);
+  include_in_extent(end);
   TreeNode& node = tree_.node(id);
   const auto path = values_.extend(tree_.node(parent), view.gain, cost);
   node.gain_sum = path.gain_sum;
@@ -372,6 +389,7 @@ void Planner::update() {
 int Planner::expand(int count) {
   if (tree_.empty()) return 0;
   map::ScopedStageTimer timer(timings_, "expansion");
+  measure_tree_extent();
   int added = 0;
   WorkShare share;
   for (int i = 0; i < count; ++i) added += work_once(share) ? 1 : 0;
@@ -383,6 +401,7 @@ int Planner::expand_for(std::chrono::nanoseconds budget) {
   if (tree_.empty()) return 0;
   map::ScopedStageTimer timer(timings_, "expansion");
   const auto deadline = Clock::now() + budget;
+  measure_tree_extent();
   int added = 0;
   WorkShare share;
   while (Clock::now() < deadline && (!stale_.empty() || tree_.size() < config_.max_tree_nodes)) {

@@ -101,6 +101,11 @@ class Planner {
   // One unit of planning work; returns whether a node was added.
   bool work_once(WorkShare& share);
   Eigen::Vector3d sample_point();
+  // The box around the tree's nodes that bounds global samples when
+  // global_sampling_margin_m is set: measured when a budget starts, grown
+  // with every node it adds.
+  void measure_tree_extent();
+  void include_in_extent(const Eigen::Vector3d& position);
   bool point_is_free(const Eigen::Vector3d& point) const;
   bool inside_bounds(const Eigen::Vector3d& point) const;
   // The parent among `candidates` (nodes near `pose`), reachable by a free
@@ -135,6 +140,8 @@ class Planner {
   PlanningTree tree_;
   std::vector<Pose4> flown_;   // poses the vehicle left, for back-tracking
   std::vector<NodeId> stale_;  // farthest first, so the nearest pops first
+  Eigen::Vector3d tree_min_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tree_max_ = Eigen::Vector3d::Zero();
   std::map<std::string, uint64_t> counters_;
   map::StageTimings timings_;
 };

@@ -40,6 +40,7 @@ struct PlannerConfig {
   uint32_t min_nodes_to_finish = 200;
   uint32_t sample_attempts = 100;
   double refresh_share = 0.5;
+  double global_sampling_margin_m = 0.0;
 };
 
 }  // namespace ipp::planning

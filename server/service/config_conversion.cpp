@@ -88,6 +88,7 @@ const std::vector<Binding<planning::PlannerConfig>>& planner_bindings() {
       {"min_nodes_to_finish", &C::min_nodes_to_finish, {1, 10'000'000}},
       {"sample_attempts", &C::sample_attempts, {1, 1'000'000}},
       {"refresh_share", &C::refresh_share, {0.0, 1.0}},
+      {"global_sampling_margin_m", &C::global_sampling_margin_m, {0.0, kMaxLength}},
   };
   return bindings;
 }

@@ -198,31 +198,42 @@ TEST(Planner, AYoungTreeWithoutGainLooksAroundInsteadOfFinishing) {
   EXPECT_EQ(planner->counters().at("look_arounds"), 1u);
 }
 
-// Global samples in bounds far larger than the traversable space around
-// the start often fail; the budget counts gain evaluations, so an
-// expansion keeps drawing samples until one leads somewhere.
+// Nodes added and samples rejected by 30 expansions in bounds far larger
+// than the traversable space around the start, where global samples often
+// fail.
+std::pair<int, uint64_t> grow_in_open_bounds(uint32_t attempts, double sampling_margin_m) {
+  PlannerConfig config = small_vehicle();
+  config.local_sampling = false;
+  config.sample_attempts = attempts;
+  config.global_sampling_margin_m = sampling_margin_m;
+  map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
+  map.distance_field().add_clearing_sphere({0, 0, 5}, 8.0);
+  PlanningSpace space = ClosedLoop::space();
+  space.bounds_min = {-50, -50, 0};
+  space.bounds_max = {50, 50, 10};
+  Planner planner(config, map.tsdf(), map.distance_field(), space, 5);
+  planner.start({{0, 0, 5}, 0.0});
+  const int added = planner.expand(30);
+  EXPECT_EQ(planner.counters().at("expansions"), static_cast<uint64_t>(added));
+  return {added, planner.counters().at("expansions_rejected")};
+}
+
+// The budget counts gain evaluations, so an expansion keeps drawing samples
+// until one leads somewhere.
 TEST(Planner, AnExpansionDrawsSamplesUntilOneLeadsIntoTraversableSpace) {
-  const auto grow = [](uint32_t attempts) {
-    PlannerConfig config = small_vehicle();
-    config.local_sampling = false;
-    config.sample_attempts = attempts;
-    map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
-    map.distance_field().add_clearing_sphere({0, 0, 5}, 8.0);
-    PlanningSpace space = ClosedLoop::space();
-    space.bounds_min = {-50, -50, 0};
-    space.bounds_max = {50, 50, 10};
-    Planner planner(config, map.tsdf(), map.distance_field(), space, 5);
-    planner.start({{0, 0, 5}, 0.0});
-    const int added = planner.expand(30);
-    EXPECT_EQ(planner.counters().at("expansions"), static_cast<uint64_t>(added));
-    return std::pair(added, planner.counters().at("expansions_rejected"));
-  };
-  const auto [persistent, persistent_rejected] = grow(200);
-  const auto [single, single_rejected] = grow(1);
+  const auto [persistent, persistent_rejected] = grow_in_open_bounds(200, 0.0);
+  const auto [single, single_rejected] = grow_in_open_bounds(1, 0.0);
   EXPECT_EQ(persistent, 30) << "every unit of the budget became a node";
   EXPECT_GT(persistent_rejected, 0u);
   EXPECT_LT(single, persistent);
   EXPECT_EQ(single + single_rejected, 30u) << "one sample per unit: a node or a rejection";
+}
+
+TEST(Planner, GlobalSamplesNearTheTreeFailFarLessOften) {
+  const auto [everywhere, everywhere_rejected] = grow_in_open_bounds(200, 0.0);
+  const auto [near, near_rejected] = grow_in_open_bounds(200, 3.0);
+  EXPECT_EQ(near, everywhere);
+  EXPECT_LT(near_rejected * 2, everywhere_rejected);
 }
 
 TEST(Planner, RefreshingStaleGainsTakesAtMostItsShareOfABudget) {
