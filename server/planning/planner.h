@@ -60,11 +60,10 @@ class Planner {
   // vehicle stale, rewires or drops edges that became infeasible, recomputes
   // the values and runs one rewiring pass over every node.
   void update();
-  // Spends `count` gain evaluations: up to `refresh_share` of them refresh
-  // stale gains, nearest the vehicle first, the rest add new viewpoints
-  // (fewer when every sample of an expansion fails; none once the tree is
-  // full, when refreshing takes everything). Returns how many nodes were
-  // added.
+  // Spends `count` units of work: up to `refresh_share` of them refresh
+  // stale gains, nearest the vehicle first, the others are expansions (up
+  // to `sample_attempts` samples each; once the tree is full, refreshing
+  // takes everything). Returns how many nodes were added.
   int expand(int count);
   int expand_for(std::chrono::nanoseconds budget);
   std::size_t stale_gains() const { return stale_.size(); }

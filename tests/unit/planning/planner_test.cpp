@@ -240,6 +240,7 @@ TEST(Planner, RefreshingStaleGainsTakesAtMostItsShareOfABudget) {
   for (const double share : {0.25, 1.0}) {
     PlannerConfig config = small_vehicle();
     config.refresh_share = share;
+    config.sample_attempts = 100;  // a tree large enough for a backlog
     ClosedLoop loop(config);
     loop.step(80);
     Planner& planner = loop.planner();
