@@ -206,9 +206,11 @@ std::vector<VisibleVoxel> VisibilityCaster::cast(const Eigen::Vector3d& viewpoin
           if (level_of(a, e) != level) continue;
           double start = 0.0;
           if (level < levels_) {
-            // Where this level's coarser neighbours are as far apart as the
-            // finest rays are at full range.
-            start = config_.range_m / (1 << (level + 1));
+            // Where this level's coarser neighbours are one voxel apart, so
+            // that near space is still seen whole. The paper waits until
+            // they are f_sub voxels apart: with f_sub = 3 that thinned near
+            // space like far space and explored the maze markedly slower.
+            start = config_.range_m / ((1 << (level + 1)) * config_.subsampling);
             // The coarser rays around this one: it is blocked before its
             // start only if all of them are.
             const int coarse = stride * 2;

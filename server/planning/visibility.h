@@ -31,9 +31,8 @@ enum class CastMode {
   // Every ray from the viewpoint.
   kDense,
   // The paper's iterative ray casting: a ray starts only where its neighbours
-  // of the next coarser level have spread as far apart as all rays are at
-  // full range (f_sub voxels), and is not cast when all four of them were
-  // blocked before that.
+  // of the next coarser level have spread one voxel apart, and is not cast
+  // when all four of them were blocked before that.
   kIterative,
 };
 

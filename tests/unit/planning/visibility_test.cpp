@@ -35,19 +35,27 @@ map::TsdfLayer room_map(int views) {
 
 TEST(Visibility, IterativeCastingFindsWhatDenseCastingFinds) {
   const auto layer = room_map(12);
-  ViewConfig view;
-  view.subsampling = 1.0;  // every voxel at full range gets a ray
-  const VisibilityCaster caster(layer, view);
-  for (const Eigen::Vector3d& viewpoint :
-       {Eigen::Vector3d(0, 0, 1.5), Eigen::Vector3d(-3, 2, 1.0), Eigen::Vector3d(3, -3, 2.0)}) {
-    std::size_t dense_steps = 0;
-    std::size_t iterative_steps = 0;
-    const auto dense = as_set(caster.cast(viewpoint, CastMode::kDense, &dense_steps));
-    const auto iterative = as_set(caster.cast(viewpoint, CastMode::kIterative, &iterative_steps));
-    std::size_t found = 0;
-    for (const auto& voxel : dense) found += iterative.contains(voxel);
-    EXPECT_GE(static_cast<double>(found) / dense.size(), 0.99) << viewpoint.transpose();
-    EXPECT_LT(iterative_steps * 3, dense_steps * 2) << "iterative casting visits far fewer voxels";
+  // 1: every voxel at full range gets a ray (the paper's comparison); 3:
+  // the presets' sub-sampling, where near space is still seen whole.
+  for (const double subsampling : {1.0, 3.0}) {
+    ViewConfig view;
+    view.subsampling = subsampling;
+    const VisibilityCaster caster(layer, view);
+    for (const Eigen::Vector3d& viewpoint :
+         {Eigen::Vector3d(0, 0, 1.5), Eigen::Vector3d(-3, 2, 1.0), Eigen::Vector3d(3, -3, 2.0)}) {
+      std::size_t dense_steps = 0;
+      std::size_t iterative_steps = 0;
+      const auto dense = as_set(caster.cast(viewpoint, CastMode::kDense, &dense_steps));
+      const auto iterative = as_set(caster.cast(viewpoint, CastMode::kIterative, &iterative_steps));
+      std::size_t found = 0;
+      for (const auto& voxel : dense) found += iterative.contains(voxel);
+      EXPECT_GE(static_cast<double>(found) / dense.size(), 0.99)
+          << "f_sub " << subsampling << " at " << viewpoint.transpose();
+      EXPECT_LT(iterative_steps, dense_steps) << "iterative casting visits fewer voxels";
+      if (subsampling == 1.0) {
+        EXPECT_LT(iterative_steps * 3, dense_steps * 2) << "far fewer with a ray per voxel";
+      }
+    }
   }
 }
 
