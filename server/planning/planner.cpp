@@ -319,14 +319,14 @@ void Planner::drop_infeasible() {
     if (id == tree_.root() || !tree_.contains(id)) continue;
     TreeNode& n = tree_.node(id);
     if (!point_is_free(n.pose.position)) {
-      remove_rescuing_descendants(id);
+      remove_infeasible(id);
       continue;
     }
     if (segment_is_free(tree_.node(n.parent).pose.position, n.pose.position)) continue;
     if (reattach(id)) {
       ++counters_["infeasible_rewired"];
     } else {
-      remove_rescuing_descendants(id);
+      remove_infeasible(id);
     }
   }
 }
@@ -343,7 +343,13 @@ bool Planner::reattach(NodeId id) {
   return parent != kNoNode && tree_.reparent(id, parent, cost);
 }
 
-void Planner::remove_rescuing_descendants(NodeId id) {
+void Planner::remove_infeasible(NodeId id) {
+  if (!config_.rescue_orphans) {
+    const std::size_t before = tree_.size();
+    tree_.remove_subtree(id);
+    counters_["infeasible_removed"] += before - tree_.size();
+    return;
+  }
   // Descendants that are still feasible hang from the best node in reach;
   // only those with none go too.
   std::vector<NodeId> doomed{id};

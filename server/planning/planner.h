@@ -121,7 +121,9 @@ class Planner {
   // Hangs a detached or badly linked node from its best parent in reach
   // that the root reaches; false when there is none.
   bool reattach(NodeId node);
-  void remove_rescuing_descendants(NodeId node);
+  // Removes `node` and its subtree, or with rescue_orphans only the
+  // descendants that no node the root reaches can carry.
+  void remove_infeasible(NodeId node);
   Segment backtrack();
   Segment look_around();
   // Adds `pose` under the root, reached at `cost`, and makes it the root.

@@ -41,6 +41,7 @@ struct PlannerConfig {
   uint32_t sample_attempts = 1;
   double refresh_share = 1.0;
   double global_sampling_margin_m = 0.0;
+  bool rescue_orphans = false;
 };
 
 }  // namespace ipp::planning

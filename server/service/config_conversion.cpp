@@ -66,6 +66,7 @@ const std::vector<Binding<planning::PlannerConfig>>& planner_bindings() {
       {"persistent_tree", &C::persistent_tree, {}},
       {"local_sampling", &C::local_sampling, {}},
       {"rewiring", &C::rewiring, {}},
+      {"rescue_orphans", &C::rescue_orphans, {}},
       {"local_sampling_count", &C::local_sampling_count, {1, 1e6}},
       {"local_sampling_radius_m", &C::local_sampling_radius_m, {1e-3, kMaxLength}},
       {"update_radius_m", &C::update_radius_m, {0.0, kMaxLength}},

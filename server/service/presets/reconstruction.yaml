@@ -7,3 +7,4 @@ planner:
   persistent_tree: true
   local_sampling: true
   rewiring: true
+  rescue_orphans: true

@@ -261,11 +261,16 @@ TEST(Planner, RefreshingStaleGainsTakesAtMostItsShareOfABudget) {
 }
 
 // A tree grown in cleared space; then an obstacle appears among its nodes.
-// Those it makes infeasible go, and of their descendants only those that
-// no remaining node can reach by a free segment.
-TEST(Planner, AnObstacleTakesOnlyTheNodesWithNowhereElseToGo) {
+struct StruckTree {
+  std::size_t infeasible = 0;     // lost nodes the obstacle made infeasible
+  std::size_t lost_feasible = 0;  // lost nodes that were still feasible
+  std::size_t carriable = 0;      // of those, ones a remaining node could carry
+  uint64_t rescued = 0;
+};
+StruckTree strike_tree(bool rescue_orphans) {
   PlannerConfig config = small_vehicle();
   config.local_sampling = false;
+  config.rescue_orphans = rescue_orphans;
   map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
   map.distance_field().add_clearing_sphere({0, 0, 3}, 6.0);
   PlanningSpace space = ClosedLoop::space();
@@ -286,27 +291,41 @@ TEST(Planner, AnObstacleTakesOnlyTheNodesWithNowhereElseToGo) {
   planner.update();
   testing::expect_valid_tree(planner.tree());
 
-  const auto free_at = [&](const Eigen::Vector3d& p) {
-    return map.distance_field().distance(p) >= config.collision_radius_m;
-  };
-  std::size_t infeasible = 0;
-  std::size_t lost_feasible = 0;
+  StruckTree out;
   for (const auto& [id, position] : before) {
     if (planner.tree().contains(id)) continue;
-    if (!free_at(position)) {
-      ++infeasible;
+    if (map.distance_field().distance(position) < config.collision_radius_m) {
+      ++out.infeasible;
       continue;
     }
-    ++lost_feasible;
+    ++out.lost_feasible;
     for (const NodeId other :
          planner.tree().index().within(position, config.max_edge_length_m, 1000)) {
-      EXPECT_FALSE(planner.segment_is_free(planner.tree().node(other).pose.position, position))
-          << "node " << id << " was lost although " << other << " could carry it";
+      if (planner.segment_is_free(planner.tree().node(other).pose.position, position)) {
+        ++out.carriable;
+        break;
+      }
     }
   }
-  EXPECT_GT(infeasible, 0u) << "the obstacle struck the tree";
-  EXPECT_GT(planner.counters().at("orphans_rescued"), 0u);
-  EXPECT_EQ(planner.counters().at("infeasible_removed"), infeasible + lost_feasible);
+  EXPECT_EQ(planner.counters().at("infeasible_removed"), out.infeasible + out.lost_feasible);
+  const auto rescued = planner.counters().find("orphans_rescued");
+  out.rescued = rescued == planner.counters().end() ? 0 : rescued->second;
+  return out;
+}
+
+TEST(Planner, AnObstacleTakesOnlyTheNodesWithNowhereElseToGo) {
+  const StruckTree struck = strike_tree(true);
+  EXPECT_GT(struck.infeasible, 0u) << "the obstacle struck the tree";
+  EXPECT_GT(struck.rescued, 0u);
+  EXPECT_EQ(struck.carriable, 0u) << "no node was lost that a remaining node could carry";
+}
+
+TEST(Planner, WithoutRescueAnInfeasibleNodeTakesItsSubtree) {
+  const StruckTree struck = strike_tree(false);
+  EXPECT_GT(struck.infeasible, 0u);
+  EXPECT_EQ(struck.rescued, 0u);
+  EXPECT_GE(struck.infeasible + struck.lost_feasible,
+            strike_tree(true).infeasible + strike_tree(true).lost_feasible);
 }
 
 }  // namespace
