@@ -7,4 +7,3 @@ planner:
   persistent_tree: true
   local_sampling: true
   rewiring: true
-  rescue_orphans: true
