@@ -24,7 +24,7 @@ Planner::Planner(const PlannerConfig& config, const map::TsdfLayer& tsdf,
       space_(space),
       motion_(config),
       values_(config),
-      gain_(make_gain(config, space.focal_length_px)),
+      gain_(make_gain(config)),
       evaluator_(tsdf, *gain_, space.view, space.horizontal_fov_rad),
       rng_(seed),
       tree_(Neighbourhood{config.max_edge_length_m, config.max_parent_candidates}) {}

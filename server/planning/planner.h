@@ -40,7 +40,6 @@ struct PlanningSpace {
   Eigen::Vector3d bounds_max;
   ViewConfig view;  // carries the target region
   double horizontal_fov_rad = 1.5707963267948966;
-  double focal_length_px = 320.0;
 };
 
 // The paper's planner (§III-IV): one RRT*-style tree of viewpoints that is

@@ -24,7 +24,6 @@ planning::PlanningSpace planning_space(const ipp::v1::Session& session) {
   space.view.subsampling = planner.ray_subsampling_factor();
   space.view.vertical_fov_rad = 2.0 * std::atan(intrinsics.height_px() / 2.0 / intrinsics.fy_px());
   space.horizontal_fov_rad = 2.0 * std::atan(intrinsics.width_px() / 2.0 / intrinsics.fx_px());
-  space.focal_length_px = intrinsics.fx_px();
   return space;
 }
 

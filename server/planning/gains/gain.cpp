@@ -20,7 +20,7 @@ bool has_neighbour_in_state(const map::TsdfLayer& tsdf, const map::VoxelIndex& v
   return false;
 }
 
-std::unique_ptr<Gain> make_gain(const PlannerConfig& config, double focal_length_px) {
+std::unique_ptr<Gain> make_gain(const PlannerConfig& config) {
   switch (config.gain) {
     case GainKind::kUnknownVolume:
       return std::make_unique<UnknownVolumeGain>();
@@ -29,7 +29,7 @@ std::unique_ptr<Gain> make_gain(const PlannerConfig& config, double focal_length
     case GainKind::kVoxelConfidence:
       return std::make_unique<VoxelConfidenceGain>(config.confidence_weight_threshold);
     case GainKind::kReconstruction:
-      return std::make_unique<ReconstructionGain>(config.min_impact_factor, focal_length_px);
+      return std::make_unique<ReconstructionGain>(config.min_impact_factor);
   }
   return std::make_unique<UnknownVolumeGain>();
 }

@@ -20,7 +20,6 @@ class Gain {
 bool has_neighbour_in_state(const map::TsdfLayer& tsdf, const map::VoxelIndex& voxel,
                             map::VoxelState state);
 
-// `focal_length_px` is the real camera's, for the rays per voxel of g_rec.
-std::unique_ptr<Gain> make_gain(const PlannerConfig& config, double focal_length_px);
+std::unique_ptr<Gain> make_gain(const PlannerConfig& config);
 
 }  // namespace ipp::planning

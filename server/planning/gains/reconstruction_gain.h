@@ -8,18 +8,18 @@ namespace ipp::planning {
 
 // The paper's reconstruction gain g_rec (eq. 4): unknown voxels next to an
 // observed surface count one; observed surface voxels count their impact
-// factor eta = 1 / (1 + z^2 w / N_rays), rescaled above eta_min, where
-// N_rays = (s f / z)^2 is how many of the camera's rays cross the voxel at
-// distance z (voxel size s, focal length f in pixels).
+// factor eta = 1 / (1 + z^2 w / N_rays), rescaled above eta_min. N_rays, the
+// rays that add weight to a voxel in one frame, is 1 here: the projective
+// integrator updates each voxel once per frame with 1/z^2. (Counting the
+// camera's (s f / z)^2 rays per voxel, as a ray-casting integrator would,
+// kept surfaces seen a hundred times near eta = 1, and the city's vehicle
+// kept looking at the same walls.)
 class ReconstructionGain final : public Gain {
  public:
-  ReconstructionGain(double min_impact_factor, double focal_length_px)
-      : eta_min_(min_impact_factor), focal_length_px_(focal_length_px) {}
+  explicit ReconstructionGain(double min_impact_factor) : eta_min_(min_impact_factor) {}
 
-  double impact_factor(double weight, double distance_m, double voxel_size_m) const {
-    const double rays_per_side = voxel_size_m * focal_length_px_ / distance_m;
-    const double rays = std::max(1.0, rays_per_side * rays_per_side);
-    return 1.0 / (1.0 + distance_m * distance_m * weight / rays);
+  static double impact_factor(double weight, double distance_m) {
+    return 1.0 / (1.0 + distance_m * distance_m * weight);
   }
 
   double voxel_gain(const map::TsdfLayer& tsdf, const map::VoxelIndex& voxel,
@@ -28,14 +28,12 @@ class ReconstructionGain final : public Gain {
       return has_neighbour_in_state(tsdf, voxel, map::VoxelState::kOccupied) ? 1.0 : 0.0;
     }
     if (sample.state != map::VoxelState::kOccupied) return 0.0;
-    const double eta =
-        impact_factor(sample.weight, std::max(distance_m, 1e-3), tsdf.grid().voxel_size());
+    const double eta = impact_factor(sample.weight, distance_m);
     return eta > eta_min_ ? (eta - eta_min_) / (1.0 - eta_min_) : 0.0;
   }
 
  private:
   double eta_min_;
-  double focal_length_px_;
 };
 
 }  // namespace ipp::planning

@@ -34,7 +34,6 @@ class ClosedLoop {
     space.bounds_max = {5, 5, 3};
     space.view.target_min = space.bounds_min;
     space.view.target_max = space.bounds_max;
-    space.focal_length_px = testing::test_camera().fx;
     return space;
   }
 

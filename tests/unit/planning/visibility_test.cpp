@@ -186,9 +186,12 @@ TEST(Gains, VoxelKindsCountAsTheirDefinitionsSay) {
               1e-6);
   EXPECT_EQ(confidence.voxel_gain(layer, unknown, layer.voxel(unknown), 2.5), 1.0);
 
-  const ReconstructionGain reconstruction(0.01, 80.0);
-  const double eta = reconstruction.impact_factor(w, 2.0, 0.1);
-  EXPECT_NEAR(eta, 1.0 / (1.0 + 4.0 * w / (0.1 * 80.0 / 2.0 * 0.1 * 80.0 / 2.0)), 1e-9);
+  const ReconstructionGain reconstruction(0.01);
+  const double eta = ReconstructionGain::impact_factor(w, 2.0);
+  // One frame from 2 m gave the voxel w = 1/4: a second such frame would
+  // halve its error, eta = 1/2.
+  EXPECT_NEAR(eta, 1.0 / (1.0 + 4.0 * w), 1e-9);
+  EXPECT_NEAR(eta, 0.5, 0.05);
   EXPECT_NEAR(reconstruction.voxel_gain(layer, surface, layer.voxel(surface), 2.0),
               (eta - 0.01) / 0.99, 1e-9);
   const bool beside = layer.voxel(beside_surface).state == map::VoxelState::kUnknown;
