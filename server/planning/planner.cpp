@@ -86,6 +86,8 @@ Eigen::Vector3d Planner::sample_point() {
 }
 
 void Planner::measure_tree_extent() {
+  // Only sampling near the tree needs it: a pass over every node per budget.
+  if (config_.global_sampling_margin_m <= 0.0) return;
   tree_min_ = tree_max_ = tree_.node(tree_.root()).pose.position;
   for (const NodeId id : tree_.breadth_first()) include_in_extent(tree_.node(id).pose.position);
 }
