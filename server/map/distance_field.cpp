@@ -11,6 +11,8 @@ namespace {
 const std::array<VoxelIndex, 6> kNeighbours = {VoxelIndex(1, 0, 0), VoxelIndex(-1, 0, 0),
                                                VoxelIndex(0, 1, 0), VoxelIndex(0, -1, 0),
                                                VoxelIndex(0, 0, 1), VoxelIndex(0, 0, -1)};
+// Distance between neighbours along each axis in a block's linear index.
+constexpr std::array<int, 3> kStrides = {1, kBlockSide, kBlockSide * kBlockSide};
 
 }  // namespace
 
@@ -38,6 +40,20 @@ DistanceField::Slot DistanceField::nearby_slot(const VoxelIndex& voxel) {
   return {cached_block_, VoxelGrid::linear_in_block(voxel)};
 }
 
+DistanceField::Slot DistanceField::step(const Slot& from, const VoxelIndex& voxel, int direction) {
+  const int axis = direction / 2;
+  const bool forward = direction % 2 == 0;
+  const int local = voxel[axis] & (kBlockSide - 1);
+  const int stride = kStrides[axis];
+  if (forward && local == kBlockSide - 1) {
+    return {from.block->neighbours[direction], from.linear - (kBlockSide - 1) * stride};
+  }
+  if (!forward && local == 0) {
+    return {from.block->neighbours[direction], from.linear + (kBlockSide - 1) * stride};
+  }
+  return {from.block, from.linear + (forward ? stride : -stride)};
+}
+
 bool DistanceField::nearby_is_obstacle(const VoxelIndex& voxel) {
   const BlockIndex index = VoxelGrid::block_of(voxel);
   if (!tsdf_cache_valid_ || index != cached_tsdf_index_) {
@@ -63,9 +79,13 @@ DistanceField::Block& DistanceField::allocate(const BlockIndex& index) {
   // A voxel of an unallocated block was unknown: an obstacle when unknown
   // space is, with nothing near it otherwise (the lower wave allocates
   // blocks it reaches).
-  block->dx.fill(config_.unknown_is_obstacle ? 0 : kFar);
-  block->dy.fill(0);
-  block->dz.fill(0);
+  block->offsets.fill({config_.unknown_is_obstacle ? int8_t{0} : kFar, 0, 0});
+  for (int direction = 0; direction < 6; ++direction) {
+    const auto it = blocks_.find(index + kNeighbours[direction]);
+    if (it == blocks_.end()) continue;
+    block->neighbours[direction] = it->second.get();
+    it->second->neighbours[direction ^ 1] = block.get();  // the opposite direction
+  }
   return *block;
 }
 
@@ -96,10 +116,10 @@ void DistanceField::reconsider(const VoxelIndex& voxel) {
   const bool now = nearby_is_obstacle(voxel);
   if (now && !was) {
     s.set_offset(VoxelIndex::Zero());
-    lower_.push_back(voxel);
+    lower_.push({voxel, s});
   } else if (!now && was) {
     s.set_far();
-    raise_.emplace_back(voxel, voxel);
+    raise_.push({{voxel, s}, voxel});
   }
 }
 
@@ -158,67 +178,62 @@ void DistanceField::propagate() {
   // gone.
   while (!raise_.empty() || !lower_.empty()) {
     if (!raise_.empty()) {
-      const auto [voxel, removed] = raise_.front();
-      raise_.pop_front();
-      raise(voxel, removed);
+      const QueuedRaise next = raise_.pop();
+      raise(next.queued, next.removed);
     } else {
-      const VoxelIndex voxel = lower_.front();
-      lower_.pop_front();
-      lower(voxel);
+      lower(lower_.pop());
     }
   }
 }
 
-void DistanceField::raise(const VoxelIndex& voxel, const VoxelIndex& removed) {
+void DistanceField::raise(const Queued& self, const VoxelIndex& removed) {
   // The voxel forgot `removed`; neighbours that learnt it from here forget it
   // too, and those that know another obstacle start the lower wave again.
-  const Slot self = nearby_slot(voxel);
-  for (const auto& step : kNeighbours) {
-    const VoxelIndex neighbour = voxel + step;
-    const Slot s = nearby_slot(neighbour);
+  for (int direction = 0; direction < 6; ++direction) {
+    const VoxelIndex neighbour = self.voxel + kNeighbours[direction];
+    const Slot s = step(self.slot, self.voxel, direction);
     if (s.block == nullptr) {
       // Unallocated space is unknown: an obstacle right next door.
-      if (config_.unknown_is_obstacle && self.far()) {
-        self.set_offset(step);
-        lower_.push_back(voxel);
+      if (config_.unknown_is_obstacle && self.slot.far()) {
+        self.slot.set_offset(kNeighbours[direction]);
+        lower_.push(self);
       }
       continue;
     }
     if (s.far()) continue;
     if (neighbour + s.offset() == removed && neighbour != removed) {
       s.set_far();
-      raise_.emplace_back(neighbour, removed);
+      raise_.push({{neighbour, s}, removed});
     } else {
-      lower_.push_back(neighbour);
+      lower_.push({neighbour, s});
     }
   }
 }
 
-void DistanceField::lower(const VoxelIndex& voxel) {
-  const Slot self = nearby_slot(voxel);
-  if (self.far()) return;
-  const VoxelIndex obstacle = voxel + self.offset();
-  if (!self.offset().isZero() && !nearby_is_obstacle(obstacle)) {
+void DistanceField::lower(const Queued& self) {
+  if (self.slot.far()) return;
+  const VoxelIndex obstacle = self.voxel + self.slot.offset();
+  if (!self.slot.offset().isZero() && !nearby_is_obstacle(obstacle)) {
     // A stale obstacle whose raise wave did not pass here.
-    self.set_far();
-    raise_.emplace_back(voxel, obstacle);
+    self.slot.set_far();
+    raise_.push({self, obstacle});
     return;
   }
   const int max_squared = max_voxels_ * max_voxels_;
-  for (const auto& step : kNeighbours) {
-    const VoxelIndex neighbour = voxel + step;
+  for (int direction = 0; direction < 6; ++direction) {
+    const VoxelIndex neighbour = self.voxel + kNeighbours[direction];
     const VoxelIndex offset = obstacle - neighbour;
     const int squared = offset.squaredNorm();
     if (squared > max_squared) continue;
-    Slot s = nearby_slot(neighbour);
+    Slot s = step(self.slot, self.voxel, direction);
     if (s.block == nullptr) {
       if (config_.unknown_is_obstacle) continue;  // unknown: an obstacle itself
       allocate(VoxelGrid::block_of(neighbour));
-      s = nearby_slot(neighbour);
+      s = step(self.slot, self.voxel, direction);
     }
     if (!s.far() && s.offset().squaredNorm() <= squared) continue;
     s.set_offset(offset);
-    lower_.push_back(neighbour);
+    lower_.push({neighbour, s});
   }
 }
 

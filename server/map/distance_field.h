@@ -3,12 +3,12 @@
 #include <array>
 #include <bitset>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <memory>
 #include <unordered_map>
 #include <vector>
 
+#include "reusable_queue.h"
 #include "tsdf_layer.h"
 
 namespace ipp::map {
@@ -58,32 +58,53 @@ class DistanceField {
  private:
   static constexpr int8_t kFar = INT8_MIN;
 
+  // Offset from a voxel to its nearest obstacle, in voxels; x == kFar when
+  // none is within max_distance_m.
+  struct Offset {
+    int8_t x = 0, y = 0, z = 0;
+  };
+
   struct Block {
-    std::array<int8_t, kBlockVoxels> dx;
-    std::array<int8_t, kBlockVoxels> dy;
-    std::array<int8_t, kBlockVoxels> dz;
+    std::array<Offset, kBlockVoxels> offsets;
     // Inside a clearing sphere: unknown counts as free.
     std::bitset<kBlockVoxels> cleared;
+    // The six face neighbours (+x, -x, +y, -y, +z, -z) where allocated: the
+    // wavefronts step voxel by voxel without hashing.
+    std::array<Block*, 6> neighbours{};
   };
 
   // A voxel's slot in an allocated block.
   struct Slot {
     Block* block = nullptr;
     int linear = 0;
-    bool far() const { return block->dx[linear] == kFar; }
-    VoxelIndex offset() const { return {block->dx[linear], block->dy[linear], block->dz[linear]}; }
-    void set_offset(const VoxelIndex& o) const {
-      block->dx[linear] = static_cast<int8_t>(o.x());
-      block->dy[linear] = static_cast<int8_t>(o.y());
-      block->dz[linear] = static_cast<int8_t>(o.z());
+    bool far() const { return block->offsets[linear].x == kFar; }
+    VoxelIndex offset() const {
+      const Offset& o = block->offsets[linear];
+      return {o.x, o.y, o.z};
     }
-    void set_far() const { block->dx[linear] = kFar; }
+    void set_offset(const VoxelIndex& o) const {
+      block->offsets[linear] = {static_cast<int8_t>(o.x()), static_cast<int8_t>(o.y()),
+                                static_cast<int8_t>(o.z())};
+    }
+    void set_far() const { block->offsets[linear].x = kFar; }
+  };
+
+  // A voxel waiting in a wavefront, with its slot.
+  struct Queued {
+    VoxelIndex voxel;
+    Slot slot;
+  };
+  struct QueuedRaise {
+    Queued queued;
+    VoxelIndex removed;
   };
 
   Slot slot(const VoxelIndex& voxel) const;
-  // The wavefronts' lookups: they move voxel by voxel, so the last block
-  // (of this field and of the TSDF) is remembered instead of hashed again.
+  // Lookups of voxels that come in block order: the last block (of this
+  // field and of the TSDF) is remembered instead of hashed again.
   Slot nearby_slot(const VoxelIndex& voxel);
+  // The slot of voxel + kNeighbours[direction] (no block when unallocated).
+  static Slot step(const Slot& from, const VoxelIndex& voxel, int direction);
   bool nearby_is_obstacle(const VoxelIndex& voxel);
   Block& allocate(const BlockIndex& index);
   // Clears the voxels of the box centre +- half_extent whose centres are
@@ -93,8 +114,8 @@ class DistanceField {
   // Re-examines one voxel whose obstacle status may have changed.
   void reconsider(const VoxelIndex& voxel);
   void propagate();
-  void raise(const VoxelIndex& voxel, const VoxelIndex& removed);
-  void lower(const VoxelIndex& voxel);
+  void raise(const Queued& self, const VoxelIndex& removed);
+  void lower(const Queued& self);
   bool obstacle_in_state(VoxelState state, const VoxelIndex& voxel) const;
 
   const TsdfLayer& tsdf_;
@@ -102,8 +123,8 @@ class DistanceField {
   int max_voxels_;
   std::unordered_map<BlockIndex, std::unique_ptr<Block>, IndexHash> blocks_;
   // Voxels whose obstacle was removed, with that obstacle.
-  std::deque<std::pair<VoxelIndex, VoxelIndex>> raise_;
-  std::deque<VoxelIndex> lower_;
+  ReusableQueue<QueuedRaise> raise_;
+  ReusableQueue<Queued> lower_;
   BlockIndex cached_index_ = BlockIndex::Zero();
   Block* cached_block_ = nullptr;
   bool cache_valid_ = false;
