@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ipp::map {
 namespace {
@@ -19,8 +20,17 @@ constexpr std::array<int, 3> kStrides = {1, kBlockSide, kBlockSide* kBlockSide};
 DistanceField::DistanceField(const TsdfLayer& tsdf, const DistanceFieldConfig& config)
     : tsdf_(tsdf),
       config_(config),
+      coarsening_(std::max(
+          1, static_cast<int>(std::floor(config.voxel_size_m / tsdf.grid().voxel_size() + 1e-6)))),
+      grid_(tsdf.grid().voxel_size() * coarsening_),
       max_voxels_(std::clamp(
-          static_cast<int>(std::ceil(config.max_distance_m / tsdf.grid().voxel_size())), 1, 127)) {}
+          static_cast<int>(std::ceil(config.max_distance_m / grid_.voxel_size())), 1, 127)) {}
+
+VoxelIndex DistanceField::covering(const VoxelIndex& tsdf_voxel) const {
+  if (coarsening_ == 1) return tsdf_voxel;
+  return tsdf_voxel.unaryExpr(
+      [this](int i) { return i >= 0 ? i / coarsening_ : -((-i + coarsening_ - 1) / coarsening_); });
+}
 
 DistanceField::Slot DistanceField::slot(const VoxelIndex& voxel) const {
   const auto it = blocks_.find(VoxelGrid::block_of(voxel));
@@ -54,21 +64,43 @@ DistanceField::Slot DistanceField::step(const Slot& from, const VoxelIndex& voxe
   return {from.block, from.linear + (forward ? stride : -stride)};
 }
 
-bool DistanceField::nearby_is_obstacle(const VoxelIndex& voxel) {
-  const BlockIndex index = VoxelGrid::block_of(voxel);
+VoxelState DistanceField::nearby_tsdf_state(const VoxelIndex& tsdf_voxel) {
+  const BlockIndex index = VoxelGrid::block_of(tsdf_voxel);
   if (!tsdf_cache_valid_ || index != cached_tsdf_index_) {
     cached_tsdf_block_ = tsdf_.block(index);
     cached_tsdf_index_ = index;
     tsdf_cache_valid_ = true;
   }
-  VoxelState state = VoxelState::kUnknown;
-  if (cached_tsdf_block_ != nullptr) {
-    const int i = VoxelGrid::linear_in_block(voxel);
-    state = classify(cached_tsdf_block_->distance(i), cached_tsdf_block_->weight(i),
-                     static_cast<float>(tsdf_.config().unknown_weight_epsilon),
-                     static_cast<float>(tsdf_.grid().voxel_size()));
+  if (cached_tsdf_block_ == nullptr) return VoxelState::kUnknown;
+  const int i = VoxelGrid::linear_in_block(tsdf_voxel);
+  return classify(cached_tsdf_block_->distance(i), cached_tsdf_block_->weight(i),
+                  static_cast<float>(tsdf_.config().unknown_weight_epsilon),
+                  static_cast<float>(tsdf_.grid().voxel_size()));
+}
+
+template <typename StateOf>
+bool DistanceField::covers_obstacle(const VoxelIndex& voxel, bool cleared,
+                                    StateOf&& state_of) const {
+  const bool unknown_blocks = config_.unknown_is_obstacle && !cleared;
+  const VoxelIndex first = voxel * coarsening_;
+  for (int z = 0; z < coarsening_; ++z) {
+    for (int y = 0; y < coarsening_; ++y) {
+      for (int x = 0; x < coarsening_; ++x) {
+        const VoxelState state = state_of(first + VoxelIndex(x, y, z));
+        if (state == VoxelState::kOccupied || (state == VoxelState::kUnknown && unknown_blocks)) {
+          return true;
+        }
+      }
+    }
   }
-  return obstacle_in_state(state, voxel);
+  return false;
+}
+
+bool DistanceField::nearby_is_obstacle(const VoxelIndex& voxel) {
+  const Slot s = nearby_slot(voxel);
+  const bool cleared = s.block != nullptr && s.block->cleared[s.linear];
+  return covers_obstacle(voxel, cleared,
+                         [this](const VoxelIndex& v) { return nearby_tsdf_state(v); });
 }
 
 DistanceField::Block& DistanceField::allocate(const BlockIndex& index) {
@@ -95,19 +127,8 @@ bool DistanceField::is_cleared(const VoxelIndex& voxel) const {
 }
 
 bool DistanceField::is_obstacle(const VoxelIndex& voxel) const {
-  return obstacle_in_state(tsdf_.state(voxel), voxel);
-}
-
-bool DistanceField::obstacle_in_state(VoxelState state, const VoxelIndex& voxel) const {
-  switch (state) {
-    case VoxelState::kOccupied:
-      return true;
-    case VoxelState::kFree:
-      return false;
-    case VoxelState::kUnknown:
-      return config_.unknown_is_obstacle && !is_cleared(voxel);
-  }
-  return true;
+  return covers_obstacle(voxel, is_cleared(voxel),
+                         [this](const VoxelIndex& v) { return tsdf_.state(v); });
 }
 
 void DistanceField::reconsider(const VoxelIndex& voxel) {
@@ -126,9 +147,27 @@ void DistanceField::reconsider(const VoxelIndex& voxel) {
 void DistanceField::update(const std::vector<BlockIndex>& new_blocks,
                            const std::vector<VoxelIndex>& state_changes) {
   tsdf_cache_valid_ = false;  // the TSDF may have new blocks since
-  for (const auto& index : new_blocks) allocate(index);
-  for (const auto& voxel : state_changes) reconsider(voxel);
+  for (const auto& index : new_blocks) allocate_covering(index);
+  VoxelIndex last = VoxelIndex::Constant(std::numeric_limits<int>::min());
+  for (const auto& tsdf_voxel : state_changes) {
+    const VoxelIndex voxel = covering(tsdf_voxel);
+    if (voxel == last) continue;  // neighbours along x share a field voxel
+    last = voxel;
+    reconsider(voxel);
+  }
   propagate();
+}
+
+void DistanceField::allocate_covering(const BlockIndex& tsdf_block) {
+  const VoxelIndex first = VoxelGrid::first_voxel_of(tsdf_block);
+  const BlockIndex low = VoxelGrid::block_of(covering(first));
+  const BlockIndex high =
+      VoxelGrid::block_of(covering(first + VoxelIndex::Constant(kBlockSide - 1)));
+  for (int z = low.z(); z <= high.z(); ++z) {
+    for (int y = low.y(); y <= high.y(); ++y) {
+      for (int x = low.x(); x <= high.x(); ++x) allocate({x, y, z});
+    }
+  }
 }
 
 void DistanceField::add_clearing_sphere(const Eigen::Vector3d& centre, double radius_m) {
@@ -148,9 +187,8 @@ void DistanceField::add_clearing_cylinder(const Eigen::Vector3d& centre, double 
 void DistanceField::clear_inside(const Eigen::Vector3d& centre, const Eigen::Vector3d& half_extent,
                                  const std::function<bool(const Eigen::Vector3d&)>& inside) {
   tsdf_cache_valid_ = false;
-  const auto& grid = tsdf_.grid();
-  const VoxelIndex low = grid.voxel_of(centre - half_extent);
-  const VoxelIndex high = grid.voxel_of(centre + half_extent);
+  const VoxelIndex low = grid_.voxel_of(centre - half_extent);
+  const VoxelIndex high = grid_.voxel_of(centre + half_extent);
   const BlockIndex first_block = VoxelGrid::block_of(low);
   const BlockIndex last_block = VoxelGrid::block_of(high);
   for (int z = first_block.z(); z <= last_block.z(); ++z) {
@@ -162,7 +200,7 @@ void DistanceField::clear_inside(const Eigen::Vector3d& centre, const Eigen::Vec
     for (int y = low.y(); y <= high.y(); ++y) {
       for (int x = low.x(); x <= high.x(); ++x) {
         const VoxelIndex voxel(x, y, z);
-        if (!inside(grid.centre_of(voxel))) continue;
+        if (!inside(grid_.centre_of(voxel))) continue;
         const Slot s = nearby_slot(voxel);
         if (s.block->cleared[s.linear]) continue;
         s.block->cleared[s.linear] = true;
@@ -238,15 +276,15 @@ void DistanceField::lower(const Queued& self) {
 }
 
 double DistanceField::distance(const VoxelIndex& voxel) const {
-  const double max_distance = max_voxels_ * tsdf_.grid().voxel_size();
+  const double max_distance = max_voxels_ * grid_.voxel_size();
   const Slot s = slot(voxel);
   if (s.block == nullptr) return config_.unknown_is_obstacle ? 0.0 : max_distance;
   if (s.far()) return max_distance;
-  return std::min(max_distance, s.offset().cast<double>().norm() * tsdf_.grid().voxel_size());
+  return std::min(max_distance, s.offset().cast<double>().norm() * grid_.voxel_size());
 }
 
 double DistanceField::distance(const Eigen::Vector3d& point) const {
-  return distance(tsdf_.grid().voxel_of(point));
+  return distance(grid_.voxel_of(point));
 }
 
 std::size_t DistanceField::bytes() const {

@@ -20,18 +20,26 @@ struct DistanceFieldConfig {
   // Unknown voxels count as obstacles (the planner's setting: unknown space is
   // not traversable), or only occupied ones do.
   bool unknown_is_obstacle = true;
+  // Edge of the field's voxels, rounded down to a whole multiple of the
+  // TSDF's voxel size (at least one TSDF voxel). A field voxel is an obstacle
+  // when any TSDF voxel inside it is: checking a metre-wide collision radius
+  // needs no finer grid, and a finer TSDF keeps its detail without
+  // multiplying the wavefronts' work.
+  double voxel_size_m = 0.10;
 };
 
 // Euclidean distance from each voxel to the nearest obstacle voxel (centre to
 // centre), kept up to date incrementally from the TSDF's state changes with
 // raise and lower wavefronts (Lau et al., as in voxblox and FIESTA). Each
 // voxel stores the offset to its nearest obstacle (3 bytes), so a query is
-// one lookup.
+// one lookup. The field has its own grid (grid()), whose voxels each cover
+// a cube of TSDF voxels; VoxelIndex arguments are indices of that grid.
 class DistanceField {
  public:
   DistanceField(const TsdfLayer& tsdf, const DistanceFieldConfig& config);
 
   const DistanceFieldConfig& config() const { return config_; }
+  const VoxelGrid& grid() const { return grid_; }
 
   // Applies one integration's changes (blocks the TSDF allocated, voxels
   // whose state changed).
@@ -116,10 +124,21 @@ class DistanceField {
   void propagate();
   void raise(const Queued& self, const VoxelIndex& removed);
   void lower(const Queued& self);
-  bool obstacle_in_state(VoxelState state, const VoxelIndex& voxel) const;
+  // Whether any TSDF voxel inside the field's `voxel` is an obstacle, with
+  // `state_of` giving a TSDF voxel's state.
+  template <typename StateOf>
+  bool covers_obstacle(const VoxelIndex& voxel, bool cleared, StateOf&& state_of) const;
+  VoxelState nearby_tsdf_state(const VoxelIndex& tsdf_voxel);
+  // Allocates the field's blocks that cover a new TSDF block.
+  void allocate_covering(const BlockIndex& tsdf_block);
+  // The field voxel that holds a TSDF voxel.
+  VoxelIndex covering(const VoxelIndex& tsdf_voxel) const;
 
   const TsdfLayer& tsdf_;
   DistanceFieldConfig config_;
+  // TSDF voxels per field voxel along each axis.
+  int coarsening_;
+  VoxelGrid grid_;
   int max_voxels_;
   std::unordered_map<BlockIndex, std::unique_ptr<Block>, IndexHash> blocks_;
   // Voxels whose obstacle was removed, with that obstacle.

@@ -12,6 +12,8 @@ struct MapConfig {
   double unknown_weight_epsilon = 1e-4;
   bool free_space_carving = true;
   bool octomap_enabled = true;
+  // The collision distance field's voxel (DistanceFieldConfig::voxel_size_m).
+  double distance_field_voxel_size_m = 0.10;
 
   double truncation_distance_m() const { return truncation_voxels * voxel_size_m; }
 };

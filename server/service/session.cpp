@@ -21,7 +21,8 @@ constexpr double kDistanceFieldMarginM = 0.5;
 
 map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config) {
   return {.max_distance_m = config.planner().collision_radius_m() + kDistanceFieldMarginM,
-          .unknown_is_obstacle = true};
+          .unknown_is_obstacle = true,
+          .voxel_size_m = config.map().distance_field_voxel_size_m()};
 }
 
 // Releases a pending-frame slot on every path out of integrate().

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include "map/distance_field.h"
@@ -37,12 +38,14 @@ struct Result {
   std::size_t blocks = 0;
 };
 
-Result run(double voxel_size, const std::vector<ipp::map::DepthFrame>& frames) {
+Result run(double voxel_size, double field_voxel_size,
+           const std::vector<ipp::map::DepthFrame>& frames) {
   ipp::map::MapConfig config;
   config.voxel_size_m = voxel_size;
   ipp::map::TsdfLayer tsdf(config);
   ipp::map::TsdfIntegrator integrator;
-  ipp::map::DistanceField field(tsdf, {.max_distance_m = 1.7, .unknown_is_obstacle = true});
+  ipp::map::DistanceField field(
+      tsdf, {.max_distance_m = 1.7, .unknown_is_obstacle = true, .voxel_size_m = field_voxel_size});
   ipp::map::MeshLayer mesh(tsdf);
   ipp::map::OccupancyLayer octomap(voxel_size);
   std::vector<double> tsdf_ms, field_ms, mesh_ms, octomap_ms;
@@ -77,15 +80,18 @@ int main() {
   }
   std::printf("ipp-bench-map: %zu frames of 640x480, 5 m range, room scene; median per frame\n",
               frames.size());
-  std::printf("%-8s %10s %12s %10s %12s %12s %8s %10s\n", "voxel_m", "tsdf_ms", "distance_ms",
-              "mesh_ms", "octomap_ms", "tsdf/octo", "blocks", "bytes/vox");
+  std::printf("%-8s %9s %10s %12s %10s %12s %12s %8s %10s\n", "voxel_m", "field_m", "tsdf_ms",
+              "distance_ms", "mesh_ms", "octomap_ms", "tsdf/octo", "blocks", "bytes/vox");
+  // The service's default field voxel (0.10 m) at both map resolutions, then
+  // a field as fine as the 0.05 m map for comparison.
   double ratio_at_10cm = 0.0;
-  for (const double voxel : {0.10, 0.05}) {
-    const Result r = run(voxel, frames);
+  for (const auto& [voxel, field_voxel] : {std::pair{0.10, 0.10}, {0.05, 0.10}, {0.05, 0.05}}) {
+    const Result r = run(voxel, field_voxel, frames);
     const double ratio = r.tsdf_ms / r.octomap_ms;
     if (voxel == 0.10) ratio_at_10cm = ratio;
-    std::printf("%-8.2f %10.2f %12.2f %10.2f %12.2f %12.3f %8zu %10.2f\n", voxel, r.tsdf_ms,
-                r.distance_field_ms, r.mesh_ms, r.octomap_ms, ratio, r.blocks, r.bytes_per_voxel);
+    std::printf("%-8.2f %9.2f %10.2f %12.2f %10.2f %12.2f %12.3f %8zu %10.2f\n", voxel, field_voxel,
+                r.tsdf_ms, r.distance_field_ms, r.mesh_ms, r.octomap_ms, ratio, r.blocks,
+                r.bytes_per_voxel);
   }
   std::printf("tsdf_over_octomap=%.3f\n", ratio_at_10cm);
   return 0;

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <string>
+#include <tuple>
 
 #include "map/tsdf_integrator.h"
 #include "support/analytic_scene.h"
@@ -13,20 +15,42 @@ namespace {
 using ipp::testing::look_at;
 using ipp::testing::test_camera;
 
-// Nearest obstacle voxel by exhaustive search within the cap.
-double brute_force_distance(const DistanceField& field, const VoxelIndex& voxel, int cap_voxels,
-                            double voxel_size) {
+// Whether a voxel of the field's grid holds an obstacle, read from the TSDF's
+// voxels inside it (no clearing shapes).
+bool holds_obstacle(const TsdfLayer& tsdf, const DistanceField& field, const VoxelIndex& voxel) {
+  const int coarsening =
+      static_cast<int>(std::lround(field.grid().voxel_size() / tsdf.grid().voxel_size()));
+  for (int z = 0; z < coarsening; ++z) {
+    for (int y = 0; y < coarsening; ++y) {
+      for (int x = 0; x < coarsening; ++x) {
+        const VoxelState state = tsdf.state(voxel * coarsening + VoxelIndex(x, y, z));
+        if (state == VoxelState::kOccupied ||
+            (state == VoxelState::kUnknown && field.config().unknown_is_obstacle)) {
+          return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+// Nearest obstacle voxel of the field's grid by exhaustive search within the
+// cap.
+double brute_force_distance(const TsdfLayer& tsdf, const DistanceField& field,
+                            const VoxelIndex& voxel, int cap_voxels) {
   int best = cap_voxels * cap_voxels + 1;
   for (int z = -cap_voxels; z <= cap_voxels; ++z) {
     for (int y = -cap_voxels; y <= cap_voxels; ++y) {
       for (int x = -cap_voxels; x <= cap_voxels; ++x) {
         const int squared = x * x + y * y + z * z;
-        if (squared < best && field.is_obstacle(voxel + VoxelIndex(x, y, z))) best = squared;
+        if (squared < best && holds_obstacle(tsdf, field, voxel + VoxelIndex(x, y, z))) {
+          best = squared;
+        }
       }
     }
   }
   return std::min(std::sqrt(static_cast<double>(best)), static_cast<double>(cap_voxels)) *
-         voxel_size;
+         field.grid().voxel_size();
 }
 
 // A random cluttered scene seen from random poses, one frame at a time.
@@ -54,36 +78,49 @@ struct RandomWorld {
   }
 };
 
-void expect_matches_brute_force(const TsdfLayer& tsdf, const DistanceField& field, unsigned seed) {
-  const double voxel_size = tsdf.grid().voxel_size();
-  const int cap = static_cast<int>(std::ceil(field.config().max_distance_m / voxel_size));
+// Centres of random voxels of the TSDF's allocated blocks.
+std::vector<Eigen::Vector3d> random_mapped_points(const TsdfLayer& tsdf, int count, unsigned seed) {
   std::mt19937 rng(seed);
   const auto blocks = tsdf.block_indices();
   std::uniform_int_distribution<std::size_t> pick_block(0, blocks.size() - 1);
   std::uniform_int_distribution<int> pick_voxel(0, kBlockVoxels - 1);
-  int compared = 0;
-  int nonzero = 0;
-  for (int i = 0; i < 400; ++i) {
-    const VoxelIndex voxel =
-        VoxelGrid::first_voxel_of(blocks[pick_block(rng)]) + VoxelGrid::local_of(pick_voxel(rng));
-    const double expected = brute_force_distance(field, voxel, cap, voxel_size);
-    EXPECT_NEAR(field.distance(voxel), expected, voxel_size) << voxel.transpose();
-    ++compared;
-    if (expected > 0) ++nonzero;
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < count; ++i) {
+    points.push_back(tsdf.grid().centre_of(VoxelGrid::first_voxel_of(blocks[pick_block(rng)]) +
+                                           VoxelGrid::local_of(pick_voxel(rng))));
   }
-  EXPECT_GT(nonzero, compared / 10) << "the sample should reach free space";
+  return points;
 }
 
-class DistanceFieldTest : public ::testing::TestWithParam<bool> {};
+void expect_matches_brute_force(const TsdfLayer& tsdf, const DistanceField& field, unsigned seed) {
+  const double voxel_size = field.grid().voxel_size();
+  const int cap = static_cast<int>(std::ceil(field.config().max_distance_m / voxel_size));
+  int nonzero = 0;
+  const auto points = random_mapped_points(tsdf, 200, seed);
+  for (const auto& point : points) {
+    const VoxelIndex voxel = field.grid().voxel_of(point);
+    const double expected = brute_force_distance(tsdf, field, voxel, cap);
+    EXPECT_NEAR(field.distance(voxel), expected, voxel_size) << voxel.transpose();
+    if (expected > 0) ++nonzero;
+  }
+  EXPECT_GT(nonzero, static_cast<int>(points.size()) / 10) << "the sample should reach free space";
+}
+
+// Whether unknown space is an obstacle, and the TSDF's voxel size (the
+// field's is 0.1 m).
+class DistanceFieldTest : public ::testing::TestWithParam<std::tuple<bool, double>> {};
 
 TEST_P(DistanceFieldTest, MatchesBruteForceAfterEveryFrame) {
-  const bool unknown_is_obstacle = GetParam();
+  const auto [unknown_is_obstacle, tsdf_voxel_size] = GetParam();
   for (unsigned seed : {1u, 2u}) {
     RandomWorld world(seed);
     MapConfig config;
-    config.voxel_size_m = 0.1;
+    config.voxel_size_m = tsdf_voxel_size;
     TsdfLayer tsdf(config);
-    DistanceField field(tsdf, {.max_distance_m = 0.8, .unknown_is_obstacle = unknown_is_obstacle});
+    DistanceField field(
+        tsdf,
+        {.max_distance_m = 0.8, .unknown_is_obstacle = unknown_is_obstacle, .voxel_size_m = 0.1});
+    ASSERT_NEAR(field.grid().voxel_size(), 0.1, 1e-12);
     TsdfIntegrator integrator;
     for (const auto& pose : world.poses) {
       const auto result = integrator.integrate(world.scene.render(test_camera(80, 60), pose), tsdf);
@@ -93,9 +130,34 @@ TEST_P(DistanceFieldTest, MatchesBruteForceAfterEveryFrame) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(ObstacleKinds, DistanceFieldTest, ::testing::Bool(), [](const auto& info) {
-  return info.param ? "UnknownAndOccupied" : "OccupiedOnly";
-});
+INSTANTIATE_TEST_SUITE_P(
+    ObstacleKindsAndResolutions, DistanceFieldTest,
+    ::testing::Combine(::testing::Bool(), ::testing::Values(0.1, 0.05)), [](const auto& info) {
+      return std::string(std::get<0>(info.param) ? "UnknownAndOccupied" : "OccupiedOnly") +
+             (std::get<1>(info.param) == 0.1 ? "AtTsdfVoxels" : "OverTwoTsdfVoxels");
+    });
+
+TEST(DistanceField, CoarserFieldStaysWithinAVoxelDiagonalOfTheFullResolutionOne) {
+  RandomWorld world(4);
+  MapConfig config;
+  config.voxel_size_m = 0.05;
+  TsdfLayer tsdf(config);
+  DistanceField fine(tsdf, {.max_distance_m = 0.8, .voxel_size_m = 0.05});
+  DistanceField coarse(tsdf, {.max_distance_m = 0.8, .voxel_size_m = 0.1});
+  // A requested size between multiples rounds down.
+  DistanceField rounded(tsdf, {.max_distance_m = 0.8, .voxel_size_m = 0.149});
+  EXPECT_NEAR(rounded.grid().voxel_size(), 0.1, 1e-12);
+  TsdfIntegrator integrator;
+  for (const auto& pose : world.poses) {
+    const auto result = integrator.integrate(world.scene.render(test_camera(80, 60), pose), tsdf);
+    fine.update(result.new_blocks, result.state_changes);
+    coarse.update(result.new_blocks, result.state_changes);
+  }
+  const double diagonal = std::sqrt(3.0) * 0.1;
+  for (const auto& point : random_mapped_points(tsdf, 2000, 5)) {
+    EXPECT_NEAR(coarse.distance(point), fine.distance(point), diagonal) << point.transpose();
+  }
+}
 
 TEST(DistanceField, RemovedObstaclesAreForgotten) {
   // A wall seen, then seen through (the wall is gone): distances grow again.

@@ -32,6 +32,7 @@ TEST(SessionConfig, DefaultPresetIsTheReconstructionPlanner) {
   EXPECT_EQ(config.planner().value(), ipp::v1::VALUE_KIND_GLOBAL_NORMALIZATION);
   EXPECT_TRUE(config.planner().persistent_tree());
   EXPECT_DOUBLE_EQ(config.map().voxel_size_m(), 0.1);
+  EXPECT_DOUBLE_EQ(config.map().distance_field_voxel_size_m(), 0.1);
 }
 
 TEST(SessionConfig, PresetsDifferWhereThePaperSays) {
