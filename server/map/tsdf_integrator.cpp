@@ -5,6 +5,8 @@
 #include <memory>
 #include <optional>
 
+#include "nearest_depth_pyramid.h"
+
 namespace ipp::map {
 namespace {
 
@@ -143,7 +145,9 @@ class BlockUpdater {
         max_weight_(static_cast<float>(layer.config().max_weight)),
         epsilon_(static_cast<float>(layer.config().unknown_weight_epsilon)),
         carving_(layer.config().free_space_carving),
-        grid_(layer.grid()) {}
+        grid_(layer.grid()) {
+    if (carving_ && layer.config().guard_thin_structures) nearest_depths_.emplace(frame);
+  }
 
   void update(BlockWork& work) const {
     TsdfBlock& block = work.existing != nullptr ? *work.existing : *work.fresh;
@@ -181,7 +185,7 @@ class BlockUpdater {
             // Nothing within range along this ray: free, but only up to one
             // truncation short of the range, since a surface just beyond it
             // would give those voxels a smaller distance.
-            if (!carving_ || z > max_range - truncation_) continue;
+            if (!carving_ || z > max_range - truncation_ || !clear_of_surfaces(u, v, z)) continue;
             sdf = truncation_;
             weight = 1.0f / (max_range * max_range);
           } else {
@@ -191,7 +195,7 @@ class BlockUpdater {
             const float planar = depth - z;
             if (planar < -truncation_) continue;  // occluded
             if (planar > truncation_) {
-              if (!carving_) continue;
+              if (!carving_ || !clear_of_surfaces(u, v, z)) continue;
               sdf = truncation_;
             } else {
               sdf = planar * scale_[pixel];
@@ -208,6 +212,15 @@ class BlockUpdater {
   }
 
  private:
+  // Whether no pixel the voxel's bounding sphere projects onto sees a surface
+  // nearer than one truncation distance behind the voxel: only then may the
+  // voxel be carved.
+  bool clear_of_surfaces(float u, float v, float z) const {
+    if (!nearest_depths_) return true;
+    const float radius_px = footprint_scale_ / z;
+    return nearest_depths_->nearest(u, v, radius_px) >= z + truncation_;
+  }
+
   // Bilinear depth at the voxel's exact projection where the four pixels
   // around it see one surface; the nearest pixel's depth otherwise. On a
   // slanted surface the nearest pixel alone is off by up to half a pixel's
@@ -260,6 +273,11 @@ class BlockUpdater {
   const float epsilon_;
   const bool carving_;
   const VoxelGrid& grid_;
+  std::optional<NearestDepthPyramid> nearest_depths_;
+  // Focal length times the voxel's half diagonal: the footprint's radius in
+  // pixels at unit depth.
+  const float footprint_scale_ =
+      static_cast<float>(std::max(camera_.fx, camera_.fy)) * voxel_size_ * std::sqrt(3.0f) / 2.0f;
 };
 
 }  // namespace

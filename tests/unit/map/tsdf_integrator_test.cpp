@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "support/analytic_scene.h"
 
@@ -168,6 +169,59 @@ TEST(TsdfIntegrator, WithoutCarvingOnlyTheTruncationBandIsUpdated) {
   TsdfIntegrator().integrate(scene.render(test_camera(), look_at({0, 0, 0}, {1, 0, 0})), layer);
   EXPECT_EQ(layer.at({1.0, 0.0, 0.0}).state, VoxelState::kUnknown);
   EXPECT_NE(layer.at({2.95, 0.0, 0.0}).state, VoxelState::kUnknown);
+}
+
+struct ColumnStates {
+  int free = 0;
+  int occupied = 0;
+};
+
+// A 2 cm post in one corner of a column of 10 cm voxels, above a floor, seen
+// from sixteen sides 3 m away and from above: most rays through the voxels'
+// centres pass the post and reach the floor, and carve the column unless the
+// guard holds. The column's lowest voxel lies within the floor's truncation
+// band, where the floor's distance rules either way, and is left out.
+ColumnStates post_column_after_views(bool guard, int* free_voxels) {
+  testing::AnalyticScene scene;
+  scene.add(testing::make_floor(0.0));
+  scene.add(testing::make_box({2.0, 0.0, 0.0}, {2.02, 0.02, 1.6}));
+  MapConfig config;
+  config.guard_thin_structures = guard;
+  TsdfLayer layer(config);
+  TsdfIntegrator integrator;
+  const Eigen::Vector3d post(2.01, 0.01, 0.8);
+  for (int i = 0; i < 16; ++i) {
+    const double angle = i * std::numbers::pi / 8.0;
+    const Eigen::Vector3d position =
+        post + Eigen::Vector3d(3.0 * std::cos(angle), 3.0 * std::sin(angle), 1.4);
+    integrator.integrate(scene.render(test_camera(640, 480), look_at(position, post)), layer);
+  }
+  ColumnStates column;
+  for (int k = 2; k < 16; ++k) {
+    const VoxelState state = layer.voxel(VoxelIndex(20, 0, k)).state;
+    column.free += state == VoxelState::kFree;
+    column.occupied += state == VoxelState::kOccupied;
+  }
+  *free_voxels = 0;
+  for (const auto& index : layer.block_indices()) {
+    const VoxelIndex first = VoxelGrid::first_voxel_of(index);
+    for (int i = 0; i < kBlockVoxels; ++i) {
+      *free_voxels += layer.voxel(first + VoxelGrid::local_of(i)).state == VoxelState::kFree;
+    }
+  }
+  return column;
+}
+
+TEST(TsdfIntegrator, CarvingKeepsStructuresThinnerThanAVoxel) {
+  int free_guarded = 0;
+  int free_unguarded = 0;
+  const ColumnStates guarded = post_column_after_views(true, &free_guarded);
+  const ColumnStates unguarded = post_column_after_views(false, &free_unguarded);
+  EXPECT_EQ(guarded.free, 0) << "no voxel holding the post may become traversable";
+  EXPECT_GT(guarded.occupied, 10);
+  EXPECT_GT(unguarded.free, 10) << "without the guard, rays passing the post carve it";
+  // The guard costs only the voxels next to silhouettes.
+  EXPECT_GT(free_guarded, 0.9 * free_unguarded);
 }
 
 TEST(TsdfIntegrator, WeightIsCapped) {
