@@ -138,12 +138,17 @@ std::optional<Planner::Extension> Planner::extension_towards(const Eigen::Vector
   if (length < kMinExtensionM) return std::nullopt;
   const Eigen::Vector3d direction = offset.normalized();
   // Extend until the next step would come closer to non-traversable space
-  // than the collision radius.
+  // than the collision radius, and end at the last step clear by the margin
+  // too.
+  const double node_clearance = config_.collision_radius_m + config_.node_clearance_margin_m;
   double reach = 0.0;
   for (double s = config_.collision_check_step_m; s <= length + 1e-9;
        s += config_.collision_check_step_m) {
-    if (!point_is_free(from + direction * s)) break;
-    reach = s;
+    const Eigen::Vector3d p = from + direction * s;
+    if (!inside_bounds(p)) break;
+    const double clearance = distance_field_.distance(p);
+    if (clearance < config_.collision_radius_m) break;
+    if (clearance >= node_clearance) reach = s;
   }
   if (reach < kMinExtensionM) return std::nullopt;
   return Extension{nearest, direction, reach};

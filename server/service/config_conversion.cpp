@@ -76,6 +76,7 @@ const std::vector<Binding<planning::PlannerConfig>>& planner_bindings() {
       {"max_parent_candidates", &C::max_parent_candidates, {1, 1000}},
       {"collision_radius_m", &C::collision_radius_m, {0.0, 100.0}},
       {"collision_check_step_m", &C::collision_check_step_m, {1e-3, 10.0}},
+      {"node_clearance_margin_m", &C::node_clearance_margin_m, {0.0, 10.0}},
       {"clearing_radius_m", &C::clearing_radius_m, {0.0, 100.0}},
       {"max_velocity_mps", &C::max_velocity_mps, {1e-3, 100.0}},
       {"max_acceleration_mps2", &C::max_acceleration_mps2, {1e-3, 100.0}},

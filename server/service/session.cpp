@@ -15,12 +15,14 @@
 namespace ipp::service {
 namespace {
 
-// The distance field reaches a little beyond the collision radius so that
-// the planner can keep a margin.
-constexpr double kDistanceFieldMarginM = 0.5;
+// The distance field reaches a little beyond the clearance of new nodes, so
+// that sphere tracing along segments takes long steps.
+constexpr double kDistanceFieldReserveM = 0.3;
 
 map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config) {
-  return {.max_distance_m = config.planner().collision_radius_m() + kDistanceFieldMarginM,
+  const auto& planner = config.planner();
+  return {.max_distance_m = planner.collision_radius_m() + planner.node_clearance_margin_m() +
+                            kDistanceFieldReserveM,
           .unknown_is_obstacle = true,
           .voxel_size_m = config.map().distance_field_voxel_size_m()};
 }
@@ -177,8 +179,10 @@ ipp::v1::FrameAck Session::integrate(const ipp::v1::SensorFrame& frame) {
   if (latest_pose_) {
     map_.distance_field().add_clearing_sphere(body, planner.collision_radius_m());
   } else {
-    map_.distance_field().add_clearing_cylinder(body, planner.clearing_radius_m(),
-                                                planner.collision_radius_m());
+    // Tall enough for the first nodes' clearance.
+    map_.distance_field().add_clearing_cylinder(
+        body, planner.clearing_radius_m(),
+        planner.collision_radius_m() + planner.node_clearance_margin_m());
   }
   map_.integrate(depth_frame);
   sequences_.insert(frame.sequence_number());

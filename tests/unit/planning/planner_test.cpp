@@ -241,7 +241,7 @@ TEST(Planner, RefreshingStaleGainsTakesAtMostItsShareOfABudget) {
     config.refresh_share = share;
     config.sample_attempts = 100;  // a tree large enough for a backlog
     ClosedLoop loop(config);
-    loop.step(80);
+    loop.step(120);
     Planner& planner = loop.planner();
     planner.update();
     const std::size_t stale = planner.stale_gains();
@@ -259,7 +259,43 @@ TEST(Planner, RefreshingStaleGainsTakesAtMostItsShareOfABudget) {
   }
 }
 
-// A tree grown in cleared space; then an obstacle appears among its nodes.
+// A tree grown in cleared space, into which an obstacle can appear.
+class ClearedSpaceTree {
+ public:
+  explicit ClearedSpaceTree(const PlannerConfig& config)
+      : map_(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true}),
+        planner_(config, map_.tsdf(), map_.distance_field(), space(), 9) {
+    map_.distance_field().add_clearing_sphere({0, 0, 3}, 6.0);
+    planner_.start({{0, 0, 3}, 0.0});
+    planner_.expand(300);
+  }
+
+  // A sphere among the nodes, seen from one side; then the update step.
+  void strike() {
+    testing::AnalyticScene scene;
+    scene.add(testing::make_sphere({1.5, 0.0, 3.0}, 0.6));
+    map_.integrate(
+        scene.render(testing::test_camera(320, 240), testing::look_at({-1, 0, 3}, {1.5, 0, 3})));
+    planner_.update();
+  }
+
+  double clearance(const Eigen::Vector3d& position) const {
+    return map_.distance_field().distance(position);
+  }
+  Planner& planner() { return planner_; }
+
+ private:
+  static PlanningSpace space() {
+    PlanningSpace space = ClosedLoop::space();
+    space.bounds_min = {-4, -4, 0.5};
+    space.bounds_max = {4, 4, 5.5};
+    return space;
+  }
+
+  map::VolumetricMap map_;
+  Planner planner_;
+};
+
 struct StruckTree {
   std::size_t infeasible = 0;     // lost nodes the obstacle made infeasible
   std::size_t lost_feasible = 0;  // lost nodes that were still feasible
@@ -270,30 +306,19 @@ StruckTree strike_tree(bool rescue_orphans) {
   PlannerConfig config = small_vehicle();
   config.local_sampling = false;
   config.rescue_orphans = rescue_orphans;
-  map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
-  map.distance_field().add_clearing_sphere({0, 0, 3}, 6.0);
-  PlanningSpace space = ClosedLoop::space();
-  space.bounds_min = {-4, -4, 0.5};
-  space.bounds_max = {4, 4, 5.5};
-  Planner planner(config, map.tsdf(), map.distance_field(), space, 9);
-  planner.start({{0, 0, 3}, 0.0});
-  planner.expand(300);
+  ClearedSpaceTree grown(config);
+  Planner& planner = grown.planner();
   std::map<NodeId, Eigen::Vector3d> before;
   for (const NodeId id : planner.tree().breadth_first()) {
     before[id] = planner.tree().node(id).pose.position;
   }
-
-  testing::AnalyticScene scene;
-  scene.add(testing::make_sphere({1.5, 0.0, 3.0}, 0.6));
-  map.integrate(
-      scene.render(testing::test_camera(320, 240), testing::look_at({-1, 0, 3}, {1.5, 0, 3})));
-  planner.update();
+  grown.strike();
   testing::expect_valid_tree(planner.tree());
 
   StruckTree out;
   for (const auto& [id, position] : before) {
     if (planner.tree().contains(id)) continue;
-    if (map.distance_field().distance(position) < config.collision_radius_m) {
+    if (grown.clearance(position) < config.collision_radius_m) {
       ++out.infeasible;
       continue;
     }
@@ -325,6 +350,42 @@ TEST(Planner, WithoutRescueAnInfeasibleNodeTakesItsSubtree) {
   EXPECT_EQ(struck.rescued, 0u);
   EXPECT_GE(struck.infeasible + struck.lost_feasible,
             strike_tree(true).infeasible + strike_tree(true).lost_feasible);
+}
+
+TEST(Planner, NodesKeepAMarginWhereTheyAreMadeAndStayWhileTheRadiusHolds) {
+  PlannerConfig config = small_vehicle();
+  config.local_sampling = false;
+  config.node_clearance_margin_m = 0.3;
+  ClearedSpaceTree grown(config);
+  Planner& planner = grown.planner();
+  struct Before {
+    Eigen::Vector3d position;
+    NodeId parent;
+  };
+  std::map<NodeId, Before> before;
+  for (const NodeId id : planner.tree().breadth_first()) {
+    const TreeNode& node = planner.tree().node(id);
+    before[id] = {node.pose.position, node.parent};
+    if (id == planner.tree().root()) continue;
+    EXPECT_GE(grown.clearance(node.pose.position), 0.4 + 0.3) << node.pose.position.transpose();
+  }
+  ASSERT_GT(before.size(), 100u);
+
+  grown.strike();
+  std::size_t kept_within_margin = 0;
+  for (const auto& [id, node] : before) {
+    const double clearance = grown.clearance(node.position);
+    if (planner.tree().contains(id)) {
+      kept_within_margin += clearance < 0.4 + 0.3;
+      continue;
+    }
+    // Lost: infeasible itself, or its old segment is, or its parent went.
+    const bool segment_free =
+        planner.tree().contains(node.parent) &&
+        planner.segment_is_free(planner.tree().node(node.parent).pose.position, node.position);
+    EXPECT_TRUE(clearance < 0.4 || !segment_free) << node.position.transpose();
+  }
+  EXPECT_GT(kept_within_margin, 0u) << "nodes closer than the margin stay while the radius holds";
 }
 
 }  // namespace
