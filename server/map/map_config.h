@@ -11,9 +11,9 @@ struct MapConfig {
   // A voxel whose weight is below this counts as unknown.
   double unknown_weight_epsilon = 1e-4;
   bool free_space_carving = true;
-  // Carving skips voxels that a closer surface's silhouette passes within
-  // one truncation distance behind: rays passing beside a structure thinner
-  // than a voxel (a wire, a post, an antenna) would otherwise carve it away.
+  // Carving skips voxels that the nearest surface seen in their footprint
+  // may pass through: rays passing beside a structure thinner than a voxel
+  // (a wire, a post, an antenna) would otherwise carve it away.
   bool guard_thin_structures = true;
   bool octomap_enabled = true;
   // The collision distance field's voxel (DistanceFieldConfig::voxel_size_m).

@@ -5,7 +5,7 @@
 #include <memory>
 #include <optional>
 
-#include "nearest_depth_pyramid.h"
+#include "nearest_depth_table.h"
 
 namespace ipp::map {
 namespace {
@@ -185,7 +185,7 @@ class BlockUpdater {
             // Nothing within range along this ray: free, but only up to one
             // truncation short of the range, since a surface just beyond it
             // would give those voxels a smaller distance.
-            if (!carving_ || z > max_range - truncation_ || !clear_of_surfaces(u, v, z)) continue;
+            if (!carving_ || z > max_range - truncation_ || holds_seen_surface(u, v, z)) continue;
             sdf = truncation_;
             weight = 1.0f / (max_range * max_range);
           } else {
@@ -195,7 +195,7 @@ class BlockUpdater {
             const float planar = depth - z;
             if (planar < -truncation_) continue;  // occluded
             if (planar > truncation_) {
-              if (!carving_ || !clear_of_surfaces(u, v, z)) continue;
+              if (!carving_ || holds_seen_surface(u, v, z)) continue;
               sdf = truncation_;
             } else {
               sdf = planar * scale_[pixel];
@@ -212,13 +212,16 @@ class BlockUpdater {
   }
 
  private:
-  // Whether no pixel the voxel's bounding sphere projects onto sees a surface
-  // nearer than one truncation distance behind the voxel: only then may the
-  // voxel be carved.
-  bool clear_of_surfaces(float u, float v, float z) const {
-    if (!nearest_depths_) return true;
-    const float radius_px = footprint_scale_ / z;
-    return nearest_depths_->nearest(u, v, radius_px) >= z + truncation_;
+  // Whether the nearest surface that the pixels of the voxel's footprint see
+  // may pass through the voxel: from one truncation in front of its centre
+  // (the footprint is a square, and sees the surface's nearer parts too) to
+  // one half diagonal behind. Then a ray missing the centre must not carve
+  // it, or structures thinner than a voxel (a wire, a post, an antenna) and
+  // edges are carved away by the rays passing beside them.
+  bool holds_seen_surface(float u, float v, float z) const {
+    if (!nearest_depths_) return false;
+    const float offset = nearest_depths_->nearest(u, v, footprint_scale_ / z) - z;
+    return offset >= -truncation_ && offset <= half_diagonal_;
   }
 
   // Bilinear depth at the voxel's exact projection where the four pixels
@@ -273,11 +276,11 @@ class BlockUpdater {
   const float epsilon_;
   const bool carving_;
   const VoxelGrid& grid_;
-  std::optional<NearestDepthPyramid> nearest_depths_;
-  // Focal length times the voxel's half diagonal: the footprint's radius in
-  // pixels at unit depth.
+  std::optional<NearestDepthTable> nearest_depths_;
+  const float half_diagonal_ = voxel_size_ * std::sqrt(3.0f) / 2.0f;
+  // The footprint's radius in pixels at unit depth.
   const float footprint_scale_ =
-      static_cast<float>(std::max(camera_.fx, camera_.fy)) * voxel_size_ * std::sqrt(3.0f) / 2.0f;
+      static_cast<float>(std::max(camera_.fx, camera_.fy)) * half_diagonal_;
 };
 
 }  // namespace
