@@ -26,7 +26,7 @@ struct PlannerConfig {
   double collision_radius_m = 1.2;
   double collision_check_step_m = 0.05;
   // Extra clearance of new nodes over collision_radius_m (proto field 31).
-  double node_clearance_margin_m = 0.2;
+  double node_clearance_margin_m = 0.0;
   double clearing_radius_m = 2.0;
   double max_velocity_mps = 1.0;
   double max_acceleration_mps2 = 1.0;
