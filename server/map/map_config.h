@@ -14,7 +14,7 @@ struct MapConfig {
   // Carving skips voxels that the nearest surface seen in their footprint
   // may pass through: rays passing beside a structure thinner than a voxel
   // (a wire, a post, an antenna) would otherwise carve it away.
-  bool guard_thin_structures = true;
+  bool guard_thin_structures = false;
   bool octomap_enabled = true;
   // The collision distance field's voxel (DistanceFieldConfig::voxel_size_m).
   double distance_field_voxel_size_m = 0.10;
