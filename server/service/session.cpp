@@ -17,7 +17,7 @@ namespace {
 
 // The distance field reaches a little beyond the clearance of new nodes, so
 // that sphere tracing along segments takes long steps.
-constexpr double kDistanceFieldReserveM = 0.3;
+constexpr double kDistanceFieldReserveM = 0.5;
 
 map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config) {
   const auto& planner = config.planner();
