@@ -13,7 +13,7 @@ const std::array<VoxelIndex, 6> kNeighbours = {VoxelIndex(1, 0, 0), VoxelIndex(-
                                                VoxelIndex(0, 1, 0), VoxelIndex(0, -1, 0),
                                                VoxelIndex(0, 0, 1), VoxelIndex(0, 0, -1)};
 // Distance between neighbours along each axis in a block's linear index.
-constexpr std::array<int, 3> kStrides = {1, kBlockSide, kBlockSide* kBlockSide};
+constexpr std::array<int, 3> kStrides = {1, kBlockSide, kBlockVoxels / kBlockSide};
 
 }  // namespace
 
