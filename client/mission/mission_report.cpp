@@ -27,13 +27,8 @@ std::ofstream open_output(const fs::path& path) {
 
 void write_metrics(const MissionRecord& record, const fs::path& path) {
   auto out = open_output(path);
-  out << "sim_time_s,wall_time_s,explored_ratio,surface_coverage,mean_error_m,rmse_m,distance_m,"
-         "tree_size\n";
-  for (const auto& row : record.metrics) {
-    out << fmt::format("{:.3f},{:.3f},{:.6f},{:.6f},{:.6f},{:.6f},{:.3f},{}\n", row.sim_time_s,
-                       row.wall_time_s, row.quality.explored_ratio, row.quality.surface_coverage,
-                       row.quality.mean_error_m, row.quality.rmse_m, row.distance_m, row.tree_size);
-  }
+  out << metrics_csv_header();
+  for (const auto& row : record.metrics) out << metrics_csv_line(row);
 }
 
 void write_trajectory(const MissionRecord& record, const fs::path& path) {
@@ -163,6 +158,21 @@ std::string metrics_csv_line(const MetricsRow& row) {
   return fmt::format("{:.3f},{:.3f},{:.6f},{:.6f},{:.6f},{:.6f},{:.3f},{}\n", row.sim_time_s,
                      row.wall_time_s, row.quality.explored_ratio, row.quality.surface_coverage,
                      row.quality.mean_error_m, row.quality.rmse_m, row.distance_m, row.tree_size);
+}
+
+std::string tree_csv_header() {
+  return "sim_time_s,node_id,parent_id,x_m,y_m,z_m,yaw_rad,gain,cost,value\n";
+}
+
+std::string tree_csv_lines(double sim_time_s, const ipp::v1::GetTreeResponse& tree) {
+  std::string lines;
+  for (const auto& node : tree.nodes()) {
+    lines += fmt::format("{:.3f},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g}\n",
+                         sim_time_s, node.node_id(), node.parent_id(), node.position_m().x(),
+                         node.position_m().y(), node.position_m().z(), node.yaw_rad(), node.gain(),
+                         node.cost(), node.value());
+  }
+  return lines;
 }
 
 double time_to_reach(const MissionRecord& record, double level, bool surface) {

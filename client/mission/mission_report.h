@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "ipp/v1/planning.pb.h"
 #include "mission_record.h"
 
 namespace ipp::client {
@@ -16,6 +17,11 @@ std::string write_mission_report(const MissionRecord& record, const std::string&
 // an interrupted mission keeps what it measured.
 std::string metrics_csv_header();
 std::string metrics_csv_line(const MetricsRow& row);
+
+// tree.csv: the planning tree at every evaluation tick, a node per line
+// (parent 0 for the root), appended by the runner like metrics.csv.
+std::string tree_csv_header();
+std::string tree_csv_lines(double sim_time_s, const ipp::v1::GetTreeResponse& tree);
 
 // First evaluation time at which `ratio` (explored or surface) reached
 // `level`; negative when never.

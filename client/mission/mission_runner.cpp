@@ -118,10 +118,12 @@ class Mission {
             {spec.evaluation.surface_spacing_m, spec.evaluation.volume_spacing_m}, spec.seed)),
         link_(client_options(options, server)),
         follower_(sim::DynamicLimits{}, spec.start_position, spec.start_yaw_rad),
-        metrics_file_(std::filesystem::path(options.out_dir) / "metrics.csv") {
+        metrics_file_(std::filesystem::path(options.out_dir) / "metrics.csv"),
+        tree_file_(std::filesystem::path(options.out_dir) / "tree.csv") {
     record_.spec = spec;
     record_.server = server;
     metrics_file_ << metrics_csv_header();
+    tree_file_ << tree_csv_header();
   }
 
   MissionRecord run() {
@@ -255,6 +257,7 @@ class Mission {
                                     link_.query(truth_.free_points), truncation_m_);
     row.distance_m = record_.distance_m;
     row.tree_size = link_.stats().tree_size();
+    tree_file_ << tree_csv_lines(time_s_, link_.tree()) << std::flush;
     record_.evaluation_wall_s += seconds_since(begin);
     row.wall_time_s = seconds_since(start_);
     record_.metrics.push_back(row);
@@ -301,6 +304,7 @@ class Mission {
   sim::TrajectoryFollower follower_;
   MissionRecord record_;
   std::ofstream metrics_file_;
+  std::ofstream tree_file_;
   Clock::time_point start_;
   double truncation_m_ = 0.3;
   double time_s_ = 0.0;

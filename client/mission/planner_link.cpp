@@ -113,6 +113,14 @@ ipp::v1::SessionStats PlannerLink::stats() {
   return stats;
 }
 
+ipp::v1::GetTreeResponse PlannerLink::tree() {
+  ipp::v1::GetTreeRequest request;
+  request.set_session_id(session_.session_id());
+  ipp::v1::GetTreeResponse tree;
+  check_status(stub_->GetTree(make_context(options_).get(), request, &tree), "GetTree");
+  return tree;
+}
+
 void PlannerLink::download_mesh(const std::string& path) {
   ipp::v1::GetMeshRequest request;
   request.set_session_id(session_.session_id());

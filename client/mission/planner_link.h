@@ -36,6 +36,7 @@ class PlannerLink {
   // The map at `points`, in batches the server accepts.
   std::vector<sim::MapSample> query(const std::vector<Eigen::Vector3d>& points);
   ipp::v1::SessionStats stats();
+  ipp::v1::GetTreeResponse tree();
   void download_mesh(const std::string& path);
   void download_occupancy_map(const std::string& path);
   // Closes the frame stream and deletes the session.

@@ -1,6 +1,6 @@
 """Plots of one mission directory: exploration.png, error.png and path.png.
 
-Reads metrics.csv, trajectory.csv, top_view.csv and summary.json, as written
+Reads metrics.csv, trajectory.csv, tree.csv, top_view.csv and summary.json, as written
 by `ipp mission run`. Usage: python3 plot_mission.py OUT_DIR
 """
 import csv
@@ -50,7 +50,14 @@ def plot_over_time(out, name, metrics, summary, curves, ylabel, legend_loc, top=
     plt.close(fig)
 
 
-def plot_path(out, trajectory, summary):
+def final_tree(tree):
+    """Positions of the nodes of the last tick's tree."""
+    times = tree.get("sim_time_s", [])
+    last = [i for i, t in enumerate(times) if t == times[-1]] if times else []
+    return [tree["x_m"][i] for i in last], [tree["y_m"][i] for i in last]
+
+
+def plot_path(out, trajectory, tree, summary):
     header, grid = read_top_view(os.path.join(out, "top_view.csv"))
     x0, y0, cell = header["min_x_m"], header["min_y_m"], header["cell_m"]
     extent = [x0, x0 + cell * header["columns"], y0, y0 + cell * header["rows"]]
@@ -62,6 +69,9 @@ def plot_path(out, trajectory, summary):
     path = ax.scatter(x, y, c=[v / 60.0 for v in t], s=2, cmap="viridis")
     fig.colorbar(path, ax=ax, orientation="horizontal", fraction=0.05, pad=0.1,
                  label="simulated time [min]")
+    tree_x, tree_y = final_tree(tree)
+    ax.scatter(tree_x, tree_y, s=4, marker="+", color="tab:orange", linewidths=0.6,
+               label="final tree")
     if x:
         ax.plot(x[0], y[0], "o", color="tab:blue", markersize=8, label="start")
     if summary.get("collided"):
@@ -90,7 +100,8 @@ def main():
     plot_over_time(out, "error.png", metrics, summary,
                    (("mean_error_m", 100, "mean |TSDF| error"), ("rmse_m", 100, "RMSE")),
                    "reconstruction error [cm]", "upper right")
-    plot_path(out, trajectory, summary)
+    tree = read_csv(os.path.join(out, "tree.csv"))
+    plot_path(out, trajectory, tree, summary)
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -101,6 +102,31 @@ TEST(MissionRun, ExploresNeverCollidesAndWritesEveryOutput) {
                          std::stod(row.at("vz_mps"))),
               1.0 + 1e-3);
   }
+
+  // Every tick's tree: as many nodes as metrics.csv counted (none before the
+  // planner has its first frame), one root, every parent a node of the tick.
+  const auto tree_rows = read_csv(out / "tree.csv", &header);
+  EXPECT_EQ(header, "sim_time_s,node_id,parent_id,x_m,y_m,z_m,yaw_rad,gain,cost,value");
+  std::map<std::string, std::map<std::string, std::string>> parents_by_tick;
+  for (const auto& row : tree_rows) {
+    parents_by_tick[row.at("sim_time_s")][row.at("node_id")] = row.at("parent_id");
+  }
+  for (const auto& row : metrics) {
+    const auto& parents = parents_by_tick[row.at("sim_time_s")];
+    EXPECT_EQ(parents.size(), std::stoul(row.at("tree_size"))) << row.at("sim_time_s");
+    if (parents.empty()) continue;
+    int roots = 0;
+    for (const auto& [node, parent] : parents) {
+      if (parent == "0") {
+        ++roots;
+      } else {
+        EXPECT_TRUE(parents.contains(parent)) << node << " at " << row.at("sim_time_s");
+      }
+    }
+    EXPECT_EQ(roots, 1) << row.at("sim_time_s");
+  }
+  EXPECT_EQ(parents_by_tick.size(), metrics.size()) << "a tick in tree.csv missing in metrics.csv";
+  EXPECT_GT(std::stoul(metrics.back().at("tree_size")), 10u);
 
   const std::string ply = read_text(out / "mesh.ply");
   EXPECT_EQ(ply.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
