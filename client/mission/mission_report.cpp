@@ -167,10 +167,10 @@ std::string tree_csv_header() {
 std::string tree_csv_lines(double sim_time_s, const ipp::v1::GetTreeResponse& tree) {
   std::string lines;
   for (const auto& node : tree.nodes()) {
-    lines += fmt::format("{:.3f},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g}\n",
-                         sim_time_s, node.node_id(), node.parent_id(), node.position_m().x(),
-                         node.position_m().y(), node.position_m().z(), node.yaw_rad(), node.gain(),
-                         node.cost(), node.value());
+    lines +=
+        fmt::format("{:.3f},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g}\n", sim_time_s,
+                    node.node_id(), node.parent_id(), node.position_m().x(), node.position_m().y(),
+                    node.position_m().z(), node.yaw_rad(), node.gain(), node.cost(), node.value());
   }
   return lines;
 }
