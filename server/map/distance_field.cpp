@@ -234,7 +234,7 @@ void DistanceField::raise(const Queued& self, const VoxelIndex& removed) {
       // Unallocated space is unknown: an obstacle right next door.
       if (config_.unknown_is_obstacle && self.slot.far()) {
         self.slot.set_offset(kNeighbours[direction]);
-        lower_.push(self);
+        lower_.push({self.voxel, self.slot});
       }
       continue;
     }
@@ -243,7 +243,7 @@ void DistanceField::raise(const Queued& self, const VoxelIndex& removed) {
       s.set_far();
       raise_.push({{neighbour, s}, removed});
     } else {
-      lower_.push({neighbour, s});
+      lower_.push({neighbour, s, false});
     }
   }
 }
@@ -251,7 +251,7 @@ void DistanceField::raise(const Queued& self, const VoxelIndex& removed) {
 void DistanceField::lower(const Queued& self) {
   if (self.slot.far()) return;
   const VoxelIndex obstacle = self.voxel + self.slot.offset();
-  if (!self.slot.offset().isZero() && !nearby_is_obstacle(obstacle)) {
+  if (!self.offset_checked && !self.slot.offset().isZero() && !nearby_is_obstacle(obstacle)) {
     // A stale obstacle whose raise wave did not pass here.
     self.slot.set_far();
     raise_.push({self, obstacle});

@@ -101,6 +101,9 @@ class DistanceField {
   struct Queued {
     VoxelIndex voxel;
     Slot slot;
+    // Its offset was written in this update, to an obstacle that is one:
+    // the lower wave need not look that obstacle up again.
+    bool offset_checked = true;
   };
   struct QueuedRaise {
     Queued queued;
