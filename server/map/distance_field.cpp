@@ -258,7 +258,12 @@ void DistanceField::lower(const Queued& self) {
     return;
   }
   const int max_squared = max_voxels_ * max_voxels_;
+  const VoxelIndex towards = self.slot.offset();
   for (int direction = 0; direction < 6; ++direction) {
+    // A neighbour towards the obstacle is nearer to it than this voxel: the
+    // wave passed it on the way here.
+    const int axis = direction / 2;
+    if (towards[axis] * kNeighbours[direction][axis] > 0) continue;
     const VoxelIndex neighbour = self.voxel + kNeighbours[direction];
     const VoxelIndex offset = obstacle - neighbour;
     const int squared = offset.squaredNorm();
