@@ -12,6 +12,7 @@ add_executable(map_unit_tests
   unit/map/distance_field_test.cpp
   unit/map/mesh_layer_test.cpp
   unit/map/occupancy_layer_test.cpp
+  unit/map/reusable_queue_test.cpp
   unit/map/tsdf_integrator_test.cpp
 )
 ipp_warnings(map_unit_tests)
