@@ -137,7 +137,7 @@ void DistanceField::reconsider(const VoxelIndex& voxel) {
   const bool now = nearby_is_obstacle(voxel);
   if (now && !was) {
     s.set_offset(VoxelIndex::Zero());
-    lower_.push({voxel, s});
+    enqueue_lower({voxel, s});
   } else if (!now && was) {
     s.set_far();
     raise_.push({{voxel, s}, voxel});
@@ -219,7 +219,9 @@ void DistanceField::propagate() {
       const QueuedRaise next = raise_.pop();
       raise(next.queued, next.removed);
     } else {
-      lower(lower_.pop());
+      const Queued next = lower_.pop();
+      next.slot.block->lowering[next.slot.linear] = false;
+      lower(next);
     }
   }
 }
@@ -234,7 +236,7 @@ void DistanceField::raise(const Queued& self, const VoxelIndex& removed) {
       // Unallocated space is unknown: an obstacle right next door.
       if (config_.unknown_is_obstacle && self.slot.far()) {
         self.slot.set_offset(kNeighbours[direction]);
-        lower_.push({self.voxel, self.slot});
+        enqueue_lower({self.voxel, self.slot});
       }
       continue;
     }
@@ -243,9 +245,16 @@ void DistanceField::raise(const Queued& self, const VoxelIndex& removed) {
       s.set_far();
       raise_.push({{neighbour, s}, removed});
     } else {
-      lower_.push({neighbour, s, false});
+      enqueue_lower({neighbour, s, false});
     }
   }
+}
+
+void DistanceField::enqueue_lower(const Queued& queued) {
+  auto&& waiting = queued.slot.block->lowering[queued.slot.linear];
+  if (waiting) return;
+  waiting = true;
+  lower_.push(queued);
 }
 
 void DistanceField::lower(const Queued& self) {
@@ -276,7 +285,7 @@ void DistanceField::lower(const Queued& self) {
     }
     if (!s.far() && s.offset().squaredNorm() <= squared) continue;
     s.set_offset(offset);
-    lower_.push({neighbour, s});
+    enqueue_lower({neighbour, s});
   }
 }
 

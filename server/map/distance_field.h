@@ -76,6 +76,9 @@ class DistanceField {
     std::array<Offset, kBlockVoxels> offsets;
     // Inside a clearing sphere: unknown counts as free.
     std::bitset<kBlockVoxels> cleared;
+    // Waiting in the lower wave: a voxel whose offset improves again before
+    // its turn is not queued twice (it spreads its latest offset once).
+    std::bitset<kBlockVoxels> lowering;
     // The six face neighbours (+x, -x, +y, -y, +z, -z) where allocated: the
     // wavefronts step voxel by voxel without hashing.
     std::array<Block*, 6> neighbours{};
@@ -127,6 +130,7 @@ class DistanceField {
   void propagate();
   void raise(const Queued& self, const VoxelIndex& removed);
   void lower(const Queued& self);
+  void enqueue_lower(const Queued& queued);
   // Whether any TSDF voxel inside the field's `voxel` is an obstacle, with
   // `state_of` giving a TSDF voxel's state.
   template <typename StateOf>
