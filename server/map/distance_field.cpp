@@ -50,7 +50,8 @@ DistanceField::Slot DistanceField::nearby_slot(const VoxelIndex& voxel) {
   return {cached_block_, VoxelGrid::linear_in_block(voxel)};
 }
 
-DistanceField::Slot DistanceField::step(const Slot& from, const VoxelIndex& voxel, int direction) {
+inline DistanceField::Slot DistanceField::step(const Slot& from, const VoxelIndex& voxel,
+                                               int direction) {
   const int axis = direction / 2;
   const bool forward = direction % 2 == 0;
   const int local = voxel[axis] & (kBlockSide - 1);
@@ -250,7 +251,7 @@ void DistanceField::raise(const Queued& self, const VoxelIndex& removed) {
   }
 }
 
-void DistanceField::enqueue_lower(const Queued& queued) {
+inline void DistanceField::enqueue_lower(const Queued& queued) {
   auto&& waiting = queued.slot.block->lowering[queued.slot.linear];
   if (waiting) return;
   waiting = true;

@@ -118,7 +118,7 @@ class DistanceField {
   // field and of the TSDF) is remembered instead of hashed again.
   Slot nearby_slot(const VoxelIndex& voxel);
   // The slot of voxel + kNeighbours[direction] (no block when unallocated).
-  static Slot step(const Slot& from, const VoxelIndex& voxel, int direction);
+  [[gnu::always_inline]] static Slot step(const Slot& from, const VoxelIndex& voxel, int direction);
   bool nearby_is_obstacle(const VoxelIndex& voxel);
   Block& allocate(const BlockIndex& index);
   // Clears the voxels of the box centre +- half_extent whose centres are
@@ -130,7 +130,7 @@ class DistanceField {
   void propagate();
   void raise(const Queued& self, const VoxelIndex& removed);
   void lower(const Queued& self);
-  void enqueue_lower(const Queued& queued);
+  [[gnu::always_inline]] void enqueue_lower(const Queued& queued);
   // Whether any TSDF voxel inside the field's `voxel` is an obstacle, with
   // `state_of` giving a TSDF voxel's state.
   template <typename StateOf>
