@@ -40,7 +40,7 @@ struct PlannerConfig {
   uint32_t max_tree_nodes = 20000;
   double trajectory_sample_period_s = 0.1;
   uint32_t min_nodes_to_finish = 200;
-  uint32_t sample_attempts = 1;
+  uint32_t sample_attempts = 20;
   double refresh_share = 1.0;
   double global_sampling_margin_m = 0.0;
   bool rescue_orphans = false;
