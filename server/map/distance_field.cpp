@@ -73,10 +73,7 @@ VoxelState DistanceField::nearby_tsdf_state(const VoxelIndex& tsdf_voxel) {
     tsdf_cache_valid_ = true;
   }
   if (cached_tsdf_block_ == nullptr) return VoxelState::kUnknown;
-  const int i = VoxelGrid::linear_in_block(tsdf_voxel);
-  return classify(cached_tsdf_block_->distance(i), cached_tsdf_block_->weight(i),
-                  static_cast<float>(tsdf_.config().unknown_weight_epsilon),
-                  static_cast<float>(tsdf_.grid().voxel_size()));
+  return tsdf_.obstacle_state_in(*cached_tsdf_block_, VoxelGrid::linear_in_block(tsdf_voxel));
 }
 
 template <typename StateOf>
@@ -129,7 +126,7 @@ bool DistanceField::is_cleared(const VoxelIndex& voxel) const {
 
 bool DistanceField::is_obstacle(const VoxelIndex& voxel) const {
   return covers_obstacle(voxel, is_cleared(voxel),
-                         [this](const VoxelIndex& v) { return tsdf_.state(v); });
+                         [this](const VoxelIndex& v) { return tsdf_.obstacle_state(v); });
 }
 
 void DistanceField::reconsider(const VoxelIndex& voxel) {

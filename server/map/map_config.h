@@ -11,10 +11,11 @@ struct MapConfig {
   // A voxel whose weight is below this counts as unknown.
   double unknown_weight_epsilon = 1e-4;
   bool free_space_carving = true;
-  // Carving skips voxels that the nearest surface seen in their footprint
-  // may pass through: rays passing beside a structure thinner than a voxel
-  // (a wire, a post, an antenna) would otherwise carve it away.
-  bool guard_thin_structures = false;
+  // A voxel in which measured points fell in this many more frames than it
+  // was seen free is an obstacle whatever its distance (VoxelClassifier):
+  // structures thinner than a voxel (a wire, a post, an antenna) that rays
+  // passing beside them carve stay in the collision map. 0 turns it off.
+  int surface_evidence_frames = 2;
   bool octomap_enabled = true;
   // The collision distance field's voxel (DistanceFieldConfig::voxel_size_m).
   double distance_field_voxel_size_m = 0.10;

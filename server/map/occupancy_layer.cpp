@@ -49,7 +49,7 @@ OccupancyLayer OccupancyLayer::from_tsdf(const TsdfLayer& tsdf) {
     const VoxelIndex first = VoxelGrid::first_voxel_of(index);
     for (int i = 0; i < kBlockVoxels; ++i) {
       const VoxelIndex voxel = first + VoxelGrid::local_of(i);
-      const auto state = tsdf.state(voxel);
+      const auto state = tsdf.obstacle_state(voxel);
       if (state == VoxelState::kUnknown) continue;
       const Eigen::Vector3d c = tsdf.grid().centre_of(voxel);
       // Lazy: inner nodes are updated once, at the end.

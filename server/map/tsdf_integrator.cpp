@@ -1,11 +1,10 @@
 #include "tsdf_integrator.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <memory>
 #include <optional>
-
-#include "nearest_depth_table.h"
 
 namespace ipp::map {
 namespace {
@@ -18,8 +17,16 @@ struct BlockWork {
   BlockIndex index;
   TsdfBlock* existing = nullptr;
   std::unique_ptr<TsdfBlock> fresh;
+  // One bit per voxel: a measured point of this frame lies inside it.
+  std::vector<uint64_t> measured;
   std::vector<uint16_t> state_changes;
   std::size_t voxels_updated = 0;
+};
+
+// What a frame says about one voxel's distance to the surface.
+struct Observation {
+  float sdf = 0.0f;
+  float weight = 0.0f;
 };
 
 // The frustum's planes in the camera frame as inward normals through the
@@ -143,11 +150,12 @@ class BlockUpdater {
         voxel_size_(static_cast<float>(layer.grid().voxel_size())),
         truncation_(layer.truncation_m()),
         max_weight_(static_cast<float>(layer.config().max_weight)),
-        epsilon_(static_cast<float>(layer.config().unknown_weight_epsilon)),
+        classifier_(layer.classifier()),
+        // One above the threshold: a voxel whose points moved away (pose
+        // drift, a moving object) is released by two frames that see it free.
+        evidence_cap_(static_cast<uint8_t>(std::min(255, layer.classifier().held_evidence + 1))),
         carving_(layer.config().free_space_carving),
-        grid_(layer.grid()) {
-    if (carving_ && layer.config().guard_thin_structures) nearest_depths_.emplace(frame);
-  }
+        grid_(layer.grid()) {}
 
   void update(BlockWork& work) const {
     TsdfBlock& block = work.existing != nullptr ? *work.existing : *work.fresh;
@@ -157,71 +165,63 @@ class BlockUpdater {
     const Eigen::Vector3f step_z = rotation.col(2) * voxel_size_;
     const Eigen::Vector3f origin =
         (camera_from_world_ * grid_.centre_of(VoxelGrid::first_voxel_of(work.index))).cast<float>();
-    const float fx = static_cast<float>(camera_.fx);
-    const float fy = static_cast<float>(camera_.fy);
-    const float cx = static_cast<float>(camera_.cx);
-    const float cy = static_cast<float>(camera_.cy);
-    const float min_range = static_cast<float>(camera_.min_range_m);
-    const float max_range = static_cast<float>(camera_.max_range_m);
-
+    const uint64_t* measured = work.measured.empty() ? nullptr : work.measured.data();
     int linear = 0;
     for (int k = 0; k < kBlockSide; ++k) {
       for (int j = 0; j < kBlockSide; ++j) {
         Eigen::Vector3f p =
             origin + step_y * static_cast<float>(j) + step_z * static_cast<float>(k);
         for (int i = 0; i < kBlockSide; ++i, ++linear, p += step_x) {
-          const float z = p.z();
-          if (z < min_range) continue;
-          const float u = fx * p.x() / z + cx;
-          const float v = fy * p.y() / z + cy;
-          if (!(u >= 0.0f && v >= 0.0f && u < camera_.width && v < camera_.height)) continue;
-          const std::size_t pixel =
-              static_cast<std::size_t>(v) * camera_.width + static_cast<std::size_t>(u);
-          const float depth = interpolated_depth(u, v, pixel);
-          if (!(depth >= min_range)) continue;  // no measurement (NaN) or too close
-          float sdf;
-          float weight;
-          if (depth > max_range) {
-            // Nothing within range along this ray: free, but only up to one
-            // truncation short of the range, since a surface just beyond it
-            // would give those voxels a smaller distance.
-            if (!carving_ || z > max_range - truncation_ || holds_seen_surface(u, v, z)) continue;
-            sdf = truncation_;
-            weight = 1.0f / (max_range * max_range);
-          } else {
-            // The surface-plane correction holds near the measured point
-            // only: further along the ray the surface may curve away (a
-            // silhouette), so beyond the band the planar difference decides.
-            const float planar = depth - z;
-            if (planar < -truncation_) continue;  // occluded
-            if (planar > truncation_) {
-              if (!carving_ || holds_seen_surface(u, v, z)) continue;
-              sdf = truncation_;
-            } else {
-              sdf = planar * scale_[pixel];
-            }
-            weight = 1.0f / (depth * depth);
-            if (sdf < -voxel_size_) {
-              weight *= (truncation_ + sdf) / (truncation_ - voxel_size_);
-            }
+          Observation observation;
+          const bool observed = observe(p, observation);
+          const bool measured_inside =
+              measured != nullptr && ((measured[linear >> 6] >> (linear & 63)) & 1) != 0;
+          if (observed || measured_inside) {
+            apply(block, linear, observed ? &observation : nullptr, measured_inside, work);
           }
-          apply(block, linear, sdf, weight, work);
         }
       }
     }
   }
 
  private:
-  // Whether the nearest surface that the pixels of the voxel's footprint see
-  // may pass through the voxel: from one truncation in front of its centre
-  // (the footprint is a square, and sees the surface's nearer parts too) to
-  // one half diagonal behind. Then a ray missing the centre must not carve
-  // it, or structures thinner than a voxel (a wire, a post, an antenna) and
-  // edges are carved away by the rays passing beside them.
-  bool holds_seen_surface(float u, float v, float z) const {
-    if (!nearest_depths_) return false;
-    const float offset = nearest_depths_->nearest(u, v, footprint_scale_ / z) - z;
-    return offset >= -truncation_ && offset <= half_diagonal_;
+  // What the frame says about the voxel centred at `p` (camera frame): false
+  // when nothing (outside the image, no return, occluded, or free space
+  // while carving is off).
+  [[gnu::always_inline]] bool observe(const Eigen::Vector3f& p, Observation& observation) const {
+    const float z = p.z();
+    if (z < min_range_) return false;
+    const float u = fx_ * p.x() / z + cx_;
+    const float v = fy_ * p.y() / z + cy_;
+    if (!(u >= 0.0f && v >= 0.0f && u < camera_.width && v < camera_.height)) return false;
+    const std::size_t pixel =
+        static_cast<std::size_t>(v) * camera_.width + static_cast<std::size_t>(u);
+    const float depth = interpolated_depth(u, v, pixel);
+    if (!(depth >= min_range_)) return false;  // no measurement (NaN) or too close
+    if (depth > max_range_) {
+      // Nothing within range along this ray: free, but only up to one
+      // truncation short of the range, since a surface just beyond it would
+      // give those voxels a smaller distance.
+      if (!carving_ || z > max_range_ - truncation_) return false;
+      observation = {truncation_, 1.0f / (max_range_ * max_range_)};
+      return true;
+    }
+    // The surface-plane correction holds near the measured point only:
+    // further along the ray the surface may curve away (a silhouette), so
+    // beyond the band the planar difference decides.
+    const float planar = depth - z;
+    if (planar < -truncation_) return false;  // occluded
+    if (planar > truncation_) {
+      if (!carving_) return false;
+      observation.sdf = truncation_;
+    } else {
+      observation.sdf = planar * scale_[pixel];
+    }
+    observation.weight = 1.0f / (depth * depth);
+    if (observation.sdf < -voxel_size_) {
+      observation.weight *= (truncation_ + observation.sdf) / (truncation_ - voxel_size_);
+    }
+    return true;
   }
 
   // Bilinear depth at the voxel's exact projection where the four pixels
@@ -253,15 +253,32 @@ class BlockUpdater {
     return (d00 * (1 - tx) + d10 * tx) * (1 - ty) + (d01 * (1 - tx) + d11 * tx) * ty;
   }
 
-  void apply(TsdfBlock& block, int i, float sdf, float weight, BlockWork& work) const {
+  // The weighted average of eq. (2) and the surface evidence: up for a frame
+  // that measured a point inside the voxel, down for one that saw it free.
+  void apply(TsdfBlock& block, int i, const Observation* observation, bool measured_inside,
+             BlockWork& work) const {
     const float old_weight = block.weight(i);
     const float old_distance = block.distance(i);
-    const float new_weight = old_weight + weight;
-    const float new_distance = (old_weight * old_distance + weight * sdf) / new_weight;
-    block.set(i, new_distance, std::min(new_weight, max_weight_));
+    const uint8_t old_evidence = block.evidence(i);
+    float new_weight = old_weight;
+    float new_distance = old_distance;
+    if (observation != nullptr) {
+      new_weight = old_weight + observation->weight;
+      new_distance =
+          (old_weight * old_distance + observation->weight * observation->sdf) / new_weight;
+      block.set(i, new_distance, std::min(new_weight, max_weight_));
+    }
+    uint8_t new_evidence = old_evidence;
+    if (measured_inside) {
+      new_evidence = std::min<uint8_t>(evidence_cap_, old_evidence + 1);
+    } else if (observation->sdf >= voxel_size_ && old_evidence > 0) {
+      new_evidence = old_evidence - 1;
+    }
+    block.set_evidence(i, new_evidence);
     ++work.voxels_updated;
-    if (classify(old_distance, old_weight, epsilon_, voxel_size_) !=
-        classify(new_distance, new_weight, epsilon_, voxel_size_)) {
+    // The distance field listens: its obstacles are what changes.
+    if (classifier_.obstacle(old_distance, old_weight, old_evidence) !=
+        classifier_.obstacle(new_distance, new_weight, new_evidence)) {
       work.state_changes.push_back(static_cast<uint16_t>(i));
     }
   }
@@ -273,15 +290,62 @@ class BlockUpdater {
   const float voxel_size_;
   const float truncation_;
   const float max_weight_;
-  const float epsilon_;
+  const VoxelClassifier classifier_;
+  const uint8_t evidence_cap_;
   const bool carving_;
+  const float fx_ = static_cast<float>(camera_.fx);
+  const float fy_ = static_cast<float>(camera_.fy);
+  const float cx_ = static_cast<float>(camera_.cx);
+  const float cy_ = static_cast<float>(camera_.cy);
+  const float min_range_ = static_cast<float>(camera_.min_range_m);
+  const float max_range_ = static_cast<float>(camera_.max_range_m);
   const VoxelGrid& grid_;
-  std::optional<NearestDepthTable> nearest_depths_;
-  const float half_diagonal_ = voxel_size_ * std::sqrt(3.0f) / 2.0f;
-  // The footprint's radius in pixels at unit depth.
-  const float footprint_scale_ =
-      static_cast<float>(std::max(camera_.fx, camera_.fy)) * half_diagonal_;
 };
+
+// Sets, in the work of each block, the bits of the voxels that hold a point
+// the frame measured (a return within range).
+void mark_measured_points(const DepthFrame& frame, const VoxelGrid& grid,
+                          std::vector<BlockWork>& work) {
+  if (work.empty()) return;
+  // The candidate blocks' bounding box indexes a table of their work slots.
+  BlockIndex first = work.front().index;
+  BlockIndex last = first;
+  for (const auto& item : work) {
+    first = first.cwiseMin(item.index);
+    last = last.cwiseMax(item.index);
+  }
+  const BlockIndex extent = last - first + BlockIndex::Ones();
+  std::vector<int> slot_of(static_cast<std::size_t>(extent.prod()), -1);
+  const auto table_index = [&](const BlockIndex& block) {
+    const BlockIndex local = block - first;
+    return (static_cast<std::size_t>(local.z()) * extent.y() + local.y()) * extent.x() + local.x();
+  };
+  for (std::size_t i = 0; i < work.size(); ++i) {
+    slot_of[table_index(work[i].index)] = static_cast<int>(i);
+    work[i].measured.assign(kBlockVoxels / 64, 0);
+  }
+  const auto& camera = frame.camera;
+  const PixelRays rays(camera);
+  const Eigen::Matrix3d rotation = frame.world_from_camera.rotation();
+  const Eigen::Vector3d translation = frame.world_from_camera.translation();
+#pragma omp parallel for schedule(static)
+  for (int v = 0; v < camera.height; ++v) {
+    for (int u = 0; u < camera.width; ++u) {
+      const float depth = frame.depth_m[static_cast<std::size_t>(v) * camera.width + u];
+      if (!(depth >= camera.min_range_m && depth <= camera.max_range_m)) continue;
+      const Eigen::Vector3d point =
+          rotation * Eigen::Vector3d(rays.x[u] * depth, rays.y[v] * depth, depth) + translation;
+      const VoxelIndex voxel = grid.voxel_of(point);
+      const BlockIndex block = VoxelGrid::block_of(voxel);
+      if ((block.array() < first.array()).any() || (block.array() > last.array()).any()) continue;
+      const int slot = slot_of[table_index(block)];
+      if (slot < 0) continue;
+      const int linear = VoxelGrid::linear_in_block(voxel);
+      std::atomic_ref<uint64_t>(work[slot].measured[linear >> 6])
+          .fetch_or(uint64_t{1} << (linear & 63), std::memory_order_relaxed);
+    }
+  }
+}
 
 }  // namespace
 
@@ -327,6 +391,7 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& frame, TsdfLayer& 
     work[i].index = candidates[i];
     work[i].existing = layer.block(candidates[i]);
   }
+  if (layer.classifier().held_evidence > 0) mark_measured_points(frame, layer.grid(), work);
   const BlockUpdater updater(frame, layer);
   const float truncation = layer.truncation_m();
 #pragma omp parallel for schedule(dynamic, 4)

@@ -8,7 +8,7 @@
 namespace ipp::map {
 
 // What one frame changed: the blocks it touched, the blocks it allocated and
-// the voxels whose state (unknown / free / occupied) changed.
+// the voxels whose state as an obstacle (unknown / free / occupied) changed.
 struct IntegrationResult {
   std::vector<BlockIndex> updated_blocks;
   std::vector<BlockIndex> new_blocks;
@@ -27,7 +27,9 @@ struct IntegrationResult {
 // truncation distance). Each voxel takes the depth interpolated at its exact
 // projection, and the depth difference is scaled to the distance from the
 // local surface plane (normal from neighbouring pixels), so that slanted
-// surfaces keep their zero crossing.
+// surfaces keep their zero crossing. A voxel that holds a measured point
+// gains surface evidence, one that the frame sees free loses it
+// (VoxelClassifier).
 //
 // Projection rather than ray casting: each voxel is visited once instead of
 // once per ray crossing it, and blocks are independent, so they are spread

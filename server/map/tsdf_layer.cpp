@@ -7,7 +7,9 @@ namespace ipp::map {
 TsdfLayer::TsdfLayer(const MapConfig& config)
     : config_(config),
       grid_(config.voxel_size_m),
-      truncation_(static_cast<float>(config.truncation_distance_m())) {}
+      truncation_(static_cast<float>(config.truncation_distance_m())),
+      classifier_{static_cast<float>(config.unknown_weight_epsilon),
+                  static_cast<float>(config.voxel_size_m), config.surface_evidence_frames} {}
 
 const TsdfBlock* TsdfLayer::block(const BlockIndex& index) const {
   const auto it = blocks_.find(index);
@@ -33,12 +35,13 @@ std::vector<BlockIndex> TsdfLayer::block_indices() const {
 VoxelSample TsdfLayer::voxel(const VoxelIndex& index) const {
   const TsdfBlock* b = block(VoxelGrid::block_of(index));
   if (b == nullptr) return {};
-  const int i = VoxelGrid::linear_in_block(index);
-  const float distance = b->distance(i);
-  const float weight = b->weight(i);
-  return {classify(distance, weight, static_cast<float>(config_.unknown_weight_epsilon),
-                   static_cast<float>(grid_.voxel_size())),
-          distance, weight};
+  return sample_in(*b, VoxelGrid::linear_in_block(index));
+}
+
+VoxelState TsdfLayer::obstacle_state(const VoxelIndex& index) const {
+  const TsdfBlock* b = block(VoxelGrid::block_of(index));
+  return b == nullptr ? VoxelState::kUnknown
+                      : obstacle_state_in(*b, VoxelGrid::linear_in_block(index));
 }
 
 std::optional<float> TsdfLayer::interpolated_distance(const Eigen::Vector3d& point) const {

@@ -26,6 +26,7 @@ class TsdfLayer {
   const MapConfig& config() const { return config_; }
   const VoxelGrid& grid() const { return grid_; }
   float truncation_m() const { return truncation_; }
+  const VoxelClassifier& classifier() const { return classifier_; }
 
   const TsdfBlock* block(const BlockIndex& index) const;
   TsdfBlock* block(const BlockIndex& index);
@@ -37,6 +38,18 @@ class TsdfLayer {
   // The voxel's sample; unallocated voxels are unknown.
   VoxelSample voxel(const VoxelIndex& index) const;
   VoxelState state(const VoxelIndex& index) const { return voxel(index).state; }
+  // The sample of voxel `linear` of a block of this layer.
+  VoxelSample sample_in(const TsdfBlock& block, int linear) const {
+    const float distance = block.distance(linear);
+    const float weight = block.weight(linear);
+    return {classifier_(distance, weight), distance, weight};
+  }
+  // The state as an obstacle (VoxelClassifier::obstacle).
+  VoxelState obstacle_state_in(const TsdfBlock& block, int linear) const {
+    return classifier_.obstacle(block.distance(linear), block.weight(linear),
+                                block.evidence(linear));
+  }
+  VoxelState obstacle_state(const VoxelIndex& index) const;
   // State of the voxel containing `point`.
   VoxelSample at(const Eigen::Vector3d& point) const { return voxel(grid_.voxel_of(point)); }
   // Trilinear distance between the eight voxel centres around `point`;
@@ -49,6 +62,7 @@ class TsdfLayer {
   MapConfig config_;
   VoxelGrid grid_;
   float truncation_;
+  VoxelClassifier classifier_;
   std::unordered_map<BlockIndex, std::unique_ptr<TsdfBlock>, IndexHash> blocks_;
 };
 

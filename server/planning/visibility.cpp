@@ -22,13 +22,7 @@ class BlockCursor {
       valid_ = true;
     }
     if (block_ == nullptr) return {};
-    const int i = map::VoxelGrid::linear_in_block(voxel);
-    const float distance = block_->distance(i);
-    const float weight = block_->weight(i);
-    return {
-        map::classify(distance, weight, static_cast<float>(tsdf_.config().unknown_weight_epsilon),
-                      static_cast<float>(tsdf_.grid().voxel_size())),
-        distance, weight};
+    return tsdf_.sample_in(*block_, map::VoxelGrid::linear_in_block(voxel));
   }
 
  private:

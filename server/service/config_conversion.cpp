@@ -53,7 +53,7 @@ const std::vector<Binding<map::MapConfig>>& map_bindings() {
       {"unknown_weight_epsilon", &C::unknown_weight_epsilon, {0.0, 1.0}},
       {"free_space_carving", &C::free_space_carving, {}},
       {"octomap_enabled", &C::octomap_enabled, {}},
-      {"guard_thin_structures", &C::guard_thin_structures, {}},
+      {"surface_evidence_frames", &C::surface_evidence_frames, {0, 127}},
       {"distance_field_voxel_size_m", &C::distance_field_voxel_size_m, {0.005, 5.0}},
   };
   return bindings;

@@ -62,7 +62,7 @@ TEST(OccupancyLayer, ConvertsTheTsdfVoxelForVoxel) {
     for (int i = 0; i < kBlockVoxels; i += 7) {
       const VoxelIndex voxel = first + VoxelGrid::local_of(i);
       const Eigen::Vector3d centre = tsdf.grid().centre_of(voxel);
-      const auto state = tsdf.state(voxel);
+      const auto state = tsdf.obstacle_state(voxel);
       if (state == VoxelState::kUnknown) continue;
       ++known;
       const auto* node = layer.tree().search(centre.x(), centre.y(), centre.z());

@@ -171,57 +171,112 @@ TEST(TsdfIntegrator, WithoutCarvingOnlyTheTruncationBandIsUpdated) {
   EXPECT_NE(layer.at({2.95, 0.0, 0.0}).state, VoxelState::kUnknown);
 }
 
-struct ColumnStates {
-  int free = 0;
-  int occupied = 0;
+struct PostViews {
+  int column_free = 0;      // voxels of the post's column seen free
+  int column_occupied = 0;  // and occupied
+  int bare_heights = 0;     // column heights without an occupied voxel near the post
+  int free_voxels = 0;      // in the whole map
 };
 
 // A 2 cm post in one corner of a column of 10 cm voxels, above a floor, seen
-// from sixteen sides 3 m away and from above: most rays through the voxels'
-// centres pass the post and reach the floor, and carve the column unless the
-// guard holds. The column's lowest voxel lies within the floor's truncation
-// band, where the floor's distance rules either way, and is left out.
-ColumnStates post_column_after_views(bool guard, int* free_voxels) {
+// from sixteen sides 3 m away and from above, three frames from each: most
+// rays through the voxels' centres pass the post and reach the floor, and
+// carve its voxels unless something keeps them. The sent poses may carry a
+// yaw error drifting from -limit to +limit over the 48 frames (as a state
+// estimate drifts), which moves the post in the map by up to 3 m x the
+// limit: then an occupied voxel that near counts. The column's
+// lowest voxel lies within the floor's truncation band, where the floor's
+// distance rules either way, and is left out.
+PostViews post_after_views(const MapConfig& config, double yaw_limit_rad) {
   testing::AnalyticScene scene;
   scene.add(testing::make_floor(0.0));
   scene.add(testing::make_box({2.0, 0.0, 0.0}, {2.02, 0.02, 1.6}));
-  MapConfig config;
-  config.guard_thin_structures = guard;
   TsdfLayer layer(config);
   TsdfIntegrator integrator;
   const Eigen::Vector3d post(2.01, 0.01, 0.8);
+  int sent_frames = 0;
   for (int i = 0; i < 16; ++i) {
     const double angle = i * std::numbers::pi / 8.0;
     const Eigen::Vector3d position =
         post + Eigen::Vector3d(3.0 * std::cos(angle), 3.0 * std::sin(angle), 1.4);
-    integrator.integrate(scene.render(test_camera(640, 480), look_at(position, post)), layer);
+    for (int repeat = 0; repeat < 3; ++repeat) {
+      const double yaw_offset = yaw_limit_rad * (2.0 * sent_frames++ / 47.0 - 1.0);
+      const Eigen::Isometry3d truth = look_at(position, post);
+      Eigen::Isometry3d sent = truth;
+      sent.linear() = Eigen::AngleAxisd(yaw_offset, Eigen::Vector3d::UnitZ()) * truth.linear();
+      DepthFrame frame = scene.render(test_camera(640, 480), truth);
+      frame.world_from_camera = sent;
+      integrator.integrate(frame, layer);
+    }
   }
-  ColumnStates column;
+  PostViews views;
+  const double near_m = 3.0 * yaw_limit_rad + config.voxel_size_m;
+  const int reach = static_cast<int>(std::ceil(near_m / config.voxel_size_m)) + 1;
   for (int k = 2; k < 16; ++k) {
-    const VoxelState state = layer.voxel(VoxelIndex(20, 0, k)).state;
-    column.free += state == VoxelState::kFree;
-    column.occupied += state == VoxelState::kOccupied;
+    const VoxelState state = layer.obstacle_state(VoxelIndex(20, 0, k));
+    views.column_free += state == VoxelState::kFree;
+    views.column_occupied += state == VoxelState::kOccupied;
+    bool held = false;
+    for (int y = -reach; y <= reach; ++y) {
+      for (int x = 20 - reach; x <= 20 + reach; ++x) {
+        const VoxelIndex voxel(x, y, k);
+        const Eigen::Vector3d offset = layer.grid().centre_of(voxel) - post;
+        held = held || (offset.head<2>().norm() <= near_m &&
+                        layer.obstacle_state(voxel) == VoxelState::kOccupied);
+      }
+    }
+    views.bare_heights += !held;
   }
-  *free_voxels = 0;
   for (const auto& index : layer.block_indices()) {
     const VoxelIndex first = VoxelGrid::first_voxel_of(index);
     for (int i = 0; i < kBlockVoxels; ++i) {
-      *free_voxels += layer.voxel(first + VoxelGrid::local_of(i)).state == VoxelState::kFree;
+      views.free_voxels +=
+          layer.obstacle_state(first + VoxelGrid::local_of(i)) == VoxelState::kFree;
     }
   }
-  return column;
+  return views;
 }
 
-TEST(TsdfIntegrator, CarvingKeepsStructuresThinnerThanAVoxel) {
-  int free_guarded = 0;
-  int free_unguarded = 0;
-  const ColumnStates guarded = post_column_after_views(true, &free_guarded);
-  const ColumnStates unguarded = post_column_after_views(false, &free_unguarded);
-  EXPECT_EQ(guarded.free, 0) << "no voxel holding the post may become traversable";
-  EXPECT_GT(guarded.occupied, 10);
-  EXPECT_GT(unguarded.free, 10) << "without the guard, rays passing the post carve it";
-  // The guard costs only the voxels next to silhouettes.
-  EXPECT_GT(free_guarded, 0.9 * free_unguarded);
+MapConfig with_surface_evidence(int frames) {
+  MapConfig config;
+  config.surface_evidence_frames = frames;
+  return config;
+}
+
+TEST(TsdfIntegrator, SurfaceEvidenceKeepsStructuresThinnerThanAVoxel) {
+  const PostViews bare = post_after_views(with_surface_evidence(0), 0.0);
+  const PostViews held = post_after_views(with_surface_evidence(2), 0.0);
+  EXPECT_GT(bare.column_free, 10) << "rays passing the post carve it";
+  EXPECT_EQ(held.column_free, 0) << "no voxel holding the post may become traversable";
+  EXPECT_GT(held.column_occupied, 10);
+  EXPECT_GT(held.free_voxels, 0.95 * bare.free_voxels) << "free space elsewhere stays free";
+}
+
+TEST(TsdfIntegrator, SurfaceEvidenceKeepsThinStructuresUnderPoseDrift) {
+  const double yaw_limit = 5.0 * std::numbers::pi / 180.0;
+  const PostViews bare = post_after_views(with_surface_evidence(0), yaw_limit);
+  const PostViews held = post_after_views(with_surface_evidence(2), yaw_limit);
+  EXPECT_GT(bare.bare_heights, 10) << "the drifting post is carved wherever it was";
+  EXPECT_EQ(held.bare_heights, 0) << "every height keeps an obstacle near the post";
+  EXPECT_GT(held.free_voxels, 0.95 * bare.free_voxels);
+}
+
+TEST(TsdfIntegrator, SurfaceEvidenceLetsGoOfWhatHasGone) {
+  // A post seen for a while, then gone (moved, or a person who walked on):
+  // frames that see through its place release it.
+  testing::AnalyticScene with_post;
+  with_post.add(testing::make_box({2.0, -6, -6}, {2.5, 6, 6}));
+  with_post.add(testing::make_box({1.0, -0.05, -0.05}, {1.02, 0.05, 0.05}));
+  testing::AnalyticScene without_post;
+  without_post.add(testing::make_box({2.0, -6, -6}, {2.5, 6, 6}));
+  TsdfLayer layer(with_surface_evidence(2));
+  TsdfIntegrator integrator;
+  const Eigen::Isometry3d pose = look_at({-1.0, 0.3, 0.0}, {2.0, 0.0, 0.0});
+  for (int i = 0; i < 5; ++i) integrator.integrate(with_post.render(test_camera(), pose), layer);
+  const VoxelIndex post = layer.grid().voxel_of({1.01, 0.0, 0.0});
+  ASSERT_EQ(layer.obstacle_state(post), VoxelState::kOccupied);
+  for (int i = 0; i < 2; ++i) integrator.integrate(without_post.render(test_camera(), pose), layer);
+  EXPECT_NE(layer.obstacle_state(post), VoxelState::kOccupied);
 }
 
 TEST(TsdfIntegrator, WeightIsCapped) {
