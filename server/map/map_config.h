@@ -14,8 +14,10 @@ struct MapConfig {
   // A voxel in which measured points fell in this many more frames than it
   // was seen free is an obstacle whatever its distance (VoxelClassifier):
   // structures thinner than a voxel (a wire, a post, an antenna) that rays
-  // passing beside them carve stay in the collision map. 0 turns it off.
-  int surface_evidence_frames = 2;
+  // passing beside them carve stay in the collision map. 0 (the default)
+  // turns it off: under the simulator's pose drift it also holds surfaces
+  // where drift put them, and the city's coverage fell (README).
+  int surface_evidence_frames = 0;
   bool octomap_enabled = true;
   // The collision distance field's voxel (DistanceFieldConfig::voxel_size_m).
   double distance_field_voxel_size_m = 0.10;
