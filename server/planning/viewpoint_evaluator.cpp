@@ -26,10 +26,9 @@ ViewpointEvaluator::ViewpointEvaluator(const map::TsdfLayer& tsdf, const Gain& g
                              horizontal_fov_rad / (2.0 * std::numbers::pi / view.yaw_sections))),
                          1, view.yaw_sections)) {}
 
-ViewpointGain ViewpointEvaluator::evaluate(const Eigen::Vector3d& position,
-                                           double preferred_yaw) const {
+ViewpointGain ViewpointEvaluator::evaluate(const Eigen::Vector3d& position, double preferred_yaw) {
   std::vector<double> section_gain(sections_, 0.0);
-  for (const auto& voxel : caster_.cast(position, mode_)) {
+  for (const auto& voxel : caster_.cast(position, mode_, buffers_)) {
     section_gain[voxel.section] +=
         gain_.voxel_gain(tsdf_, voxel.index, voxel.sample, voxel.distance_m);
   }

@@ -21,13 +21,14 @@ class ViewpointEvaluator {
 
   // Among equally good yaws, the one nearest `preferred_yaw` (for a new node,
   // the direction it is reached in: with nothing to gain the camera looks
-  // where the vehicle flies).
-  ViewpointGain evaluate(const Eigen::Vector3d& position, double preferred_yaw) const;
+  // where the vehicle flies). Not const: it casts into buffers it keeps.
+  ViewpointGain evaluate(const Eigen::Vector3d& position, double preferred_yaw);
 
  private:
   const map::TsdfLayer& tsdf_;
   const Gain& gain_;
   VisibilityCaster caster_;
+  VisibilityCaster::Buffers buffers_;
   CastMode mode_;
   int sections_;
   int window_;

@@ -67,13 +67,13 @@ map::VoxelIndex last_voxel_within(const Eigen::Vector3d& max, double voxel) {
 }  // namespace
 
 // Marks voxels of a cube around the viewpoint already reported, so that each
-// is reported once without sorting.
+// is reported once without sorting; the bits live in the caller's buffers.
 class VisibilityCaster::Visited {
  public:
-  Visited(const map::VoxelIndex& centre, int radius)
-      : origin_(centre - map::VoxelIndex::Constant(radius)),
-        side_(2 * radius + 1),
-        bits_((static_cast<std::size_t>(side_) * side_ * side_ + 63) / 64, 0) {}
+  Visited(const map::VoxelIndex& centre, int radius, std::vector<uint64_t>& bits)
+      : origin_(centre - map::VoxelIndex::Constant(radius)), side_(2 * radius + 1), bits_(bits) {
+    bits_.assign((static_cast<std::size_t>(side_) * side_ * side_ + 63) / 64, 0);
+  }
 
   // True the first time a voxel is offered.
   bool first_visit(const map::VoxelIndex& voxel) {
@@ -91,7 +91,7 @@ class VisibilityCaster::Visited {
  private:
   map::VoxelIndex origin_;
   int side_;
-  std::vector<uint64_t> bits_;
+  std::vector<uint64_t>& bits_;
 };
 
 VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig& config)
@@ -103,12 +103,87 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
   // full range.
   const double spacing = config.subsampling * tsdf.grid().voxel_size() / config.range_m;
   // Powers of two make every level's grid a subgrid of the next finer one.
-  levels_ = std::max(0, static_cast<int>(std::floor(std::log2(
-                            config.range_m / (config.subsampling * tsdf.grid().voxel_size())))));
-  const int unit = 1 << levels_;
+  const int levels = std::max(
+      0, static_cast<int>(std::floor(
+             std::log2(config.range_m / (config.subsampling * tsdf.grid().voxel_size())))));
+  const int unit = 1 << levels;
   azimuth_steps_ =
       std::max(unit, static_cast<int>(std::ceil(2.0 * std::numbers::pi / spacing / unit)) * unit);
   elevation_steps_ = static_cast<int>(std::ceil(config.vertical_fov_rad / spacing)) + 1;
+  const double elevation_spacing =
+      elevation_steps_ > 1 ? config.vertical_fov_rad / (elevation_steps_ - 1) : 0.0;
+  rays_.reserve(static_cast<std::size_t>(azimuth_steps_) * elevation_steps_);
+  for (int e = 0; e < elevation_steps_; ++e) {
+    const double elevation = -config.vertical_fov_rad / 2.0 + e * elevation_spacing;
+    for (int a = 0; a < azimuth_steps_; ++a) {
+      const double azimuth = 2.0 * std::numbers::pi * a / azimuth_steps_;
+      rays_.push_back({std::cos(elevation) * std::cos(azimuth),
+                       std::cos(elevation) * std::sin(azimuth), std::sin(elevation)});
+    }
+  }
+  schedule_ = iterative_schedule(levels);
+}
+
+// Coarse to fine, each level in two halves, so that the rays' density
+// doubles rather than quadruples at each start. A level m ray has indices
+// that are multiples of 2^m (not both of 2^(m+1)). The first half adds the
+// centres of the squares of the coarser rays: the rays then form a square
+// grid turned by 45 degrees with neighbours 2^m sqrt(2) apart, and these start
+// where the square's corners, 2^(m+1) apart, have spread one voxel apart. The
+// second half completes the square grid of side 2^m, from where the turned
+// grid has spread one voxel apart, sqrt(2) times further out. The first and
+// last rows (the field of view's edges) refine along their row only, with
+// the first half.
+std::vector<VisibilityCaster::ScheduledRay> VisibilityCaster::iterative_schedule(int levels) const {
+  const int top = elevation_steps_ - 1;
+  const auto level_of_azimuth = [&](int a) {
+    return a == 0 ? levels : std::min(levels, std::countr_zero(static_cast<unsigned>(a)));
+  };
+  const auto level_of_elevation = [&](int e) {
+    return e == 0 || e == top ? levels
+                              : std::min(levels, std::countr_zero(static_cast<unsigned>(e)));
+  };
+  const auto ray = [&](int a, int e) {
+    return std::clamp(e, 0, top) * azimuth_steps_ + (a + azimuth_steps_) % azimuth_steps_;
+  };
+  // Rays d index steps apart are one voxel apart at range / (d f_sub).
+  const double one_voxel_apart_at_unit = config_.range_m / config_.subsampling;
+  std::vector<std::pair<int, ScheduledRay>> staged;  // (stage, ray)
+  for (int e = 0; e <= top; ++e) {
+    for (int a = 0; a < azimuth_steps_; ++a) {
+      const int level_a = level_of_azimuth(a);
+      const int level_e = level_of_elevation(e);
+      const int m = std::min(level_a, level_e);
+      ScheduledRay scheduled{ray(a, e), 0.0, {-1, -1, -1, -1}};
+      if (m == levels) {
+        staged.emplace_back(0, scheduled);
+        continue;
+      }
+      const int d = 1 << m;
+      const double corners_apart = one_voxel_apart_at_unit / (2 * d);
+      const int first_half = 2 * (levels - m) - 1;
+      if (e == 0 || e == top) {
+        scheduled.start_m = corners_apart;
+        scheduled.neighbours = {ray(a - d, e), ray(a + d, e), -1, -1};
+        staged.emplace_back(first_half, scheduled);
+      } else if (level_a == level_e) {
+        scheduled.start_m = corners_apart;
+        scheduled.neighbours = {ray(a - d, e - d), ray(a + d, e - d), ray(a - d, e + d),
+                                ray(a + d, e + d)};
+        staged.emplace_back(first_half, scheduled);
+      } else {
+        scheduled.start_m = corners_apart * std::numbers::sqrt2;
+        scheduled.neighbours = {ray(a - d, e), ray(a + d, e), ray(a, e - d), ray(a, e + d)};
+        staged.emplace_back(first_half + 1, scheduled);
+      }
+    }
+  }
+  std::stable_sort(staged.begin(), staged.end(),
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
+  std::vector<ScheduledRay> schedule;
+  schedule.reserve(staged.size());
+  for (const auto& [stage, scheduled] : staged) schedule.push_back(scheduled);
+  return schedule;
 }
 
 double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
@@ -142,6 +217,9 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector
       inside = inside && !below && !above;
     }
     const map::VoxelSample sample = cursor.sample(current);
+    int axis = 0;
+    if (t_max.y() < t_max[axis]) axis = 1;
+    if (t_max.z() < t_max[axis]) axis = 2;
     if (inside && visited.first_visit(current)) {
       const Eigen::Vector3d offset = tsdf_.grid().centre_of(current) - origin;
       const int section =
@@ -150,9 +228,6 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector
       found.push_back({current, sample, static_cast<float>(offset.norm()), section});
     }
     if (sample.state == map::VoxelState::kOccupied) return t;
-    int axis = 0;
-    if (t_max.y() < t_max[axis]) axis = 1;
-    if (t_max.z() < t_max[axis]) axis = 2;
     t = t_max[axis];
     t_max[axis] += t_delta[axis];
     current[axis] += step[axis];
@@ -160,80 +235,45 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector
   return config_.range_m;
 }
 
-std::vector<VisibleVoxel> VisibilityCaster::cast(const Eigen::Vector3d& viewpoint, CastMode mode,
-                                                 std::size_t* voxel_steps) const {
-  std::vector<VisibleVoxel> found;
+const std::vector<VisibleVoxel>& VisibilityCaster::cast(const Eigen::Vector3d& viewpoint,
+                                                        CastMode mode, Buffers& buffers,
+                                                        std::size_t* voxel_steps) const {
+  std::vector<VisibleVoxel>& found = buffers.found;
+  found.clear();
   Visited visited(tsdf_.grid().voxel_of(viewpoint),
-                  static_cast<int>(std::ceil(config_.range_m / tsdf_.grid().voxel_size())) + 2);
+                  static_cast<int>(std::ceil(config_.range_m / tsdf_.grid().voxel_size())) + 2,
+                  buffers.visited);
   std::size_t ignored_steps = 0;
   if (voxel_steps == nullptr) voxel_steps = &ignored_steps;
-  const double elevation_spacing =
-      elevation_steps_ > 1 ? config_.vertical_fov_rad / (elevation_steps_ - 1) : 0.0;
-  const auto direction = [&](int a, int e) {
-    const double azimuth = 2.0 * std::numbers::pi * a / azimuth_steps_;
-    const double elevation = -config_.vertical_fov_rad / 2.0 + e * elevation_spacing;
-    return Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
-                           std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
-  };
   if (mode == CastMode::kDense) {
-    for (int e = 0; e < elevation_steps_; ++e) {
-      for (int a = 0; a < azimuth_steps_; ++a) {
-        walk(viewpoint, direction(a, e), 0.0, visited, found, voxel_steps);
-      }
+    for (const auto& direction : rays_) {
+      walk(viewpoint, direction, 0.0, visited, found, voxel_steps);
     }
-  } else {
-    // Coarse to fine: a ray of level l (its indices multiples of 2^l) starts
-    // at range / 2^(l+1), where the rays of level l+1 are one spacing apart.
-    std::vector<double> blocked(static_cast<std::size_t>(azimuth_steps_) * elevation_steps_,
-                                config_.range_m);
-    const auto level_of = [&](int a, int e) {
-      const int la =
-          a == 0 ? levels_ : std::min(levels_, std::countr_zero(static_cast<unsigned>(a)));
-      const int le =
-          e == 0 ? levels_ : std::min(levels_, std::countr_zero(static_cast<unsigned>(e)));
-      return std::min(la, le);
-    };
-    for (int level = levels_; level >= 0; --level) {
-      const int stride = 1 << level;
-      for (int e = 0; e < elevation_steps_; e += stride) {
-        for (int a = 0; a < azimuth_steps_; a += stride) {
-          if (level_of(a, e) != level) continue;
-          double start = 0.0;
-          if (level < levels_) {
-            // Where this level's coarser neighbours are one voxel apart, so
-            // that near space is still seen whole. The paper waits until
-            // they are f_sub voxels apart: with f_sub = 3 that thinned near
-            // space like far space and explored the maze markedly slower.
-            start = config_.range_m / ((1 << (level + 1)) * config_.subsampling);
-            // The coarser rays around this one: it is blocked before its
-            // start only if all of them are.
-            const int coarse = stride * 2;
-            const int pa = (a / coarse) * coarse;
-            const int pe = (e / coarse) * coarse;
-            double parent_blocked = 0.0;
-            double first_blocked = config_.range_m;
-            for (const int da : {0, coarse}) {
-              for (const int de : {0, coarse}) {
-                const int na = (pa + da) % azimuth_steps_;
-                const int ne = std::min(pe + de, (elevation_steps_ - 1) / coarse * coarse);
-                const double b = blocked[static_cast<std::size_t>(ne) * azimuth_steps_ + na];
-                parent_blocked = std::max(parent_blocked, b);
-                first_blocked = std::min(first_blocked, b);
-              }
-            }
-            if (parent_blocked < start) {
-              blocked[static_cast<std::size_t>(e) * azimuth_steps_ + a] = parent_blocked;
-              continue;
-            }
-            // A surface that stopped a neighbour may cross this ray before its
-            // start: begin just before it so as not to look through it.
-            start = std::max(0.0, std::min(start, first_blocked - tsdf_.grid().voxel_size()));
-          }
-          blocked[static_cast<std::size_t>(e) * azimuth_steps_ + a] =
-              walk(viewpoint, direction(a, e), start, visited, found, voxel_steps);
-        }
+    return found;
+  }
+  std::vector<double>& blocked = buffers.blocked;
+  blocked.assign(rays_.size(), config_.range_m);
+  for (const auto& scheduled : schedule_) {
+    double start = scheduled.start_m;
+    if (scheduled.neighbours[0] >= 0) {
+      // Blocked before its start only if all the rays around it are.
+      double all_blocked = 0.0;
+      double first_blocked = config_.range_m;
+      for (const int neighbour : scheduled.neighbours) {
+        if (neighbour < 0) break;
+        all_blocked = std::max(all_blocked, blocked[neighbour]);
+        first_blocked = std::min(first_blocked, blocked[neighbour]);
       }
+      if (all_blocked < start) {
+        blocked[scheduled.ray] = all_blocked;
+        continue;
+      }
+      // A surface that stopped a neighbour may cross this ray before its
+      // start: begin just before it so as not to look through it.
+      start = std::max(0.0, std::min(start, first_blocked - tsdf_.grid().voxel_size()));
     }
+    blocked[scheduled.ray] =
+        walk(viewpoint, rays_[scheduled.ray], start, visited, found, voxel_steps);
   }
   return found;
 }

@@ -2,6 +2,8 @@
 
 #include <Eigen/Core>
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -30,9 +32,10 @@ struct ViewConfig {
 enum class CastMode {
   // Every ray from the viewpoint.
   kDense,
-  // The paper's iterative ray casting: a ray starts only where its neighbours
-  // of the next coarser level have spread one voxel apart, and is not cast
-  // when all four of them were blocked before that.
+  // The paper's iterative ray casting: rays are cast coarse to fine, and a
+  // finer ray starts only where the rays cast before it have spread one
+  // voxel apart around it; it is not cast when they were all blocked before
+  // that.
   kIterative,
 };
 
@@ -44,19 +47,37 @@ enum class CastMode {
 // most once, with the yaw section of its azimuth.
 class VisibilityCaster {
  public:
+  // What a cast fills, kept by the caller from one cast to the next so that
+  // their memory is reused (fresh megabytes per viewpoint cost page faults).
+  struct Buffers {
+    std::vector<VisibleVoxel> found;
+    std::vector<uint64_t> visited;
+    std::vector<double> blocked;
+  };
+
   VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig& config);
 
-  // `voxel_steps`, when given, receives the number of voxels the rays visited.
-  std::vector<VisibleVoxel> cast(const Eigen::Vector3d& viewpoint, CastMode mode,
-                                 std::size_t* voxel_steps = nullptr) const;
+  // The visible voxels, in `buffers.found`. `voxel_steps`, when given, is
+  // increased by the number of voxels the rays visited.
+  const std::vector<VisibleVoxel>& cast(const Eigen::Vector3d& viewpoint, CastMode mode,
+                                        Buffers& buffers, std::size_t* voxel_steps = nullptr) const;
   int ray_count() const { return azimuth_steps_ * elevation_steps_; }
 
  private:
+  // A ray of the iterative order: where it starts, and the rays cast before
+  // it that surround it (-1 past the last).
+  struct ScheduledRay {
+    int ray;
+    double start_m;
+    std::array<int, 4> neighbours;
+  };
+
   // Walks one ray from `start_m` to the range; returns the distance at which
   // it was blocked (or the range).
   class Visited;
   double walk(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double start_m,
               Visited& visited, std::vector<VisibleVoxel>& found, std::size_t* voxel_steps) const;
+  std::vector<ScheduledRay> iterative_schedule(int levels) const;
 
   const map::TsdfLayer& tsdf_;
   ViewConfig config_;
@@ -64,7 +85,9 @@ class VisibilityCaster {
   map::VoxelIndex target_last_;
   int azimuth_steps_;
   int elevation_steps_;
-  int levels_;
+  // Unit directions, elevation-major.
+  std::vector<Eigen::Vector3d> rays_;
+  std::vector<ScheduledRay> schedule_;
 };
 
 }  // namespace ipp::planning

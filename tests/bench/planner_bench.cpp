@@ -2,7 +2,9 @@
 // same viewpoints) in a half-mapped room and in mapped maze corridors, then
 // the full update step on trees of several sizes and expansions per second
 // in the room.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
@@ -49,19 +51,35 @@ void compare_casting(const char* scene, const ipp::map::TsdfLayer& tsdf,
                      const std::vector<Eigen::Vector3d>& viewpoints) {
   using ipp::planning::CastMode;
   const ipp::planning::VisibilityCaster caster(tsdf, view);
+  // Modes alternate, and each keeps its fastest of the rounds: a shared
+  // machine slows one round or another, not one mode.
+  constexpr int kRounds = 5;
+  // Reused from cast to cast, as a planner's evaluator does.
+  ipp::planning::VisibilityCaster::Buffers buffers;
   std::size_t dense_steps = 0;
   std::size_t iterative_steps = 0;
-  const double dense_s = seconds([&] {
-    for (const auto& p : viewpoints) caster.cast(p, CastMode::kDense, &dense_steps);
-  });
-  const double iterative_s = seconds([&] {
-    for (const auto& p : viewpoints) caster.cast(p, CastMode::kIterative, &iterative_steps);
-  });
+  double dense_s = INFINITY;
+  double iterative_s = INFINITY;
+  for (int round = 0; round < kRounds; ++round) {
+    std::size_t steps = 0;
+    dense_s = std::min(dense_s, seconds([&] {
+                         for (const auto& p : viewpoints)
+                           caster.cast(p, CastMode::kDense, buffers, &steps);
+                       }));
+    dense_steps = steps;
+    steps = 0;
+    iterative_s = std::min(iterative_s, seconds([&] {
+                             for (const auto& p : viewpoints) {
+                               caster.cast(p, CastMode::kIterative, buffers, &steps);
+                             }
+                           }));
+    iterative_steps = steps;
+  }
   std::size_t dense_found = 0;
   std::size_t both_found = 0;
   for (const auto& p : viewpoints) {
-    const auto dense = as_set(caster.cast(p, CastMode::kDense));
-    const auto iterative = as_set(caster.cast(p, CastMode::kIterative));
+    const auto dense = as_set(caster.cast(p, CastMode::kDense, buffers));
+    const auto iterative = as_set(caster.cast(p, CastMode::kIterative, buffers));
     dense_found += dense.size();
     for (const auto& v : dense) both_found += iterative.contains(v);
   }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
 #include <set>
 
 #include "map/tsdf_integrator.h"
@@ -22,6 +24,12 @@ std::set<std::tuple<int, int, int>> as_set(const std::vector<VisibleVoxel>& visi
   for (const auto& v : visible) out.emplace(v.index.x(), v.index.y(), v.index.z());
   if (total) *total = visible.size();
   return out;
+}
+
+std::vector<VisibleVoxel> cast(const VisibilityCaster& caster, const Eigen::Vector3d& viewpoint,
+                               CastMode mode, std::size_t* steps = nullptr) {
+  VisibilityCaster::Buffers buffers;
+  return caster.cast(viewpoint, mode, buffers, steps);
 }
 
 map::TsdfLayer room_map(int views) {
@@ -45,8 +53,9 @@ TEST(Visibility, IterativeCastingFindsWhatDenseCastingFinds) {
          {Eigen::Vector3d(0, 0, 1.5), Eigen::Vector3d(-3, 2, 1.0), Eigen::Vector3d(3, -3, 2.0)}) {
       std::size_t dense_steps = 0;
       std::size_t iterative_steps = 0;
-      const auto dense = as_set(caster.cast(viewpoint, CastMode::kDense, &dense_steps));
-      const auto iterative = as_set(caster.cast(viewpoint, CastMode::kIterative, &iterative_steps));
+      const auto dense = as_set(cast(caster, viewpoint, CastMode::kDense, &dense_steps));
+      const auto iterative =
+          as_set(cast(caster, viewpoint, CastMode::kIterative, &iterative_steps));
       std::size_t found = 0;
       for (const auto& voxel : dense) found += iterative.contains(voxel);
       EXPECT_GE(static_cast<double>(found) / dense.size(), 0.99)
@@ -63,7 +72,7 @@ TEST(Visibility, EachVoxelOnceAndRaysStopAtSurfaces) {
   const auto layer = room_map(12);
   const VisibilityCaster caster(layer, ViewConfig{});
   std::size_t total = 0;
-  const auto unique = as_set(caster.cast({0, 0, 1.5}, CastMode::kIterative), &total);
+  const auto unique = as_set(cast(caster, {0, 0, 1.5}, CastMode::kIterative), &total);
   EXPECT_EQ(unique.size(), total) << "no voxel counted twice";
 
   // A wall observed head-on: no ray gets past its first occupied voxel
@@ -77,7 +86,7 @@ TEST(Visibility, EachVoxelOnceAndRaysStopAtSurfaces) {
   view.target_min = {-10, -1, -1};
   view.target_max = {10, 1, 1};
   for (const auto& [x, y, z] :
-       as_set(VisibilityCaster(wall, view).cast({0, 0, 0}, CastMode::kIterative))) {
+       as_set(cast(VisibilityCaster(wall, view), {0, 0, 0}, CastMode::kIterative))) {
     EXPECT_LT(wall.grid().centre_of({x, y, z}).x(), 2.0) << x << " " << y << " " << z;
   }
 }
@@ -86,7 +95,7 @@ TEST(Visibility, EachVoxelCarriesTheYawSectionOfItsAzimuth) {
   const auto layer = room_map(12);
   const ViewConfig view;
   const Eigen::Vector3d viewpoint(0.3, -0.2, 1.5);
-  const auto visible = VisibilityCaster(layer, view).cast(viewpoint, CastMode::kIterative);
+  const auto visible = cast(VisibilityCaster(layer, view), viewpoint, CastMode::kIterative);
   ASSERT_FALSE(visible.empty());
   std::vector<int> per_section(view.yaw_sections, 0);
   for (const auto& v : visible) {
@@ -109,7 +118,7 @@ TEST(Visibility, OnlyTheTargetRegionCounts) {
   ViewConfig view;
   view.target_min = {0, -10, -10};
   view.target_max = {10, 10, 10};
-  const auto visible = VisibilityCaster(empty, view).cast({-0.05, 0, 0}, CastMode::kIterative);
+  const auto visible = cast(VisibilityCaster(empty, view), {-0.05, 0, 0}, CastMode::kIterative);
   EXPECT_FALSE(visible.empty());
   for (const auto& v : visible) EXPECT_GE(v.index.x(), 0);
 }
@@ -123,11 +132,17 @@ TEST(Gains, UnknownVolumeCountsHandCountedVoxels) {
   view.target_min = {1.0, -0.5, -0.5};
   view.target_max = {2.0, 0.5, 0.5};
   const UnknownVolumeGain gain;
-  const ViewpointEvaluator evaluator(empty, gain, view, 90.0 * 3.14159265 / 180.0);
-  const auto best = evaluator.evaluate({0.05, 0.05, 0.05}, 0.0);
+  const double fov = 90.0 * 3.14159265 / 180.0;
+  ViewpointEvaluator dense(empty, gain, view, fov, CastMode::kDense);
+  ViewpointEvaluator iterative(empty, gain, view, fov, CastMode::kIterative);
+  const auto all = dense.evaluate({0.05, 0.05, 0.05}, 0.0);
+  const auto most = iterative.evaluate({0.05, 0.05, 0.05}, 0.0);
   // Voxel centres with x in [1.05, 1.95] and y, z in [-0.45, 0.45]: 10^3.
-  EXPECT_DOUBLE_EQ(best.gain, 1000.0);
-  EXPECT_LT(std::abs(best.yaw), 0.8) << "faces the target at +x";
+  EXPECT_DOUBLE_EQ(all.gain, 1000.0);
+  EXPECT_GE(most.gain, 990.0);
+  EXPECT_LE(most.gain, 1000.0) << "no voxel counted twice";
+  EXPECT_LT(std::abs(all.yaw), 0.8) << "faces the target at +x";
+  EXPECT_LT(std::abs(most.yaw), 0.8);
 }
 
 TEST(Gains, WithNothingToGainTheCameraLooksTheWayItIsAsked) {
@@ -136,7 +151,7 @@ TEST(Gains, WithNothingToGainTheCameraLooksTheWayItIsAsked) {
   view.target_min = {50, 50, 50};
   view.target_max = {51, 51, 51};
   const UnknownVolumeGain gain;
-  const ViewpointEvaluator evaluator(empty, gain, view, 90.0 * 3.14159265 / 180.0);
+  ViewpointEvaluator evaluator(empty, gain, view, 90.0 * 3.14159265 / 180.0);
   for (const double preferred : {-2.9, -1.0, 0.3, 2.0, 3.1}) {
     const auto best = evaluator.evaluate({0, 0, 0}, preferred);
     EXPECT_EQ(best.gain, 0.0);
@@ -156,7 +171,7 @@ TEST(Gains, BestYawFacesTheUnknownSide) {
         scene.render(testing::test_camera(), testing::look_at({0, 0, 0}, forward)), layer);
   }
   const UnknownVolumeGain gain;
-  const ViewpointEvaluator evaluator(layer, gain, ViewConfig{}, 1.5707963);
+  ViewpointEvaluator evaluator(layer, gain, ViewConfig{}, 1.5707963);
   const auto best = evaluator.evaluate({0, 0, 0}, 0.0);
   EXPECT_LT(std::abs(best.yaw), 1.0) << "yaw " << best.yaw;
   EXPECT_GT(best.gain, 0.0);
