@@ -112,13 +112,13 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
   elevation_steps_ = static_cast<int>(std::ceil(config.vertical_fov_rad / spacing)) + 1;
   const double elevation_spacing =
       elevation_steps_ > 1 ? config.vertical_fov_rad / (elevation_steps_ - 1) : 0.0;
-  rays_.reserve(static_cast<std::size_t>(azimuth_steps_) * elevation_steps_);
+  directions_.reserve(static_cast<std::size_t>(azimuth_steps_) * elevation_steps_);
   for (int e = 0; e < elevation_steps_; ++e) {
     const double elevation = -config.vertical_fov_rad / 2.0 + e * elevation_spacing;
     for (int a = 0; a < azimuth_steps_; ++a) {
       const double azimuth = 2.0 * std::numbers::pi * a / azimuth_steps_;
-      rays_.push_back({std::cos(elevation) * std::cos(azimuth),
-                       std::cos(elevation) * std::sin(azimuth), std::sin(elevation)});
+      directions_.push_back({std::cos(elevation) * std::cos(azimuth),
+                             std::cos(elevation) * std::sin(azimuth), std::sin(elevation)});
     }
   }
   schedule_ = iterative_schedule(levels);
@@ -133,7 +133,9 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
 // second half completes the square grid of side 2^m, from where the turned
 // grid has spread one voxel apart, sqrt(2) times further out. The first and
 // last rows (the field of view's edges) refine along their row only, with
-// the first half.
+// the first half. One voxel, not f_sub voxels as in the paper: with f_sub = 3
+// that thinned near space like far space and explored the maze markedly
+// slower.
 std::vector<VisibilityCaster::ScheduledRay> VisibilityCaster::iterative_schedule(int levels) const {
   const int top = elevation_steps_ - 1;
   const auto level_of_azimuth = [&](int a) {
@@ -217,9 +219,6 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector
       inside = inside && !below && !above;
     }
     const map::VoxelSample sample = cursor.sample(current);
-    int axis = 0;
-    if (t_max.y() < t_max[axis]) axis = 1;
-    if (t_max.z() < t_max[axis]) axis = 2;
     if (inside && visited.first_visit(current)) {
       const Eigen::Vector3d offset = tsdf_.grid().centre_of(current) - origin;
       const int section =
@@ -228,6 +227,9 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector
       found.push_back({current, sample, static_cast<float>(offset.norm()), section});
     }
     if (sample.state == map::VoxelState::kOccupied) return t;
+    int axis = 0;
+    if (t_max.y() < t_max[axis]) axis = 1;
+    if (t_max.z() < t_max[axis]) axis = 2;
     t = t_max[axis];
     t_max[axis] += t_delta[axis];
     current[axis] += step[axis];
@@ -246,13 +248,13 @@ const std::vector<VisibleVoxel>& VisibilityCaster::cast(const Eigen::Vector3d& v
   std::size_t ignored_steps = 0;
   if (voxel_steps == nullptr) voxel_steps = &ignored_steps;
   if (mode == CastMode::kDense) {
-    for (const auto& direction : rays_) {
+    for (const auto& direction : directions_) {
       walk(viewpoint, direction, 0.0, visited, found, voxel_steps);
     }
     return found;
   }
   std::vector<double>& blocked = buffers.blocked;
-  blocked.assign(rays_.size(), config_.range_m);
+  blocked.assign(directions_.size(), config_.range_m);
   for (const auto& scheduled : schedule_) {
     double start = scheduled.start_m;
     if (scheduled.neighbours[0] >= 0) {
@@ -273,7 +275,7 @@ const std::vector<VisibleVoxel>& VisibilityCaster::cast(const Eigen::Vector3d& v
       start = std::max(0.0, std::min(start, first_blocked - tsdf_.grid().voxel_size()));
     }
     blocked[scheduled.ray] =
-        walk(viewpoint, rays_[scheduled.ray], start, visited, found, voxel_steps);
+        walk(viewpoint, directions_[scheduled.ray], start, visited, found, voxel_steps);
   }
   return found;
 }

@@ -86,7 +86,7 @@ class VisibilityCaster {
   int azimuth_steps_;
   int elevation_steps_;
   // Unit directions, elevation-major.
-  std::vector<Eigen::Vector3d> rays_;
+  std::vector<Eigen::Vector3d> directions_;
   std::vector<ScheduledRay> schedule_;
 };
 
