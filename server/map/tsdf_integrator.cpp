@@ -274,7 +274,8 @@ class BlockUpdater {
     } else if (observation->sdf >= voxel_size_ && old_evidence > 0) {
       new_evidence = old_evidence - 1;
     }
-    block.set_evidence(i, new_evidence);
+    // Stored only when it moved: with evidence off the array is never touched.
+    if (new_evidence != old_evidence) block.set_evidence(i, new_evidence);
     ++work.voxels_updated;
     // The distance field listens: its obstacles are what changes.
     if (classifier_.obstacle(old_distance, old_weight, old_evidence) !=
