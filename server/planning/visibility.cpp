@@ -112,13 +112,29 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
   elevation_steps_ = static_cast<int>(std::ceil(config.vertical_fov_rad / spacing)) + 1;
   const double elevation_spacing =
       elevation_steps_ > 1 ? config.vertical_fov_rad / (elevation_steps_ - 1) : 0.0;
-  directions_.reserve(static_cast<std::size_t>(azimuth_steps_) * elevation_steps_);
+  const std::size_t rays = static_cast<std::size_t>(azimuth_steps_) * elevation_steps_;
+  directions_.reserve(rays);
+  sections_.reserve(rays);
+  const double section_width = 2.0 * std::numbers::pi / config.yaw_sections;
+  // A voxel the ray enters lies within half a voxel diagonal of the ray
+  // horizontally; the margin covers rounding and pseudo_azimuth's error.
+  const double lateral_reach = std::numbers::sqrt2 / 2.0 * tsdf.grid().voxel_size();
+  constexpr double kAngleMargin = 1e-4;
   for (int e = 0; e < elevation_steps_; ++e) {
     const double elevation = -config.vertical_fov_rad / 2.0 + e * elevation_spacing;
     for (int a = 0; a < azimuth_steps_; ++a) {
       const double azimuth = 2.0 * std::numbers::pi * a / azimuth_steps_;
       directions_.push_back({std::cos(elevation) * std::cos(azimuth),
                              std::cos(elevation) * std::sin(azimuth), std::sin(elevation)});
+      const int section =
+          std::min(config.yaw_sections - 1, static_cast<int>(azimuth / section_width));
+      const double to_edge =
+          std::min(azimuth - section * section_width, (section + 1) * section_width - azimuth) -
+          kAngleMargin;
+      const double horizontal = std::cos(elevation) * std::sin(std::min(to_edge, 1.5));
+      sections_.push_back({section, to_edge > 0.0 && horizontal > 0.0
+                                        ? lateral_reach / horizontal
+                                        : std::numeric_limits<double>::infinity()});
     }
   }
   schedule_ = iterative_schedule(levels);
@@ -188,10 +204,12 @@ std::vector<VisibilityCaster::ScheduledRay> VisibilityCaster::iterative_schedule
   return schedule;
 }
 
-double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
-                              double start_m, Visited& visited, std::vector<VisibleVoxel>& found,
+double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray, double start_m,
+                              Visited& visited, std::vector<VisibleVoxel>& found,
                               std::size_t* voxel_steps) const {
   // Amanatides-Woo traversal from the start point to the range.
+  const Eigen::Vector3d& direction = directions_[ray];
+  const RaySection& ray_section = sections_[ray];
   const double voxel = tsdf_.grid().voxel_size();
   const Eigen::Vector3d start = origin + direction * start_m;
   map::VoxelIndex current = tsdf_.grid().voxel_of(start);
@@ -221,9 +239,11 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, const Eigen::Vector
     const map::VoxelSample sample = cursor.sample(current);
     if (inside && visited.first_visit(current)) {
       const Eigen::Vector3d offset = tsdf_.grid().centre_of(current) - origin;
-      const int section =
-          std::min(config_.yaw_sections - 1,
-                   static_cast<int>(pseudo_azimuth(offset.x(), offset.y()) * config_.yaw_sections));
+      const int section = t >= ray_section.whole_from_m
+                              ? ray_section.section
+                              : std::min(config_.yaw_sections - 1,
+                                         static_cast<int>(pseudo_azimuth(offset.x(), offset.y()) *
+                                                          config_.yaw_sections));
       found.push_back({current, sample, static_cast<float>(offset.norm()), section});
     }
     if (sample.state == map::VoxelState::kOccupied) return t;
@@ -248,8 +268,8 @@ const std::vector<VisibleVoxel>& VisibilityCaster::cast(const Eigen::Vector3d& v
   std::size_t ignored_steps = 0;
   if (voxel_steps == nullptr) voxel_steps = &ignored_steps;
   if (mode == CastMode::kDense) {
-    for (const auto& direction : directions_) {
-      walk(viewpoint, direction, 0.0, visited, found, voxel_steps);
+    for (int ray = 0; ray < ray_count(); ++ray) {
+      walk(viewpoint, ray, 0.0, visited, found, voxel_steps);
     }
     return found;
   }
@@ -274,8 +294,7 @@ const std::vector<VisibleVoxel>& VisibilityCaster::cast(const Eigen::Vector3d& v
       // start: begin just before it so as not to look through it.
       start = std::max(0.0, std::min(start, first_blocked - tsdf_.grid().voxel_size()));
     }
-    blocked[scheduled.ray] =
-        walk(viewpoint, directions_[scheduled.ray], start, visited, found, voxel_steps);
+    blocked[scheduled.ray] = walk(viewpoint, scheduled.ray, start, visited, found, voxel_steps);
   }
   return found;
 }

@@ -75,8 +75,8 @@ class VisibilityCaster {
   // Walks one ray from `start_m` to the range; returns the distance at which
   // it was blocked (or the range).
   class Visited;
-  double walk(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double start_m,
-              Visited& visited, std::vector<VisibleVoxel>& found, std::size_t* voxel_steps) const;
+  double walk(const Eigen::Vector3d& origin, int ray, double start_m, Visited& visited,
+              std::vector<VisibleVoxel>& found, std::size_t* voxel_steps) const;
   std::vector<ScheduledRay> iterative_schedule(int levels) const;
 
   const map::TsdfLayer& tsdf_;
@@ -88,6 +88,14 @@ class VisibilityCaster {
   // Unit directions, elevation-major.
   std::vector<Eigen::Vector3d> directions_;
   std::vector<ScheduledRay> schedule_;
+  // The yaw section of each ray's azimuth, and the distance from which every
+  // voxel the ray enters has its centre in that section too, so that the
+  // centre's azimuth need not be computed.
+  struct RaySection {
+    int section;
+    double whole_from_m;
+  };
+  std::vector<RaySection> sections_;
 };
 
 }  // namespace ipp::planning

@@ -93,24 +93,33 @@ TEST(Visibility, EachVoxelOnceAndRaysStopAtSurfaces) {
 
 TEST(Visibility, EachVoxelCarriesTheYawSectionOfItsAzimuth) {
   const auto layer = room_map(12);
-  const ViewConfig view;
-  const Eigen::Vector3d viewpoint(0.3, -0.2, 1.5);
-  const auto visible = cast(VisibilityCaster(layer, view), viewpoint, CastMode::kIterative);
-  ASSERT_FALSE(visible.empty());
-  std::vector<int> per_section(view.yaw_sections, 0);
-  for (const auto& v : visible) {
-    const Eigen::Vector3d offset = layer.grid().centre_of(v.index) - viewpoint;
-    double azimuth = std::atan2(offset.y(), offset.x());
-    if (azimuth < 0) azimuth += 2.0 * 3.14159265358979;
-    const double width = 2.0 * 3.14159265358979 / view.yaw_sections;
-    // Within 1e-4 rad of a border either side is right.
-    const int low = static_cast<int>((azimuth - 1e-4) / width);
-    const int high = static_cast<int>((azimuth + 1e-4) / width) % view.yaw_sections;
-    EXPECT_TRUE(v.section == low || v.section == high) << v.section << " at " << azimuth;
-    EXPECT_NEAR(v.distance_m, offset.norm(), 1e-4);
-    ++per_section[v.section];
+  // Both modes and densities: far voxels take their ray's section, near
+  // ones that of their own centre.
+  for (const double subsampling : {1.0, 3.0}) {
+    ViewConfig view;
+    view.subsampling = subsampling;
+    const VisibilityCaster caster(layer, view);
+    for (const CastMode mode : {CastMode::kDense, CastMode::kIterative}) {
+      const Eigen::Vector3d viewpoint(0.3, -0.2, 1.5);
+      const auto visible = cast(caster, viewpoint, mode);
+      ASSERT_FALSE(visible.empty());
+      std::vector<int> per_section(view.yaw_sections, 0);
+      for (const auto& v : visible) {
+        const Eigen::Vector3d offset = layer.grid().centre_of(v.index) - viewpoint;
+        double azimuth = std::atan2(offset.y(), offset.x());
+        if (azimuth < 0) azimuth += 2.0 * 3.14159265358979;
+        const double width = 2.0 * 3.14159265358979 / view.yaw_sections;
+        // Within 1e-4 rad of a border either side is right.
+        const int low = static_cast<int>((azimuth - 1e-4) / width);
+        const int high = static_cast<int>((azimuth + 1e-4) / width) % view.yaw_sections;
+        ASSERT_TRUE(v.section == low || v.section == high)
+            << v.section << " at " << azimuth << ", f_sub " << subsampling;
+        EXPECT_NEAR(v.distance_m, offset.norm(), 1e-4);
+        ++per_section[v.section];
+      }
+      for (int s = 0; s < view.yaw_sections; ++s) EXPECT_GT(per_section[s], 0) << "section " << s;
+    }
   }
-  for (int s = 0; s < view.yaw_sections; ++s) EXPECT_GT(per_section[s], 0) << "section " << s;
 }
 
 TEST(Visibility, OnlyTheTargetRegionCounts) {
