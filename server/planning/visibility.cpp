@@ -112,29 +112,34 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
   elevation_steps_ = static_cast<int>(std::ceil(config.vertical_fov_rad / spacing)) + 1;
   const double elevation_spacing =
       elevation_steps_ > 1 ? config.vertical_fov_rad / (elevation_steps_ - 1) : 0.0;
-  const std::size_t rays = static_cast<std::size_t>(azimuth_steps_) * elevation_steps_;
-  directions_.reserve(rays);
-  sections_.reserve(rays);
+  rays_.reserve(static_cast<std::size_t>(azimuth_steps_) * elevation_steps_);
+  const double voxel = tsdf.grid().voxel_size();
   const double section_width = 2.0 * std::numbers::pi / config.yaw_sections;
   // A voxel the ray enters lies within half a voxel diagonal of the ray
   // horizontally; the margin covers rounding and pseudo_azimuth's error.
-  const double lateral_reach = std::numbers::sqrt2 / 2.0 * tsdf.grid().voxel_size();
+  const double lateral_reach = std::numbers::sqrt2 / 2.0 * voxel;
   constexpr double kAngleMargin = 1e-4;
   for (int e = 0; e < elevation_steps_; ++e) {
     const double elevation = -config.vertical_fov_rad / 2.0 + e * elevation_spacing;
     for (int a = 0; a < azimuth_steps_; ++a) {
       const double azimuth = 2.0 * std::numbers::pi * a / azimuth_steps_;
-      directions_.push_back({std::cos(elevation) * std::cos(azimuth),
-                             std::cos(elevation) * std::sin(azimuth), std::sin(elevation)});
-      const int section =
-          std::min(config.yaw_sections - 1, static_cast<int>(azimuth / section_width));
-      const double to_edge =
-          std::min(azimuth - section * section_width, (section + 1) * section_width - azimuth) -
-          kAngleMargin;
+      Ray ray;
+      ray.direction = {std::cos(elevation) * std::cos(azimuth),
+                       std::cos(elevation) * std::sin(azimuth), std::sin(elevation)};
+      for (int axis = 0; axis < 3; ++axis) {
+        const double d = ray.direction[axis];
+        ray.step[axis] = d > 0 ? 1 : (d < 0 ? -1 : 0);
+        ray.t_delta[axis] = d != 0 ? voxel / std::abs(d) : std::numeric_limits<double>::infinity();
+      }
+      ray.section = std::min(config.yaw_sections - 1, static_cast<int>(azimuth / section_width));
+      const double to_edge = std::min(azimuth - ray.section * section_width,
+                                      (ray.section + 1) * section_width - azimuth) -
+                             kAngleMargin;
       const double horizontal = std::cos(elevation) * std::sin(std::min(to_edge, 1.5));
-      sections_.push_back({section, to_edge > 0.0 && horizontal > 0.0
-                                        ? lateral_reach / horizontal
-                                        : std::numeric_limits<double>::infinity()});
+      ray.whole_section_from_m = to_edge > 0.0 && horizontal > 0.0
+                                     ? lateral_reach / horizontal
+                                     : std::numeric_limits<double>::infinity();
+      rays_.push_back(ray);
     }
   }
   schedule_ = iterative_schedule(levels);
@@ -204,25 +209,20 @@ std::vector<VisibilityCaster::ScheduledRay> VisibilityCaster::iterative_schedule
   return schedule;
 }
 
-double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray, double start_m,
+double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray_index, double start_m,
                               Visited& visited, std::vector<VisibleVoxel>& found,
                               std::size_t* voxel_steps) const {
   // Amanatides-Woo traversal from the start point to the range.
-  const Eigen::Vector3d& direction = directions_[ray];
-  const RaySection& ray_section = sections_[ray];
+  const Ray& ray = rays_[ray_index];
   const double voxel = tsdf_.grid().voxel_size();
-  const Eigen::Vector3d start = origin + direction * start_m;
+  const Eigen::Vector3d start = origin + ray.direction * start_m;
   map::VoxelIndex current = tsdf_.grid().voxel_of(start);
-  Eigen::Vector3i step;
   Eigen::Vector3d t_max;
-  Eigen::Vector3d t_delta;
   for (int axis = 0; axis < 3; ++axis) {
-    const double d = direction[axis];
-    step[axis] = d > 0 ? 1 : (d < 0 ? -1 : 0);
+    const double d = ray.direction[axis];
     const double boundary = (current[axis] + (d > 0 ? 1 : 0)) * voxel;
     t_max[axis] =
         d != 0 ? start_m + (boundary - start[axis]) / d : std::numeric_limits<double>::infinity();
-    t_delta[axis] = d != 0 ? voxel / std::abs(d) : std::numeric_limits<double>::infinity();
   }
   BlockCursor cursor(tsdf_);
   double t = start_m;
@@ -233,14 +233,14 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray, double sta
       const bool below = current[axis] < target_first_[axis];
       const bool above = current[axis] > target_last_[axis];
       // Outside the box and moving away from it: the ray cannot come back.
-      if ((below && step[axis] <= 0) || (above && step[axis] >= 0)) return t;
+      if ((below && ray.step[axis] <= 0) || (above && ray.step[axis] >= 0)) return t;
       inside = inside && !below && !above;
     }
     const map::VoxelSample sample = cursor.sample(current);
     if (inside && visited.first_visit(current)) {
       const Eigen::Vector3d offset = tsdf_.grid().centre_of(current) - origin;
-      const int section = t >= ray_section.whole_from_m
-                              ? ray_section.section
+      const int section = t >= ray.whole_section_from_m
+                              ? ray.section
                               : std::min(config_.yaw_sections - 1,
                                          static_cast<int>(pseudo_azimuth(offset.x(), offset.y()) *
                                                           config_.yaw_sections));
@@ -251,8 +251,8 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray, double sta
     if (t_max.y() < t_max[axis]) axis = 1;
     if (t_max.z() < t_max[axis]) axis = 2;
     t = t_max[axis];
-    t_max[axis] += t_delta[axis];
-    current[axis] += step[axis];
+    t_max[axis] += ray.t_delta[axis];
+    current[axis] += ray.step[axis];
   }
   return config_.range_m;
 }
@@ -274,7 +274,7 @@ const std::vector<VisibleVoxel>& VisibilityCaster::cast(const Eigen::Vector3d& v
     return found;
   }
   std::vector<double>& blocked = buffers.blocked;
-  blocked.assign(directions_.size(), config_.range_m);
+  blocked.assign(rays_.size(), config_.range_m);
   for (const auto& scheduled : schedule_) {
     double start = scheduled.start_m;
     if (scheduled.neighbours[0] >= 0) {

@@ -72,10 +72,10 @@ class VisibilityCaster {
     std::array<int, 4> neighbours;
   };
 
+  class Visited;
   // Walks one ray from `start_m` to the range; returns the distance at which
   // it was blocked (or the range).
-  class Visited;
-  double walk(const Eigen::Vector3d& origin, int ray, double start_m, Visited& visited,
+  double walk(const Eigen::Vector3d& origin, int ray_index, double start_m, Visited& visited,
               std::vector<VisibleVoxel>& found, std::size_t* voxel_steps) const;
   std::vector<ScheduledRay> iterative_schedule(int levels) const;
 
@@ -85,17 +85,20 @@ class VisibilityCaster {
   map::VoxelIndex target_last_;
   int azimuth_steps_;
   int elevation_steps_;
-  // Unit directions, elevation-major.
-  std::vector<Eigen::Vector3d> directions_;
-  std::vector<ScheduledRay> schedule_;
-  // The yaw section of each ray's azimuth, and the distance from which every
-  // voxel the ray enters has its centre in that section too, so that the
-  // centre's azimuth need not be computed.
-  struct RaySection {
+  // What a ray's walk needs that does not depend on the viewpoint.
+  struct Ray {
+    Eigen::Vector3d direction;  // unit
+    Eigen::Vector3d t_delta;    // ray length per voxel along each axis
+    Eigen::Vector3i step;       // voxel index step along each axis
+    // The yaw section of the ray's azimuth, and the distance from which
+    // every voxel the ray enters has its centre in that section too, so that
+    // the centre's azimuth need not be computed.
     int section;
-    double whole_from_m;
+    double whole_section_from_m;
   };
-  std::vector<RaySection> sections_;
+  // Elevation-major.
+  std::vector<Ray> rays_;
+  std::vector<ScheduledRay> schedule_;
 };
 
 }  // namespace ipp::planning
