@@ -192,6 +192,7 @@ bool Planner::expand_once() {
   const NodeId id = tree_.add(parent, pose, view.gain, cost);
   include_in_extent(end);
   TreeNode& node = tree_.node(id);
+  node.gain_update = updates_;
   const auto path = values_.extend(tree_.node(parent), view.gain, cost);
   node.gain_sum = path.gain_sum;
   node.cost_sum = path.cost_sum;
@@ -292,15 +293,55 @@ bool Planner::refresh_one_gain() {
     const NodeId id = stale_.back();
     stale_.pop_back();
     if (!tree_.contains(id)) continue;
-    TreeNode& n = tree_.node(id);
-    n.gain_stale = false;
-    const ViewpointGain view = evaluator_.evaluate(n.pose.position, n.pose.yaw);
-    n.gain = view.gain;
-    n.pose.yaw = view.yaw;
+    evaluate_again(tree_.node(id));
     ++counters_["gain_refreshes"];
     return true;
   }
   return false;
+}
+
+void Planner::evaluate_again(TreeNode& node) {
+  const ViewpointGain view = evaluator_.evaluate(node.pose.position, node.pose.yaw);
+  node.gain = view.gain;
+  node.pose.yaw = view.yaw;
+  node.gain_stale = false;
+  node.gain_update = updates_;
+}
+
+NodeId Planner::best_scoring_node() const {
+  NodeId best = tree_.root();
+  // Down the children holding the best value to the node whose own score it is.
+  for (;;) {
+    const TreeNode& n = tree_.node(best);
+    if (best != tree_.root() && n.score >= n.value) return best;
+    NodeId next = kNoNode;
+    for (const NodeId child : n.children) {
+      if (next == kNoNode || tree_.node(child).value > tree_.node(next).value) next = child;
+    }
+    if (next == kNoNode) return best == tree_.root() ? kNoNode : best;
+    best = next;
+  }
+}
+
+void Planner::recheck_best_path() {
+  // Gains only fall as the map fills in, so an old gain is an upper bound:
+  // the best path is trusted once every gain on it is of the latest map.
+  uint32_t left = config_.best_path_rechecks;
+  while (left > 0) {
+    const NodeId best = best_scoring_node();
+    if (best == kNoNode) return;
+    bool rechecked = false;
+    for (NodeId id = best; id != tree_.root() && left > 0; id = tree_.node(id).parent) {
+      TreeNode& n = tree_.node(id);
+      if (n.gain_update == updates_) continue;
+      evaluate_again(n);
+      ++counters_["best_path_rechecks"];
+      --left;
+      rechecked = true;
+    }
+    if (!rechecked) return;
+    values_.update(tree_);
+  }
 }
 
 bool Planner::work_once(WorkShare& share) {
@@ -378,6 +419,7 @@ void Planner::remove_infeasible(NodeId id) {
 
 void Planner::update() {
   if (tree_.empty()) return;
+  ++updates_;
   const auto start = Clock::now();
   {
     map::ScopedStageTimer timer(timings_, "gain_marking");
@@ -428,6 +470,7 @@ Segment Planner::next() {
   Segment segment;
   if (tree_.empty()) return segment;
   values_.update(tree_);
+  recheck_best_path();
   const TreeNode& root = tree_.node(tree_.root());
   NodeId best = kNoNode;
   for (const NodeId child : root.children) {

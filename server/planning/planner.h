@@ -91,6 +91,12 @@ class Planner {
   bool expand_once();
   // Refreshes the stale gain nearest the vehicle; false when none is left.
   bool refresh_one_gain();
+  void evaluate_again(TreeNode& node);
+  // The node whose path score is the tree's best (kNoNode in a bare root).
+  NodeId best_scoring_node() const;
+  // Computes gains on the best path again (best_path_rechecks) until every
+  // gain on it was computed since the latest update().
+  void recheck_best_path();
   // Units of work and refreshes among them, within one budget.
   struct WorkShare {
     int units = 0;
@@ -140,6 +146,7 @@ class Planner {
   PlanningTree tree_;
   std::vector<Pose4> flown_;   // poses the vehicle left, for back-tracking
   std::vector<NodeId> stale_;  // farthest first, so the nearest pops first
+  uint64_t updates_ = 0;       // of the map, each through update()
   Eigen::Vector3d tree_min_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d tree_max_ = Eigen::Vector3d::Zero();
   std::map<std::string, uint64_t> counters_;

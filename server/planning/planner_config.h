@@ -44,6 +44,11 @@ struct PlannerConfig {
   double refresh_share = 1.0;
   double global_sampling_margin_m = 0.0;
   bool rescue_orphans = false;
+  // Before a branch is chosen, gains on the path to the best node that were
+  // computed before the latest map update are computed again, at most this
+  // many per segment (0: never): update() refreshes gains only within
+  // update_radius_m of the vehicle.
+  uint32_t best_path_rechecks = 0;
 };
 
 }  // namespace ipp::planning

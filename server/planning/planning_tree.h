@@ -27,6 +27,8 @@ struct TreeNode {
   double value = 0.0;
   // The map changed near it since its gain was computed.
   bool gain_stale = false;
+  // How many map updates the planner had taken in when it computed the gain.
+  uint64_t gain_update = 0;
   bool alive = false;
 };
 

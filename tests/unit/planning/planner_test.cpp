@@ -49,6 +49,16 @@ class ClosedLoop {
     return segment;
   }
 
+  // A frame from `position` in each of four directions.
+  void look_around_from(const Eigen::Vector3d& position) {
+    for (int k = 0; k < 4; ++k) {
+      const double yaw = k * std::numbers::pi / 2.0;
+      map_.integrate(scene_.render(
+          testing::test_camera(160, 120),
+          testing::look_at(position, position + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0))));
+    }
+  }
+
   std::size_t observed_voxels() const {
     std::size_t count = 0;
     for (const auto& index : map_.tsdf().block_indices()) {
@@ -257,6 +267,54 @@ TEST(Planner, RefreshingStaleGainsTakesAtMostItsShareOfABudget) {
     EXPECT_EQ(static_cast<uint64_t>(added), 20 - refreshes) << "the rest grew the tree";
     EXPECT_EQ(planner.stale_gains(), stale - refreshes);
   }
+}
+
+// A full tree whose best branch is then seen from its nodes: gains away
+// from the vehicle are not refreshed, so the branch's stay stale. Returns
+// the segment next() hands out with `rechecks` (and, when `refresh_all`,
+// after every gain in the tree was computed again).
+Segment segment_after_a_stale_branch(uint32_t rechecks, bool refresh_all,
+                                     uint64_t* rechecked = nullptr) {
+  PlannerConfig config = small_vehicle();
+  config.max_tree_nodes = 60;
+  config.update_radius_m = refresh_all ? 100.0 : 0.0;
+  config.best_path_rechecks = rechecks;
+  ClosedLoop loop(config);
+  Planner& planner = loop.planner();
+  planner.expand(200);
+  const PlanningTree& tree = planner.tree();
+  EXPECT_EQ(tree.size(), 60u);
+  const NodeId root = tree.root();
+  NodeId branch = kNoNode;
+  for (const NodeId child : tree.node(root).children) {
+    if (branch == kNoNode || tree.node(child).value > tree.node(branch).value) branch = child;
+  }
+  for (const NodeId id : tree.breadth_first()) {
+    NodeId above = id;
+    while (above != root && above != branch) above = tree.node(above).parent;
+    if (above == branch && id % 3 == 0) loop.look_around_from(tree.node(id).pose.position);
+  }
+  planner.update();
+  planner.expand(refresh_all ? 1000 : 0);  // a full tree: refreshes only
+  const Segment segment = planner.next();
+  if (rechecked) {
+    const auto it = planner.counters().find("best_path_rechecks");
+    *rechecked = it == planner.counters().end() ? 0 : it->second;
+  }
+  return segment;
+}
+
+TEST(Planner, RecheckingTheBestPathChoosesByTheGainsOfTheLatestMap) {
+  const Segment fresh = segment_after_a_stale_branch(0, true);
+  const Segment stale = segment_after_a_stale_branch(0, false);
+  EXPECT_GT(stale.value, 10.0 * fresh.value) << "old gains promise what is seen already";
+  uint64_t rechecked = 0;
+  const Segment rechecking = segment_after_a_stale_branch(1000, false, &rechecked);
+  EXPECT_EQ(rechecking.node, fresh.node);
+  EXPECT_NEAR(rechecking.value, fresh.value, 1e-9 * fresh.value);
+  EXPECT_GT(rechecked, 0u);
+  segment_after_a_stale_branch(5, false, &rechecked);
+  EXPECT_EQ(rechecked, 5u) << "at most best_path_rechecks gains per segment";
 }
 
 // A tree grown in cleared space, into which an obstacle can appear.
