@@ -115,8 +115,10 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
   rays_.reserve(static_cast<std::size_t>(azimuth_steps_) * elevation_steps_);
   const double voxel = tsdf.grid().voxel_size();
   const double section_width = 2.0 * std::numbers::pi / config.yaw_sections;
-  // A voxel the ray enters lies within half a voxel diagonal of the ray
-  // horizontally; the margin covers rounding and pseudo_azimuth's error.
+  // The centre of a voxel the ray enters lies within half a voxel's
+  // horizontal diagonal of the entry point, seen from the viewpoint at an
+  // angle below asin(reach / horizontal distance); the margin covers
+  // rounding and pseudo_azimuth's error.
   const double lateral_reach = std::numbers::sqrt2 / 2.0 * voxel;
   constexpr double kAngleMargin = 1e-4;
   for (int e = 0; e < elevation_steps_; ++e) {
@@ -135,7 +137,10 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
       const double to_edge = std::min(azimuth - ray.section * section_width,
                                       (ray.section + 1) * section_width - azimuth) -
                              kAngleMargin;
-      const double horizontal = std::cos(elevation) * std::sin(std::min(to_edge, 1.5));
+      // A margin of a quarter turn or more holds once the entry point is
+      // farther out horizontally than the reach.
+      const double horizontal =
+          std::cos(elevation) * std::sin(std::min(to_edge, std::numbers::pi / 2.0));
       ray.whole_section_from_m = to_edge > 0.0 && horizontal > 0.0
                                      ? lateral_reach / horizontal
                                      : std::numeric_limits<double>::infinity();

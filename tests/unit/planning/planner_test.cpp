@@ -20,7 +20,7 @@ class ClosedLoop {
  public:
   explicit ClosedLoop(PlannerConfig config, uint64_t seed = 1)
       : config_(config),
-        map_(map::MapConfig{},
+        map_(map::MapConfig{.octomap_enabled = false},
              {.max_distance_m = config.collision_radius_m + 0.5, .unknown_is_obstacle = true}),
         planner_(config, map_.tsdf(), map_.distance_field(), space(), seed) {
     map_.distance_field().add_clearing_sphere(pose_.position, config.clearing_radius_m);
@@ -269,7 +269,7 @@ TEST(Planner, RefreshingStaleGainsTakesAtMostItsShareOfABudget) {
   }
 }
 
-// A full tree whose best branch is then seen from its nodes: gains away
+// A full tree whose best branch is then seen from some of its nodes: gains away
 // from the vehicle are not refreshed, so the branch's stay stale. Returns
 // the segment next() hands out with `rechecks` (and, when `refresh_all`,
 // after every gain in the tree was computed again).
@@ -292,7 +292,7 @@ Segment segment_after_a_stale_branch(uint32_t rechecks, bool refresh_all,
   for (const NodeId id : tree.breadth_first()) {
     NodeId above = id;
     while (above != root && above != branch) above = tree.node(above).parent;
-    if (above == branch && id % 3 == 0) loop.look_around_from(tree.node(id).pose.position);
+    if (above == branch && id % 6 == 0) loop.look_around_from(tree.node(id).pose.position);
   }
   planner.update();
   planner.expand(refresh_all ? 1000 : 0);  // a full tree: refreshes only
