@@ -30,7 +30,7 @@ ViewpointGain ViewpointEvaluator::evaluate(const Eigen::Vector3d& position, doub
   std::vector<double> section_gain(sections_, 0.0);
   for (const auto& voxel : caster_.cast(position, mode_, buffers_)) {
     section_gain[voxel.section] +=
-        gain_.voxel_gain(tsdf_, voxel.index, voxel.sample, voxel.squared_distance_m2);
+        gain_.voxel_gain(tsdf_, voxel.index, voxel.sample, voxel.distance_m);
   }
   const double width = 2.0 * std::numbers::pi / sections_;
   ViewpointGain best{-1.0, 0.0};
