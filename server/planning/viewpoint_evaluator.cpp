@@ -24,25 +24,46 @@ ViewpointEvaluator::ViewpointEvaluator(const map::TsdfLayer& tsdf, const Gain& g
       sections_(view.yaw_sections),
       window_(std::clamp(static_cast<int>(std::lround(
                              horizontal_fov_rad / (2.0 * std::numbers::pi / view.yaw_sections))),
-                         1, view.yaw_sections)) {}
+                         1, view.yaw_sections)),
+      tan_half_vertical_fov_(std::tan(view.vertical_fov_rad / 2.0)) {
+  for (int first = 0; first < sections_; ++first) {
+    const double yaw = window_yaw(first);
+    forward_.emplace_back(std::cos(yaw), std::sin(yaw));
+  }
+}
+
+double ViewpointEvaluator::window_yaw(int first) const {
+  return yaw_difference(0.0, (first + window_ / 2.0) * 2.0 * std::numbers::pi / sections_);
+}
+
+std::vector<ViewpointGain> ViewpointEvaluator::gains_by_yaw(const Eigen::Vector3d& position) {
+  std::vector<ViewpointGain> windows(sections_);
+  for (int first = 0; first < sections_; ++first) windows[first].yaw = window_yaw(first);
+  const double voxel_size = tsdf_.grid().voxel_size();
+  for (const auto& voxel : caster_.cast(position, mode_, buffers_)) {
+    const double gain = gain_.voxel_gain(tsdf_, voxel.index, voxel.sample, voxel.distance_m);
+    if (gain == 0.0) continue;
+    const Eigen::Vector3d offset =
+        (voxel.index.cast<double>() + Eigen::Vector3d::Constant(0.5)) * voxel_size - position;
+    const double reach = std::abs(offset.z()) / tan_half_vertical_fov_;
+    // The windows holding the voxel's section, each with the voxel inside
+    // its image or not.
+    for (int k = 0; k < window_; ++k) {
+      const int first = (voxel.section - k + sections_) % sections_;
+      if (offset.head<2>().dot(forward_[first]) >= reach) windows[first].gain += gain;
+    }
+  }
+  return windows;
+}
 
 ViewpointGain ViewpointEvaluator::evaluate(const Eigen::Vector3d& position, double preferred_yaw) {
-  std::vector<double> section_gain(sections_, 0.0);
-  for (const auto& voxel : caster_.cast(position, mode_, buffers_)) {
-    section_gain[voxel.section] +=
-        gain_.voxel_gain(tsdf_, voxel.index, voxel.sample, voxel.distance_m);
-  }
-  const double width = 2.0 * std::numbers::pi / sections_;
   ViewpointGain best{-1.0, 0.0};
   double best_turn = 0.0;
-  for (int first = 0; first < sections_; ++first) {
-    double total = 0.0;
-    for (int k = 0; k < window_; ++k) total += section_gain[(first + k) % sections_];
-    const double yaw = yaw_difference(0.0, (first + window_ / 2.0) * width);
-    const double turn = std::abs(yaw_difference(preferred_yaw, yaw));
+  for (const ViewpointGain& window : gains_by_yaw(position)) {
+    const double turn = std::abs(yaw_difference(preferred_yaw, window.yaw));
     const double tie = kTieTolerance * std::max(1.0, std::abs(best.gain));
-    if (total > best.gain + tie || (total >= best.gain - tie && turn < best_turn)) {
-      best = {total, yaw};
+    if (window.gain > best.gain + tie || (window.gain >= best.gain - tie && turn < best_turn)) {
+      best = window;
       best_turn = turn;
     }
   }

@@ -154,6 +154,36 @@ TEST(Gains, UnknownVolumeCountsHandCountedVoxels) {
   EXPECT_LT(std::abs(most.yaw), 0.8);
 }
 
+TEST(Gains, AViewJustTakenLeavesNothingToGainAtItsYaw) {
+  // A closed 8 x 8 x 4 m room, so that every ray of the camera ends on a
+  // surface within range.
+  testing::AnalyticScene scene;
+  scene.add(testing::make_box({-4.5, -4.5, -1.0}, {4.5, 4.5, 0.0}));
+  scene.add(testing::make_box({-4.5, -4.5, 4.0}, {4.5, 4.5, 5.0}));
+  scene.add(testing::make_box({-4.5, -4.5, 0.0}, {-4.0, 4.5, 4.0}));
+  scene.add(testing::make_box({4.0, -4.5, 0.0}, {4.5, 4.5, 4.0}));
+  scene.add(testing::make_box({-4.0, -4.5, 0.0}, {4.0, -4.0, 4.0}));
+  scene.add(testing::make_box({-4.0, 4.0, 0.0}, {4.0, 4.5, 4.0}));
+  map::TsdfLayer layer(map::MapConfig{});
+  const UnknownVolumeGain gain;
+  ViewpointEvaluator evaluator(layer, gain, ViewConfig{}, 90.0 * std::numbers::pi / 180.0);
+  // Off the voxel centres' planes, which the image's borders would cut.
+  const Eigen::Vector3d at(0.02, 0.03, 2.0);
+  const auto before = evaluator.gains_by_yaw(at);
+  ASSERT_EQ(before.size(), 12u);
+  for (const std::size_t window : {std::size_t{0}, std::size_t{5}}) {
+    const double yaw = before[window].yaw;
+    map::TsdfIntegrator().integrate(
+        scene.render(testing::test_camera(320, 240),
+                     testing::look_at(at, at + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0))),
+        layer);
+    const auto after = evaluator.gains_by_yaw(at);
+    EXPECT_GT(before[window].gain, 10000.0);
+    // Counting the band's corners outside the image left 11-13 % here.
+    EXPECT_LT(after[window].gain, 0.01 * before[window].gain) << "yaw " << yaw;
+  }
+}
+
 TEST(Gains, WithNothingToGainTheCameraLooksTheWayItIsAsked) {
   const map::TsdfLayer empty(map::MapConfig{});
   ViewConfig view;
