@@ -43,22 +43,27 @@ bool Planner::point_is_free(const Eigen::Vector3d& p) const {
   return inside_bounds(p) && distance_field_.distance(p) >= config_.collision_radius_m;
 }
 
+ClearanceRule Planner::clearance_rule() const {
+  return ClearanceRule(config_.collision_radius_m, distance_field_.grid().voxel_size() / 2.0);
+}
+
 bool Planner::segment_is_free(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const {
-  // Sphere tracing: a point with clearance d leaves d - radius to the next
-  // point that could be too close, less a voxel for the field's discretisation;
+  // Sphere tracing: a point at distance d leaves d - floor to the next point
+  // that could break the rule, less a voxel for the field's discretisation;
   // never more than the check step apart otherwise.
   const double length = (to - from).norm();
   const Eigen::Vector3d direction =
       length > 0 ? Eigen::Vector3d((to - from) / length) : Eigen::Vector3d::Zero();
   const double slack = tsdf_.grid().voxel_size();
+  ClearanceRule rule = clearance_rule();
   double s = 0.0;
   for (;;) {
     const Eigen::Vector3d p = from + direction * std::min(s, length);
     if (!inside_bounds(p)) return false;
-    const double clearance = distance_field_.distance(p) - config_.collision_radius_m;
-    if (clearance < 0.0) return false;
-    if (s >= length) return true;
-    s += std::max(config_.collision_check_step_m, clearance - slack);
+    const double distance = distance_field_.distance(p);
+    if (!rule.admits(distance)) return false;
+    if (s >= length) return distance >= config_.collision_radius_m;
+    s += std::max(config_.collision_check_step_m, distance - rule.floor() - slack);
   }
 }
 
@@ -137,17 +142,18 @@ std::optional<Planner::Extension> Planner::extension_towards(const Eigen::Vector
   const double length = std::min(offset.norm(), config_.max_edge_length_m);
   if (length < kMinExtensionM) return std::nullopt;
   const Eigen::Vector3d direction = offset.normalized();
-  // Extend until the next step would come closer to non-traversable space
-  // than the collision radius, and end at the last step clear by the margin
-  // too.
+  // Extend until the next step would break the clearance rule, and end at the
+  // last step clear of the collision radius by the margin too.
   const double node_clearance = config_.collision_radius_m + config_.node_clearance_margin_m;
+  ClearanceRule rule = clearance_rule();
+  if (!rule.admits(distance_field_.distance(from))) return std::nullopt;
   double reach = 0.0;
   for (double s = config_.collision_check_step_m; s <= length + 1e-9;
        s += config_.collision_check_step_m) {
     const Eigen::Vector3d p = from + direction * s;
     if (!inside_bounds(p)) break;
     const double clearance = distance_field_.distance(p);
-    if (clearance < config_.collision_radius_m) break;
+    if (!rule.admits(clearance)) break;
     if (clearance >= node_clearance) reach = s;
   }
   if (reach < kMinExtensionM) return std::nullopt;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "clearance_rule.h"
 #include "gains/gain.h"
 #include "map/distance_field.h"
 #include "map/stage_timings.h"
@@ -74,7 +75,9 @@ class Planner {
   const std::map<std::string, uint64_t>& counters() const { return counters_; }
   const map::StageTimings& timings() const { return timings_; }
 
-  // Whether the straight segment keeps the collision radius everywhere.
+  // Whether the straight segment keeps the collision radius everywhere (or,
+  // from a start within it, leaves without approaching: ClearanceRule) and
+  // ends clear of it.
   bool segment_is_free(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const;
 
  private:
@@ -111,6 +114,7 @@ class Planner {
   void measure_tree_extent();
   void include_in_extent(const Eigen::Vector3d& position);
   bool point_is_free(const Eigen::Vector3d& point) const;
+  ClearanceRule clearance_rule() const;
   bool inside_bounds(const Eigen::Vector3d& point) const;
   // The parent among `candidates` (nodes near `pose`), reachable by a free
   // segment and not `excluded`, that gives a node of `gain` the best score

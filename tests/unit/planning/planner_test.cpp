@@ -207,6 +207,38 @@ TEST(Planner, AYoungTreeWithoutGainLooksAroundInsteadOfFinishing) {
   EXPECT_EQ(planner->counters().at("look_arounds"), 1u);
 }
 
+TEST(Planner, AVehicleFoundWithinTheCollisionRadiusBacksAwayFromTheSurface) {
+  // Later frames put a wall closer to the vehicle than the radius (pose
+  // drift, a surface first seen whole): it may leave, but not approach.
+  const PlannerConfig config = small_vehicle();
+  map::VolumetricMap map(map::MapConfig{.octomap_enabled = false},
+                         {.max_distance_m = 1.0, .unknown_is_obstacle = true});
+  testing::AnalyticScene scene;
+  scene.add(testing::make_box({0.3, -3, 0}, {0.8, 3, 3}));
+  const Eigen::Vector3d start(0.0, 0.0, 1.5);
+  map.distance_field().add_clearing_sphere(start, 2.0);
+  map.integrate(scene.render(testing::test_camera(), testing::look_at(start, {1, 0, 1.5})));
+  const double start_distance = map.distance_field().distance(start);
+  ASSERT_GT(start_distance, 0.0);
+  ASSERT_LT(start_distance, config.collision_radius_m);
+
+  Planner planner(config, map.tsdf(), map.distance_field(), ClosedLoop::space(), 4);
+  planner.start({start, 0.0});
+  EXPECT_GT(planner.expand(30), 0);
+  const Segment segment = planner.next();
+  ASSERT_EQ(segment.reason, SegmentReason::kNormal);
+  const double tolerance = map.distance_field().grid().voxel_size() / 2.0;
+  double farthest = start_distance;
+  for (const auto& sample : segment.samples) {
+    const double distance = map.distance_field().distance(sample.position);
+    EXPECT_GE(distance, std::min(farthest, config.collision_radius_m) - tolerance)
+        << sample.position.transpose();
+    farthest = std::max(farthest, distance);
+  }
+  EXPECT_GE(map.distance_field().distance(segment.samples.back().position),
+            config.collision_radius_m);
+}
+
 // Nodes added and samples rejected by 30 expansions in bounds far larger
 // than the traversable space around the start, where global samples often
 // fail.
