@@ -16,6 +16,7 @@ add_library(ipp_client STATIC
   mission/mission_spec.cpp
   mission/planner_link.cpp
   mission/subprocess.cpp
+  mission/surface_error_cloud.cpp
   ${embedded_scripts_source}
 )
 ipp_warnings(ipp_client)

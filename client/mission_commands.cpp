@@ -45,7 +45,7 @@ void print_result(const ClientOptions& options, const MissionRecord& record,
       "  explored {:.1f} %, surface coverage {:.1f} %, mean error {:.1f} mm, RMSE {:.1f} mm\n"
       "  flown {:.0f} m, tree {} nodes\n"
       "  results in {}/ (summary.json, metrics.csv, trajectory.csv, tree.csv, mesh.ply, "
-      "map.bt, exploration.png, error.png, path.png)\n",
+      "map.bt, surface_error.ply, exploration.png, error.png, path.png)\n",
       std::filesystem::path(record.spec.source_path).filename().string(), record.spec.planner,
       record.spec.seed,
       record.collided ? fmt::format("COLLIDED at t = {:.1f} s near ({:.2f}, {:.2f}, {:.2f})",

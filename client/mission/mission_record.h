@@ -54,6 +54,11 @@ struct MissionRecord {
   ipp::v1::SessionStats final_stats;
   // The world from above, for the path plot.
   sim::HeightMap top_view;
+  // The ground-truth surface points and the map there at the last
+  // evaluation, and the truncation distance that caps the errors.
+  std::vector<Eigen::Vector3d> surface_points;
+  std::vector<sim::MapSample> final_surface_samples;
+  double truncation_m = 0.0;
 };
 
 }  // namespace ipp::client

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "connection.h"
+#include "surface_error_cloud.h"
 
 namespace ipp::client {
 
@@ -188,6 +189,10 @@ std::string write_mission_report(const MissionRecord& record, const std::string&
   write_metrics(record, out / "metrics.csv");
   write_trajectory(record, out / "trajectory.csv");
   write_top_view(record.top_view, out / "top_view.csv");
+  if (!record.final_surface_samples.empty()) {
+    write_surface_error_cloud(record.surface_points, record.final_surface_samples,
+                              record.truncation_m, out / "surface_error.ply");
+  }
   auto json = summary(record);
   open_output(out / "summary.json") << json.dump(2) << "\n";
   const std::string plot_problem = make_plots(out);

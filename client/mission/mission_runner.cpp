@@ -253,8 +253,9 @@ class Mission {
     link_.wait_for_acks();
     MetricsRow row;
     row.sim_time_s = time_s_;
-    row.quality = sim::evaluate_map(link_.query(truth_.surface_points),
-                                    link_.query(truth_.free_points), truncation_m_);
+    record_.final_surface_samples = link_.query(truth_.surface_points);
+    row.quality = sim::evaluate_map(record_.final_surface_samples, link_.query(truth_.free_points),
+                                    truncation_m_);
     row.distance_m = record_.distance_m;
     row.tree_size = link_.stats().tree_size();
     tree_file_ << tree_csv_lines(time_s_, link_.tree()) << std::flush;
@@ -284,6 +285,8 @@ class Mission {
     record_.sim_time_s = time_s_;
     record_.wall_time_s = seconds_since(start_);
     record_.final_stats = link_.stats();
+    record_.surface_points = truth_.surface_points;
+    record_.truncation_m = truncation_m_;
     record_.top_view = sim::top_view(world_, {spec_.bounds.min, spec_.bounds.max},
                                      spec_.evaluation.top_view_cell_m);
     const std::filesystem::path out(options_.out_dir);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -131,6 +132,29 @@ TEST(MissionRun, ExploresNeverCollidesAndWritesEveryOutput) {
   const std::string ply = read_text(out / "mesh.ply");
   EXPECT_EQ(ply.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
   EXPECT_NE(ply.find("end_header\n"), std::string::npos);
+  // The surface error cloud holds every ground-truth surface point, and its
+  // errors are those the summary reports.
+  const std::string cloud = read_text(out / "surface_error.ply");
+  const std::string end_of_header = "end_header\n";
+  const std::size_t header_end = cloud.find(end_of_header);
+  ASSERT_NE(header_end, std::string::npos);
+  const std::size_t body = header_end + end_of_header.size();
+  const auto points = summary["ground_truth"]["surface_points"].get<std::size_t>();
+  EXPECT_NE(cloud.find("element vertex " + std::to_string(points) + "\n"), std::string::npos);
+  constexpr std::size_t kVertexBytes = 3 * 4 + 3 + 4;
+  ASSERT_EQ(cloud.size() - body, points * kVertexBytes);
+  std::size_t covered = 0;
+  double error_sum = 0.0;
+  for (std::size_t i = 0; i < points; ++i) {
+    float error = 0.0f;
+    std::memcpy(&error, cloud.data() + body + i * kVertexBytes + 15, sizeof(error));
+    if (error < 0.0f) continue;
+    ++covered;
+    error_sum += error;
+  }
+  EXPECT_NEAR(static_cast<double>(covered) / points, summary["surface_coverage"].get<double>(),
+              1e-9);
+  EXPECT_NEAR(error_sum / covered, summary["mean_error_m"].get<double>(), 1e-6);
   octomap::OcTree tree(0.1);
   std::ifstream bt(out / "map.bt", std::ios::binary);
   ASSERT_TRUE(tree.readBinary(bt));
