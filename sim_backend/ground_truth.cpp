@@ -50,6 +50,11 @@ bool inside_local(int type, const Eigen::Vector3d& s, const Eigen::Vector3d& p, 
   }
 }
 
+struct SurfacePoint {
+  Eigen::Vector3d position;
+  Eigen::Vector3d outward;  // unit
+};
+
 class SurfaceSampler {
  public:
   SurfaceSampler(const Region& target, double spacing, uint64_t seed)
@@ -57,14 +62,16 @@ class SurfaceSampler {
 
   // Points on a patch of `area`, drawn by `draw` in geom coordinates (it
   // returns a Vector3d, not an Eigen expression that would outlive its
-  // operands).
-  template <typename Draw>
-  void patch(double area, const GeomFrame& f, Draw&& draw, std::vector<Eigen::Vector3d>& out) {
+  // operands), with the surface's outward direction there from `normal`.
+  template <typename Draw, typename Normal>
+  void patch(double area, const GeomFrame& f, Draw&& draw, Normal&& normal,
+             std::vector<SurfacePoint>& out) {
     const double expected = area / (spacing_ * spacing_);
     std::poisson_distribution<long> count(std::max(expected, 1e-9));
     for (long i = count(rng_); i > 0; --i) {
-      const Eigen::Vector3d p = f.position + f.rotation * draw();
-      if (target_.contains(p)) out.push_back(p);
+      const Eigen::Vector3d local = draw();
+      const Eigen::Vector3d p = f.position + f.rotation * local;
+      if (target_.contains(p)) out.push_back({p, f.rotation * normal(local)});
     }
   }
 
@@ -85,7 +92,7 @@ class SurfaceSampler {
 };
 
 void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
-                 std::vector<Eigen::Vector3d>& out) {
+                 std::vector<SurfacePoint>& out) {
   const GeomFrame f = frame_of(m, d, g);
   const Eigen::Vector3d& z = f.size;
   switch (m->geom_type[g]) {
@@ -103,7 +110,7 @@ void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
           [&]() -> Eigen::Vector3d {
             return Eigen::Vector3d(cx + s.uniform(-hx, hx), cy + s.uniform(-hy, hy), 0.0);
           },
-          out);
+          [](const Eigen::Vector3d&) { return Eigen::Vector3d::UnitZ(); }, out);
       break;
     }
     case mjGEOM_BOX:
@@ -120,6 +127,9 @@ void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
                 p[b] = s.uniform(-z[b], z[b]);
                 return p;
               },
+              [&](const Eigen::Vector3d&) {
+                return Eigen::Vector3d(side * Eigen::Vector3d::Unit(axis));
+              },
               out);
         }
       }
@@ -127,7 +137,8 @@ void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
     case mjGEOM_SPHERE:
       s.patch(
           4 * std::numbers::pi * z.x() * z.x(), f,
-          [&]() -> Eigen::Vector3d { return z.x() * s.direction(); }, out);
+          [&]() -> Eigen::Vector3d { return z.x() * s.direction(); },
+          [](const Eigen::Vector3d& p) { return p.normalized(); }, out);
       break;
     case mjGEOM_ELLIPSOID:
       // Knud Thomsen's approximation of the area; points by scaling a sphere.
@@ -138,6 +149,9 @@ void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
                            3.0,
                        1.0 / 1.6),
           f, [&]() -> Eigen::Vector3d { return Eigen::Vector3d(s.direction().cwiseProduct(z)); },
+          [&](const Eigen::Vector3d& p) {
+            return Eigen::Vector3d(p.cwiseQuotient(z.cwiseProduct(z)).normalized());
+          },
           out);
       break;
     case mjGEOM_CAPSULE:
@@ -150,6 +164,7 @@ void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
             const double angle = s.uniform(0, 2 * std::numbers::pi);
             return Eigen::Vector3d(r * std::cos(angle), r * std::sin(angle), s.uniform(-h, h));
           },
+          [](const Eigen::Vector3d& p) { return Eigen::Vector3d(p.x(), p.y(), 0.0).normalized(); },
           out);
       for (const double side : {-1.0, 1.0}) {
         if (m->geom_type[g] == mjGEOM_CAPSULE) {
@@ -159,6 +174,9 @@ void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
                 Eigen::Vector3d dir = s.direction();
                 dir.z() = side * std::abs(dir.z());
                 return Eigen::Vector3d(r * dir + Eigen::Vector3d(0, 0, side * h));
+              },
+              [&](const Eigen::Vector3d& p) {
+                return Eigen::Vector3d((p - Eigen::Vector3d(0, 0, side * h)).normalized());
               },
               out);
         } else {
@@ -170,7 +188,7 @@ void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
                 return Eigen::Vector3d(radius * std::cos(angle), radius * std::sin(angle),
                                        side * h);
               },
-              out);
+              [&](const Eigen::Vector3d&) { return Eigen::Vector3d(0, 0, side); }, out);
         }
       }
       break;
@@ -187,6 +205,8 @@ void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
         const Eigen::Vector3d a = corner(0);
         const Eigen::Vector3d b = corner(1);
         const Eigen::Vector3d c = corner(2);
+        // MuJoCo keeps mesh faces wound counter-clockwise seen from outside.
+        const Eigen::Vector3d face_normal = (b - a).cross(c - a).normalized();
         s.patch(
             0.5 * (b - a).cross(c - a).norm(), f,
             [&]() -> Eigen::Vector3d {
@@ -198,7 +218,7 @@ void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
               }
               return Eigen::Vector3d(a + u * (b - a) + v * (c - a));
             },
-            out);
+            [&](const Eigen::Vector3d&) { return face_normal; }, out);
       }
       break;
     }
@@ -227,14 +247,20 @@ GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target,
                                 const GroundTruthSpacing& spacing, uint64_t seed) {
   GroundTruth truth;
   SurfaceSampler sampler(target, spacing.surface_m, seed);
-  std::vector<Eigen::Vector3d> candidates;
+  std::vector<SurfacePoint> candidates;
   for (int g = 0; g < world.model()->ngeom; ++g) {
     if (is_world_geom(world, g)) sample_geom(world.model(), world.data(), g, sampler, candidates);
   }
-  // Surfaces buried in another geom cannot be seen; a small margin keeps
-  // points on shared faces.
-  for (const auto& p : candidates) {
-    if (!inside_any_geom(world, p, 1e-6)) truth.surface_points.push_back(p);
+  // Surfaces buried in another geom cannot be seen, nor those pressed
+  // against one (a building's footprint on the ground, the back of a
+  // pilaster on its facade): there, just outside the surface is inside
+  // another geom. A flush face shared by two geoms side by side stays: the
+  // margin keeps its points, and free space lies in front of them.
+  constexpr double kInFrontM = 1e-3;
+  for (const auto& [p, outward] : candidates) {
+    if (!inside_any_geom(world, p, 1e-6) && !inside_any_geom(world, p + kInFrontM * outward)) {
+      truth.surface_points.push_back(p);
+    }
   }
   // Free space on a jittered grid.
   std::mt19937_64 rng(seed + 1);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -69,6 +70,40 @@ TEST(GroundTruth, EveryGeomTypeYieldsSurfacePoints) {
     for (const auto& p : truth.surface_points) {
       EXPECT_FALSE(inside_any_geom(world, p, 1e-6)) << geoms[i];
     }
+  }
+}
+
+TEST(GroundTruth, SurfacesPressedAgainstAnotherGeomAreLeftOut) {
+  // A block standing on the ground with a slab against its +x face: neither
+  // its footprint, nor the ground under it, nor the faces the slab and the
+  // block press together can be seen.
+  MujocoWorld world(world_file("gt_contact.xml",
+                               "<geom type=\"plane\" size=\"3 3 0.1\"/>"
+                               "<geom type=\"box\" size=\"1 1 1\" pos=\"0 0 1\"/>"
+                               "<geom type=\"box\" size=\"0.1 1 0.5\" pos=\"1.1 0 0.5\"/>"));
+  const auto truth = sample_ground_truth(world, {{-3, -3, -1}, {3, 3, 3}}, {0.05, 0.05}, 4);
+  std::size_t upper_face = 0;
+  for (const auto& p : truth.surface_points) {
+    const bool within_footprint = std::abs(p.x()) < 1.0 && std::abs(p.y()) < 1.0;
+    EXPECT_FALSE(within_footprint && p.z() < 1e-9) << p.transpose();
+    const bool on_contact = std::abs(p.x() - 1.0) < 1e-9 && std::abs(p.y()) < 1.0;
+    EXPECT_FALSE(on_contact && p.z() < 1.0) << p.transpose();
+    if (on_contact) ++upper_face;
+  }
+  // The block's +x face above the slab still shows: 2 x 1 m^2.
+  EXPECT_NEAR(upper_face, 2.0 / 0.0025, 0.1 * 2.0 / 0.0025);
+}
+
+TEST(GroundTruth, AFlushFaceOfTwoGeomsSideBySideStays) {
+  MujocoWorld world(world_file("gt_flush.xml",
+                               "<geom type=\"box\" size=\"0.5 1 0.5\" pos=\"-0.5 0 0\"/>"
+                               "<geom type=\"box\" size=\"0.5 1 0.5\" pos=\"0.5 0 0\"/>"));
+  const auto truth = sample_ground_truth(world, kAroundOrigin, {0.05, 0.05}, 5);
+  const auto top = std::count_if(truth.surface_points.begin(), truth.surface_points.end(),
+                                 [](const Eigen::Vector3d& p) { return p.z() > 0.5 - 1e-9; });
+  EXPECT_NEAR(top, 4.0 / 0.0025, 0.1 * 4.0 / 0.0025);
+  for (const auto& p : truth.surface_points) {
+    EXPECT_GT(std::abs(p.x()), 1e-9) << "the faces pressed together at x = 0 cannot be seen";
   }
 }
 
