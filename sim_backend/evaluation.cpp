@@ -20,7 +20,7 @@ MapQuality evaluate_map(const std::vector<MapSample>& at_surface_points,
   double sum_squares = 0.0;
   for (const auto& sample : at_surface_points) {
     if (!sample.interpolated) continue;
-    const double error = std::min(std::abs(sample.distance_m), truncation_m);
+    const double error = capped_error(sample, truncation_m);
     ++covered;
     sum += error;
     sum_squares += error * error;

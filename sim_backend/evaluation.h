@@ -1,5 +1,7 @@
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -25,6 +27,12 @@ struct MapQuality {
   std::size_t surface_points = 0;
   std::size_t volume_points = 0;
 };
+
+// The reconstruction error at a covered surface point: |TSDF| capped at the
+// truncation distance (voxblox's evaluation).
+inline double capped_error(const MapSample& sample, double truncation_m) {
+  return std::min(std::abs(sample.distance_m), truncation_m);
+}
 
 MapQuality evaluate_map(const std::vector<MapSample>& at_surface_points,
                         const std::vector<MapSample>& at_volume_points, double truncation_m);

@@ -50,7 +50,7 @@ void write_surface_error_cloud(const std::vector<Eigen::Vector3d>& points,
   for (std::size_t i = 0; i < points.size(); ++i) {
     for (int axis = 0; axis < 3; ++axis) put(bytes, static_cast<float>(points[i][axis]));
     const sim::MapSample& sample = samples[i];
-    const double error = std::min(std::abs(sample.distance_m), truncation_m);
+    const double error = sim::capped_error(sample, truncation_m);
     const std::array<uint8_t, 3> colour =
         sample.interpolated ? error_colour(error, truncation_m) : std::array<uint8_t, 3>{0, 0, 255};
     for (const uint8_t channel : colour) put(bytes, channel);
