@@ -1,10 +1,12 @@
 #include "visibility.h"
 
+#include "farthest_point_directions.h"
+
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <tuple>
 
 namespace ipp::planning {
 namespace {
@@ -64,6 +66,10 @@ map::VoxelIndex last_voxel_within(const Eigen::Vector3d& max, double voxel) {
   return clamped_index((max / voxel - Eigen::Vector3d::Constant(0.5)).array().floor());
 }
 
+// Neighbouring rays stopped within this many voxels of each other are taken
+// to have met one surface.
+constexpr double kSurfaceStepVoxels = 2.0;
+
 }  // namespace
 
 // Marks voxels of a cube around the viewpoint already reported, so that each
@@ -75,17 +81,17 @@ class VisibilityCaster::Visited {
     bits_.assign((static_cast<std::size_t>(side_) * side_ * side_ + 63) / 64, 0);
   }
 
-  // True the first time a voxel is offered.
+  // True the first time a voxel of the cube is offered; without a branch
+  // (see walk).
   bool first_visit(const map::VoxelIndex& voxel) {
     const map::VoxelIndex local = voxel - origin_;
-    if ((local.array() < 0).any() || (local.array() >= side_).any()) return false;
     const std::size_t bit =
         (static_cast<std::size_t>(local.z()) * side_ + local.y()) * side_ + local.x();
     uint64_t& word = bits_[bit / 64];
     const uint64_t mask = uint64_t{1} << (bit % 64);
-    if (word & mask) return false;
+    const bool first = (word & mask) == 0;
     word |= mask;
-    return true;
+    return first;
   }
 
  private:
@@ -98,22 +104,21 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
     : tsdf_(tsdf),
       config_(config),
       target_first_(first_voxel_within(config.target_min, tsdf.grid().voxel_size())),
-      target_last_(last_voxel_within(config.target_max, tsdf.grid().voxel_size())) {
-  // Angular spacing so that neighbouring rays are f_sub voxels apart at the
-  // full range.
-  const double spacing = config.subsampling * tsdf.grid().voxel_size() / config.range_m;
-  // Powers of two make every level's grid a subgrid of the next finer one.
-  const int levels = std::max(
-      0, static_cast<int>(std::floor(
-             std::log2(config.range_m / (config.subsampling * tsdf.grid().voxel_size())))));
-  const int unit = 1 << levels;
-  azimuth_steps_ =
-      std::max(unit, static_cast<int>(std::ceil(2.0 * std::numbers::pi / spacing / unit)) * unit);
-  elevation_steps_ = static_cast<int>(std::ceil(config.vertical_fov_rad / spacing)) + 1;
-  const double elevation_spacing =
-      elevation_steps_ > 1 ? config.vertical_fov_rad / (elevation_steps_ - 1) : 0.0;
-  rays_.reserve(static_cast<std::size_t>(azimuth_steps_) * elevation_steps_);
+      target_last_(last_voxel_within(config.target_max, tsdf.grid().voxel_size())),
+      // At most one step per voxel boundary crossed along each axis.
+      max_ray_steps_(
+          3 * static_cast<std::size_t>(std::ceil(config.range_m / tsdf.grid().voxel_size()) + 2)) {
   const double voxel = tsdf.grid().voxel_size();
+  // The rays of the farthest-point sequence, coarse to fine. Each starts
+  // where the gap it fills is a voxel wide (below), and the sequence goes on
+  // until rays start at range / f_sub, so that at the full range they are
+  // about f_sub voxels apart, as the presets' sub-sampling asks. One voxel
+  // near the viewpoint, not f_sub voxels as in the paper: with f_sub = 3 that
+  // thinned near space like far space and explored the maze markedly slower.
+  const double spacing_at_range = config.subsampling * voxel / config.range_m;
+  const auto sequence = farthest_point_directions(config.vertical_fov_rad / 2.0,
+                                                  spacing_at_range / std::numbers::sqrt2);
+  rays_.reserve(sequence.size());
   const double section_width = 2.0 * std::numbers::pi / config.yaw_sections;
   // The centre of a voxel the ray enters lies within half a voxel's
   // horizontal diagonal of the entry point, seen from the viewpoint at an
@@ -121,102 +126,58 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
   // rounding and pseudo_azimuth's error.
   const double lateral_reach = std::numbers::sqrt2 / 2.0 * voxel;
   constexpr double kAngleMargin = 1e-4;
-  for (int e = 0; e < elevation_steps_; ++e) {
-    const double elevation = -config.vertical_fov_rad / 2.0 + e * elevation_spacing;
-    for (int a = 0; a < azimuth_steps_; ++a) {
-      const double azimuth = 2.0 * std::numbers::pi * a / azimuth_steps_;
-      Ray ray;
-      ray.direction = {std::cos(elevation) * std::cos(azimuth),
-                       std::cos(elevation) * std::sin(azimuth), std::sin(elevation)};
-      for (int axis = 0; axis < 3; ++axis) {
-        const double d = ray.direction[axis];
-        ray.step[axis] = d > 0 ? 1 : (d < 0 ? -1 : 0);
-        ray.t_delta[axis] = d != 0 ? voxel / std::abs(d) : std::numeric_limits<double>::infinity();
-      }
-      ray.section = std::min(config.yaw_sections - 1, static_cast<int>(azimuth / section_width));
-      const double to_edge = std::min(azimuth - ray.section * section_width,
-                                      (ray.section + 1) * section_width - azimuth) -
-                             kAngleMargin;
-      // A margin of a quarter turn or more holds once the entry point is
-      // farther out horizontally than the reach.
-      const double horizontal =
-          std::cos(elevation) * std::sin(std::min(to_edge, std::numbers::pi / 2.0));
-      ray.whole_section_from_m = to_edge > 0.0 && horizontal > 0.0
-                                     ? lateral_reach / horizontal
-                                     : std::numeric_limits<double>::infinity();
-      rays_.push_back(ray);
+  for (const SequencedDirection& sequenced : sequence) {
+    Ray ray;
+    ray.direction = sequenced.direction;
+    for (int axis = 0; axis < 3; ++axis) {
+      const double d = ray.direction[axis];
+      ray.step[axis] = d > 0 ? 1 : (d < 0 ? -1 : 0);
+      ray.t_delta[axis] = d != 0 ? voxel / std::abs(d) : std::numeric_limits<double>::infinity();
     }
+    double azimuth = std::atan2(ray.direction.y(), ray.direction.x());
+    if (azimuth < 0.0) azimuth += 2.0 * std::numbers::pi;
+    ray.section = std::min(config.yaw_sections - 1, static_cast<int>(azimuth / section_width));
+    const double to_edge = std::min(azimuth - ray.section * section_width,
+                                    (ray.section + 1) * section_width - azimuth) -
+                           kAngleMargin;
+    // A margin of a quarter turn or more holds once the entry point is
+    // farther out horizontally than the reach.
+    const double horizontal =
+        ray.direction.head<2>().norm() * std::sin(std::min(to_edge, std::numbers::pi / 2.0));
+    ray.whole_section_from_m = to_edge > 0.0 && horizontal > 0.0
+                                   ? lateral_reach / horizontal
+                                   : std::numeric_limits<double>::infinity();
+    // A ray added at spacing rho lies in a gap between the rays before it
+    // about sqrt(2) rho wide (as the centre of a square of rays), or, within
+    // half its spacing of the upper or lower border of the field of view,
+    // between rays along the border up to 2 rho apart; it starts where that
+    // gap is a voxel wide.
+    const double to_border = config.vertical_fov_rad / 2.0 -
+                             std::abs(std::asin(std::clamp(ray.direction.z(), -1.0, 1.0)));
+    const double gap_rad = (to_border < sequenced.spacing_rad / 2.0 ? 2.0 : std::numbers::sqrt2) *
+                           sequenced.spacing_rad;
+    ray.start_m = sequenced.neighbours[0] < 0 ? 0.0 : voxel / gap_rad;
+    ray.neighbours = sequenced.neighbours;
+    rays_.push_back(ray);
   }
-  schedule_ = iterative_schedule(levels);
+  // Dense casting sweeps the rays row by row as well, one ray spacing high.
+  const auto sweep_key = [&](int r) {
+    const Eigen::Vector3d& d = rays_[r].direction;
+    return std::make_tuple(
+        static_cast<int>(
+            std::floor((std::asin(d.z()) + config.vertical_fov_rad / 2.0) / spacing_at_range)),
+        std::atan2(d.y(), d.x()), r);
+  };
+  dense_order_.resize(rays_.size());
+  for (int r = 0; r < ray_count(); ++r) dense_order_[r] = r;
+  std::sort(dense_order_.begin(), dense_order_.end(),
+            [&](int a, int b) { return sweep_key(a) < sweep_key(b); });
 }
 
-// Coarse to fine, each level in two halves, so that the rays' density
-// doubles rather than quadruples at each start. A level m ray has indices
-// that are multiples of 2^m (not both of 2^(m+1)). The first half adds the
-// centres of the squares of the coarser rays: the rays then form a square
-// grid turned by 45 degrees with neighbours 2^m sqrt(2) apart, and these start
-// where the square's corners, 2^(m+1) apart, have spread one voxel apart. The
-// second half completes the square grid of side 2^m, from where the turned
-// grid has spread one voxel apart, sqrt(2) times further out. The first and
-// last rows (the field of view's edges) refine along their row only, with
-// the first half. One voxel, not f_sub voxels as in the paper: with f_sub = 3
-// that thinned near space like far space and explored the maze markedly
-// slower.
-std::vector<VisibilityCaster::ScheduledRay> VisibilityCaster::iterative_schedule(int levels) const {
-  const int top = elevation_steps_ - 1;
-  const auto level_of_azimuth = [&](int a) {
-    return a == 0 ? levels : std::min(levels, std::countr_zero(static_cast<unsigned>(a)));
-  };
-  const auto level_of_elevation = [&](int e) {
-    return e == 0 || e == top ? levels
-                              : std::min(levels, std::countr_zero(static_cast<unsigned>(e)));
-  };
-  const auto ray = [&](int a, int e) {
-    return std::clamp(e, 0, top) * azimuth_steps_ + (a + azimuth_steps_) % azimuth_steps_;
-  };
-  // Rays d index steps apart are one voxel apart at range / (d f_sub).
-  const double one_voxel_apart_at_unit = config_.range_m / config_.subsampling;
-  std::vector<std::pair<int, ScheduledRay>> staged;  // (stage, ray)
-  for (int e = 0; e <= top; ++e) {
-    for (int a = 0; a < azimuth_steps_; ++a) {
-      const int level_a = level_of_azimuth(a);
-      const int level_e = level_of_elevation(e);
-      const int m = std::min(level_a, level_e);
-      ScheduledRay scheduled{ray(a, e), 0.0, {-1, -1, -1, -1}};
-      if (m == levels) {
-        staged.emplace_back(0, scheduled);
-        continue;
-      }
-      const int d = 1 << m;
-      const double corners_apart = one_voxel_apart_at_unit / (2 * d);
-      const int first_half = 2 * (levels - m) - 1;
-      if (e == 0 || e == top) {
-        scheduled.start_m = corners_apart;
-        scheduled.neighbours = {ray(a - d, e), ray(a + d, e), -1, -1};
-        staged.emplace_back(first_half, scheduled);
-      } else if (level_a == level_e) {
-        scheduled.start_m = corners_apart;
-        scheduled.neighbours = {ray(a - d, e - d), ray(a + d, e - d), ray(a - d, e + d),
-                                ray(a + d, e + d)};
-        staged.emplace_back(first_half, scheduled);
-      } else {
-        scheduled.start_m = corners_apart * std::numbers::sqrt2;
-        scheduled.neighbours = {ray(a - d, e), ray(a + d, e), ray(a, e - d), ray(a, e + d)};
-        staged.emplace_back(first_half + 1, scheduled);
-      }
-    }
-  }
-  std::stable_sort(staged.begin(), staged.end(),
-                   [](const auto& x, const auto& y) { return x.first < y.first; });
-  std::vector<ScheduledRay> schedule;
-  schedule.reserve(staged.size());
-  for (const auto& [stage, scheduled] : staged) schedule.push_back(scheduled);
-  return schedule;
-}
-
+template <CastMode kMode>
 double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray_index, double start_m,
                               Visited& visited, std::vector<VisibleVoxel>& found,
-                              std::size_t* voxel_steps) const {
+                              std::size_t& found_count, std::size_t* voxel_steps) const {
   // Amanatides-Woo traversal from the start point to the range.
   const Ray& ray = rays_[ray_index];
   const double voxel = tsdf_.grid().voxel_size();
@@ -230,6 +191,8 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray_index, doub
         d != 0 ? start_m + (boundary - start[axis]) / d : std::numeric_limits<double>::infinity();
   }
   BlockCursor cursor(tsdf_);
+  // Room for a voxel per step.
+  if (found.size() < found_count + max_ray_steps_) found.resize(2 * (found_count + max_ray_steps_));
   double t = start_m;
   while (t <= config_.range_m) {
     ++*voxel_steps;
@@ -242,14 +205,24 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray_index, doub
       inside = inside && !below && !above;
     }
     const map::VoxelSample sample = cursor.sample(current);
-    if (inside && visited.first_visit(current)) {
+    const auto visible = [&] {
       const Eigen::Vector3d offset = tsdf_.grid().centre_of(current) - origin;
       const int section = t >= ray.whole_section_from_m
                               ? ray.section
                               : std::min(config_.yaw_sections - 1,
                                          static_cast<int>(pseudo_azimuth(offset.x(), offset.y()) *
                                                           config_.yaw_sections));
-      found.push_back({current, sample, static_cast<float>(offset.norm()), section});
+      return VisibleVoxel{current, sample, static_cast<float>(offset.squaredNorm()), section};
+    };
+    if constexpr (kMode == CastMode::kDense) {
+      // Most voxels of dense rays were found by the rays before: a branch
+      // that is mostly not taken.
+      if (inside && visited.first_visit(current)) found[found_count++] = visible();
+    } else {
+      // About every other voxel of an iterative ray is new, which no branch
+      // predictor guesses: the slot is written in any case and kept if new.
+      found[found_count] = visible();
+      found_count += static_cast<std::size_t>(visited.first_visit(current) & inside);
     }
     if (sample.state == map::VoxelState::kOccupied) return t;
     int axis = 0;
@@ -262,28 +235,29 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray_index, doub
   return config_.range_m;
 }
 
-const std::vector<VisibleVoxel>& VisibilityCaster::cast(const Eigen::Vector3d& viewpoint,
-                                                        CastMode mode, Buffers& buffers,
-                                                        std::size_t* voxel_steps) const {
+std::span<const VisibleVoxel> VisibilityCaster::cast(const Eigen::Vector3d& viewpoint,
+                                                     CastMode mode, Buffers& buffers,
+                                                     std::size_t* voxel_steps) const {
   std::vector<VisibleVoxel>& found = buffers.found;
-  found.clear();
+  std::size_t found_count = 0;
   Visited visited(tsdf_.grid().voxel_of(viewpoint),
                   static_cast<int>(std::ceil(config_.range_m / tsdf_.grid().voxel_size())) + 2,
                   buffers.visited);
   std::size_t ignored_steps = 0;
   if (voxel_steps == nullptr) voxel_steps = &ignored_steps;
   if (mode == CastMode::kDense) {
-    for (int ray = 0; ray < ray_count(); ++ray) {
-      walk(viewpoint, ray, 0.0, visited, found, voxel_steps);
+    for (const int ray : dense_order_) {
+      walk<CastMode::kDense>(viewpoint, ray, 0.0, visited, found, found_count, voxel_steps);
     }
-    return found;
+    return {found.data(), found_count};
   }
+  const double voxel = tsdf_.grid().voxel_size();
   std::vector<double>& blocked = buffers.blocked;
   blocked.assign(rays_.size(), config_.range_m);
-  for (const auto& scheduled : schedule_) {
+  for (int ray = 0; ray < ray_count(); ++ray) {
+    const Ray& scheduled = rays_[ray];
     double start = scheduled.start_m;
     if (scheduled.neighbours[0] >= 0) {
-      // Blocked before its start only if all the rays around it are.
       double all_blocked = 0.0;
       double first_blocked = config_.range_m;
       for (const int neighbour : scheduled.neighbours) {
@@ -291,17 +265,20 @@ const std::vector<VisibleVoxel>& VisibilityCaster::cast(const Eigen::Vector3d& v
         all_blocked = std::max(all_blocked, blocked[neighbour]);
         first_blocked = std::min(first_blocked, blocked[neighbour]);
       }
-      if (all_blocked < start) {
-        blocked[scheduled.ray] = all_blocked;
+      // Blocked before its start only if all the rays around it are, by one
+      // surface: a step in depth between them is an edge this ray may pass.
+      if (all_blocked < start && all_blocked - first_blocked < kSurfaceStepVoxels * voxel) {
+        blocked[ray] = all_blocked;
         continue;
       }
       // A surface that stopped a neighbour may cross this ray before its
       // start: begin just before it so as not to look through it.
-      start = std::max(0.0, std::min(start, first_blocked - tsdf_.grid().voxel_size()));
+      start = std::max(0.0, std::min(start, first_blocked - voxel));
     }
-    blocked[scheduled.ray] = walk(viewpoint, scheduled.ray, start, visited, found, voxel_steps);
+    blocked[ray] =
+        walk<CastMode::kIterative>(viewpoint, ray, start, visited, found, found_count, voxel_steps);
   }
-  return found;
+  return {found.data(), found_count};
 }
 
 }  // namespace ipp::planning

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "map/tsdf_layer.h"
@@ -14,7 +15,8 @@ namespace ipp::planning {
 struct VisibleVoxel {
   map::VoxelIndex index;
   map::VoxelSample sample;
-  float distance_m;
+  // From the viewpoint to the voxel's centre.
+  float squared_distance_m2;
   // The yaw section holding the azimuth of the voxel's centre.
   int section;
 };
@@ -33,7 +35,7 @@ enum class CastMode {
   // Every ray from the viewpoint.
   kDense,
   // The paper's iterative ray casting: rays are cast coarse to fine, and a
-  // finer ray starts only where the rays cast before it have spread one
+  // finer ray starts only where the rays cast before it have spread about a
   // voxel apart around it; it is not cast when they were all blocked before
   // that.
   kIterative,
@@ -50,6 +52,7 @@ class VisibilityCaster {
   // What a cast fills, kept by the caller from one cast to the next so that
   // their memory is reused (fresh megabytes per viewpoint cost page faults).
   struct Buffers {
+    // Room for the visible voxels; a cast's come first.
     std::vector<VisibleVoxel> found;
     std::vector<uint64_t> visited;
     std::vector<double> blocked;
@@ -59,32 +62,26 @@ class VisibilityCaster {
 
   // The visible voxels, in `buffers.found`. `voxel_steps`, when given, is
   // increased by the number of voxels the rays visited.
-  const std::vector<VisibleVoxel>& cast(const Eigen::Vector3d& viewpoint, CastMode mode,
-                                        Buffers& buffers, std::size_t* voxel_steps = nullptr) const;
-  int ray_count() const { return azimuth_steps_ * elevation_steps_; }
+  std::span<const VisibleVoxel> cast(const Eigen::Vector3d& viewpoint, CastMode mode,
+                                     Buffers& buffers, std::size_t* voxel_steps = nullptr) const;
+  int ray_count() const { return static_cast<int>(rays_.size()); }
 
  private:
-  // A ray of the iterative order: where it starts, and the rays cast before
-  // it that surround it (-1 past the last).
-  struct ScheduledRay {
-    int ray;
-    double start_m;
-    std::array<int, 4> neighbours;
-  };
-
   class Visited;
-  // Walks one ray from `start_m` to the range; returns the distance at which
+  // Walks one ray from `start_m` to the range, adding the voxels it finds
+  // to `found` after the first `found_count`; returns the distance at which
   // it was blocked (or the range).
+  template <CastMode kMode>
   double walk(const Eigen::Vector3d& origin, int ray_index, double start_m, Visited& visited,
-              std::vector<VisibleVoxel>& found, std::size_t* voxel_steps) const;
-  std::vector<ScheduledRay> iterative_schedule(int levels) const;
+              std::vector<VisibleVoxel>& found, std::size_t& found_count,
+              std::size_t* voxel_steps) const;
 
   const map::TsdfLayer& tsdf_;
   ViewConfig config_;
   map::VoxelIndex target_first_;
   map::VoxelIndex target_last_;
-  int azimuth_steps_;
-  int elevation_steps_;
+  // The most voxels a ray can enter within the range.
+  std::size_t max_ray_steps_;
   // What a ray's walk needs that does not depend on the viewpoint.
   struct Ray {
     Eigen::Vector3d direction;  // unit
@@ -95,10 +92,15 @@ class VisibilityCaster {
     // the centre's azimuth need not be computed.
     int section;
     double whole_section_from_m;
+    // Where iterative casting starts the ray, and the rays before it that
+    // surround it (-1 past the last).
+    double start_m;
+    std::array<int, 6> neighbours;
   };
-  // Elevation-major.
+  // Coarse to fine: the iterative order.
   std::vector<Ray> rays_;
-  std::vector<ScheduledRay> schedule_;
+  // Row by row: the dense order.
+  std::vector<int> dense_order_;
 };
 
 }  // namespace ipp::planning

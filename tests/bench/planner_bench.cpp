@@ -3,10 +3,10 @@
 // the full update step on trees of several sizes and expansions per second
 // in the room.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <functional>
 #include <numbers>
 #include <random>
@@ -21,12 +21,18 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+double cpu_now() {
+  timespec now{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
 
+// CPU time, not wall time: on a shared machine the time other jobs take the
+// core drops out (their use of the caches does not).
 double seconds(const std::function<void()>& work) {
-  const auto start = Clock::now();
+  const double start = cpu_now();
   work();
-  return std::chrono::duration<double>(Clock::now() - start).count();
+  return cpu_now() - start;
 }
 
 ipp::planning::PlanningSpace room_space() {
@@ -38,7 +44,7 @@ ipp::planning::PlanningSpace room_space() {
   return space;
 }
 
-std::set<std::tuple<int, int, int>> as_set(const std::vector<ipp::planning::VisibleVoxel>& found) {
+std::set<std::tuple<int, int, int>> as_set(std::span<const ipp::planning::VisibleVoxel> found) {
   std::set<std::tuple<int, int, int>> out;
   for (const auto& v : found) out.emplace(v.index.x(), v.index.y(), v.index.z());
   return out;

@@ -7,13 +7,15 @@
 
 namespace ipp::planning {
 
-// Information a viewpoint gains from one voxel it sees at `distance_m`; a
+// Information a viewpoint gains from one voxel it sees at the square root of
+// `squared_distance_m2` (the square is what the gains use, and a square root
+// per visible voxel is a measurable share of a gain evaluation); a
 // viewpoint's gain is the sum over its visible voxels (each counted once).
 class Gain {
  public:
   virtual ~Gain() = default;
   virtual double voxel_gain(const map::TsdfLayer& tsdf, const map::VoxelIndex& voxel,
-                            const map::VoxelSample& sample, double distance_m) const = 0;
+                            const map::VoxelSample& sample, double squared_distance_m2) const = 0;
 };
 
 // Whether any of the six face neighbours of `voxel` is in `state`.

@@ -18,17 +18,17 @@ class ReconstructionGain final : public Gain {
  public:
   explicit ReconstructionGain(double min_impact_factor) : eta_min_(min_impact_factor) {}
 
-  static double impact_factor(double weight, double distance_m) {
-    return 1.0 / (1.0 + distance_m * distance_m * weight);
+  static double impact_factor(double weight, double squared_distance_m2) {
+    return 1.0 / (1.0 + squared_distance_m2 * weight);
   }
 
   double voxel_gain(const map::TsdfLayer& tsdf, const map::VoxelIndex& voxel,
-                    const map::VoxelSample& sample, double distance_m) const override {
+                    const map::VoxelSample& sample, double squared_distance_m2) const override {
     if (sample.state == map::VoxelState::kUnknown) {
       return has_neighbour_in_state(tsdf, voxel, map::VoxelState::kOccupied) ? 1.0 : 0.0;
     }
     if (sample.state != map::VoxelState::kOccupied) return 0.0;
-    const double eta = impact_factor(sample.weight, distance_m);
+    const double eta = impact_factor(sample.weight, squared_distance_m2);
     return eta > eta_min_ ? (eta - eta_min_) / (1.0 - eta_min_) : 0.0;
   }
 

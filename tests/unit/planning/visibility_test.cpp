@@ -18,7 +18,7 @@
 namespace ipp::planning {
 namespace {
 
-std::set<std::tuple<int, int, int>> as_set(const std::vector<VisibleVoxel>& visible,
+std::set<std::tuple<int, int, int>> as_set(std::span<const VisibleVoxel> visible,
                                            std::size_t* total = nullptr) {
   std::set<std::tuple<int, int, int>> out;
   for (const auto& v : visible) out.emplace(v.index.x(), v.index.y(), v.index.z());
@@ -29,7 +29,8 @@ std::set<std::tuple<int, int, int>> as_set(const std::vector<VisibleVoxel>& visi
 std::vector<VisibleVoxel> cast(const VisibilityCaster& caster, const Eigen::Vector3d& viewpoint,
                                CastMode mode, std::size_t* steps = nullptr) {
   VisibilityCaster::Buffers buffers;
-  return caster.cast(viewpoint, mode, buffers, steps);
+  const auto visible = caster.cast(viewpoint, mode, buffers, steps);
+  return {visible.begin(), visible.end()};
 }
 
 map::TsdfLayer room_map(int views) {
@@ -114,7 +115,7 @@ TEST(Visibility, EachVoxelCarriesTheYawSectionOfItsAzimuth) {
         const int high = static_cast<int>((azimuth + 1e-4) / width) % view.yaw_sections;
         ASSERT_TRUE(v.section == low || v.section == high)
             << v.section << " at " << azimuth << ", f_sub " << subsampling;
-        EXPECT_NEAR(v.distance_m, offset.norm(), 1e-4);
+        EXPECT_NEAR(v.squared_distance_m2, offset.squaredNorm(), 1e-4 * offset.squaredNorm());
         ++per_section[v.section];
       }
       for (int s = 0; s < view.yaw_sections; ++s) EXPECT_GT(per_section[s], 0) << "section " << s;
@@ -231,31 +232,31 @@ TEST(Gains, VoxelKindsCountAsTheirDefinitionsSay) {
   ASSERT_EQ(layer.voxel(front).state, map::VoxelState::kOccupied);  // within a voxel of it
   ASSERT_EQ(layer.voxel(unknown).state, map::VoxelState::kUnknown);
 
-  EXPECT_EQ(UnknownVolumeGain().voxel_gain(layer, unknown, layer.voxel(unknown), 2.5), 1.0);
-  EXPECT_EQ(UnknownVolumeGain().voxel_gain(layer, surface, layer.voxel(surface), 2.0), 0.0);
+  EXPECT_EQ(UnknownVolumeGain().voxel_gain(layer, unknown, layer.voxel(unknown), 2.5 * 2.5), 1.0);
+  EXPECT_EQ(UnknownVolumeGain().voxel_gain(layer, surface, layer.voxel(surface), 2.0 * 2.0), 0.0);
 
   const double w = layer.voxel(surface).weight;
   const VoxelConfidenceGain confidence(0.4);
-  EXPECT_NEAR(confidence.voxel_gain(layer, surface, layer.voxel(surface), 2.0), 1.0 - w / 0.4,
+  EXPECT_NEAR(confidence.voxel_gain(layer, surface, layer.voxel(surface), 2.0 * 2.0), 1.0 - w / 0.4,
               1e-6);
-  EXPECT_EQ(confidence.voxel_gain(layer, unknown, layer.voxel(unknown), 2.5), 1.0);
+  EXPECT_EQ(confidence.voxel_gain(layer, unknown, layer.voxel(unknown), 2.5 * 2.5), 1.0);
 
   const ReconstructionGain reconstruction(0.01);
-  const double eta = ReconstructionGain::impact_factor(w, 2.0);
+  const double eta = ReconstructionGain::impact_factor(w, 2.0 * 2.0);
   // One frame from 2 m gave the voxel w = 1/4: a second such frame would
   // halve its error, eta = 1/2.
   EXPECT_NEAR(eta, 1.0 / (1.0 + 4.0 * w), 1e-9);
   EXPECT_NEAR(eta, 0.5, 0.05);
-  EXPECT_NEAR(reconstruction.voxel_gain(layer, surface, layer.voxel(surface), 2.0),
+  EXPECT_NEAR(reconstruction.voxel_gain(layer, surface, layer.voxel(surface), 2.0 * 2.0),
               (eta - 0.01) / 0.99, 1e-9);
   const bool beside = layer.voxel(beside_surface).state == map::VoxelState::kUnknown;
   const map::VoxelIndex deep = layer.grid().voxel_of({2.85, 0.05, 0.05});
-  EXPECT_EQ(reconstruction.voxel_gain(layer, deep, layer.voxel(deep), 2.8), 0.0)
+  EXPECT_EQ(reconstruction.voxel_gain(layer, deep, layer.voxel(deep), 2.8 * 2.8), 0.0)
       << "unknown voxels away from any surface do not count";
   if (beside) {
-    EXPECT_EQ(
-        SurfaceFrontierGain().voxel_gain(layer, beside_surface, layer.voxel(beside_surface), 2.3),
-        0.0);
+    EXPECT_EQ(SurfaceFrontierGain().voxel_gain(layer, beside_surface, layer.voxel(beside_surface),
+                                               2.3 * 2.3),
+              0.0);
   }
   // A surface voxel next to unknown space is a surface frontier.
   map::VoxelIndex frontier = surface;
@@ -266,8 +267,9 @@ TEST(Gains, VoxelKindsCountAsTheirDefinitionsSay) {
       frontier = v;
     }
   }
-  EXPECT_EQ(SurfaceFrontierGain().voxel_gain(layer, frontier, layer.voxel(frontier), 2.0), 1.0);
-  EXPECT_EQ(SurfaceFrontierGain().voxel_gain(layer, unknown, layer.voxel(unknown), 2.5), 0.0);
+  EXPECT_EQ(SurfaceFrontierGain().voxel_gain(layer, frontier, layer.voxel(frontier), 2.0 * 2.0),
+            1.0);
+  EXPECT_EQ(SurfaceFrontierGain().voxel_gain(layer, unknown, layer.voxel(unknown), 2.5 * 2.5), 0.0);
 }
 
 }  // namespace
