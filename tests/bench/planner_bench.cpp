@@ -9,6 +9,7 @@
 #include <ctime>
 #include <functional>
 #include <numbers>
+#include <numeric>
 #include <random>
 #include <set>
 #include <vector>
@@ -57,30 +58,36 @@ void compare_casting(const char* scene, const ipp::map::TsdfLayer& tsdf,
                      const std::vector<Eigen::Vector3d>& viewpoints) {
   using ipp::planning::CastMode;
   const ipp::planning::VisibilityCaster caster(tsdf, view);
-  // Modes alternate, and each keeps its fastest of the rounds: a shared
-  // machine slows one round or another, not one mode.
-  constexpr int kRounds = 5;
+  // Each viewpoint is cast in both modes, in turn first, and each keeps its
+  // fastest cast of the rounds: a shared machine slows one cast or another,
+  // not one mode, and neither mode always finds the map warmed by the other.
+  constexpr int kRounds = 7;
   // Reused from cast to cast, as a planner's evaluator does.
   ipp::planning::VisibilityCaster::Buffers buffers;
   std::size_t dense_steps = 0;
   std::size_t iterative_steps = 0;
-  double dense_s = INFINITY;
-  double iterative_s = INFINITY;
+  std::vector<double> dense_s(viewpoints.size(), INFINITY);
+  std::vector<double> iterative_s(viewpoints.size(), INFINITY);
   for (int round = 0; round < kRounds; ++round) {
-    std::size_t steps = 0;
-    dense_s = std::min(dense_s, seconds([&] {
-                         for (const auto& p : viewpoints)
-                           caster.cast(p, CastMode::kDense, buffers, &steps);
-                       }));
-    dense_steps = steps;
-    steps = 0;
-    iterative_s = std::min(iterative_s, seconds([&] {
-                             for (const auto& p : viewpoints) {
-                               caster.cast(p, CastMode::kIterative, buffers, &steps);
-                             }
-                           }));
-    iterative_steps = steps;
+    for (std::size_t i = 0; i < viewpoints.size(); ++i) {
+      std::size_t steps = 0;
+      const auto time = [&](CastMode mode, std::vector<double>& fastest, std::size_t& total) {
+        steps = 0;
+        fastest[i] = std::min(fastest[i],
+                              seconds([&] { caster.cast(viewpoints[i], mode, buffers, &steps); }));
+        if (round == 0) total += steps;
+      };
+      if (round % 2 == 0) {
+        time(CastMode::kDense, dense_s, dense_steps);
+        time(CastMode::kIterative, iterative_s, iterative_steps);
+      } else {
+        time(CastMode::kIterative, iterative_s, iterative_steps);
+        time(CastMode::kDense, dense_s, dense_steps);
+      }
+    }
   }
+  const double dense_total_s = std::accumulate(dense_s.begin(), dense_s.end(), 0.0);
+  const double iterative_total_s = std::accumulate(iterative_s.begin(), iterative_s.end(), 0.0);
   std::size_t dense_found = 0;
   std::size_t both_found = 0;
   for (const auto& p : viewpoints) {
@@ -91,9 +98,9 @@ void compare_casting(const char* scene, const ipp::map::TsdfLayer& tsdf,
   }
   const double n = static_cast<double>(viewpoints.size());
   std::printf("%-10s %5.0f %6d %12.3f %12.3f %12.0f %12.0f %8.2fx %7.2f%%\n", scene,
-              view.subsampling, caster.ray_count(), 1e3 * dense_s / n, 1e3 * iterative_s / n,
-              dense_steps / n, iterative_steps / n, dense_s / iterative_s,
-              100.0 * both_found / dense_found);
+              view.subsampling, caster.ray_count(), 1e3 * dense_total_s / n,
+              1e3 * iterative_total_s / n, dense_steps / n, iterative_steps / n,
+              dense_total_s / iterative_total_s, 100.0 * both_found / dense_found);
 }
 
 // 5 m cells with 0.2 m walls, 3 m high, each wall with a 2 m doorway in its
