@@ -11,29 +11,6 @@
 namespace ipp::planning {
 namespace {
 
-// Finds voxels of one layer along a ray, remembering the last block.
-class BlockCursor {
- public:
-  explicit BlockCursor(const map::TsdfLayer& tsdf) : tsdf_(tsdf) {}
-
-  map::VoxelSample sample(const map::VoxelIndex& voxel) {
-    const map::BlockIndex block = map::VoxelGrid::block_of(voxel);
-    if (!valid_ || block != block_index_) {
-      block_index_ = block;
-      block_ = tsdf_.block(block);
-      valid_ = true;
-    }
-    if (block_ == nullptr) return {};
-    return tsdf_.sample_in(*block_, map::VoxelGrid::linear_in_block(voxel));
-  }
-
- private:
-  const map::TsdfLayer& tsdf_;
-  map::BlockIndex block_index_ = map::BlockIndex::Zero();
-  const map::TsdfBlock* block_ = nullptr;
-  bool valid_ = false;
-};
-
 // The azimuth of (x, y) as a fraction of the full turn, in [0, 1), with
 // atan from the polynomial of Abramowitz & Stegun 4.4.49 (error below 1e-5
 // rad): the binning into sections needs no more, and the many voxels of a
@@ -70,7 +47,80 @@ map::VoxelIndex last_voxel_within(const Eigen::Vector3d& max, double voxel) {
 // to have met one surface.
 constexpr double kSurfaceStepVoxels = 2.0;
 
+// The closest spacing of the ray sequence, as a share of f_sub voxels seen
+// at the full range (see the constructor).
+constexpr double kSpacingAtRange = 0.674;
+
 }  // namespace
+
+// The blocks of the cube a cast's rays stay in, each looked up in the
+// layer's hash map once per cast rather than every time a ray enters it.
+class VisibilityCaster::BlockWindow {
+ public:
+  BlockWindow(const map::TsdfLayer& tsdf, const map::VoxelIndex& first_voxel,
+              const map::VoxelIndex& last_voxel, std::vector<BlockSlot>& slots)
+      : tsdf_(tsdf),
+        first_(map::VoxelGrid::block_of(first_voxel)),
+        side_((map::VoxelGrid::block_of(last_voxel) - first_).maxCoeff() + 1),
+        slots_(slots) {
+    slots_.assign(static_cast<std::size_t>(side_) * side_ * side_, BlockSlot{});
+  }
+
+  const map::TsdfBlock* block(const map::BlockIndex& index) {
+    const map::BlockIndex local = index - first_;
+    BlockSlot& slot =
+        slots_[(static_cast<std::size_t>(local.z()) * side_ + local.y()) * side_ + local.x()];
+    if (!slot.looked_up) slot = {tsdf_.block(index), true};
+    return slot.block;
+  }
+
+ private:
+  const map::TsdfLayer& tsdf_;
+  map::BlockIndex first_;
+  int side_;
+  std::vector<BlockSlot>& slots_;
+};
+
+// Follows a ray's voxel through the blocks one step at a time; kept from ray
+// to ray of a cast, whose rays mostly start in the block the one before
+// started in.
+class VisibilityCaster::BlockCursor {
+ public:
+  BlockCursor(const map::TsdfLayer& tsdf, BlockWindow& window) : tsdf_(tsdf), window_(window) {}
+
+  void enter(const map::VoxelIndex& voxel) {
+    const map::BlockIndex block = map::VoxelGrid::block_of(voxel);
+    if (!valid_ || block != block_index_) {
+      block_index_ = block;
+      block_ = window_.block(block);
+      valid_ = true;
+    }
+    const map::VoxelIndex local = voxel - map::VoxelGrid::first_voxel_of(block);
+    local_ = {local.x(), local.y(), local.z(), 0};
+  }
+  // Moves by one voxel along an axis.
+  void move(const Lanes& step) {
+    local_ += step;
+    if (((local_ < 0) || (local_ >= map::kBlockSide)).any()) {
+      local_ -= step * map::kBlockSide;
+      block_index_ += step.head<3>().matrix();
+      block_ = window_.block(block_index_);
+    }
+  }
+  map::VoxelSample sample() const {
+    if (block_ == nullptr) return {};
+    return tsdf_.sample_in(
+        *block_, local_.x() + map::kBlockSide * (local_.y() + map::kBlockSide * local_.z()));
+  }
+
+ private:
+  const map::TsdfLayer& tsdf_;
+  BlockWindow& window_;
+  map::BlockIndex block_index_ = map::BlockIndex::Zero();
+  Lanes local_ = Lanes::Zero();
+  const map::TsdfBlock* block_ = nullptr;
+  bool valid_ = false;
+};
 
 // Marks voxels of a cube around the viewpoint already reported, so that each
 // is reported once without sorting; the bits live in the caller's buffers.
@@ -81,12 +131,17 @@ class VisibilityCaster::Visited {
     bits_.assign((static_cast<std::size_t>(side_) * side_ * side_ + 63) / 64, 0);
   }
 
-  // True the first time a voxel of the cube is offered; without a branch
-  // (see walk).
-  bool first_visit(const map::VoxelIndex& voxel) {
+  // The bit of a voxel within the range of the viewpoint, and how far it
+  // moves with a step along each axis.
+  std::size_t bit_of(const map::VoxelIndex& voxel) const {
     const map::VoxelIndex local = voxel - origin_;
-    const std::size_t bit =
-        (static_cast<std::size_t>(local.z()) * side_ + local.y()) * side_ + local.x();
+    return (static_cast<std::size_t>(local.z()) * side_ + local.y()) * side_ + local.x();
+  }
+  std::ptrdiff_t stride(int axis) const {
+    return axis == 0 ? 1 : (axis == 1 ? side_ : std::ptrdiff_t{side_} * side_);
+  }
+  // True the first time a bit is offered; without a branch (see walk).
+  bool first_visit(std::size_t bit) {
     uint64_t& word = bits_[bit / 64];
     const uint64_t mask = uint64_t{1} << (bit % 64);
     const bool first = (word & mask) == 0;
@@ -105,19 +160,29 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
       config_(config),
       target_first_(first_voxel_within(config.target_min, tsdf.grid().voxel_size())),
       target_last_(last_voxel_within(config.target_max, tsdf.grid().voxel_size())),
+      target_low_(target_first_.x(), target_first_.y(), target_first_.z(),
+                  std::numeric_limits<int>::min()),
+      target_high_(target_last_.x(), target_last_.y(), target_last_.z(),
+                   std::numeric_limits<int>::max()),
       // At most one step per voxel boundary crossed along each axis.
       max_ray_steps_(
           3 * static_cast<std::size_t>(std::ceil(config.range_m / tsdf.grid().voxel_size()) + 2)) {
   const double voxel = tsdf.grid().voxel_size();
   // The rays of the farthest-point sequence, coarse to fine. Each starts
   // where the gap it fills is a voxel wide (below), and the sequence goes on
-  // until rays start at range / f_sub, so that at the full range they are
-  // about f_sub voxels apart, as the presets' sub-sampling asks. One voxel
-  // near the viewpoint, not f_sub voxels as in the paper: with f_sub = 3 that
-  // thinned near space like far space and explored the maze markedly slower.
+  // until rays are about f_sub voxels apart at the full range, as the
+  // presets' sub-sampling asks: with the closest spacing kSpacingAtRange of
+  // that, it holds as many rays as the lattice of rows it replaced (2580 and
+  // 2576 at f_sub 3) and finds as many voxels (77.8 and 77.1 thousand per
+  // viewpoint in the planner benchmark's room), the density the presets were
+  // tuned with. Never finer than rays that start within the range, which
+  // iterative casting would not cast. One voxel near the viewpoint, not
+  // f_sub voxels as in the paper: with f_sub = 3 that thinned near space like
+  // far space and explored the maze markedly slower.
   const double spacing_at_range = config.subsampling * voxel / config.range_m;
-  const auto sequence = farthest_point_directions(config.vertical_fov_rad / 2.0,
-                                                  spacing_at_range / std::numbers::sqrt2);
+  const double finest_cast = voxel / (std::numbers::sqrt2 * config.range_m);
+  const auto sequence = farthest_point_directions(
+      config.vertical_fov_rad / 2.0, std::max(kSpacingAtRange * spacing_at_range, finest_cast));
   rays_.reserve(sequence.size());
   const double section_width = 2.0 * std::numbers::pi / config.yaw_sections;
   // The centre of a voxel the ray enters lies within half a voxel's
@@ -176,63 +241,98 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
 
 template <CastMode kMode>
 double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray_index, double start_m,
-                              Visited& visited, std::vector<VisibleVoxel>& found,
-                              std::size_t& found_count, std::size_t* voxel_steps) const {
-  // Amanatides-Woo traversal from the start point to the range.
+                              Visited& visited, BlockCursor& cursor,
+                              std::vector<VisibleVoxel>& found, std::size_t& found_count,
+                              std::size_t& voxel_steps) const {
+  // Amanatides-Woo traversal from the start point to the range. The voxel,
+  // its centre and its block move by whole vectors: storing one coordinate
+  // and then loading all three (to record the voxel) stalls the store
+  // forwarding at every step.
   const Ray& ray = rays_[ray_index];
   const double voxel = tsdf_.grid().voxel_size();
   const Eigen::Vector3d start = origin + ray.direction * start_m;
-  map::VoxelIndex current = tsdf_.grid().voxel_of(start);
+  const map::VoxelIndex first = tsdf_.grid().voxel_of(start);
+  Lanes current(first.x(), first.y(), first.z(), 0);
+  // From the origin to the voxel's centre, and what a step along each axis
+  // adds to it and to the voxel.
+  Eigen::Array4d offset = Eigen::Array4d::Zero();
+  offset.head<3>() = (first.cast<double>().array() + 0.5) * voxel - origin.array();
+  std::array<Lanes, 3> index_step;
+  std::array<Eigen::Array4d, 3> offset_step;
   Eigen::Vector3d t_max;
+  // Along each axis the ray moves along, the index at which it leaves the
+  // target (one no voxel has along the others).
+  Lanes leaves_at = Lanes::Constant(std::numeric_limits<int>::min());
+  std::array<std::ptrdiff_t, 3> bit_step{};
   for (int axis = 0; axis < 3; ++axis) {
-    const double d = ray.direction[axis];
-    const double boundary = (current[axis] + (d > 0 ? 1 : 0)) * voxel;
-    t_max[axis] =
-        d != 0 ? start_m + (boundary - start[axis]) / d : std::numeric_limits<double>::infinity();
+    const int step = ray.step[axis];
+    const double boundary = (first[axis] + (step > 0 ? 1 : 0)) * voxel;
+    t_max[axis] = step != 0 ? start_m + (boundary - start[axis]) / ray.direction[axis]
+                            : std::numeric_limits<double>::infinity();
+    const bool below = first[axis] < target_first_[axis];
+    const bool above = first[axis] > target_last_[axis];
+    // Outside the box and moving away from it: the ray cannot come back.
+    if ((below && step <= 0) || (above && step >= 0)) return start_m;
+    if (step != 0) leaves_at[axis] = step > 0 ? target_last_[axis] + 1 : target_first_[axis] - 1;
+    bit_step[axis] = step * visited.stride(axis);
+    index_step[axis] = Lanes::Zero();
+    index_step[axis][axis] = step;
+    offset_step[axis] = Eigen::Array4d::Zero();
+    offset_step[axis][axis] = step * voxel;
   }
-  BlockCursor cursor(tsdf_);
+  cursor.enter(first);
+  std::size_t bit = visited.bit_of(first);
   // Room for a voxel per step.
   if (found.size() < found_count + max_ray_steps_) found.resize(2 * (found_count + max_ray_steps_));
   double t = start_m;
-  while (t <= config_.range_m) {
-    ++*voxel_steps;
-    bool inside = true;
-    for (int axis = 0; axis < 3; ++axis) {
-      const bool below = current[axis] < target_first_[axis];
-      const bool above = current[axis] > target_last_[axis];
-      // Outside the box and moving away from it: the ray cannot come back.
-      if ((below && ray.step[axis] <= 0) || (above && ray.step[axis] >= 0)) return t;
-      inside = inside && !below && !above;
-    }
-    const map::VoxelSample sample = cursor.sample(current);
-    const auto visible = [&] {
-      const Eigen::Vector3d offset = tsdf_.grid().centre_of(current) - origin;
-      const int section = t >= ray.whole_section_from_m
-                              ? ray.section
-                              : std::min(config_.yaw_sections - 1,
-                                         static_cast<int>(pseudo_azimuth(offset.x(), offset.y()) *
-                                                          config_.yaw_sections));
-      return VisibleVoxel{current, sample, static_cast<float>(offset.squaredNorm()), section};
+  if (t > config_.range_m) return config_.range_m;
+  int steps = 0;
+  while (true) {
+    ++steps;
+    const bool inside = ((current >= target_low_) && (current <= target_high_)).all();
+    const map::VoxelSample sample = cursor.sample();
+    // Field by field: copying the sample whole would load back, wider, the
+    // fields just stored.
+    const auto record = [&](VisibleVoxel& slot) {
+      slot.index = current.head<3>();
+      slot.sample.state = sample.state;
+      slot.sample.distance_m = sample.distance_m;
+      slot.sample.weight = sample.weight;
+      slot.squared_distance_m2 = static_cast<float>(offset.square().sum());
+      slot.section = t >= ray.whole_section_from_m
+                         ? ray.section
+                         : std::min(config_.yaw_sections - 1,
+                                    static_cast<int>(pseudo_azimuth(offset.x(), offset.y()) *
+                                                     config_.yaw_sections));
     };
     if constexpr (kMode == CastMode::kDense) {
       // Most voxels of dense rays were found by the rays before: a branch
       // that is mostly not taken.
-      if (inside && visited.first_visit(current)) found[found_count++] = visible();
+      if (inside && visited.first_visit(bit)) record(found[found_count++]);
     } else {
       // About every other voxel of an iterative ray is new, which no branch
       // predictor guesses: the slot is written in any case and kept if new.
-      found[found_count] = visible();
-      found_count += static_cast<std::size_t>(visited.first_visit(current) & inside);
+      record(found[found_count]);
+      found_count += static_cast<std::size_t>(visited.first_visit(bit) & inside);
     }
-    if (sample.state == map::VoxelState::kOccupied) return t;
+    if (sample.state == map::VoxelState::kOccupied) break;
     int axis = 0;
     if (t_max.y() < t_max[axis]) axis = 1;
     if (t_max.z() < t_max[axis]) axis = 2;
     t = t_max[axis];
+    if (t > config_.range_m) {
+      t = config_.range_m;
+      break;
+    }
     t_max[axis] += ray.t_delta[axis];
-    current[axis] += ray.step[axis];
+    current += index_step[axis];
+    if ((current == leaves_at).any()) break;
+    offset += offset_step[axis];
+    bit += bit_step[axis];
+    cursor.move(index_step[axis]);
   }
-  return config_.range_m;
+  voxel_steps += steps;
+  return t;
 }
 
 std::span<const VisibleVoxel> VisibilityCaster::cast(const Eigen::Vector3d& viewpoint,
@@ -240,15 +340,19 @@ std::span<const VisibleVoxel> VisibilityCaster::cast(const Eigen::Vector3d& view
                                                      std::size_t* voxel_steps) const {
   std::vector<VisibleVoxel>& found = buffers.found;
   std::size_t found_count = 0;
-  Visited visited(tsdf_.grid().voxel_of(viewpoint),
-                  static_cast<int>(std::ceil(config_.range_m / tsdf_.grid().voxel_size())) + 2,
-                  buffers.visited);
-  std::size_t ignored_steps = 0;
-  if (voxel_steps == nullptr) voxel_steps = &ignored_steps;
+  // Every voxel a ray enters lies in this cube.
+  const int radius = static_cast<int>(std::ceil(config_.range_m / tsdf_.grid().voxel_size())) + 2;
+  const map::VoxelIndex centre = tsdf_.grid().voxel_of(viewpoint);
+  Visited visited(centre, radius, buffers.visited);
+  BlockWindow window(tsdf_, centre - map::VoxelIndex::Constant(radius),
+                     centre + map::VoxelIndex::Constant(radius), buffers.blocks);
+  BlockCursor cursor(tsdf_, window);
+  std::size_t steps = 0;
   if (mode == CastMode::kDense) {
     for (const int ray : dense_order_) {
-      walk<CastMode::kDense>(viewpoint, ray, 0.0, visited, found, found_count, voxel_steps);
+      walk<CastMode::kDense>(viewpoint, ray, 0.0, visited, cursor, found, found_count, steps);
     }
+    if (voxel_steps != nullptr) *voxel_steps += steps;
     return {found.data(), found_count};
   }
   const double voxel = tsdf_.grid().voxel_size();
@@ -275,9 +379,10 @@ std::span<const VisibleVoxel> VisibilityCaster::cast(const Eigen::Vector3d& view
       // start: begin just before it so as not to look through it.
       start = std::max(0.0, std::min(start, first_blocked - voxel));
     }
-    blocked[ray] =
-        walk<CastMode::kIterative>(viewpoint, ray, start, visited, found, found_count, voxel_steps);
+    blocked[ray] = walk<CastMode::kIterative>(viewpoint, ray, start, visited, cursor, found,
+                                              found_count, steps);
   }
+  if (voxel_steps != nullptr) *voxel_steps += steps;
   return {found.data(), found_count};
 }
 

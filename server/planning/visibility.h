@@ -49,6 +49,11 @@ enum class CastMode {
 // most once, with the yaw section of its azimuth.
 class VisibilityCaster {
  public:
+  // A block of the map looked up for a cast (null where there is none).
+  struct BlockSlot {
+    const map::TsdfBlock* block = nullptr;
+    bool looked_up = false;
+  };
   // What a cast fills, kept by the caller from one cast to the next so that
   // their memory is reused (fresh megabytes per viewpoint cost page faults).
   struct Buffers {
@@ -56,6 +61,7 @@ class VisibilityCaster {
     std::vector<VisibleVoxel> found;
     std::vector<uint64_t> visited;
     std::vector<double> blocked;
+    std::vector<BlockSlot> blocks;
   };
 
   VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig& config);
@@ -68,18 +74,25 @@ class VisibilityCaster {
 
  private:
   class Visited;
+  // A voxel index in the first three lanes of a vector register.
+  using Lanes = Eigen::Array4i;
+  class BlockWindow;
+  class BlockCursor;
   // Walks one ray from `start_m` to the range, adding the voxels it finds
-  // to `found` after the first `found_count`; returns the distance at which
-  // it was blocked (or the range).
+  // to `found` after the first `found_count` and its steps to `voxel_steps`;
+  // returns the distance at which it was blocked (or the range).
   template <CastMode kMode>
   double walk(const Eigen::Vector3d& origin, int ray_index, double start_m, Visited& visited,
-              std::vector<VisibleVoxel>& found, std::size_t& found_count,
-              std::size_t* voxel_steps) const;
+              BlockCursor& cursor, std::vector<VisibleVoxel>& found, std::size_t& found_count,
+              std::size_t& voxel_steps) const;
 
   const map::TsdfLayer& tsdf_;
   ViewConfig config_;
   map::VoxelIndex target_first_;
   map::VoxelIndex target_last_;
+  // The same, with a fourth lane that is always inside.
+  Lanes target_low_;
+  Lanes target_high_;
   // The most voxels a ray can enter within the range.
   std::size_t max_ray_steps_;
   // What a ray's walk needs that does not depend on the viewpoint.

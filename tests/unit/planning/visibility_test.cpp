@@ -123,6 +123,28 @@ TEST(Visibility, EachVoxelCarriesTheYawSectionOfItsAzimuth) {
   }
 }
 
+TEST(Visibility, EachVoxelCarriesItsOwnMapSample) {
+  // Viewpoints either side of block borders and of the origin: rays follow
+  // their voxel from block to block in both directions along each axis.
+  const auto layer = room_map(12);
+  const VisibilityCaster caster(layer, ViewConfig{});
+  std::size_t observed = 0;
+  for (const Eigen::Vector3d& viewpoint :
+       {Eigen::Vector3d(0.05, -0.05, 1.55), Eigen::Vector3d(-1.65, 1.55, 0.5),
+        Eigen::Vector3d(3.1, -3.3, 2.4)}) {
+    for (const CastMode mode : {CastMode::kDense, CastMode::kIterative}) {
+      for (const auto& v : cast(caster, viewpoint, mode)) {
+        const map::VoxelSample expected = layer.voxel(v.index);
+        ASSERT_EQ(v.sample.state, expected.state) << v.index.transpose();
+        ASSERT_EQ(v.sample.distance_m, expected.distance_m) << v.index.transpose();
+        ASSERT_EQ(v.sample.weight, expected.weight) << v.index.transpose();
+        observed += expected.state != map::VoxelState::kUnknown;
+      }
+    }
+  }
+  EXPECT_GT(observed, 10000u) << "the rays crossed mapped blocks";
+}
+
 TEST(Visibility, OnlyTheTargetRegionCounts) {
   const map::TsdfLayer empty(map::MapConfig{});
   ViewConfig view;
