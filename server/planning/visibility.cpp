@@ -172,8 +172,8 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
   // where the gap it fills is a voxel wide (below), and the sequence goes on
   // until rays are about f_sub voxels apart at the full range, as the
   // presets' sub-sampling asks: with the closest spacing kSpacingAtRange of
-  // that, it holds as many rays as the lattice of rows it replaced (2580 and
-  // 2576 at f_sub 3) and finds as many voxels (77.8 and 77.1 thousand per
+  // that, it holds as many rays as the lattice of rows it replaced (2574 and
+  // 2576 at f_sub 3) and finds as many voxels (about 78 and 77 thousand per
   // viewpoint in the planner benchmark's room), the density the presets were
   // tuned with. Never finer than rays that start within the range, which
   // iterative casting would not cast. One voxel near the viewpoint, not
