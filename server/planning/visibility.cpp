@@ -43,6 +43,11 @@ map::VoxelIndex last_voxel_within(const Eigen::Vector3d& max, double voxel) {
   return clamped_index((max / voxel - Eigen::Vector3d::Constant(0.5)).array().floor());
 }
 
+// A voxel index in the first three lanes, and `fourth` in the last.
+Eigen::Array4i in_lanes(const map::VoxelIndex& index, int fourth = 0) {
+  return {index.x(), index.y(), index.z(), fourth};
+}
+
 // Neighbouring rays stopped within this many voxels of each other are taken
 // to have met one surface.
 constexpr double kSurfaceStepVoxels = 2.0;
@@ -96,7 +101,7 @@ class VisibilityCaster::BlockCursor {
       valid_ = true;
     }
     const map::VoxelIndex local = voxel - map::VoxelGrid::first_voxel_of(block);
-    local_ = {local.x(), local.y(), local.z(), 0};
+    local_ = in_lanes(local);
   }
   // Moves by one voxel along an axis.
   void move(const Lanes& step) {
@@ -158,12 +163,10 @@ class VisibilityCaster::Visited {
 VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig& config)
     : tsdf_(tsdf),
       config_(config),
-      target_first_(first_voxel_within(config.target_min, tsdf.grid().voxel_size())),
-      target_last_(last_voxel_within(config.target_max, tsdf.grid().voxel_size())),
-      target_low_(target_first_.x(), target_first_.y(), target_first_.z(),
-                  std::numeric_limits<int>::min()),
-      target_high_(target_last_.x(), target_last_.y(), target_last_.z(),
-                   std::numeric_limits<int>::max()),
+      target_first_(in_lanes(first_voxel_within(config.target_min, tsdf.grid().voxel_size()),
+                             std::numeric_limits<int>::min())),
+      target_last_(in_lanes(last_voxel_within(config.target_max, tsdf.grid().voxel_size()),
+                            std::numeric_limits<int>::max())),
       // At most one step per voxel boundary crossed along each axis.
       max_ray_steps_(
           3 * static_cast<std::size_t>(std::ceil(config.range_m / tsdf.grid().voxel_size()) + 2)) {
@@ -252,7 +255,7 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray_index, doub
   const double voxel = tsdf_.grid().voxel_size();
   const Eigen::Vector3d start = origin + ray.direction * start_m;
   const map::VoxelIndex first = tsdf_.grid().voxel_of(start);
-  Lanes current(first.x(), first.y(), first.z(), 0);
+  Lanes current = in_lanes(first);
   // From the origin to the voxel's centre, and what a step along each axis
   // adds to it and to the voxel.
   Eigen::Array4d offset = Eigen::Array4d::Zero();
@@ -289,7 +292,7 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray_index, doub
   int steps = 0;
   while (true) {
     ++steps;
-    const bool inside = ((current >= target_low_) && (current <= target_high_)).all();
+    const bool inside = ((current >= target_first_) && (current <= target_last_)).all();
     const map::VoxelSample sample = cursor.sample();
     // Field by field: copying the sample whole would load back, wider, the
     // fields just stored.

@@ -88,11 +88,10 @@ class VisibilityCaster {
 
   const map::TsdfLayer& tsdf_;
   ViewConfig config_;
-  map::VoxelIndex target_first_;
-  map::VoxelIndex target_last_;
-  // The same, with a fourth lane that is always inside.
-  Lanes target_low_;
-  Lanes target_high_;
+  // The target's voxel index range, with a fourth lane that is always
+  // inside.
+  Lanes target_first_;
+  Lanes target_last_;
   // The most voxels a ray can enter within the range.
   std::size_t max_ray_steps_;
   // What a ray's walk needs that does not depend on the viewpoint.
