@@ -338,28 +338,11 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray_index, doub
   return t;
 }
 
-std::span<const VisibleVoxel> VisibilityCaster::cast(const Eigen::Vector3d& viewpoint,
-                                                     CastMode mode, Buffers& buffers,
-                                                     std::size_t* voxel_steps) const {
-  std::vector<VisibleVoxel>& found = buffers.found;
-  std::size_t found_count = 0;
-  // Every voxel a ray enters lies in this cube.
-  const int radius = static_cast<int>(std::ceil(config_.range_m / tsdf_.grid().voxel_size())) + 2;
-  const map::VoxelIndex centre = tsdf_.grid().voxel_of(viewpoint);
-  Visited visited(centre, radius, buffers.visited);
-  BlockWindow window(tsdf_, centre - map::VoxelIndex::Constant(radius),
-                     centre + map::VoxelIndex::Constant(radius), buffers.blocks);
-  BlockCursor cursor(tsdf_, window);
-  std::size_t steps = 0;
-  if (mode == CastMode::kDense) {
-    for (const int ray : dense_order_) {
-      walk<CastMode::kDense>(viewpoint, ray, 0.0, visited, cursor, found, found_count, steps);
-    }
-    if (voxel_steps != nullptr) *voxel_steps += steps;
-    return {found.data(), found_count};
-  }
+void VisibilityCaster::cast_iterative(const Eigen::Vector3d& viewpoint, Visited& visited,
+                                      BlockCursor& cursor, std::vector<double>& blocked,
+                                      std::vector<VisibleVoxel>& found, std::size_t& found_count,
+                                      std::size_t& steps) const {
   const double voxel = tsdf_.grid().voxel_size();
-  std::vector<double>& blocked = buffers.blocked;
   blocked.assign(rays_.size(), config_.range_m);
   for (int ray = 0; ray < ray_count(); ++ray) {
     const Ray& scheduled = rays_[ray];
@@ -384,6 +367,28 @@ std::span<const VisibleVoxel> VisibilityCaster::cast(const Eigen::Vector3d& view
     }
     blocked[ray] = walk<CastMode::kIterative>(viewpoint, ray, start, visited, cursor, found,
                                               found_count, steps);
+  }
+}
+
+std::span<const VisibleVoxel> VisibilityCaster::cast(const Eigen::Vector3d& viewpoint,
+                                                     CastMode mode, Buffers& buffers,
+                                                     std::size_t* voxel_steps) const {
+  std::vector<VisibleVoxel>& found = buffers.found;
+  std::size_t found_count = 0;
+  // Every voxel a ray enters lies in this cube.
+  const int radius = static_cast<int>(std::ceil(config_.range_m / tsdf_.grid().voxel_size())) + 2;
+  const map::VoxelIndex centre = tsdf_.grid().voxel_of(viewpoint);
+  Visited visited(centre, radius, buffers.visited);
+  BlockWindow window(tsdf_, centre - map::VoxelIndex::Constant(radius),
+                     centre + map::VoxelIndex::Constant(radius), buffers.blocks);
+  BlockCursor cursor(tsdf_, window);
+  std::size_t steps = 0;
+  if (mode == CastMode::kDense) {
+    for (const int ray : dense_order_) {
+      walk<CastMode::kDense>(viewpoint, ray, 0.0, visited, cursor, found, found_count, steps);
+    }
+  } else {
+    cast_iterative(viewpoint, visited, cursor, buffers.blocked, found, found_count, steps);
   }
   if (voxel_steps != nullptr) *voxel_steps += steps;
   return {found.data(), found_count};

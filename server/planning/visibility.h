@@ -85,6 +85,11 @@ class VisibilityCaster {
   double walk(const Eigen::Vector3d& origin, int ray_index, double start_m, Visited& visited,
               BlockCursor& cursor, std::vector<VisibleVoxel>& found, std::size_t& found_count,
               std::size_t& voxel_steps) const;
+  // The rays coarse to fine, each from where its gap is a voxel wide, or
+  // not at all where the rays around it were stopped before that.
+  void cast_iterative(const Eigen::Vector3d& viewpoint, Visited& visited, BlockCursor& cursor,
+                      std::vector<double>& blocked, std::vector<VisibleVoxel>& found,
+                      std::size_t& found_count, std::size_t& steps) const;
 
   const map::TsdfLayer& tsdf_;
   ViewConfig config_;
