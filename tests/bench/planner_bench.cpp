@@ -51,8 +51,9 @@ std::set<std::tuple<int, int, int>> as_set(std::span<const ipp::planning::Visibl
   return out;
 }
 
-// One row: time and voxel steps per viewpoint of both modes, and the share
-// of the voxels dense casting finds that iterative casting finds too.
+// One row: time and voxel steps per viewpoint of both modes, the voxels
+// dense casting finds per viewpoint (what any schedule must step through at
+// least once), and the share of them that iterative casting finds too.
 void compare_casting(const char* scene, const ipp::map::TsdfLayer& tsdf,
                      const ipp::planning::ViewConfig& view,
                      const std::vector<Eigen::Vector3d>& viewpoints) {
@@ -97,9 +98,9 @@ void compare_casting(const char* scene, const ipp::map::TsdfLayer& tsdf,
     for (const auto& v : dense) both_found += iterative.contains(v);
   }
   const double n = static_cast<double>(viewpoints.size());
-  std::printf("%-10s %5.0f %6d %12.3f %12.3f %12.0f %12.0f %8.2fx %7.2f%%\n", scene,
+  std::printf("%-10s %5.0f %6d %12.3f %12.3f %12.0f %12.0f %9.0f %8.2fx %7.2f%%\n", scene,
               view.subsampling, caster.ray_count(), 1e3 * dense_total_s / n,
-              1e3 * iterative_total_s / n, dense_steps / n, iterative_steps / n,
+              1e3 * iterative_total_s / n, dense_steps / n, iterative_steps / n, dense_found / n,
               dense_total_s / iterative_total_s, 100.0 * both_found / dense_found);
 }
 
@@ -173,8 +174,9 @@ int main(int argc, char** argv) {
   // f_sub 1 is the paper's comparison (a ray per voxel at full range);
   // f_sub 3 is what the presets use.
   std::printf("gain evaluation, 40 viewpoints per scene: dense against iterative casting\n");
-  std::printf("%-10s %5s %6s %12s %12s %12s %12s %9s %8s\n", "scene", "f_sub", "rays", "dense_ms",
-              "iterative_ms", "dense_steps", "iter_steps", "speed-up", "recall");
+  std::printf("%-10s %5s %6s %12s %12s %12s %12s %9s %9s %8s\n", "scene", "f_sub", "rays",
+              "dense_ms", "iterative_ms", "dense_steps", "iter_steps", "voxels", "speed-up",
+              "recall");
   for (const double subsampling : {1.0, 3.0}) {
     ipp::planning::ViewConfig view = room_space().view;
     view.subsampling = subsampling;
