@@ -5,39 +5,58 @@
 #include <cstdint>
 
 #include "voxel_grid.h"
+#include "voxel_state.h"
 
 namespace ipp::map {
 
-// 16^3 TSDF voxels, stored as arrays (7 bytes a voxel): the distance
+// 16^3 TSDF voxels, stored as arrays (7.25 bytes a voxel): the distance
 // quantised to int16 over [-truncation, +truncation], the weight as float,
-// and the surface evidence (frames that measured a point inside the voxel,
-// less frames that saw it free, within [0, cap]). The quantisation step is
-// truncation / 32767 (9 um at 0.3 m), far below any sensor noise.
+// the surface evidence (frames that measured a point inside the voxel, less
+// frames that saw it free, within [0, cap]), and the voxel's state by the
+// layer's classifier in two bits, kept with every update: ray casting reads
+// the state alone, which keeps the voxels a gain evaluation passes through in
+// the caches. The quantisation step is truncation / 32767 (9 um at 0.3 m), far
+// below any sensor noise.
 class TsdfBlock {
  public:
-  explicit TsdfBlock(float truncation_m)
-      : to_metres_(truncation_m / kQuantMax), to_quant_(kQuantMax / truncation_m) {
+  TsdfBlock(float truncation_m, const VoxelClassifier& classifier)
+      : to_metres_(truncation_m / kQuantMax),
+        to_quant_(kQuantMax / truncation_m),
+        classifier_(classifier) {
     distance_.fill(kQuantMax);
     weight_.fill(0.0f);
     evidence_.fill(0);
+    static_assert(static_cast<int>(VoxelState::kUnknown) == 0);
+    state_.fill(0);
   }
 
   float distance(int i) const { return distance_[i] * to_metres_; }
   float weight(int i) const { return weight_[i]; }
   uint8_t evidence(int i) const { return evidence_[i]; }
+  VoxelState state(int i) const {
+    return static_cast<VoxelState>((state_[i / kStatesPerByte] >> state_shift(i)) & kStateMask);
+  }
 
   void set(int i, float distance_m, float weight) {
     distance_[i] = quantise(distance_m);
     weight_[i] = weight;
+    uint8_t& states = state_[i / kStatesPerByte];
+    states = static_cast<uint8_t>(
+        (states & ~(kStateMask << state_shift(i))) |
+        (static_cast<int>(classifier_(distance(i), weight)) << state_shift(i)));
   }
   void set_evidence(int i, uint8_t evidence) { evidence_[i] = evidence; }
 
-  static constexpr std::size_t bytes_per_voxel() {
-    return sizeof(int16_t) + sizeof(float) + sizeof(uint8_t);
+  static constexpr double bytes_per_voxel() {
+    return sizeof(int16_t) + sizeof(float) + sizeof(uint8_t) + 1.0 / kStatesPerByte;
   }
 
  private:
   static constexpr float kQuantMax = 32767.0f;
+  static constexpr int kStatesPerByte = 4;
+  static constexpr int kStateMask = 3;
+
+  static int state_shift(int i) { return 2 * (i % kStatesPerByte); }
 
   int16_t quantise(float distance_m) const {
     const float q = std::nearbyint(distance_m * to_quant_);
@@ -46,9 +65,11 @@ class TsdfBlock {
 
   float to_metres_;
   float to_quant_;
+  VoxelClassifier classifier_;
   std::array<int16_t, kBlockVoxels> distance_;
   std::array<float, kBlockVoxels> weight_;
   std::array<uint8_t, kBlockVoxels> evidence_;
+  std::array<uint8_t, kBlockVoxels / kStatesPerByte> state_;
 };
 
 }  // namespace ipp::map

@@ -397,7 +397,9 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& frame, TsdfLayer& 
   const float truncation = layer.truncation_m();
 #pragma omp parallel for schedule(dynamic, 4)
   for (std::size_t i = 0; i < work.size(); ++i) {
-    if (work[i].existing == nullptr) work[i].fresh = std::make_unique<TsdfBlock>(truncation);
+    if (work[i].existing == nullptr) {
+      work[i].fresh = std::make_unique<TsdfBlock>(truncation, layer.classifier());
+    }
     updater.update(work[i]);
   }
 

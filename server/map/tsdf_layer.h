@@ -40,9 +40,7 @@ class TsdfLayer {
   VoxelState state(const VoxelIndex& index) const { return voxel(index).state; }
   // The sample of voxel `linear` of a block of this layer.
   VoxelSample sample_in(const TsdfBlock& block, int linear) const {
-    const float distance = block.distance(linear);
-    const float weight = block.weight(linear);
-    return {classifier_(distance, weight), distance, weight};
+    return {block.state(linear), block.distance(linear), block.weight(linear)};
   }
   // The state as an obstacle (VoxelClassifier::obstacle).
   VoxelState obstacle_state_in(const TsdfBlock& block, int linear) const {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -112,6 +113,30 @@ TEST(TsdfIntegrator, ClassifiesFreeOccupiedAndUnknown) {
   EXPECT_GT(free_voxels, 10000);
   EXPECT_GT(occupied_voxels, 1000);
   EXPECT_LT(free_on_surface, free_voxels / 100);
+}
+
+TEST(TsdfIntegrator, EveryVoxelKeepsTheStateItsDistanceAndWeightGive) {
+  // The block keeps each voxel's state beside its distance and weight (ray
+  // casting reads it alone); with a weight epsilon that leaves some observed
+  // voxels unknown, and at a finer voxel, every state must still be the
+  // classifier's.
+  for (const double voxel : {0.10, 0.05}) {
+    MapConfig config;
+    config.voxel_size_m = voxel;
+    config.unknown_weight_epsilon = 0.05;
+    const auto layer = integrated_room(config, 3);
+    std::array<int, 3> per_state{};
+    for (const auto& index : layer.block_indices()) {
+      const TsdfBlock& block = *layer.block(index);
+      for (int i = 0; i < kBlockVoxels; ++i) {
+        const VoxelState state = block.state(i);
+        ASSERT_EQ(state, layer.classifier()(block.distance(i), block.weight(i)))
+            << "voxel " << i << " of block " << index.transpose();
+        ++per_state[static_cast<int>(state)];
+      }
+    }
+    for (const int count : per_state) EXPECT_GT(count, 1000) << "voxel " << voxel;
+  }
 }
 
 TEST(TsdfIntegrator, QuadraticWeightOfOneFrame) {
