@@ -91,13 +91,13 @@ class VisibilityCaster::BlockWindow {
 // started in.
 class VisibilityCaster::BlockCursor {
  public:
-  BlockCursor(const map::TsdfLayer& tsdf, BlockWindow& window) : tsdf_(tsdf), window_(window) {}
+  explicit BlockCursor(BlockWindow& window) : window_(&window) {}
 
   void enter(const map::VoxelIndex& voxel) {
     const map::BlockIndex block = map::VoxelGrid::block_of(voxel);
     if (!valid_ || block != block_index_) {
       block_index_ = block;
-      block_ = window_.block(block);
+      block_ = window_->block(block);
       valid_ = true;
     }
     const map::VoxelIndex local = voxel - map::VoxelGrid::first_voxel_of(block);
@@ -109,18 +109,19 @@ class VisibilityCaster::BlockCursor {
     if (((local_ < 0) || (local_ >= map::kBlockSide)).any()) {
       local_ -= step * map::kBlockSide;
       block_index_ += step.head<3>().matrix();
-      block_ = window_.block(block_index_);
+      block_ = window_->block(block_index_);
     }
   }
   map::VoxelSample sample() const {
     if (block_ == nullptr) return {};
-    return tsdf_.sample_in(
-        *block_, local_.x() + map::kBlockSide * (local_.y() + map::kBlockSide * local_.z()));
+    const int i = local_.x() + map::kBlockSide * (local_.y() + map::kBlockSide * local_.z());
+    const map::VoxelState state = block_->state(i);
+    if (state != map::VoxelState::kOccupied) return {state, 0.0f, 0.0f};
+    return {state, block_->distance(i), block_->weight(i)};
   }
 
  private:
-  const map::TsdfLayer& tsdf_;
-  BlockWindow& window_;
+  BlockWindow* window_;
   map::BlockIndex block_index_ = map::BlockIndex::Zero();
   Lanes local_ = Lanes::Zero();
   const map::TsdfBlock* block_ = nullptr;
@@ -167,9 +168,9 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
                              std::numeric_limits<int>::min())),
       target_last_(in_lanes(last_voxel_within(config.target_max, tsdf.grid().voxel_size()),
                             std::numeric_limits<int>::max())),
+      cube_radius_(static_cast<int>(std::ceil(config.range_m / tsdf.grid().voxel_size())) + 2),
       // At most one step per voxel boundary crossed along each axis.
-      max_ray_steps_(
-          3 * static_cast<std::size_t>(std::ceil(config.range_m / tsdf.grid().voxel_size()) + 2)) {
+      max_ray_steps_(3 * static_cast<std::size_t>(cube_radius_)) {
   const double voxel = tsdf.grid().voxel_size();
   // The rays of the farthest-point sequence, coarse to fine. Each starts
   // where the gap it fills is a voxel wide (below), and the sequence goes on
@@ -200,7 +201,9 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
     for (int axis = 0; axis < 3; ++axis) {
       const double d = ray.direction[axis];
       ray.step[axis] = d > 0 ? 1 : (d < 0 ? -1 : 0);
-      ray.t_delta[axis] = d != 0 ? voxel / std::abs(d) : std::numeric_limits<double>::infinity();
+      // Finite along an axis the ray does not move along: the walk adds it
+      // times zero there.
+      ray.t_delta[axis] = d != 0 ? voxel / std::abs(d) : std::numeric_limits<double>::max();
     }
     double azimuth = std::atan2(ray.direction.y(), ray.direction.x());
     if (azimuth < 0.0) azimuth += 2.0 * std::numbers::pi;
@@ -242,11 +245,15 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
             [&](int a, int b) { return sweep_key(a) < sweep_key(b); });
 }
 
+// Inlined into both callers, so that neither mode's walk is compiled knowing
+// less of its surroundings than the other's.
 template <CastMode kMode>
-double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray_index, double start_m,
-                              Visited& visited, BlockCursor& cursor,
-                              std::vector<VisibleVoxel>& found, std::size_t& found_count,
-                              std::size_t& voxel_steps) const {
+[[gnu::always_inline]] inline double VisibilityCaster::walk(const Eigen::Vector3d& origin,
+                                                            int ray_index, double start_m,
+                                                            Visited& visited, BlockCursor& cursor,
+                                                            std::vector<VisibleVoxel>& found,
+                                                            std::size_t& found_count,
+                                                            std::size_t& voxel_steps) const {
   // Amanatides-Woo traversal from the start point to the range. The voxel,
   // its centre and its block move by whole vectors: storing one coordinate
   // and then loading all three (to record the voxel) stalls the store
@@ -283,17 +290,25 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray_index, doub
     offset_step[axis] = Eigen::Array4d::Zero();
     offset_step[axis][axis] = step * voxel;
   }
-  cursor.enter(first);
+  // The cursor and the count in locals, which the slots written cannot
+  // alias, so that they stay in registers.
+  BlockCursor here = cursor;
+  here.enter(first);
   std::size_t bit = visited.bit_of(first);
   // Room for a voxel per step.
   if (found.size() < found_count + max_ray_steps_) found.resize(2 * (found_count + max_ray_steps_));
+  VisibleVoxel* const slots = found.data();
+  std::size_t count = found_count;
   double t = start_m;
   if (t > config_.range_m) return config_.range_m;
+  double tx = t_max.x();
+  double ty = t_max.y();
+  double tz = t_max.z();
   int steps = 0;
   while (true) {
     ++steps;
     const bool inside = ((current >= target_first_) && (current <= target_last_)).all();
-    const map::VoxelSample sample = cursor.sample();
+    const map::VoxelSample sample = here.sample();
     // Field by field: copying the sample whole would load back, wider, the
     // fields just stored.
     const auto record = [&](VisibleVoxel& slot) {
@@ -301,7 +316,6 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray_index, doub
       slot.sample.state = sample.state;
       slot.sample.distance_m = sample.distance_m;
       slot.sample.weight = sample.weight;
-      slot.squared_distance_m2 = static_cast<float>(offset.square().sum());
       slot.section = t >= ray.whole_section_from_m
                          ? ray.section
                          : std::min(config_.yaw_sections - 1,
@@ -311,29 +325,36 @@ double VisibilityCaster::walk(const Eigen::Vector3d& origin, int ray_index, doub
     if constexpr (kMode == CastMode::kDense) {
       // Most voxels of dense rays were found by the rays before: a branch
       // that is mostly not taken.
-      if (inside && visited.first_visit(bit)) record(found[found_count++]);
+      if (inside && visited.first_visit(bit)) record(slots[count++]);
     } else {
       // About every other voxel of an iterative ray is new, which no branch
       // predictor guesses: the slot is written in any case and kept if new.
-      record(found[found_count]);
-      found_count += static_cast<std::size_t>(visited.first_visit(bit) & inside);
+      record(slots[count]);
+      count += static_cast<std::size_t>(visited.first_visit(bit) & inside);
     }
     if (sample.state == map::VoxelState::kOccupied) break;
-    int axis = 0;
-    if (t_max.y() < t_max[axis]) axis = 1;
-    if (t_max.z() < t_max[axis]) axis = 2;
-    t = t_max[axis];
+    // The axis of the nearest boundary, without branches: which one it is
+    // changes unpredictably along most rays.
+    const bool y_before_x = ty < tx;
+    const double t_xy = y_before_x ? ty : tx;
+    const bool z_first = tz < t_xy;
+    const int axis = z_first ? 2 : static_cast<int>(y_before_x);
+    t = z_first ? tz : t_xy;
     if (t > config_.range_m) {
       t = config_.range_m;
       break;
     }
-    t_max[axis] += ray.t_delta[axis];
+    tx += static_cast<double>(axis == 0) * ray.t_delta.x();
+    ty += static_cast<double>(axis == 1) * ray.t_delta.y();
+    tz += static_cast<double>(axis == 2) * ray.t_delta.z();
     current += index_step[axis];
     if ((current == leaves_at).any()) break;
     offset += offset_step[axis];
     bit += bit_step[axis];
-    cursor.move(index_step[axis]);
+    here.move(index_step[axis]);
   }
+  cursor = here;
+  found_count = count;
   voxel_steps += steps;
   return t;
 }
@@ -375,13 +396,11 @@ std::span<const VisibleVoxel> VisibilityCaster::cast(const Eigen::Vector3d& view
                                                      std::size_t* voxel_steps) const {
   std::vector<VisibleVoxel>& found = buffers.found;
   std::size_t found_count = 0;
-  // Every voxel a ray enters lies in this cube.
-  const int radius = static_cast<int>(std::ceil(config_.range_m / tsdf_.grid().voxel_size())) + 2;
   const map::VoxelIndex centre = tsdf_.grid().voxel_of(viewpoint);
-  Visited visited(centre, radius, buffers.visited);
-  BlockWindow window(tsdf_, centre - map::VoxelIndex::Constant(radius),
-                     centre + map::VoxelIndex::Constant(radius), buffers.blocks);
-  BlockCursor cursor(tsdf_, window);
+  Visited visited(centre, cube_radius_, buffers.visited);
+  BlockWindow window(tsdf_, centre - map::VoxelIndex::Constant(cube_radius_),
+                     centre + map::VoxelIndex::Constant(cube_radius_), buffers.blocks);
+  BlockCursor cursor(window);
   std::size_t steps = 0;
   if (mode == CastMode::kDense) {
     for (const int ray : dense_order_) {

@@ -14,9 +14,10 @@ namespace ipp::planning {
 
 struct VisibleVoxel {
   map::VoxelIndex index;
+  // The state; the distance and weight of occupied voxels only (zero for
+  // the others), the surfaces the gains weigh: rays read the state byte alone
+  // of the voxels they pass through.
   map::VoxelSample sample;
-  // From the viewpoint to the voxel's centre.
-  float squared_distance_m2;
   // The yaw section holding the azimuth of the voxel's centre.
   int section;
 };
@@ -97,6 +98,9 @@ class VisibilityCaster {
   // inside.
   Lanes target_first_;
   Lanes target_last_;
+  // In voxels, of the cube around the viewpoint every voxel a ray enters
+  // lies in.
+  int cube_radius_;
   // The most voxels a ray can enter within the range.
   std::size_t max_ray_steps_;
   // What a ray's walk needs that does not depend on the viewpoint.

@@ -11,6 +11,8 @@ namespace ipp::planning {
 // `squared_distance_m2` (the square is what the gains use, and a square root
 // per visible voxel is a measurable share of a gain evaluation); a
 // viewpoint's gain is the sum over its visible voxels (each counted once).
+// Of the sample, ray casting reads the state of every voxel, the distance and
+// weight of occupied voxels only (VisibleVoxel).
 class Gain {
  public:
   virtual ~Gain() = default;

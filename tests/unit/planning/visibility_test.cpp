@@ -115,7 +115,6 @@ TEST(Visibility, EachVoxelCarriesTheYawSectionOfItsAzimuth) {
         const int high = static_cast<int>((azimuth + 1e-4) / width) % view.yaw_sections;
         ASSERT_TRUE(v.section == low || v.section == high)
             << v.section << " at " << azimuth << ", f_sub " << subsampling;
-        EXPECT_NEAR(v.squared_distance_m2, offset.squaredNorm(), 1e-4 * offset.squaredNorm());
         ++per_section[v.section];
       }
       for (int s = 0; s < view.yaw_sections; ++s) EXPECT_GT(per_section[s], 0) << "section " << s;
@@ -129,6 +128,7 @@ TEST(Visibility, EachVoxelCarriesItsOwnMapSample) {
   const auto layer = room_map(12);
   const VisibilityCaster caster(layer, ViewConfig{});
   std::size_t observed = 0;
+  std::size_t surfaces = 0;
   for (const Eigen::Vector3d& viewpoint :
        {Eigen::Vector3d(0.05, -0.05, 1.55), Eigen::Vector3d(-1.65, 1.55, 0.5),
         Eigen::Vector3d(3.1, -3.3, 2.4)}) {
@@ -136,13 +136,17 @@ TEST(Visibility, EachVoxelCarriesItsOwnMapSample) {
       for (const auto& v : cast(caster, viewpoint, mode)) {
         const map::VoxelSample expected = layer.voxel(v.index);
         ASSERT_EQ(v.sample.state, expected.state) << v.index.transpose();
-        ASSERT_EQ(v.sample.distance_m, expected.distance_m) << v.index.transpose();
-        ASSERT_EQ(v.sample.weight, expected.weight) << v.index.transpose();
+        // Distance and weight of surfaces only.
+        const bool surface = expected.state == map::VoxelState::kOccupied;
+        ASSERT_EQ(v.sample.distance_m, surface ? expected.distance_m : 0.0f) << v.index.transpose();
+        ASSERT_EQ(v.sample.weight, surface ? expected.weight : 0.0f) << v.index.transpose();
         observed += expected.state != map::VoxelState::kUnknown;
+        surfaces += surface;
       }
     }
   }
   EXPECT_GT(observed, 10000u) << "the rays crossed mapped blocks";
+  EXPECT_GT(surfaces, 1000u) << "the rays met the walls";
 }
 
 TEST(Visibility, OnlyTheTargetRegionCounts) {
