@@ -15,8 +15,8 @@ namespace ipp::planning {
 struct VisibleVoxel {
   map::VoxelIndex index;
   // The state; the distance and weight of occupied voxels only (zero for
-  // the others), the surfaces the gains weigh: rays read the state byte alone
-  // of the voxels they pass through.
+  // the others), the surfaces the gains weigh: rays read the two state bits
+  // alone of the voxels they pass through.
   map::VoxelSample sample;
   // The yaw section holding the azimuth of the voxel's centre.
   int section;
