@@ -159,6 +159,38 @@ TEST(Visibility, OnlyTheTargetRegionCounts) {
   for (const auto& v : visible) EXPECT_GE(v.index.x(), 0);
 }
 
+TEST(Visibility, ATargetKeepsExactlyTheVoxelsOfAnUnboundedCastWithinIt) {
+  // Rays enter and leave a box within the mapped room, from inside it, from
+  // beside and from above it, across block borders both ways: what dense
+  // casting finds is what it finds without a target, less what lies outside.
+  const auto layer = room_map(12);
+  ViewConfig unbounded;
+  const VisibilityCaster everywhere(layer, unbounded);
+  ViewConfig boxed;
+  boxed.target_min = {-1.75, -2.35, 0.45};
+  boxed.target_max = {2.25, 1.65, 2.05};
+  const VisibilityCaster within(layer, boxed);
+  const auto inside = [&](const map::VoxelIndex& v) {
+    const Eigen::Vector3d centre = layer.grid().centre_of(v);
+    return (centre.array() >= boxed.target_min.array()).all() &&
+           (centre.array() <= boxed.target_max.array()).all();
+  };
+  for (const Eigen::Vector3d& viewpoint :
+       {Eigen::Vector3d(0.05, -0.05, 1.55), Eigen::Vector3d(-3.2, 0.4, 1.2),
+        Eigen::Vector3d(3.3, 2.6, 0.3), Eigen::Vector3d(0.6, -0.3, 2.6)}) {
+    std::set<std::tuple<int, int, int>> expected;
+    for (const auto& v : cast(everywhere, viewpoint, CastMode::kDense)) {
+      if (inside(v.index)) expected.emplace(v.index.x(), v.index.y(), v.index.z());
+    }
+    std::size_t total = 0;
+    const auto found = as_set(cast(within, viewpoint, CastMode::kDense), &total);
+    EXPECT_EQ(found.size(), total) << "no voxel twice";
+    EXPECT_GT(expected.size(), 1000u) << viewpoint.transpose();
+    EXPECT_TRUE(found == expected) << viewpoint.transpose() << ": " << found.size() << " against "
+                                   << expected.size();
+  }
+}
+
 TEST(Gains, UnknownVolumeCountsHandCountedVoxels) {
   // All unknown: a viewpoint sees the full cylinder-like volume; with the
   // target cut down to a 1 m box in front, only its voxels count.
