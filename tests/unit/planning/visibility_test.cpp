@@ -186,8 +186,8 @@ TEST(Visibility, ATargetKeepsExactlyTheVoxelsOfAnUnboundedCastWithinIt) {
     const auto found = as_set(cast(within, viewpoint, CastMode::kDense), &total);
     EXPECT_EQ(found.size(), total) << "no voxel twice";
     EXPECT_GT(expected.size(), 1000u) << viewpoint.transpose();
-    EXPECT_TRUE(found == expected) << viewpoint.transpose() << ": " << found.size() << " against "
-                                   << expected.size();
+    EXPECT_TRUE(found == expected)
+        << viewpoint.transpose() << ": " << found.size() << " against " << expected.size();
   }
 }
 
