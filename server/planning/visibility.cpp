@@ -3,6 +3,7 @@
 #include "farthest_point_directions.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -43,10 +44,7 @@ map::VoxelIndex last_voxel_within(const Eigen::Vector3d& max, double voxel) {
   return clamped_index((max / voxel - Eigen::Vector3d::Constant(0.5)).array().floor());
 }
 
-// A voxel index in the first three lanes, and `fourth` in the last.
-Eigen::Array4i in_lanes(const map::VoxelIndex& index, int fourth = 0) {
-  return {index.x(), index.y(), index.z(), fourth};
-}
+constexpr int kBlockLayer = map::kBlockSide * map::kBlockSide;
 
 // Neighbouring rays stopped within this many voxels of each other are taken
 // to have met one surface.
@@ -86,9 +84,8 @@ class VisibilityCaster::BlockWindow {
   std::vector<BlockSlot>& slots_;
 };
 
-// Follows a ray's voxel through the blocks one step at a time; kept from ray
-// to ray of a cast, whose rays mostly start in the block the one before
-// started in.
+// The block a ray's voxel lies in; kept from ray to ray of a cast, whose
+// rays mostly start in the block the one before started in.
 class VisibilityCaster::BlockCursor {
  public:
   explicit BlockCursor(BlockWindow& window) : window_(&window) {}
@@ -100,52 +97,52 @@ class VisibilityCaster::BlockCursor {
       block_ = window_->block(block);
       valid_ = true;
     }
-    const map::VoxelIndex local = voxel - map::VoxelGrid::first_voxel_of(block);
-    local_ = in_lanes(local);
   }
-  // Moves by one voxel along an axis.
-  void move(const Lanes& step) {
-    local_ += step;
-    if (((local_ < 0) || (local_ >= map::kBlockSide)).any()) {
-      local_ -= step * map::kBlockSide;
-      block_index_ += step.head<3>().matrix();
-      block_ = window_->block(block_index_);
-    }
+  void cross(int axis, int step) {
+    block_index_[axis] += step;
+    block_ = window_->block(block_index_);
   }
-  map::VoxelSample sample() const {
+  map::VoxelSample sample(int linear) const {
     if (block_ == nullptr) return {};
-    const int i = local_.x() + map::kBlockSide * (local_.y() + map::kBlockSide * local_.z());
-    const map::VoxelState state = block_->state(i);
+    const map::VoxelState state = block_->state(linear);
     if (state != map::VoxelState::kOccupied) return {state, 0.0f, 0.0f};
-    return {state, block_->distance(i), block_->weight(i)};
+    return {state, block_->distance(linear), block_->weight(linear)};
   }
 
  private:
   BlockWindow* window_;
   map::BlockIndex block_index_ = map::BlockIndex::Zero();
-  Lanes local_ = Lanes::Zero();
   const map::TsdfBlock* block_ = nullptr;
   bool valid_ = false;
 };
 
 // Marks voxels of a cube around the viewpoint already reported, so that each
 // is reported once without sorting; the bits live in the caller's buffers.
+// Rows and layers of the cube take a power of two of bits, so that a bit
+// gives back its voxel by shifts.
 class VisibilityCaster::Visited {
  public:
   Visited(const map::VoxelIndex& centre, int radius, std::vector<uint64_t>& bits)
-      : origin_(centre - map::VoxelIndex::Constant(radius)), side_(2 * radius + 1), bits_(bits) {
-    bits_.assign((static_cast<std::size_t>(side_) * side_ * side_ + 63) / 64, 0);
+      : origin_(centre - map::VoxelIndex::Constant(radius)),
+        shift_(std::bit_width(static_cast<unsigned>(2 * radius + 1))),
+        bits_(bits) {
+    const std::size_t count = (std::size_t{1} << (2 * shift_)) * (2 * radius + 1);
+    bits_.assign((count + 63) / 64, 0);
   }
 
-  // The bit of a voxel within the range of the viewpoint, and how far it
-  // moves with a step along each axis.
   std::size_t bit_of(const map::VoxelIndex& voxel) const {
     const map::VoxelIndex local = voxel - origin_;
-    return (static_cast<std::size_t>(local.z()) * side_ + local.y()) * side_ + local.x();
+    return (static_cast<std::size_t>(local.z()) << (2 * shift_)) |
+           (static_cast<std::size_t>(local.y()) << shift_) | static_cast<std::size_t>(local.x());
   }
-  std::ptrdiff_t stride(int axis) const {
-    return axis == 0 ? 1 : (axis == 1 ? side_ : std::ptrdiff_t{side_} * side_);
+  map::VoxelIndex voxel_of(std::size_t bit) const {
+    const std::size_t row = (std::size_t{1} << shift_) - 1;
+    return origin_ + map::VoxelIndex(static_cast<int>(bit & row),
+                                     static_cast<int>((bit >> shift_) & row),
+                                     static_cast<int>(bit >> (2 * shift_)));
   }
+  // How far a bit moves with a step along an axis.
+  std::ptrdiff_t stride(int axis) const { return std::ptrdiff_t{1} << (axis * shift_); }
   // True the first time a bit is offered; without a branch (see walk).
   bool first_visit(std::size_t bit) {
     uint64_t& word = bits_[bit / 64];
@@ -157,17 +154,42 @@ class VisibilityCaster::Visited {
 
  private:
   map::VoxelIndex origin_;
-  int side_;
+  int shift_;
   std::vector<uint64_t>& bits_;
+};
+
+// How many more steps a ray may take along each axis before anything but
+// its voxel changes there (it enters another block, or enters or leaves the
+// target): three counts in one word, each below a guard bit. A step takes
+// one from its axis's count, and a cleared guard bit shows that the count
+// had run out, so that one test a step watches all three axes.
+class VisibilityCaster::StepAllowance {
+  static constexpr int kFieldBits = 16;
+
+ public:
+  // For an axis the ray does not move along.
+  static constexpr int kUnlimited = (1 << (kFieldBits - 1)) - 1;
+
+  static uint64_t unit(int axis) { return uint64_t{1} << (kFieldBits * axis); }
+  void set(int axis, int steps) {
+    const int shift = kFieldBits * axis;
+    word_ = (word_ & ~(kField << shift)) | ((kGuard | static_cast<uint64_t>(steps)) << shift);
+  }
+  void take(uint64_t unit) { word_ -= unit; }
+  bool ran_out() const { return (word_ & kGuards) != kGuards; }
+
+ private:
+  static constexpr uint64_t kField = (uint64_t{1} << kFieldBits) - 1;
+  static constexpr uint64_t kGuard = uint64_t{1} << (kFieldBits - 1);
+  static constexpr uint64_t kGuards = kGuard | kGuard << kFieldBits | kGuard << (2 * kFieldBits);
+  uint64_t word_ = kGuards;
 };
 
 VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig& config)
     : tsdf_(tsdf),
       config_(config),
-      target_first_(in_lanes(first_voxel_within(config.target_min, tsdf.grid().voxel_size()),
-                             std::numeric_limits<int>::min())),
-      target_last_(in_lanes(last_voxel_within(config.target_max, tsdf.grid().voxel_size()),
-                            std::numeric_limits<int>::max())),
+      target_first_(first_voxel_within(config.target_min, tsdf.grid().voxel_size())),
+      target_last_(last_voxel_within(config.target_max, tsdf.grid().voxel_size())),
       cube_radius_(static_cast<int>(std::ceil(config.range_m / tsdf.grid().voxel_size())) + 2),
       // At most one step per voxel boundary crossed along each axis.
       max_ray_steps_(3 * static_cast<std::size_t>(cube_radius_)) {
@@ -245,6 +267,25 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
             [&](int a, int b) { return sweep_key(a) < sweep_key(b); });
 }
 
+int VisibilityCaster::section_of(const map::VoxelIndex& voxel,
+                                 const Eigen::Vector3d& origin) const {
+  const Eigen::Vector3d offset = tsdf_.grid().centre_of(voxel) - origin;
+  return std::min(config_.yaw_sections - 1,
+                  static_cast<int>(pseudo_azimuth(offset.x(), offset.y()) * config_.yaw_sections));
+}
+
+int VisibilityCaster::free_steps(int axis, int index, int step) const {
+  if (step == 0) return StepAllowance::kUnlimited;
+  const int first = target_first_[axis];
+  const int last = target_last_[axis];
+  const int in_block = index & (map::kBlockSide - 1);
+  if (step > 0) {
+    return std::min(map::kBlockSide - 1 - in_block,
+                    index < first ? first - 1 - index : last - index);
+  }
+  return std::min(in_block, index > last ? index - last - 1 : index - first);
+}
+
 // Inlined into both callers, so that neither mode's walk is compiled knowing
 // less of its surroundings than the other's.
 template <CastMode kMode>
@@ -254,26 +295,32 @@ template <CastMode kMode>
                                                             std::vector<VisibleVoxel>& found,
                                                             std::size_t& found_count,
                                                             std::size_t& voxel_steps) const {
-  // Amanatides-Woo traversal from the start point to the range. The voxel,
-  // its centre and its block move by whole vectors: storing one coordinate
-  // and then loading all three (to record the voxel) stalls the store
-  // forwarding at every step.
+  // Amanatides-Woo traversal from the start point to the range. A step moves
+  // the voxel's visited bit and its index in the block, and takes from the
+  // allowance of its axis; the voxel's own index, its block and whether it
+  // lies in the target are looked at only when an allowance runs out.
   const Ray& ray = rays_[ray_index];
   const double voxel = tsdf_.grid().voxel_size();
   const Eigen::Vector3d start = origin + ray.direction * start_m;
   const map::VoxelIndex first = tsdf_.grid().voxel_of(start);
-  Lanes current = in_lanes(first);
-  // From the origin to the voxel's centre, and what a step along each axis
-  // adds to it and to the voxel.
-  Eigen::Array4d offset = Eigen::Array4d::Zero();
-  offset.head<3>() = (first.cast<double>().array() + 0.5) * voxel - origin.array();
-  std::array<Lanes, 3> index_step;
-  std::array<Eigen::Array4d, 3> offset_step;
+  struct Axis {
+    // As of the last time its allowance was set.
+    int index;
+    int step;
+    int allowance;
+    // The index at which the ray leaves the target.
+    int leaves_at;
+  };
+  struct Move {
+    std::ptrdiff_t bit;
+    int linear;
+    uint64_t unit;
+  };
+  std::array<Axis, 3> axes;
+  std::array<Move, 3> moves;
+  StepAllowance allowance;
   Eigen::Vector3d t_max;
-  // Along each axis the ray moves along, the index at which it leaves the
-  // target (one no voxel has along the others).
-  Lanes leaves_at = Lanes::Constant(std::numeric_limits<int>::min());
-  std::array<std::ptrdiff_t, 3> bit_step{};
+  int outside_axes = 0;
   for (int axis = 0; axis < 3; ++axis) {
     const int step = ray.step[axis];
     const double boundary = (first[axis] + (step > 0 ? 1 : 0)) * voxel;
@@ -283,17 +330,20 @@ template <CastMode kMode>
     const bool above = first[axis] > target_last_[axis];
     // Outside the box and moving away from it: the ray cannot come back.
     if ((below && step <= 0) || (above && step >= 0)) return start_m;
-    if (step != 0) leaves_at[axis] = step > 0 ? target_last_[axis] + 1 : target_first_[axis] - 1;
-    bit_step[axis] = step * visited.stride(axis);
-    index_step[axis] = Lanes::Zero();
-    index_step[axis][axis] = step;
-    offset_step[axis] = Eigen::Array4d::Zero();
-    offset_step[axis][axis] = step * voxel;
+    outside_axes += below || above;
+    const int free = free_steps(axis, first[axis], step);
+    axes[axis] = {first[axis], step, free,
+                  step > 0 ? target_last_[axis] + 1 : target_first_[axis] - 1};
+    allowance.set(axis, free);
+    moves[axis] = {step * visited.stride(axis),
+                   step * (axis == 0 ? 1 : (axis == 1 ? map::kBlockSide : kBlockLayer)),
+                   StepAllowance::unit(axis)};
   }
   // The cursor and the count in locals, which the slots written cannot
   // alias, so that they stay in registers.
   BlockCursor here = cursor;
   here.enter(first);
+  int linear = map::VoxelGrid::linear_in_block(first);
   std::size_t bit = visited.bit_of(first);
   // Room for a voxel per step.
   if (found.size() < found_count + max_ray_steps_) found.resize(2 * (found_count + max_ray_steps_));
@@ -307,20 +357,16 @@ template <CastMode kMode>
   int steps = 0;
   while (true) {
     ++steps;
-    const bool inside = ((current >= target_first_) && (current <= target_last_)).all();
-    const map::VoxelSample sample = here.sample();
+    const bool inside = outside_axes == 0;
+    const map::VoxelSample sample = here.sample(linear);
     // Field by field: copying the sample whole would load back, wider, the
     // fields just stored.
     const auto record = [&](VisibleVoxel& slot) {
-      slot.index = current.head<3>();
+      slot.index = visited.voxel_of(bit);
       slot.sample.state = sample.state;
       slot.sample.distance_m = sample.distance_m;
       slot.sample.weight = sample.weight;
-      slot.section = t >= ray.whole_section_from_m
-                         ? ray.section
-                         : std::min(config_.yaw_sections - 1,
-                                    static_cast<int>(pseudo_azimuth(offset.x(), offset.y()) *
-                                                     config_.yaw_sections));
+      slot.section = t >= ray.whole_section_from_m ? ray.section : section_of(slot.index, origin);
     };
     if constexpr (kMode == CastMode::kDense) {
       // Most voxels of dense rays were found by the rays before: a branch
@@ -347,11 +393,28 @@ template <CastMode kMode>
     tx += static_cast<double>(axis == 0) * ray.t_delta.x();
     ty += static_cast<double>(axis == 1) * ray.t_delta.y();
     tz += static_cast<double>(axis == 2) * ray.t_delta.z();
-    current += index_step[axis];
-    if ((current == leaves_at).any()) break;
-    offset += offset_step[axis];
-    bit += bit_step[axis];
-    here.move(index_step[axis]);
+    const Move& move = moves[axis];
+    bit += static_cast<std::size_t>(move.bit);
+    allowance.take(move.unit);
+    if (!allowance.ran_out()) [[likely]] {
+      linear += move.linear;
+      continue;
+    }
+    Axis& along = axes[axis];
+    along.index += along.step * (along.allowance + 1);
+    if (along.index == along.leaves_at) break;
+    const bool enters_block =
+        (along.index & (map::kBlockSide - 1)) == (along.step > 0 ? 0 : map::kBlockSide - 1);
+    if (enters_block) {
+      here.cross(axis, along.step);
+      linear -= (map::kBlockSide - 1) * move.linear;
+    } else {
+      linear += move.linear;
+    }
+    // Reaching the target's near side along an axis is entering it there.
+    outside_axes -= along.index == (along.step > 0 ? target_first_[axis] : target_last_[axis]);
+    along.allowance = free_steps(axis, along.index, along.step);
+    allowance.set(axis, along.allowance);
   }
   cursor = here;
   found_count = count;

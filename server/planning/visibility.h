@@ -75,10 +75,14 @@ class VisibilityCaster {
 
  private:
   class Visited;
-  // A voxel index in the first three lanes of a vector register.
-  using Lanes = Eigen::Array4i;
   class BlockWindow;
   class BlockCursor;
+  class StepAllowance;
+  // The yaw section of the azimuth of a voxel's centre.
+  int section_of(const map::VoxelIndex& voxel, const Eigen::Vector3d& origin) const;
+  // The steps a ray at `index` along an axis can take along it before the
+  // one that enters another block or enters or leaves the target.
+  int free_steps(int axis, int index, int step) const;
   // Walks one ray from `start_m` to the range, adding the voxels it finds
   // to `found` after the first `found_count` and its steps to `voxel_steps`;
   // returns the distance at which it was blocked (or the range).
@@ -94,10 +98,9 @@ class VisibilityCaster {
 
   const map::TsdfLayer& tsdf_;
   ViewConfig config_;
-  // The target's voxel index range, with a fourth lane that is always
-  // inside.
-  Lanes target_first_;
-  Lanes target_last_;
+  // The target's voxel index range.
+  map::VoxelIndex target_first_;
+  map::VoxelIndex target_last_;
   // In voxels, of the cube around the viewpoint every voxel a ray enters
   // lies in.
   int cube_radius_;
