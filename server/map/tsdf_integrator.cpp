@@ -260,6 +260,7 @@ class BlockUpdater {
     const float old_weight = block.weight(i);
     const float old_distance = block.distance(i);
     const uint8_t old_evidence = block.evidence(i);
+    const VoxelState old_state = block.state(i);
     float new_weight = old_weight;
     float new_distance = old_distance;
     if (observation != nullptr) {
@@ -277,9 +278,10 @@ class BlockUpdater {
     // Stored only when it moved: with evidence off the array is never touched.
     if (new_evidence != old_evidence) block.set_evidence(i, new_evidence);
     ++work.voxels_updated;
-    // The distance field listens: its obstacles are what changes.
-    if (classifier_.obstacle(old_distance, old_weight, old_evidence) !=
-        classifier_.obstacle(new_distance, new_weight, new_evidence)) {
+    // The distance field listens: its obstacles are what changes, judged
+    // as it judges them, from the states kept.
+    if (classifier_.obstacle(old_state, old_evidence) !=
+        classifier_.obstacle(block.state(i), new_evidence)) {
       work.state_changes.push_back(static_cast<uint16_t>(i));
     }
   }

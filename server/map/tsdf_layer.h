@@ -44,8 +44,7 @@ class TsdfLayer {
   }
   // The state as an obstacle (VoxelClassifier::obstacle).
   VoxelState obstacle_state_in(const TsdfBlock& block, int linear) const {
-    return classifier_.obstacle(block.distance(linear), block.weight(linear),
-                                block.evidence(linear));
+    return classifier_.obstacle(block.state(linear), block.evidence(linear));
   }
   VoxelState obstacle_state(const VoxelIndex& index) const;
   // State of the voxel containing `point`.

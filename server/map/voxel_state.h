@@ -22,8 +22,8 @@ struct VoxelClassifier {
     return distance_m < voxel_size_m ? VoxelState::kOccupied : VoxelState::kFree;
   }
 
-  VoxelState obstacle(float distance_m, float weight, uint8_t evidence) const {
-    const VoxelState state = (*this)(distance_m, weight);
+  // From the voxel's state by this classifier.
+  VoxelState obstacle(VoxelState state, uint8_t evidence) const {
     const bool held = held_evidence > 0 && evidence >= held_evidence;
     return state == VoxelState::kFree && held ? VoxelState::kOccupied : state;
   }
