@@ -213,8 +213,8 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
   const double section_width = 2.0 * std::numbers::pi / config.yaw_sections;
   // The centre of a voxel the ray enters lies within half a voxel's
   // horizontal diagonal of the entry point, seen from the viewpoint at an
-  // angle below asin(reach / horizontal distance); the margin covers
-  // rounding and pseudo_azimuth's error.
+  // angle below asin(reach / horizontal distance) from the ray; the margin
+  // covers rounding.
   const double lateral_reach = std::numbers::sqrt2 / 2.0 * voxel;
   constexpr double kAngleMargin = 1e-4;
   for (const SequencedDirection& sequenced : sequence) {
@@ -230,16 +230,31 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
     double azimuth = std::atan2(ray.direction.y(), ray.direction.x());
     if (azimuth < 0.0) azimuth += 2.0 * std::numbers::pi;
     ray.section = std::min(config.yaw_sections - 1, static_cast<int>(azimuth / section_width));
-    const double to_edge = std::min(azimuth - ray.section * section_width,
-                                    (ray.section + 1) * section_width - azimuth) -
-                           kAngleMargin;
-    // A margin of a quarter turn or more holds once the entry point is
-    // farther out horizontally than the reach.
-    const double horizontal =
-        ray.direction.head<2>().norm() * std::sin(std::min(to_edge, std::numbers::pi / 2.0));
-    ray.whole_section_from_m = to_edge > 0.0 && horizontal > 0.0
-                                   ? lateral_reach / horizontal
-                                   : std::numeric_limits<double>::infinity();
+    // The angles to the nearer border of the section and the farther one,
+    // less the margin.
+    const double above_lower = azimuth - ray.section * section_width;
+    const bool lower_nearer = above_lower < section_width / 2.0;
+    const double near_border =
+        (lower_nearer ? above_lower : section_width - above_lower) - kAngleMargin;
+    const double far_border =
+        (lower_nearer ? section_width - above_lower : above_lower) - kAngleMargin;
+    const double border = (ray.section + (lower_nearer ? 0 : 1)) * section_width;
+    // Pointing into the ray's section.
+    ray.border_normal = lower_nearer ? Eigen::Vector2d(-std::sin(border), std::cos(border))
+                                     : Eigen::Vector2d(std::sin(border), -std::cos(border));
+    ray.section_across =
+        (ray.section + (lower_nearer ? config.yaw_sections - 1 : 1)) % config.yaw_sections;
+    // From where the entry point is farther out horizontally than the reach
+    // the centres stay short of a border that far from the ray (up to a
+    // quarter turn).
+    const auto clear_of = [&](double angle_to_border) {
+      const double horizontal = ray.direction.head<2>().norm() *
+                                std::sin(std::min(angle_to_border, std::numbers::pi / 2.0));
+      return angle_to_border > 0.0 && horizontal > 0.0 ? lateral_reach / horizontal
+                                                       : std::numeric_limits<double>::infinity();
+    };
+    ray.whole_section_from_m = clear_of(near_border);
+    ray.one_border_from_m = clear_of(far_border);
     // A ray added at spacing rho lies in a gap between the rays before it
     // about sqrt(2) rho wide (as the centre of a square of rays), or, within
     // half its spacing of the upper or lower border of the field of view,
@@ -272,6 +287,12 @@ int VisibilityCaster::section_of(const map::VoxelIndex& voxel,
   const Eigen::Vector3d offset = tsdf_.grid().centre_of(voxel) - origin;
   return std::min(config_.yaw_sections - 1,
                   static_cast<int>(pseudo_azimuth(offset.x(), offset.y()) * config_.yaw_sections));
+}
+
+int VisibilityCaster::section_beside(const Ray& ray, const map::VoxelIndex& voxel,
+                                     const Eigen::Vector3d& origin) const {
+  const Eigen::Vector2d offset = tsdf_.grid().centre_of(voxel).head<2>() - origin.head<2>();
+  return ray.border_normal.dot(offset) < 0.0 ? ray.section_across : ray.section;
 }
 
 int VisibilityCaster::free_steps(int axis, int index, int step) const {
@@ -366,7 +387,9 @@ template <CastMode kMode>
       slot.sample.state = sample.state;
       slot.sample.distance_m = sample.distance_m;
       slot.sample.weight = sample.weight;
-      slot.section = t >= ray.whole_section_from_m ? ray.section : section_of(slot.index, origin);
+      slot.section = t >= ray.whole_section_from_m ? ray.section
+                     : t >= ray.one_border_from_m  ? section_beside(ray, slot.index, origin)
+                                                   : section_of(slot.index, origin);
     };
     if constexpr (kMode == CastMode::kDense) {
       // Most voxels of dense rays were found by the rays before: a branch

@@ -78,8 +78,12 @@ class VisibilityCaster {
   class BlockWindow;
   class BlockCursor;
   class StepAllowance;
-  // The yaw section of the azimuth of a voxel's centre.
+  struct Ray;
+  // The yaw section of the azimuth of a voxel's centre, and of a voxel a ray
+  // enters from its one_border_from_m on.
   int section_of(const map::VoxelIndex& voxel, const Eigen::Vector3d& origin) const;
+  int section_beside(const Ray& ray, const map::VoxelIndex& voxel,
+                     const Eigen::Vector3d& origin) const;
   // The steps a ray at `index` along an axis can take along it before the
   // one that enters another block or enters or leaves the target.
   int free_steps(int axis, int index, int step) const;
@@ -111,11 +115,17 @@ class VisibilityCaster {
     Eigen::Vector3d direction;  // unit
     Eigen::Vector3d t_delta;    // ray length per voxel along each axis
     Eigen::Vector3i step;       // voxel index step along each axis
-    // The yaw section of the ray's azimuth, and the distance from which
-    // every voxel the ray enters has its centre in that section too, so that
-    // the centre's azimuth need not be computed.
+    // The yaw section of the ray's azimuth, the one across its nearer
+    // border and the normal of that border pointing into the ray's section.
+    // From whole_section_from_m on, the centre of every voxel the ray enters
+    // lies in the ray's section; from one_border_from_m on, in it or in the
+    // one across, which the side of the border tells apart: azimuths are
+    // computed only before.
     int section;
+    int section_across;
+    Eigen::Vector2d border_normal;
     double whole_section_from_m;
+    double one_border_from_m;
     // Where iterative casting starts the ray, and the rays before it that
     // surround it (-1 past the last).
     double start_m;
