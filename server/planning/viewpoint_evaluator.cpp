@@ -39,10 +39,8 @@ double ViewpointEvaluator::window_yaw(int first) const {
 std::vector<ViewpointGain> ViewpointEvaluator::gains_by_yaw(const Eigen::Vector3d& position) {
   std::vector<ViewpointGain> windows(sections_);
   for (int first = 0; first < sections_; ++first) windows[first].yaw = window_yaw(first);
-  const double voxel_size = tsdf_.grid().voxel_size();
   for (const auto& voxel : caster_.cast(position, mode_, buffers_)) {
-    const Eigen::Vector3d offset =
-        (voxel.index.cast<double>() + Eigen::Vector3d::Constant(0.5)) * voxel_size - position;
+    const Eigen::Vector3d offset = tsdf_.grid().centre_of(voxel.index) - position;
     const double gain = gain_.voxel_gain(tsdf_, voxel.index, voxel.sample, offset.squaredNorm());
     if (gain == 0.0) continue;
     const double reach = std::abs(offset.z()) / tan_half_vertical_fov_;
