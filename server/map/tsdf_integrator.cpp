@@ -215,9 +215,13 @@ class BlockUpdater {
       if (!carving_) return false;
       observation.sdf = truncation_;
     } else {
-      observation.sdf = planar * scale_[pixel];
+      // The scale exceeds one towards the image's edges (the ray is longer
+      // than its depth): the distance is truncated there as everywhere.
+      observation.sdf = std::max(planar * scale_[pixel], -truncation_);
     }
-    observation.weight = 1.0f / (depth * depth);
+    // Depths below a voxel, which a camera with no minimum range may
+    // report, weigh as a voxel's: the weight stays finite.
+    observation.weight = 1.0f / std::max(depth * depth, voxel_size_ * voxel_size_);
     if (observation.sdf < -voxel_size_) {
       observation.weight *= (truncation_ + observation.sdf) / (truncation_ - voxel_size_);
     }

@@ -185,6 +185,61 @@ TEST(TsdfIntegrator, InvalidPixelsAreIgnoredAndMissesCarveFreeSpace) {
   EXPECT_EQ(beyond.at({5.5, 0.0, 0.0}).state, VoxelState::kUnknown);
 }
 
+// Every voxel of the layer has a weight >= 0 and a distance within the
+// truncation.
+void expect_weights_and_distances_in_range(const TsdfLayer& layer) {
+  for (const auto& index : layer.block_indices()) {
+    const TsdfBlock& block = *layer.block(index);
+    for (int i = 0; i < kBlockVoxels; ++i) {
+      ASSERT_GE(block.weight(i), 0.0f) << "voxel " << i << " of block " << index.transpose();
+      ASSERT_LE(std::abs(block.distance(i)), layer.truncation_m() * 1.01f)
+          << "voxel " << i << " of block " << index.transpose();
+    }
+  }
+}
+
+TEST(TsdfIntegrator, SurfacesFacingTheImageEdgesKeepWeightsAndDistancesInRange) {
+  // A sphere around the camera faces every pixel's ray, whose length exceeds
+  // its depth towards the image's edges: behind the surface there the
+  // distance along the normal outgrows the depth difference.
+  const auto camera = test_camera();
+  DepthFrame frame;
+  frame.camera = camera;
+  frame.world_from_camera = look_at({0, 0, 0}, {1, 0, 0});
+  constexpr double kRadius = 2.0;
+  for (int v = 0; v < camera.height; ++v) {
+    for (int u = 0; u < camera.width; ++u) {
+      const Eigen::Vector3d ray((u + 0.5 - camera.cx) / camera.fx,
+                                (v + 0.5 - camera.cy) / camera.fy, 1.0);
+      frame.depth_m.push_back(static_cast<float>(kRadius / ray.norm()));
+    }
+  }
+  TsdfLayer layer(MapConfig{});
+  TsdfIntegrator().integrate(frame, layer);
+  expect_weights_and_distances_in_range(layer);
+}
+
+TEST(TsdfIntegrator, ACameraWithoutMinimumRangeKeepsWeightsFinite) {
+  auto camera = test_camera();
+  camera.min_range_m = 0.0;
+  DepthFrame frame;
+  frame.camera = camera;
+  frame.world_from_camera = look_at({0, 0, 0}, {1, 0, 0});
+  frame.depth_m.assign(static_cast<std::size_t>(camera.width) * camera.height, 1e-30f);
+  TsdfLayer layer(MapConfig{});
+  TsdfIntegrator().integrate(frame, layer);
+  frame.depth_m.assign(frame.depth_m.size(), 1.0f);
+  TsdfIntegrator().integrate(frame, layer);
+  for (const auto& index : layer.block_indices()) {
+    const TsdfBlock& block = *layer.block(index);
+    for (int i = 0; i < kBlockVoxels; ++i) {
+      ASSERT_TRUE(std::isfinite(block.distance(i)) && std::isfinite(block.weight(i)))
+          << "voxel " << i << " of block " << index.transpose();
+    }
+  }
+  EXPECT_EQ(layer.at({1.05, 0.0, 0.0}).state, VoxelState::kOccupied);
+}
+
 TEST(TsdfIntegrator, WithoutCarvingOnlyTheTruncationBandIsUpdated) {
   testing::AnalyticScene scene;
   scene.add(testing::make_box({3.0, -5, -5}, {3.5, 5, 5}));
