@@ -168,6 +168,8 @@ void merge_yaml_into_message(const YAML::Node& node, Message& message, const std
   require_field(node.IsMap(), path.empty() ? "<root>" : path, "expected a mapping");
   const auto* descriptor = message.GetDescriptor();
   for (const auto& entry : node) {
+    require_field(entry.first.IsScalar(), path.empty() ? "<root>" : path,
+                  "keys must be field names");
     const auto key = entry.first.as<std::string>();
     const std::string field_path = path.empty() ? key : path + "." + key;
     const FieldDescriptor* field = descriptor->FindFieldByName(key);

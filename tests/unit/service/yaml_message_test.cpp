@@ -91,6 +91,11 @@ TEST(YamlMessage, RejectsNonMappings) {
   EXPECT_NE(error_of("map: 3").find("yaml.map: expected a mapping"), std::string::npos);
 }
 
+TEST(YamlMessage, RejectsKeysThatAreNotNames) {
+  EXPECT_EQ(error_of("{[a]: 1}"), "yaml: keys must be field names");
+  EXPECT_EQ(error_of("map: {{voxel_size_m: 1}: 2}"), "yaml.map: keys must be field names");
+}
+
 TEST(YamlMessage, ReportsWhereMalformedYamlBreaks) {
   EXPECT_NE(error_of("map: {voxel_size_m: 0.1\nplanner: [").find("malformed YAML at line"),
             std::string::npos);
