@@ -46,6 +46,7 @@ add_library(ipp_service STATIC
   service/server_config.cpp
   service/session.cpp
   service/session_config.cpp
+  service/session_scales.cpp
   service/session_registry.cpp
   service/yaml_message.cpp
   ${embedded_presets_source}

@@ -62,6 +62,7 @@ add_executable(service_unit_tests
   unit/service/server_config_test.cpp
   unit/service/session_config_test.cpp
   unit/service/session_registry_test.cpp
+  unit/service/session_scales_test.cpp
   unit/service/yaml_message_test.cpp
 )
 ipp_warnings(service_unit_tests)

@@ -24,7 +24,8 @@ DistanceField::DistanceField(const TsdfLayer& tsdf, const DistanceFieldConfig& c
           1, static_cast<int>(std::floor(config.voxel_size_m / tsdf.grid().voxel_size() + 1e-6)))),
       grid_(tsdf.grid().voxel_size() * coarsening_),
       max_voxels_(std::clamp(
-          static_cast<int>(std::ceil(config.max_distance_m / grid_.voxel_size())), 1, 127)) {}
+          static_cast<int>(std::ceil(config.max_distance_m / grid_.voxel_size())), 1, kMaxVoxels)) {
+}
 
 VoxelIndex DistanceField::covering(const VoxelIndex& tsdf_voxel) const {
   if (coarsening_ == 1) return tsdf_voxel;

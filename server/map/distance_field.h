@@ -15,7 +15,7 @@ namespace ipp::map {
 
 struct DistanceFieldConfig {
   // Distances are exact up to here and reported as this beyond; keep it above
-  // the collision radius. At most 127 voxels.
+  // the collision radius. At most DistanceField::kMaxVoxels voxels.
   double max_distance_m = 2.0;
   // Unknown voxels count as obstacles (the planner's setting: unknown space is
   // not traversable), or only occupied ones do.
@@ -36,6 +36,10 @@ struct DistanceFieldConfig {
 // a cube of TSDF voxels; VoxelIndex arguments are indices of that grid.
 class DistanceField {
  public:
+  // The farthest exact distance, in the field's voxels: distances are kept
+  // in a signed byte.
+  static constexpr int kMaxVoxels = 127;
+
   DistanceField(const TsdfLayer& tsdf, const DistanceFieldConfig& config);
 
   const DistanceFieldConfig& config() const { return config_; }

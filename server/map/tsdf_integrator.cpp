@@ -356,23 +356,42 @@ void mark_measured_points(const DepthFrame& frame, const VoxelGrid& grid,
 
 }  // namespace
 
-std::vector<BlockIndex> TsdfIntegrator::frustum_blocks(const DepthFrame& frame,
-                                                       const TsdfLayer& layer) {
+TsdfIntegrator::ViewBox TsdfIntegrator::view_box(const DepthFrame& frame, const TsdfLayer& layer) {
   const double far = frame.camera.max_range_m + layer.truncation_m();
-  const Frustum frustum = make_frustum(frame.camera, far);
-  // World-space bounding box of the frustum's apex and far corners.
   const auto& camera = frame.camera;
-  Eigen::Vector3d low = frame.world_from_camera.translation();
-  Eigen::Vector3d high = low;
+  ViewBox box{frame.world_from_camera.translation(), frame.world_from_camera.translation()};
   for (const double u : {0.0, static_cast<double>(camera.width)}) {
     for (const double v : {0.0, static_cast<double>(camera.height)}) {
       const Eigen::Vector3d corner =
           frame.world_from_camera * Eigen::Vector3d((u - camera.cx) / camera.fx * far,
                                                     (v - camera.cy) / camera.fy * far, far);
-      low = low.cwiseMin(corner);
-      high = high.cwiseMax(corner);
+      box.low = box.low.cwiseMin(corner);
+      box.high = box.high.cwiseMax(corner);
     }
   }
+  return box;
+}
+
+double TsdfIntegrator::view_box_blocks(const DepthFrame& frame, const TsdfLayer& layer) {
+  const ViewBox box = view_box(frame, layer);
+  const double block_size = layer.grid().block_size();
+  const Eigen::Array3d first = (box.low / block_size).array().floor();
+  const Eigen::Array3d last = (box.high / block_size).array().floor();
+  return (last - first + 1.0).prod();
+}
+
+std::size_t TsdfIntegrator::blocks_new_to(const DepthFrame& frame, const TsdfLayer& layer) {
+  std::size_t count = 0;
+  for (const BlockIndex& index : frustum_blocks(frame, layer))
+    count += layer.block(index) == nullptr;
+  return count;
+}
+
+std::vector<BlockIndex> TsdfIntegrator::frustum_blocks(const DepthFrame& frame,
+                                                       const TsdfLayer& layer) {
+  const double far = frame.camera.max_range_m + layer.truncation_m();
+  const Frustum frustum = make_frustum(frame.camera, far);
+  const auto [low, high] = view_box(frame, layer);
   const double block_size = layer.grid().block_size();
   const double radius = block_size * std::sqrt(3.0) / 2.0;
   const BlockIndex first = VoxelGrid::block_of(layer.grid().voxel_of(low));

@@ -38,7 +38,20 @@ class TsdfIntegrator {
  public:
   IntegrationResult integrate(const DepthFrame& frame, TsdfLayer& layer) const;
 
+  // The blocks in the box around the frame's view (its apex and far
+  // corners), which integration looks at one by one; a double, since a
+  // camera of tiny focal length spans more than any integer counts.
+  static double view_box_blocks(const DepthFrame& frame, const TsdfLayer& layer);
+  // Of the blocks integration would update, those the layer lacks.
+  static std::size_t blocks_new_to(const DepthFrame& frame, const TsdfLayer& layer);
+
  private:
+  // The world-space box around the frame's view.
+  struct ViewBox {
+    Eigen::Vector3d low;
+    Eigen::Vector3d high;
+  };
+  static ViewBox view_box(const DepthFrame& frame, const TsdfLayer& layer);
   // Blocks whose bounding sphere meets the camera frustum up to max range
   // plus truncation.
   static std::vector<BlockIndex> frustum_blocks(const DepthFrame& frame, const TsdfLayer& layer);

@@ -30,6 +30,14 @@ class VolumetricMap {
 
   // Integrates the frame into every layer (the mesh is refreshed lazily).
   IntegrationResult integrate(const DepthFrame& frame);
+  // What integrating the frame would take, to check against limits first:
+  // the blocks in the box around its view, and the blocks it would add.
+  double view_box_blocks(const DepthFrame& frame) const {
+    return TsdfIntegrator::view_box_blocks(frame, tsdf_);
+  }
+  std::size_t blocks_new_to(const DepthFrame& frame) const {
+    return TsdfIntegrator::blocks_new_to(frame, tsdf_);
+  }
 
   const TsdfLayer& tsdf() const { return tsdf_; }
   const DistanceField& distance_field() const { return distance_field_; }

@@ -29,12 +29,18 @@ Eigen::Isometry3d to_isometry(const ipp::v1::Pose& pose) {
   return out;
 }
 
-void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::CameraModel& camera,
+void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::Session& session,
                            const ServerLimits& limits) {
+  const ipp::v1::CameraModel& camera = session.camera();
   require_field(std::isfinite(frame.timestamp_s()), "timestamp_s", "must be finite");
   require_field(frame.timestamp_s() >= 0.0, "timestamp_s", "must be >= 0");
   require_field(frame.has_body_pose(), "body_pose", "required");
   validate_pose(frame.body_pose(), "body_pose");
+  require_field(
+      within_reach(frame.body_pose().position_m(), session.bounds(), limits.max_map_extent_m),
+      "body_pose.position_m",
+      "lies more than max_map_extent_m (" + std::to_string(limits.max_map_extent_m) +
+          " m) outside the session's bounds");
   if (frame.has_intrinsics()) validate_intrinsics(frame.intrinsics(), limits, "intrinsics");
   require_field(frame.has_depth(), "depth", "required");
   const auto& depth = frame.depth();

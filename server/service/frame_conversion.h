@@ -1,14 +1,16 @@
 #pragma once
 
 #include "ipp/v1/sensing.pb.h"
+#include "ipp/v1/session.pb.h"
 #include "map/depth_frame.h"
 #include "server_limits.h"
 
 namespace ipp::service {
 
-// Checks a frame against its session's camera and the server limits; throws
-// RequestError(INVALID_ARGUMENT or RESOURCE_EXHAUSTED) naming the field.
-void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::CameraModel& camera,
+// Checks a frame against its session (camera and bounds) and the server
+// limits; throws RequestError(INVALID_ARGUMENT or RESOURCE_EXHAUSTED) naming
+// the field.
+void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::Session& session,
                            const ServerLimits& limits);
 
 // A validated frame as the map takes it: depth decoded, camera pose in the

@@ -9,6 +9,7 @@
 #include "request_error.h"
 #include "request_validation.h"
 #include "session_config.h"
+#include "session_scales.h"
 
 namespace ipp::service {
 namespace {
@@ -62,6 +63,7 @@ grpc::Status PlannerService::CreateSession(grpc::ServerContext*,
     *description.mutable_target() = request->has_target() ? request->target() : request->bounds();
     *description.mutable_camera() =
         complete_camera(request->has_camera() ? &request->camera() : nullptr);
+    validate_session_scales(description.config(), description.camera(), limits_);
     description.set_seed(request->seed());
     description.set_mode(request->mode() == ipp::v1::PLANNING_MODE_UNSPECIFIED
                              ? ipp::v1::PLANNING_MODE_LOCK_STEP

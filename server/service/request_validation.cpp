@@ -29,6 +29,14 @@ bool inside(const ipp::v1::Vector3& p, const ipp::v1::Box& box) {
 
 }  // namespace
 
+bool within_reach(const ipp::v1::Vector3& p, const ipp::v1::Box& box, double margin_m) {
+  const auto& low = box.min_m();
+  const auto& high = box.max_m();
+  return p.x() >= low.x() - margin_m && p.y() >= low.y() - margin_m &&
+         p.z() >= low.z() - margin_m && p.x() <= high.x() + margin_m &&
+         p.y() <= high.y() + margin_m && p.z() <= high.z() + margin_m;
+}
+
 void validate_finite_numbers(const google::protobuf::Message& message, const std::string& path) {
   const auto* reflection = message.GetReflection();
   std::vector<const FieldDescriptor*> fields;

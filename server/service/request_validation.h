@@ -25,6 +25,10 @@ void validate_intrinsics(const ipp::v1::CameraIntrinsics& intrinsics, const Serv
 void validate_camera(const ipp::v1::CameraModel& camera, const ServerLimits& limits,
                      const std::string& path);
 
+// Whether `p` lies within `margin_m` of `box` along every axis: where
+// coordinates stay far from overflowing the map's voxel indices.
+bool within_reach(const ipp::v1::Vector3& p, const ipp::v1::Box& box, double margin_m);
+
 // Checks everything of a CreateSession request but the configuration,
 // which resolve_session_config validates.
 void validate_create_session(const ipp::v1::CreateSessionRequest& request,

@@ -14,6 +14,16 @@ struct ServerLimits {
   // Longest side of a session's map bounds.
   double max_map_extent_m = 1000.0;
   double max_camera_range_m = 100.0;
+  // The camera's range in map voxels: the planner's view of each viewpoint
+  // spans a cube of twice as many a side, and each frame's rays as many
+  // voxels.
+  uint32_t max_range_voxels = 256;
+  // Map blocks one frame may reach (the box around its view) and that one
+  // session's map may hold; a frame over either is refused.
+  uint32_t max_frame_blocks = 1u << 17;
+  uint32_t max_map_blocks = 1u << 19;
+  // Points of one trajectory segment, as the planner configuration implies.
+  uint32_t max_trajectory_points = 100'000;
   // Frames of one session waiting for its map at once (unary calls and
   // streams together); more are refused with RESOURCE_EXHAUSTED.
   uint32_t max_pending_frames = 8;

@@ -11,21 +11,10 @@
 #include "planning_space.h"
 #include "request_error.h"
 #include "request_validation.h"
+#include "session_scales.h"
 
 namespace ipp::service {
 namespace {
-
-// The distance field reaches a little beyond the clearance of new nodes, so
-// that sphere tracing along segments takes long steps.
-constexpr double kDistanceFieldReserveM = 0.5;
-
-map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config) {
-  const auto& planner = config.planner();
-  return {.max_distance_m = planner.collision_radius_m() + planner.node_clearance_margin_m() +
-                            kDistanceFieldReserveM,
-          .unknown_is_obstacle = true,
-          .voxel_size_m = config.map().distance_field_voxel_size_m()};
-}
 
 // Releases a pending-frame slot on every path out of integrate().
 class PendingSlot {
@@ -152,7 +141,7 @@ ipp::v1::Session Session::describe() const {
 ipp::v1::FrameAck Session::integrate(const ipp::v1::SensorFrame& frame) {
   ++frames_received_;
   try {
-    validate_sensor_frame(frame, description_.camera(), limits_);
+    validate_sensor_frame(frame, description_, limits_);
   } catch (const RequestError&) {
     ++frames_rejected_;
     throw;
@@ -167,6 +156,12 @@ ipp::v1::FrameAck Session::integrate(const ipp::v1::SensorFrame& frame) {
     ack.set_outcome(ipp::v1::FRAME_OUTCOME_DUPLICATE);
     ack.set_message("sequence number already integrated");
     return ack;
+  }
+  try {
+    check_map_growth(depth_frame);
+  } catch (const RequestError&) {
+    ++frames_rejected_;
+    throw;
   }
   const auto start = std::chrono::steady_clock::now();
   // Unknown space where the vehicle's body has been counts as free, and at
@@ -196,6 +191,27 @@ ipp::v1::FrameAck Session::integrate(const ipp::v1::SensorFrame& frame) {
   return ack;
 }
 
+void Session::check_map_growth(const map::DepthFrame& frame) const {
+  const double box_blocks = map_.view_box_blocks(frame);
+  if (!(box_blocks <= limits_.max_frame_blocks)) {
+    throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                       "intrinsics: the frame's view spans " + std::to_string(box_blocks) +
+                           " map blocks, over the server limit of " +
+                           std::to_string(limits_.max_frame_blocks) +
+                           " (max_frame_blocks); a wider focal length or a shorter "
+                           "camera.max_range_m narrows it");
+  }
+  const std::size_t held = map_.tsdf().block_count();
+  const std::size_t added = map_.blocks_new_to(frame);
+  if (held + added > limits_.max_map_blocks) {
+    throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                       "depth: the frame would add " + std::to_string(added) +
+                           " blocks to a map of " + std::to_string(held) +
+                           ", over the server limit of " + std::to_string(limits_.max_map_blocks) +
+                           " (max_map_blocks)");
+  }
+}
+
 ipp::v1::QueryMapResponse Session::query(const ipp::v1::QueryMapRequest& request) {
   if (static_cast<uint64_t>(request.points_m_size()) > limits_.max_query_points) {
     throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -209,6 +225,11 @@ ipp::v1::QueryMapResponse Session::query(const ipp::v1::QueryMapRequest& request
   std::lock_guard lock(map_mutex_);
   const auto& tsdf = map_.tsdf();
   for (const auto& p : request.points_m()) {
+    // Far beyond the bounds nothing is mapped, and voxel indices overflow.
+    if (!within_reach(p, description_.bounds(), limits_.max_map_extent_m)) {
+      response.add_samples()->set_state(ipp::v1::VOXEL_STATE_UNKNOWN);
+      continue;
+    }
     const Eigen::Vector3d point(p.x(), p.y(), p.z());
     const auto voxel = tsdf.at(point);
     auto* sample = response.add_samples();

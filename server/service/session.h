@@ -57,6 +57,9 @@ class Session {
   const ipp::v1::Session description_;
   const ServerLimits limits_;
 
+  // Throws RESOURCE_EXHAUSTED where the frame's view spans more map blocks
+  // than the limit or would grow the map beyond its limit.
+  void check_map_growth(const map::DepthFrame& frame) const;
   // Starts the planner at the latest pose if it has not started yet.
   planning::Planner& planner_locked();
   void grow_tree_in_background(std::stop_token stop);

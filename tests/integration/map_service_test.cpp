@@ -175,6 +175,15 @@ TEST_F(MapServiceTest, InvalidFramesAreRejectedAndLeaveTheMapUnchanged) {
        }},
       {"depth.height_px", StatusCode::INVALID_ARGUMENT,
        [](auto& f) { *f.mutable_intrinsics() = camera_model(test_camera(160, 100)).intrinsics(); }},
+      {"body_pose.position_m", StatusCode::INVALID_ARGUMENT,
+       [](auto& f) { f.mutable_body_pose()->mutable_position_m()->set_z(-2e9); }},
+      // A view so wide that the box around it holds ~1e15 blocks.
+      {"intrinsics", StatusCode::RESOURCE_EXHAUSTED,
+       [](auto& f) {
+         *f.mutable_intrinsics() = camera_model(test_camera()).intrinsics();
+         f.mutable_intrinsics()->set_fx_px(1e-6);
+         f.mutable_intrinsics()->set_fy_px(1e-6);
+       }},
   };
   for (const auto& c : cases) {
     auto frame = valid;
@@ -193,12 +202,55 @@ TEST_F(MapServiceTest, InvalidFramesAreRejectedAndLeaveTheMapUnchanged) {
   EXPECT_EQ(ack.outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
 }
 
+TEST(MapServiceLimits, FramesThatWouldGrowTheMapPastItsLimitAreRefused) {
+  service::ServerConfig config;
+  config.limits.max_map_blocks = 150;
+  LoopbackServer server(config);
+  ipp::v1::CreateSessionRequest request;
+  request.set_vehicle_id("small-map");
+  *request.mutable_bounds() = make_box(-6, -6, -1, 6, 6, 4);
+  *request.mutable_camera() = camera_model(test_camera());
+  grpc::ClientContext create_context;
+  ipp::v1::Session session;
+  ASSERT_TRUE(server.stub->CreateSession(&create_context, request, &session).ok());
+  const auto stats = [&] {
+    grpc::ClientContext context;
+    ipp::v1::GetStatsRequest stats_request;
+    stats_request.set_session_id(session.session_id());
+    ipp::v1::SessionStats response;
+    EXPECT_TRUE(server.stub->GetStats(&context, stats_request, &response).ok());
+    return response;
+  };
+  const auto scene = room_scene();
+  uint64_t sequence = 1;
+  int refused = 0;
+  for (const auto& pose : room_viewpoints(12)) {
+    const auto before = stats();
+    grpc::ClientContext context;
+    ipp::v1::FrameAck ack;
+    const auto status = server.stub->IntegrateFrame(
+        &context, sensor_frame(session.session_id(), sequence++, scene.render(test_camera(), pose)),
+        &ack);
+    const auto after = stats();
+    EXPECT_LE(after.map_blocks(), 150u);
+    if (status.ok()) continue;
+    ++refused;
+    EXPECT_EQ(status.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_EQ(status.error_message().rfind("depth: the frame would add", 0), 0u)
+        << status.error_message();
+    EXPECT_EQ(after.map_blocks(), before.map_blocks());
+    EXPECT_EQ(after.frames_integrated(), before.frames_integrated());
+  }
+  EXPECT_GT(refused, 0);
+  EXPECT_LT(refused, 12);
+}
+
 TEST_F(MapServiceTest, QueryMapClassifiesAndInterpolates) {
   stream(room_frames(12));
   ipp::v1::QueryMapRequest request;
   request.set_session_id(session_id_);
   const std::vector<Eigen::Vector3d> points = {
-      {0.0, 0.0, 2.0}, {0.0, 0.0, -0.05}, {9.0, 9.0, 1.0}, {1.6, 1.5, 1.3}};
+      {0.0, 0.0, 2.0}, {0.0, 0.0, -0.05}, {9.0, 9.0, 1.0}, {1.6, 1.5, 1.3}, {1e300, 0.0, 0.0}};
   for (const auto& p : points) {
     auto* point = request.add_points_m();
     point->set_x(p.x());
@@ -208,13 +260,14 @@ TEST_F(MapServiceTest, QueryMapClassifiesAndInterpolates) {
   grpc::ClientContext context;
   ipp::v1::QueryMapResponse response;
   ASSERT_TRUE(stub_->QueryMap(&context, request, &response).ok());
-  ASSERT_EQ(response.samples_size(), 4);
+  ASSERT_EQ(response.samples_size(), 5);
   EXPECT_EQ(response.samples(0).state(), ipp::v1::VOXEL_STATE_FREE);
   EXPECT_EQ(response.samples(1).state(), ipp::v1::VOXEL_STATE_OCCUPIED);
   EXPECT_EQ(response.samples(2).state(), ipp::v1::VOXEL_STATE_UNKNOWN);
   EXPECT_TRUE(response.samples(3).interpolated());
   EXPECT_LT(std::abs(response.samples(3).distance_m()), 0.05) << "on top of the box";
   EXPECT_GT(response.samples(0).weight(), 0.0);
+  EXPECT_EQ(response.samples(4).state(), ipp::v1::VOXEL_STATE_UNKNOWN) << "far beyond the map";
 }
 
 TEST_F(MapServiceTest, QueryMapLimitsAndValidation) {

@@ -36,6 +36,10 @@ limits:
   max_query_points: 10
   max_map_extent_m: 50
   max_camera_range_m: 20
+  max_range_voxels: 64
+  max_frame_blocks: 500
+  max_map_blocks: 9000
+  max_trajectory_points: 300
 )");
   EXPECT_EQ(config.listen, "0.0.0.0:6000");
   EXPECT_EQ(config.log_level, "debug");
@@ -47,6 +51,10 @@ limits:
   EXPECT_EQ(config.limits.max_query_points, 10u);
   EXPECT_DOUBLE_EQ(config.limits.max_map_extent_m, 50.0);
   EXPECT_DOUBLE_EQ(config.limits.max_camera_range_m, 20.0);
+  EXPECT_EQ(config.limits.max_range_voxels, 64u);
+  EXPECT_EQ(config.limits.max_frame_blocks, 500u);
+  EXPECT_EQ(config.limits.max_map_blocks, 9000u);
+  EXPECT_EQ(config.limits.max_trajectory_points, 300u);
 }
 
 TEST(ServerConfig, RejectsWithTheKeyNamed) {

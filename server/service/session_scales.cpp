@@ -1,0 +1,84 @@
+#include "session_scales.h"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "config_conversion.h"
+#include "planning/motion_model.h"
+#include "request_error.h"
+
+namespace ipp::service {
+namespace {
+
+// The distance field reaches a little beyond the clearance of new nodes, so
+// that sphere tracing along segments takes long steps.
+constexpr double kDistanceFieldReserveM = 0.5;
+
+// TSDF voxels along a distance-field voxel's edge: each obstacle test of a
+// field voxel reads the cube of them.
+constexpr int kMaxCoarsening = 16;
+// Distance checks along one edge; an expansion makes up to sample_attempts
+// of them.
+constexpr double kMaxChecksPerEdge = 100'000.0;
+
+std::string metres(double value) {
+  std::string text = std::to_string(value);
+  text.erase(text.find_last_not_of('0') + 1);
+  if (text.ends_with('.')) text.pop_back();
+  return text + " m";
+}
+
+}  // namespace
+
+map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config) {
+  const auto& planner = config.planner();
+  return {.max_distance_m = planner.collision_radius_m() + planner.node_clearance_margin_m() +
+                            kDistanceFieldReserveM,
+          .unknown_is_obstacle = true,
+          .voxel_size_m = config.map().distance_field_voxel_size_m()};
+}
+
+void validate_session_scales(const ipp::v1::SessionConfig& config,
+                             const ipp::v1::CameraModel& camera, const ServerLimits& limits) {
+  const auto& map = config.map();
+  const auto& planner = config.planner();
+  const double voxel = map.voxel_size_m();
+  const double coarsening = std::floor(map.distance_field_voxel_size_m() / voxel + 1e-6);
+  require_field(coarsening <= kMaxCoarsening, "config.map.distance_field_voxel_size_m",
+                "must be at most " + std::to_string(kMaxCoarsening) + " x map.voxel_size_m (" +
+                    metres(kMaxCoarsening * voxel) + ")");
+  const double field_voxel = std::max(1.0, coarsening) * voxel;
+  const double field_reach = map::DistanceField::kMaxVoxels * field_voxel;
+  require_field(
+      distance_config(config).max_distance_m <= field_reach, "config.planner.collision_radius_m",
+      "with node_clearance_margin_m and a " + metres(kDistanceFieldReserveM) +
+          " reserve, must fit in the distance field's " +
+          std::to_string(map::DistanceField::kMaxVoxels) + " voxels (" + metres(field_reach) + ")");
+  require_field(planner.clearing_radius_m() <= field_reach, "config.planner.clearing_radius_m",
+                "must fit in the distance field's " +
+                    std::to_string(map::DistanceField::kMaxVoxels) + " voxels (" +
+                    metres(field_reach) + ")");
+  require_field(camera.max_range_m() <= limits.max_range_voxels * voxel, "camera.max_range_m",
+                "exceeds the server limit of " + std::to_string(limits.max_range_voxels) +
+                    " map voxels (" + metres(limits.max_range_voxels * voxel) + ")");
+  require_field(planner.max_edge_length_m() / planner.collision_check_step_m() <= kMaxChecksPerEdge,
+                "config.planner.collision_check_step_m",
+                "must be at least max_edge_length_m / " +
+                    std::to_string(static_cast<int>(kMaxChecksPerEdge)));
+  // The longest segment: a full edge, after a half turn when back-tracking.
+  const planning::MotionModel motion(from_proto(planner));
+  const planning::Pose4 start{};
+  const planning::Pose4 turned{start.position, std::numbers::pi};
+  const planning::Pose4 edge{Eigen::Vector3d(planner.max_edge_length_m(), 0.0, 0.0),
+                             std::numbers::pi};
+  const double longest_s =
+      motion.execution_time(start, turned) + motion.execution_time(start, edge);
+  const double points = longest_s / planner.trajectory_sample_period_s() + 3.0;
+  require_field(points <= limits.max_trajectory_points, "config.planner.trajectory_sample_period_s",
+                "would give segments of up to " + std::to_string(static_cast<long>(points)) +
+                    " points, over the server limit of " +
+                    std::to_string(limits.max_trajectory_points));
+}
+
+}  // namespace ipp::service

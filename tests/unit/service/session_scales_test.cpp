@@ -1,0 +1,101 @@
+#include "service/session_scales.h"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "service/camera_defaults.h"
+#include "service/request_error.h"
+#include "service/session_config.h"
+
+namespace ipp::service {
+namespace {
+
+struct Session {
+  ipp::v1::SessionConfig config = resolve_session_config("", "", {});
+  ipp::v1::CameraModel camera = complete_camera(nullptr);
+};
+
+// The message of the INVALID_ARGUMENT error the session raises, or "" if
+// it passes.
+std::string error_of(const Session& session, const ServerLimits& limits = {}) {
+  try {
+    validate_session_scales(session.config, session.camera, limits);
+  } catch (const RequestError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::INVALID_ARGUMENT);
+    return e.what();
+  }
+  return {};
+}
+
+TEST(SessionScales, ThePresetsPassWithTheDefaultCamera) {
+  for (const char* preset : {"reconstruction", "exploration", "rh-nbvp"}) {
+    Session session;
+    session.config = resolve_session_config(preset, "", {});
+    EXPECT_EQ(error_of(session), "") << preset;
+  }
+}
+
+TEST(SessionScales, EachOutgrownScaleNamesTheFieldToChange) {
+  struct Case {
+    const char* field;
+    std::function<void(Session&)> change;
+  };
+  const std::vector<Case> cases = {
+      {"config.map.distance_field_voxel_size_m",
+       [](Session& s) { s.config.mutable_map()->set_distance_field_voxel_size_m(1.7); }},
+      {"config.planner.collision_radius_m",
+       [](Session& s) { s.config.mutable_planner()->set_collision_radius_m(12.3); }},
+      {"config.planner.collision_radius_m",
+       [](Session& s) {
+         s.config.mutable_planner()->set_collision_radius_m(10.0);
+         s.config.mutable_planner()->set_node_clearance_margin_m(2.5);
+       }},
+      {"config.planner.clearing_radius_m",
+       [](Session& s) { s.config.mutable_planner()->set_clearing_radius_m(13.0); }},
+      {"camera.max_range_m", [](Session& s) { s.camera.set_max_range_m(25.7); }},
+      {"camera.max_range_m", [](Session& s) { s.config.mutable_map()->set_voxel_size_m(0.01); }},
+      {"config.planner.collision_check_step_m",
+       [](Session& s) {
+         s.config.mutable_planner()->set_max_edge_length_m(200.0);
+         s.config.mutable_planner()->set_collision_check_step_m(0.001);
+       }},
+      {"config.planner.trajectory_sample_period_s",
+       [](Session& s) {
+         s.config.mutable_planner()->set_max_velocity_mps(0.001);
+         s.config.mutable_planner()->set_trajectory_sample_period_s(0.001);
+       }},
+  };
+  for (const auto& c : cases) {
+    Session session;
+    c.change(session);
+    const std::string message = error_of(session);
+    EXPECT_EQ(message.rfind(std::string(c.field) + ": ", 0), 0u) << c.field << ": " << message;
+  }
+}
+
+TEST(SessionScales, TheLimitsMoveWithTheServerConfiguration) {
+  Session session;
+  session.camera.set_max_range_m(25.0);
+  EXPECT_EQ(error_of(session), "") << "250 voxels";
+  ServerLimits limits;
+  limits.max_range_voxels = 100;
+  EXPECT_EQ(error_of(session, limits),
+            "camera.max_range_m: exceeds the server limit of 100 map voxels (10 m)");
+  limits.max_trajectory_points = 10;
+  session.camera.set_max_range_m(5.0);
+  EXPECT_NE(error_of(session, limits).find("over the server limit of 10"), std::string::npos);
+}
+
+TEST(SessionScales, TheDistanceFieldReachesTheCollisionRadius) {
+  // The field keeps 127 voxels: 12.7 m at 0.1 m, less the 0.5 m reserve.
+  Session session;
+  session.config.mutable_planner()->set_collision_radius_m(12.2);
+  EXPECT_EQ(error_of(session), "");
+  const auto field = distance_config(session.config);
+  EXPECT_DOUBLE_EQ(field.max_distance_m, 12.7);
+  EXPECT_DOUBLE_EQ(field.voxel_size_m, 0.1);
+}
+
+}  // namespace
+}  // namespace ipp::service
