@@ -447,13 +447,21 @@ void Planner::update() {
   timings_.record("update", std::chrono::duration<double>(Clock::now() - start).count());
 }
 
-int Planner::expand(int count) {
+int Planner::expand(int count, std::chrono::nanoseconds time_limit) {
   if (tree_.empty()) return 0;
   map::ScopedStageTimer timer(timings_, "expansion");
+  const auto start = Clock::now();
+  const bool timed = time_limit < Clock::time_point::max() - start;
   measure_tree_extent();
   int added = 0;
   WorkShare share;
-  for (int i = 0; i < count; ++i) added += work_once(share) ? 1 : 0;
+  for (int i = 0; i < count; ++i) {
+    if (timed && Clock::now() - start > time_limit) {
+      ++counters_["expansion_budgets_cut"];
+      break;
+    }
+    added += work_once(share) ? 1 : 0;
+  }
   if (count > 0) values_.update(tree_);
   return added;
 }

@@ -63,8 +63,11 @@ class Planner {
   // Spends `count` units of work: up to `refresh_share` of them refresh
   // stale gains, nearest the vehicle first, the others are expansions (up
   // to `sample_attempts` samples each; once the tree is full, refreshing
-  // takes everything). Returns how many nodes were added.
-  int expand(int count);
+  // takes everything). Returns how many nodes were added. Stops early, and
+  // counts "expansion_budgets_cut", once `time_limit` has passed: a count
+  // that a lock-step run keeps to the unit, unless its units take far longer
+  // than planned.
+  int expand(int count, std::chrono::nanoseconds time_limit = std::chrono::nanoseconds::max());
   int expand_for(std::chrono::nanoseconds budget);
   std::size_t stale_gains() const { return stale_.size(); }
 

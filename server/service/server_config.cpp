@@ -37,18 +37,25 @@ Reader positive_seconds(double& target) {
   };
 }
 
+// Below 2^31: gRPC takes some of the counts as int.
 Reader positive_count(uint32_t& target) {
   return [&target](const YAML::Node& node, const std::string& key) {
     const auto value = read_scalar<int64_t>(node, key);
-    if (value <= 0 || value > UINT32_MAX) fail(key, "must be a whole number in [1, 2^32)");
+    if (value <= 0 || value > INT32_MAX) fail(key, "must be a whole number in [1, 2^31)");
     target = static_cast<uint32_t>(value);
   };
 }
 
+// Lengths at most kMaxLength metres keep voxel indices far from overflowing;
+// the same bound keeps a time in milliseconds countable in microseconds.
+constexpr double kMaxLength = 1e6;
+
 Reader positive_length(double& target) {
   return [&target](const YAML::Node& node, const std::string& key) {
     const auto value = read_scalar<double>(node, key);
-    if (!std::isfinite(value) || value <= 0.0) fail(key, "must be a finite number > 0");
+    if (!std::isfinite(value) || value <= 0.0 || value > kMaxLength) {
+      fail(key, "must be a number in (0, 1e6]");
+    }
     target = value;
   };
 }
@@ -58,6 +65,7 @@ void read_mapping(const YAML::Node& node, const std::string& prefix,
   if (node.IsNull()) return;
   if (!node.IsMap()) fail(prefix.empty() ? "<root>" : prefix, "expected a mapping");
   for (const auto& entry : node) {
+    if (!entry.first.IsScalar()) fail(prefix.empty() ? "<root>" : prefix, "keys must be names");
     const auto key = entry.first.as<std::string>();
     const std::string path = prefix.empty() ? key : prefix + "." + key;
     const auto reader = readers.find(key);

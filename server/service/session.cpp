@@ -1,5 +1,7 @@
 #include "session.h"
 
+#include <spdlog/spdlog.h>
+
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -68,6 +70,8 @@ void add_stage_timings(const map::StageTimings& timings, ipp::v1::SessionStats& 
 
 // Expansions the real-time worker adds per turn at the map lock.
 constexpr int kRealTimeBatch = 4;
+// However long its units take: frames and requests wait for the batch.
+constexpr std::chrono::milliseconds kRealTimeBatchTime{50};
 
 ipp::v1::VoxelState to_proto(map::VoxelState state) {
   switch (state) {
@@ -107,13 +111,21 @@ void Session::grow_tree_in_background(std::stop_token stop) {
     {
       std::lock_guard lock(map_mutex_);
       if (latest_pose_) {
-        auto& planner = planner_locked();
-        if (map_changed_) {
-          planner.update();
-          map_changed_ = false;
+        // An exception must not leave the thread (that ends the process):
+        // the session keeps it for NextTrajectory to report.
+        try {
+          auto& planner = planner_locked();
+          if (map_changed_) {
+            planner.update();
+            map_changed_ = false;
+          }
+          grew = planner.expand(kRealTimeBatch, kRealTimeBatchTime) > 0;
+          tree_size_ = static_cast<uint32_t>(planner.tree().size());
+        } catch (const std::exception& e) {
+          worker_failure_ = e.what();
+          spdlog::error("session {}: the planning worker stopped: {}", id_, e.what());
+          return;
         }
-        grew = planner.expand(kRealTimeBatch) > 0;
-        tree_size_ = static_cast<uint32_t>(planner.tree().size());
       }
     }
     // Leave the lock to frames and requests; idle longer with nothing to do.
@@ -305,12 +317,19 @@ ipp::v1::NextTrajectoryResponse Session::next_trajectory(
     throw RequestError(grpc::StatusCode::FAILED_PRECONDITION,
                        "session_id: no frame integrated yet; the planner needs a pose and a map");
   }
+  if (!worker_failure_.empty()) {
+    throw RequestError(grpc::StatusCode::INTERNAL,
+                       "the session's planning worker stopped: " + worker_failure_);
+  }
   auto& planner = planner_locked();
   if (lock_step) {
     planner.update();
     map_changed_ = false;
     if (budget.kind_case() == ipp::v1::PlanningBudget::kExpansions) {
-      planner.expand(static_cast<int>(budget.expansions()));
+      // Bounded in time as well: a unit's cost grows with the configuration.
+      planner.expand(
+          static_cast<int>(budget.expansions()),
+          std::chrono::microseconds(static_cast<int64_t>(limits_.max_budget_cpu_ms * 1e3)));
     } else {
       planner.expand_for(
           std::chrono::microseconds(static_cast<int64_t>(budget.cpu_time_ms() * 1e3)));

@@ -70,6 +70,8 @@ class Session {
   std::optional<planning::Pose4> latest_pose_;
   std::unique_ptr<planning::Planner> planner_;
   bool map_changed_ = false;
+  // Why the real-time worker stopped, if it did.
+  std::string worker_failure_;
   std::atomic<uint32_t> tree_size_{0};
 
   std::atomic<uint32_t> pending_frames_{0};

@@ -239,6 +239,18 @@ TEST(Planner, AVehicleFoundWithinTheCollisionRadiusBacksAwayFromTheSurface) {
             config.collision_radius_m);
 }
 
+TEST(Planner, ABudgetOfExpansionsStopsAtItsTimeLimit) {
+  map::VolumetricMap map(map::MapConfig{.octomap_enabled = false},
+                         {.max_distance_m = 1.0, .unknown_is_obstacle = true});
+  map.distance_field().add_clearing_sphere({0, 0, 1.5}, 3.0);
+  Planner planner(small_vehicle(), map.tsdf(), map.distance_field(), ClosedLoop::space(), 6);
+  planner.start({{0, 0, 1.5}, 0.0});
+  EXPECT_EQ(planner.expand(1000, std::chrono::nanoseconds(0)), 0);
+  EXPECT_EQ(planner.counters().at("expansion_budgets_cut"), 1u);
+  EXPECT_GT(planner.expand(30, std::chrono::hours(1)), 0);
+  EXPECT_EQ(planner.counters().at("expansion_budgets_cut"), 1u);
+}
+
 // Nodes added and samples rejected by 30 expansions in bounds far larger
 // than the traversable space around the start, where global samples often
 // fail.

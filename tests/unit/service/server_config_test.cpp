@@ -64,6 +64,11 @@ TEST(ServerConfig, RejectsWithTheKeyNamed) {
             std::string::npos);
   EXPECT_NE(error_of("limits: {max_sessions: many}").find("limits.max_sessions: cannot read"),
             std::string::npos);
+  EXPECT_EQ(error_of("limits: {max_message_bytes: 3000000000}"),
+            "server config: limits.max_message_bytes: must be a whole number in [1, 2^31)");
+  EXPECT_EQ(error_of("limits: {max_map_extent_m: 1e7}"),
+            "server config: limits.max_map_extent_m: must be a number in (0, 1e6]");
+  EXPECT_EQ(error_of("limits: {[a]: 1}"), "server config: limits: keys must be names");
   EXPECT_NE(error_of("drain_period_s: -1").find("drain_period_s: must be"), std::string::npos);
   EXPECT_NE(error_of("log_level: loud").find("log_level: unknown level"), std::string::npos);
   EXPECT_NE(error_of("limits: [1]").find("limits: expected a mapping"), std::string::npos);
