@@ -21,6 +21,9 @@ constexpr int kMaxCoarsening = 16;
 // Distance checks along one edge; an expansion makes up to sample_attempts
 // of them.
 constexpr double kMaxChecksPerEdge = 100'000.0;
+// Node ids the planning tree keeps as its nodes' neighbourhoods: up to
+// max_parent_candidates for each of max_tree_nodes.
+constexpr double kMaxKeptNeighbours = 5e7;
 
 std::string metres(double value) {
   std::string text = std::to_string(value);
@@ -66,6 +69,12 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
                 "config.planner.collision_check_step_m",
                 "must be at least max_edge_length_m / " +
                     std::to_string(static_cast<int>(kMaxChecksPerEdge)));
+  require_field(static_cast<double>(planner.max_tree_nodes()) * planner.max_parent_candidates() <=
+                    kMaxKeptNeighbours,
+                "config.planner.max_tree_nodes",
+                "times max_parent_candidates must be at most " +
+                    std::to_string(static_cast<long>(kMaxKeptNeighbours)) +
+                    " (the neighbourhoods the tree keeps)");
   // The longest segment: a full edge, after a half turn when back-tracking.
   const planning::MotionModel motion(from_proto(planner));
   const planning::Pose4 start{};

@@ -12,7 +12,8 @@ map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config);
 // Checks what a session's fields imply together, each valid on its own: the
 // distance field's reach and coarsening, the camera's range in map voxels
 // (which sizes the planner's view and each frame's rays), the work of one
-// tree expansion and the points of one trajectory segment. Throws
+// tree expansion, the tree's kept neighbourhoods and the points of one
+// trajectory segment. Throws
 // RequestError (INVALID_ARGUMENT) naming the field to change.
 void validate_session_scales(const ipp::v1::SessionConfig& config,
                              const ipp::v1::CameraModel& camera, const ServerLimits& limits);

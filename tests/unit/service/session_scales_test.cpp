@@ -60,6 +60,11 @@ TEST(SessionScales, EachOutgrownScaleNamesTheFieldToChange) {
          s.config.mutable_planner()->set_max_edge_length_m(200.0);
          s.config.mutable_planner()->set_collision_check_step_m(0.001);
        }},
+      {"config.planner.max_tree_nodes",
+       [](Session& s) {
+         s.config.mutable_planner()->set_max_tree_nodes(1'000'000);
+         s.config.mutable_planner()->set_max_parent_candidates(100);
+       }},
       {"config.planner.trajectory_sample_period_s",
        [](Session& s) {
          s.config.mutable_planner()->set_max_velocity_mps(0.001);
