@@ -216,8 +216,11 @@ class BlockUpdater {
       observation.sdf = truncation_;
     } else {
       // The scale exceeds one towards the image's edges (the ray is longer
-      // than its depth): the distance is truncated there as everywhere.
-      observation.sdf = std::max(planar * scale_[pixel], -truncation_);
+      // than its depth), so the distance along the normal can outgrow the
+      // band: it is truncated in front, and behind is occluded as above.
+      const float sdf = planar * scale_[pixel];
+      if (sdf <= -truncation_) return false;
+      observation.sdf = std::min(sdf, truncation_);
     }
     // Depths below a voxel, which a camera with no minimum range may
     // report, weigh as a voxel's: the weight stays finite.
