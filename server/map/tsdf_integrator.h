@@ -42,7 +42,8 @@ class TsdfIntegrator {
   // corners), which integration looks at one by one; a double, since a
   // camera of tiny focal length spans more than any integer counts.
   static double view_box_blocks(const DepthFrame& frame, const TsdfLayer& layer);
-  // Of the blocks integration would update, those the layer lacks.
+  // Of the blocks integration looks at, those the layer lacks: at most the
+  // blocks the frame adds (only those it updates are kept).
   static std::size_t blocks_new_to(const DepthFrame& frame, const TsdfLayer& layer);
 
  private:

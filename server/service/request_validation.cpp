@@ -13,6 +13,9 @@ using google::protobuf::FieldDescriptor;
 
 constexpr double kQuaternionNormTolerance = 1e-3;
 constexpr std::size_t kMaxIdLength = 128;
+// Voxel indices of coordinates this far out (and a map extent beyond) stay
+// far from overflowing at the finest voxel size.
+constexpr double kMaxCoordinateM = 1e6;
 
 double field_as_double(const google::protobuf::Message& m, const FieldDescriptor& f, int index) {
   const auto* r = m.GetReflection();
@@ -108,6 +111,12 @@ void validate_box(const ipp::v1::Box& box, double max_extent_m, const std::strin
   const double extents[] = {box.max_m().x() - box.min_m().x(), box.max_m().y() - box.min_m().y(),
                             box.max_m().z() - box.min_m().z()};
   const char* axes[] = {"x", "y", "z"};
+  const double corners[] = {box.min_m().x(), box.min_m().y(), box.min_m().z(),
+                            box.max_m().x(), box.max_m().y(), box.max_m().z()};
+  for (const double coordinate : corners) {
+    require_field(std::abs(coordinate) <= kMaxCoordinateM, path,
+                  "must lie within 1e6 m of the origin (a local frame)");
+  }
   for (int axis = 0; axis < 3; ++axis) {
     require_field(extents[axis] > 0.0, path,
                   std::string("max_m.") + axes[axis] + " must be greater than min_m." + axes[axis]);
@@ -142,7 +151,14 @@ void validate_camera(const ipp::v1::CameraModel& camera, const ServerLimits& lim
                      const std::string& path) {
   require_field(camera.has_intrinsics(), path + ".intrinsics", "required");
   validate_intrinsics(camera.intrinsics(), limits, path + ".intrinsics");
-  if (camera.has_body_to_camera()) validate_pose(camera.body_to_camera(), path + ".body_to_camera");
+  if (camera.has_body_to_camera()) {
+    validate_pose(camera.body_to_camera(), path + ".body_to_camera");
+    const auto& offset = camera.body_to_camera().position_m();
+    require_field(
+        std::sqrt(offset.x() * offset.x() + offset.y() * offset.y() + offset.z() * offset.z()) <=
+            limits.max_camera_range_m,
+        path + ".body_to_camera.position_m", "lies farther from the body than max_camera_range_m");
+  }
   validate_finite_numbers(camera, path);
   require_field(camera.min_range_m() >= 0.0, path + ".min_range_m", "must be >= 0");
   require_field(camera.max_range_m() > camera.min_range_m(), path + ".max_range_m",

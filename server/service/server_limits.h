@@ -20,8 +20,9 @@ struct ServerLimits {
   uint32_t max_range_voxels = 256;
   // Map blocks one frame may reach (the box around its view) and that one
   // session's map may hold; a frame over either is refused.
-  uint32_t max_frame_blocks = 1u << 17;
-  uint32_t max_map_blocks = 1u << 19;
+  // A block (16^3 voxels) takes about 30 KB: these are 0.5 and 2 GB.
+  uint32_t max_frame_blocks = 1u << 14;
+  uint32_t max_map_blocks = 1u << 16;
   // Points of one trajectory segment, as the planner configuration implies.
   uint32_t max_trajectory_points = 100'000;
   // Frames of one session waiting for its map at once (unary calls and

@@ -170,7 +170,7 @@ ipp::v1::FrameAck Session::integrate(const ipp::v1::SensorFrame& frame) {
     return ack;
   }
   try {
-    check_map_growth(depth_frame);
+    check_map_growth(depth_frame, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
   } catch (const RequestError&) {
     ++frames_rejected_;
     throw;
@@ -203,21 +203,22 @@ ipp::v1::FrameAck Session::integrate(const ipp::v1::SensorFrame& frame) {
   return ack;
 }
 
-void Session::check_map_growth(const map::DepthFrame& frame) const {
+void Session::check_map_growth(const map::DepthFrame& frame,
+                               const std::string& intrinsics_path) const {
   const double box_blocks = map_.view_box_blocks(frame);
   if (!(box_blocks <= limits_.max_frame_blocks)) {
     throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                       "intrinsics: the frame's view spans " + std::to_string(box_blocks) +
+                       intrinsics_path + ": the frame's view spans " + std::to_string(box_blocks) +
                            " map blocks, over the server limit of " +
                            std::to_string(limits_.max_frame_blocks) +
-                           " (max_frame_blocks); a wider focal length or a shorter "
+                           " (max_frame_blocks); a longer focal length or a shorter "
                            "camera.max_range_m narrows it");
   }
   const std::size_t held = map_.tsdf().block_count();
   const std::size_t added = map_.blocks_new_to(frame);
   if (held + added > limits_.max_map_blocks) {
     throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                       "depth: the frame would add " + std::to_string(added) +
+                       "depth: the frame could add up to " + std::to_string(added) +
                            " blocks to a map of " + std::to_string(held) +
                            ", over the server limit of " + std::to_string(limits_.max_map_blocks) +
                            " (max_map_blocks)");

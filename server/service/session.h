@@ -37,7 +37,8 @@ class Session {
   // Validates and integrates a frame; a frame whose sequence number was
   // integrated before is acknowledged as a duplicate and ignored. Throws
   // RequestError for invalid frames (nothing changes) and RESOURCE_EXHAUSTED
-  // when too many frames are waiting.
+  // when too many frames are waiting or the frame's view or growth of the map
+  // exceeds the block limits (nothing changes either).
   ipp::v1::FrameAck integrate(const ipp::v1::SensorFrame& frame);
 
   ipp::v1::QueryMapResponse query(const ipp::v1::QueryMapRequest& request);
@@ -58,8 +59,9 @@ class Session {
   const ServerLimits limits_;
 
   // Throws RESOURCE_EXHAUSTED where the frame's view spans more map blocks
-  // than the limit or would grow the map beyond its limit.
-  void check_map_growth(const map::DepthFrame& frame) const;
+  // than the limit (naming `intrinsics_path`) or could grow the map beyond
+  // its limit.
+  void check_map_growth(const map::DepthFrame& frame, const std::string& intrinsics_path) const;
   // Starts the planner at the latest pose if it has not started yet.
   planning::Planner& planner_locked();
   void grow_tree_in_background(std::stop_token stop);

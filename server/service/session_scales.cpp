@@ -5,6 +5,7 @@
 #include <string>
 
 #include "config_conversion.h"
+#include "map/voxel_grid.h"
 #include "planning/motion_model.h"
 #include "request_error.h"
 
@@ -18,8 +19,8 @@ constexpr double kDistanceFieldReserveM = 0.5;
 // TSDF voxels along a distance-field voxel's edge: each obstacle test of a
 // field voxel reads the cube of them.
 constexpr int kMaxCoarsening = 16;
-// Distance checks along one edge; an expansion makes up to sample_attempts
-// of them.
+// Distance checks along one edge; an expansion checks an edge for each
+// sample it draws, each parent it considers and each rewiring it tries.
 constexpr double kMaxChecksPerEdge = 100'000.0;
 // Node ids the planning tree keeps as its nodes' neighbourhoods: up to
 // max_parent_candidates for each of max_tree_nodes.
@@ -49,8 +50,8 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
   const double voxel = map.voxel_size_m();
   const double coarsening = std::floor(map.distance_field_voxel_size_m() / voxel + 1e-6);
   require_field(coarsening <= kMaxCoarsening, "config.map.distance_field_voxel_size_m",
-                "must be at most " + std::to_string(kMaxCoarsening) + " x map.voxel_size_m (" +
-                    metres(kMaxCoarsening * voxel) + ")");
+                "must be below " + std::to_string(kMaxCoarsening + 1) +
+                    " x map.voxel_size_m (the field rounds down to whole map voxels)");
   const double field_voxel = std::max(1.0, coarsening) * voxel;
   const double field_reach = map::DistanceField::kMaxVoxels * field_voxel;
   require_field(
@@ -65,6 +66,22 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
   require_field(camera.max_range_m() <= limits.max_range_voxels * voxel, "camera.max_range_m",
                 "exceeds the server limit of " + std::to_string(limits.max_range_voxels) +
                     " map voxels (" + metres(limits.max_range_voxels * voxel) + ")");
+  // Whatever the camera's orientation, its view lies in the ball of the far
+  // corners' distance, whose box each frame's view box stays within.
+  const auto& intrinsics = camera.intrinsics();
+  const double corner_x =
+      std::max(intrinsics.cx_px(), intrinsics.width_px() - intrinsics.cx_px()) / intrinsics.fx_px();
+  const double corner_y =
+      std::max(intrinsics.cy_px(), intrinsics.height_px() - intrinsics.cy_px()) /
+      intrinsics.fy_px();
+  const double reach = (camera.max_range_m() + map.truncation_voxels() * voxel) *
+                       std::sqrt(1.0 + corner_x * corner_x + corner_y * corner_y);
+  const double box_blocks = std::pow(2.0 * reach / (map::kBlockSide * voxel) + 2.0, 3);
+  require_field(box_blocks <= limits.max_frame_blocks, "camera.max_range_m",
+                "with the camera's field of view, a frame may reach " +
+                    std::to_string(static_cast<long>(box_blocks)) +
+                    " map blocks, over the server limit of " +
+                    std::to_string(limits.max_frame_blocks) + " (max_frame_blocks)");
   require_field(planner.max_edge_length_m() / planner.collision_check_step_m() <= kMaxChecksPerEdge,
                 "config.planner.collision_check_step_m",
                 "must be at least max_edge_length_m / " +

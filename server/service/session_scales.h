@@ -11,7 +11,8 @@ map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config);
 
 // Checks what a session's fields imply together, each valid on its own: the
 // distance field's reach and coarsening, the camera's range in map voxels
-// (which sizes the planner's view and each frame's rays), the work of one
+// (which sizes the planner's view and each frame's rays) and the map blocks
+// one frame may reach, the work of one
 // tree expansion, the tree's kept neighbourhoods and the points of one
 // trajectory segment. Throws
 // RequestError (INVALID_ARGUMENT) naming the field to change.

@@ -236,7 +236,7 @@ TEST(MapServiceLimits, FramesThatWouldGrowTheMapPastItsLimitAreRefused) {
     if (status.ok()) continue;
     ++refused;
     EXPECT_EQ(status.error_code(), StatusCode::RESOURCE_EXHAUSTED);
-    EXPECT_EQ(status.error_message().rfind("depth: the frame would add", 0), 0u)
+    EXPECT_EQ(status.error_message().rfind("depth: the frame could add up to", 0), 0u)
         << status.error_message();
     EXPECT_EQ(after.map_blocks(), before.map_blocks());
     EXPECT_EQ(after.frames_integrated(), before.frames_integrated());

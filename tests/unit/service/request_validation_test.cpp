@@ -78,6 +78,12 @@ TEST(RequestValidation, Bounds) {
                   "bounds.max_m.x: must be finite");
   expect_rejected([](auto& r) { r.mutable_bounds()->mutable_max_m()->set_x(5000); }, kInvalid,
                   "bounds: extent along x exceeds");
+  expect_rejected(
+      [](auto& r) {
+        r.mutable_bounds()->mutable_min_m()->set_x(2e6);
+        r.mutable_bounds()->mutable_max_m()->set_x(2e6 + 10);
+      },
+      kInvalid, "bounds: must lie within 1e6 m of the origin");
 }
 
 TEST(RequestValidation, Target) {
@@ -116,6 +122,11 @@ TEST(RequestValidation, Camera) {
   expect_rejected(
       [](auto& r) { r.mutable_camera()->mutable_body_to_camera()->clear_orientation(); }, kInvalid,
       "camera.body_to_camera.orientation: required");
+  expect_rejected(
+      [](auto& r) {
+        r.mutable_camera()->mutable_body_to_camera()->mutable_position_m()->set_z(-1e12);
+      },
+      kInvalid, "camera.body_to_camera.position_m: lies farther from the body");
 }
 
 TEST(RequestValidation, ImageSizeBeyondTheLimitIsResourceExhausted) {

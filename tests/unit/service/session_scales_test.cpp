@@ -60,6 +60,11 @@ TEST(SessionScales, EachOutgrownScaleNamesTheFieldToChange) {
          s.config.mutable_planner()->set_max_edge_length_m(200.0);
          s.config.mutable_planner()->set_collision_check_step_m(0.001);
        }},
+      // 170 degrees across: a frame's view may reach 1.5e5 blocks.
+      {"camera.max_range_m",
+       [](Session& s) {
+         s.camera.mutable_intrinsics()->set_fx_px(s.camera.intrinsics().cx_px() / 11.4);
+       }},
       {"config.planner.max_tree_nodes",
        [](Session& s) {
          s.config.mutable_planner()->set_max_tree_nodes(1'000'000);
@@ -82,8 +87,9 @@ TEST(SessionScales, EachOutgrownScaleNamesTheFieldToChange) {
 TEST(SessionScales, TheLimitsMoveWithTheServerConfiguration) {
   Session session;
   session.camera.set_max_range_m(25.0);
-  EXPECT_EQ(error_of(session), "") << "250 voxels";
   ServerLimits limits;
+  limits.max_frame_blocks = 1u << 20;
+  EXPECT_EQ(error_of(session, limits), "") << "250 voxels";
   limits.max_range_voxels = 100;
   EXPECT_EQ(error_of(session, limits),
             "camera.max_range_m: exceeds the server limit of 100 map voxels (10 m)");
