@@ -134,6 +134,24 @@ TEST_F(PlannerRpcTest, BudgetsAreValidated) {
   EXPECT_EQ(tree(lock_step).nodes_size(), 0) << "rejected requests planned nothing";
 }
 
+TEST_F(PlannerRpcTest, ABudgetOfExpansionsStopsAtTheServersTimeLimit) {
+  // A server whose time limit no expansion fits in: a budget the count
+  // allows is cut, and the answer still comes.
+  service::ServerConfig config;
+  config.limits.max_budget_cpu_ms = 1e-6;
+  loopback_ = std::make_unique<LoopbackServer>(config);
+  stub_ = loopback_->stub.get();
+  const auto session = create("hurried", ipp::v1::PLANNING_MODE_LOCK_STEP);
+  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  ipp::v1::NextTrajectoryResponse response;
+  const auto status = next(session, 500, &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_GT(response.points_size(), 0);
+  const auto counters = stats(session).counters();
+  EXPECT_EQ(counters.at("expansion_budgets_cut"), 1u);
+  EXPECT_EQ(counters.count("expansions"), 0u) << "no expansion began";
+}
+
 TEST_F(PlannerRpcTest, LockStepSegmentsExploreTheRoom) {
   const auto session = create("explorer", ipp::v1::PLANNING_MODE_LOCK_STEP);
   sense(session, {-1.0, -2.5, 1.5}, 0.0);
