@@ -50,6 +50,10 @@ Reader positive_count(uint32_t& target) {
 // the same bound keeps a time in milliseconds countable in microseconds.
 constexpr double kMaxLength = 1e6;
 
+// A trajectory point on the wire: a time, two vectors, a yaw and a yaw rate,
+// with their tags.
+constexpr uint64_t kTrajectoryPointBytes = 100;
+
 Reader positive_length(double& target) {
   return [&target](const YAML::Node& node, const std::string& key) {
     const auto value = read_scalar<double>(node, key);
@@ -122,6 +126,14 @@ ServerConfig parse_server_config(const std::string& yaml_text) {
                      const std::string& key) { read_mapping(node, key, limit_readers); }},
   };
   read_mapping(root, "", readers);
+  // A segment the planner hands out must fit one response: it is too late
+  // to refuse it once the tree's root has moved.
+  if (uint64_t{config.limits.max_trajectory_points} * kTrajectoryPointBytes >
+      config.limits.max_message_bytes) {
+    fail("limits.max_trajectory_points",
+         "at up to " + std::to_string(kTrajectoryPointBytes) +
+             " bytes a point, segments must fit in max_message_bytes");
+  }
   return config;
 }
 

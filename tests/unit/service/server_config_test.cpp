@@ -69,6 +69,9 @@ TEST(ServerConfig, RejectsWithTheKeyNamed) {
   EXPECT_EQ(error_of("limits: {max_map_extent_m: 1e7}"),
             "server config: limits.max_map_extent_m: must be a number in (0, 1e6]");
   EXPECT_EQ(error_of("limits: {[a]: 1}"), "server config: limits: keys must be names");
+  EXPECT_NE(error_of("limits: {max_message_bytes: 1000000}")
+                .find("limits.max_trajectory_points: at up to 100 bytes a point"),
+            std::string::npos);
   EXPECT_NE(error_of("drain_period_s: -1").find("drain_period_s: must be"), std::string::npos);
   EXPECT_NE(error_of("log_level: loud").find("log_level: unknown level"), std::string::npos);
   EXPECT_NE(error_of("limits: [1]").find("limits: expected a mapping"), std::string::npos);
