@@ -8,6 +8,7 @@
 #include "health_command.h"
 #include "map_commands.h"
 #include "mission_commands.h"
+#include "number_range.h"
 #include "session_commands.h"
 #include "world_command.h"
 
@@ -26,7 +27,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", options.json, "Print JSON for scripts");
   app.add_option("--timeout-s", options.timeout_s, "Deadline of each call")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(ipp::client::number_in(0.001, 1e6));
 
   ipp::client::add_health_command(app, options);
   ipp::client::add_session_commands(app, options);

@@ -10,6 +10,7 @@
 #include "mission/mission_runner.h"
 #include "mission/mission_series.h"
 #include "mission/mission_spec.h"
+#include "number_range.h"
 
 namespace ipp::client {
 namespace {
@@ -71,7 +72,7 @@ void add_run(CLI::App& parent, const ClientOptions& options) {
                       "Output directory (default results/<mission>-<planner>-seed<N>)");
   command->add_option("--seed", args->seed, "Seed of every random choice (overrides the file)");
   command->add_option("--duration-s", args->duration_s, "Simulated duration (overrides the file)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_in(1.0, 86400.0));
   command->add_option("--planner", args->planner, "Planner preset (overrides the file)");
   command->add_flag("--real-time", args->real_time,
                     "Fly in real time with the server planning continuously (default lock-step)");
@@ -87,6 +88,11 @@ void add_run(CLI::App& parent, const ClientOptions& options) {
     if (args->duration_s) spec.duration_s = *args->duration_s;
     if (!args->planner.empty()) spec.planner = args->planner;
     if (args->real_time) spec.real_time = true;
+    try {
+      check_mission_scales(spec);
+    } catch (const std::runtime_error& e) {
+      throw CommandError(std::string(e.what()) + (args->duration_s ? " (with --duration-s)" : ""));
+    }
     MissionOptions mission;
     mission.out_dir = args->out_dir.empty() ? default_out_dir(spec) : args->out_dir;
     mission.server = options.server;
@@ -116,7 +122,7 @@ void add_series(CLI::App& parent, const ClientOptions& options) {
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
   command->add_option("--duration-s", args->duration_s, "Simulated duration of each run")
-      ->check(CLI::PositiveNumber);
+      ->check(number_in(1.0, 86400.0));
   command->callback([&options, args] {
     args->server = options.server;
     std::cout << run_series(*args);

@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 
+#include "number_range.h"
 #include "sim_backend/mujoco_world.h"
 
 namespace ipp::client {
@@ -129,7 +130,7 @@ void add_world_command(CLI::App& app, const ClientOptions& /*options*/) {
       ->delimiter(',');
   command->add_option("--radius-m", args->radius_m, "The vehicle's collision radius")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(number_in(0.001, 100.0));
   command->callback([args] { check(*args); });
 }
 

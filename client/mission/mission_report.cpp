@@ -130,6 +130,14 @@ std::string_view plot_script() {
   return {};
 }
 
+// For the shell, whatever the text holds: single-quoted, each ' closing the
+// quote, escaped and reopening it.
+std::string shell_quoted(const std::string& text) {
+  std::string quoted = "'";
+  for (const char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
 // Runs the embedded matplotlib script with Debian's python3 (where
 // python3-matplotlib lives); returns what went wrong, empty on success.
 std::string make_plots(const fs::path& out_dir) {
@@ -137,8 +145,9 @@ std::string make_plots(const fs::path& out_dir) {
   open_output(script) << plot_script();
   const fs::path log = out_dir / "plots.log";
   const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string command = fmt::format("'{}' '{}' '{}' > '{}' 2>&1", python, script.string(),
-                                          out_dir.string(), log.string());
+  const std::string command =
+      fmt::format("{} {} {} > {} 2>&1", shell_quoted(python), shell_quoted(script.string()),
+                  shell_quoted(out_dir.string()), shell_quoted(log.string()));
   const int status = std::system(command.c_str());
   fs::remove(script);
   if (status == 0) {

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <fmt/format.h>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -47,9 +48,14 @@ ipp::v1::Box to_proto(const AxisBox& box) {
   return out;
 }
 
+// From the mission's file name, whatever characters and length it has: the
+// server takes printable ASCII ids of up to 128 characters.
 std::string vehicle_id(const MissionSpec& spec) {
-  return fmt::format("sim-{}-s{}-p{}", std::filesystem::path(spec.source_path).stem().string(),
-                     spec.seed, getpid());
+  std::string name = std::filesystem::path(spec.source_path).stem().string().substr(0, 64);
+  for (char& c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
+  }
+  return fmt::format("sim-{}-s{}-p{}", name, spec.seed, getpid());
 }
 
 ipp::v1::CreateSessionRequest session_request(const MissionSpec& spec,

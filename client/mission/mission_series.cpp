@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <sys/types.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -172,6 +173,12 @@ void write_csv(const std::vector<Run>& runs, const fs::path& path) {
 std::string run_series(const SeriesOptions& options) {
   std::vector<std::string> planners = options.planners;
   if (planners.empty()) planners.push_back(load_mission(options.mission_path).planner);
+  // Each planner's runs write into a directory of its name.
+  for (std::size_t i = 0; i < planners.size(); ++i) {
+    if (std::find(planners.begin(), planners.begin() + i, planners[i]) != planners.begin() + i) {
+      throw CommandError("--planner names '" + planners[i] + "' twice");
+    }
+  }
   std::vector<Run> runs;
   for (const auto& planner : planners) {
     for (int seed = 1; seed <= options.seeds; ++seed) {

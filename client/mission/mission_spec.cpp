@@ -1,5 +1,6 @@
 #include "mission_spec.h"
 
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -94,6 +95,17 @@ class Section {
   std::string where_;
   std::set<std::string> known_;
 };
+
+// The server's default limits on bounds, and the client's own on what a
+// mission builds: samples and rows in memory, evaluations (each appends the
+// whole tree to tree.csv) and a frame against the default 32 MiB message
+// less room for its other fields.
+constexpr double kMaxCoordinateM = 1e6;
+constexpr double kMaxExtentM = 1000.0;
+constexpr double kMaxSamples = 5e7;
+constexpr double kMaxDurationS = 86400.0;
+constexpr int kMaxEvaluations = 10'000;
+constexpr double kMaxFrameBytes = 31 << 20;
 
 AxisBox read_box(Section section) {
   AxisBox box{section.vector("min_m"), section.vector("max_m")};
@@ -190,7 +202,59 @@ MissionSpec load_mission(const std::string& path) {
            (v.array() <= spec.bounds.max.array()).all();
   };
   if (!inside(spec.start_position)) start.fail("position_m", "must lie inside bounds");
+  if (!inside(spec.target.min) || !inside(spec.target.max)) {
+    top.fail("target", "must lie inside bounds");
+  }
+  check_mission_scales(spec);
   return spec;
+}
+
+void check_mission_scales(const MissionSpec& spec) {
+  const auto fail = [&](const std::string& key, const std::string& problem) {
+    throw std::runtime_error(spec.source_path + ": " + key + " " + problem);
+  };
+  const auto count = [](const std::string& what, double n) {
+    return fmt::format("would give {:.3g} {}", n, what);
+  };
+  for (const double c : {spec.bounds.min.x(), spec.bounds.min.y(), spec.bounds.min.z(),
+                         spec.bounds.max.x(), spec.bounds.max.y(), spec.bounds.max.z()}) {
+    if (std::abs(c) > kMaxCoordinateM) fail("bounds", "must lie within 1e6 m of the origin");
+  }
+  if ((spec.bounds.max - spec.bounds.min).maxCoeff() > kMaxExtentM) {
+    fail("bounds", fmt::format("must span at most {} m along each axis", kMaxExtentM));
+  }
+  const Eigen::Vector3d target = spec.target.max - spec.target.min;
+  const double volume_samples = target.prod() / std::pow(spec.evaluation.volume_spacing_m, 3);
+  if (volume_samples > kMaxSamples) {
+    fail("evaluation.volume_spacing_m",
+         count("free-space samples over the target", volume_samples) +
+             fmt::format(", over {:.3g}", kMaxSamples));
+  }
+  const Eigen::Vector3d bounds = spec.bounds.max - spec.bounds.min;
+  const double cells = bounds.x() * bounds.y() / std::pow(spec.evaluation.top_view_cell_m, 2);
+  if (cells > kMaxSamples) {
+    fail("evaluation.top_view_cell_m", count("top-view cells over the bounds", cells) +
+                                           fmt::format(", over {:.3g}", kMaxSamples));
+  }
+  if (!(spec.duration_s >= 1.0 && spec.duration_s <= kMaxDurationS)) {
+    fail("duration_s", fmt::format("must be a number in [1, {}]", kMaxDurationS));
+  }
+  const double rows = spec.duration_s / spec.step_s;
+  if (rows > kMaxSamples) {
+    fail("step_s", count("trajectory rows over duration_s", rows) +
+                       fmt::format(", over {:.3g}", kMaxSamples));
+  }
+  const double evaluations = spec.duration_s / spec.evaluation.interval_s;
+  if (evaluations > kMaxEvaluations) {
+    fail("evaluation.interval_s", count("evaluations over duration_s", evaluations) +
+                                      fmt::format(", over {}", kMaxEvaluations));
+  }
+  const double frame_bytes = 4.0 * spec.camera.width_px * spec.camera.height_px;
+  if (frame_bytes > kMaxFrameBytes) {
+    fail("camera", fmt::format("width_px x height_px x 4 bytes of depth must stay within {} MiB, "
+                               "to fit a 32 MiB message",
+                               kMaxFrameBytes / (1 << 20)));
+  }
 }
 
 }  // namespace ipp::client

@@ -63,4 +63,13 @@ struct MissionSpec {
 // Throws std::runtime_error naming the file and the offending key.
 MissionSpec load_mission(const std::string& path);
 
+// Checks what a mission's values imply together, each valid on its own,
+// before anything is built: the ground truth's free-space samples over the
+// target, the top view's cells over the bounds, the trajectory's rows and
+// the evaluations over the duration, a depth frame against the message
+// limit, and the bounds against the server's default limits. Called by
+// load_mission, and again after options override the file. Throws
+// std::runtime_error naming the file and the key to change.
+void check_mission_scales(const MissionSpec& spec);
+
 }  // namespace ipp::client

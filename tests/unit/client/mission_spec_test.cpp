@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 namespace ipp::client {
 namespace {
@@ -71,6 +73,48 @@ TEST(MissionSpec, ReadsEverySection) {
   EXPECT_NE(spec.config_yaml.find("planner:"), std::string::npos) << spec.config_yaml;
   EXPECT_NE(spec.config_yaml.find("max_velocity_mps: 2"), std::string::npos);
   EXPECT_NE(spec.config_yaml.find("map:"), std::string::npos);
+}
+
+TEST(MissionSpec, ValuesThatAreValidAloneButNotTogetherNameTheKeyToChange) {
+  const std::string base = kMinimal;
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"target: {min_m: [0, 0, 0], max_m: [9, 1, 1]}\n", "target must lie inside bounds"},
+      {"duration_s: 86400\nstep_s: 0.001\n", "step_s would give 8.64e+07 trajectory rows"},
+      {"duration_s: 86400\nevaluation: {interval_s: 0.5}\n",
+       "evaluation.interval_s would give 1.73e+05 evaluations"},
+      {"camera: {width_px: 4096, height_px: 4096}\n", "camera width_px x height_px x 4 bytes"},
+  };
+  for (const auto& [extra, expected] : cases) {
+    const std::string message = error_of(base + extra);
+    EXPECT_NE(message.find(expected), std::string::npos) << extra << " gave: " << message;
+  }
+  const std::string wide =
+      "scene: a.xml\nstart: {position_m: [0, 0, 1]}\n"
+      "bounds: {min_m: [-50, -50, 0], max_m: [50, 50, 10]}\n";
+  EXPECT_NE(error_of(wide + "evaluation: {volume_spacing_m: 0.02}\n")
+                .find("evaluation.volume_spacing_m would give 1.25e+10 free-space samples"),
+            std::string::npos);
+  EXPECT_NE(error_of(wide + "evaluation: {top_view_cell_m: 0.01}\n")
+                .find("evaluation.top_view_cell_m would give 1e+08 top-view cells"),
+            std::string::npos);
+  EXPECT_NE(error_of("scene: a.xml\nstart: {position_m: [2e6, 0, 1]}\n"
+                     "bounds: {min_m: [2e6, 0, 0], max_m: [2.00001e6, 1, 2]}\n")
+                .find("bounds must lie within 1e6 m of the origin"),
+            std::string::npos);
+  EXPECT_NE(error_of("scene: a.xml\nstart: {position_m: [0, 0, 1]}\n"
+                     "bounds: {min_m: [0, 0, 0], max_m: [1500, 1, 2]}\n")
+                .find("bounds must span at most 1000 m"),
+            std::string::npos);
+}
+
+TEST(MissionSpec, OverridesAreCheckedAsTheFileIs) {
+  auto spec = load_mission(write_mission("minimal.yaml", kMinimal));
+  spec.duration_s = std::nan("");
+  EXPECT_THROW(check_mission_scales(spec), std::runtime_error);
+  spec.duration_s = 1e300;
+  EXPECT_THROW(check_mission_scales(spec), std::runtime_error);
+  spec.duration_s = 600.0;
+  EXPECT_NO_THROW(check_mission_scales(spec));
 }
 
 TEST(MissionSpec, MistakesNameTheFileAndTheKey) {
