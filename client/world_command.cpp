@@ -104,6 +104,7 @@ void check(const CheckArguments& args) {
   }
   if (args.start.empty()) return;
   const Eigen::Vector3d start(args.start[0], args.start[1], args.start[2]);
+  if (!start.allFinite()) throw CommandError("--start: must hold three finite numbers");
   world->set_vehicle_pose(start, Eigen::Quaterniond::Identity());
   Eigen::Vector3d contact;
   if (world->in_collision(&contact)) {

@@ -39,6 +39,13 @@ class Section {
     return value;
   }
 
+  // A number with no fraction: seeds and pixel counts are not rounded.
+  double whole_number(const std::string& key, double fallback, double min, double max) {
+    const double value = number(key, fallback, min, max);
+    if (value != std::floor(value)) fail(key, "must be a whole number");
+    return value;
+  }
+
   std::string text(const std::string& key, const std::string& fallback) {
     if (!has(key)) return fallback;
     if (!node_[key].IsScalar()) fail(key, "must be a string");
@@ -75,6 +82,7 @@ class Section {
   void reject_unknown_keys() const {
     if (!node_) return;
     for (const auto& entry : node_) {
+      if (!entry.first.IsScalar()) fail("", "keys must be names");
       const auto key = entry.first.as<std::string>();
       if (!known_.contains(key)) fail(key, "is not a mission key");
     }
@@ -157,7 +165,7 @@ MissionSpec load_mission(const std::string& path) {
   spec.duration_s = top.number("duration_s", spec.duration_s, 1.0, 86400.0);
   spec.planner = top.text("planner", spec.planner);
   spec.config_yaml = config_yaml(top.raw("planner_config"), top.raw("map_config"));
-  spec.seed = static_cast<uint64_t>(top.number("seed", 1.0, 0.0, 9.0e15));
+  spec.seed = static_cast<uint64_t>(top.whole_number("seed", 1.0, 0.0, 9.0e15));
   const auto mode = top.text("mode", "lock-step");
   if (mode != "lock-step" && mode != "real-time")
     top.fail("mode", "must be lock-step or real-time");
@@ -172,8 +180,8 @@ MissionSpec load_mission(const std::string& path) {
 
   auto camera = top.child("camera");
   auto& c = spec.camera;
-  c.width_px = static_cast<int>(camera.number("width_px", c.width_px, 8, 4096));
-  c.height_px = static_cast<int>(camera.number("height_px", c.height_px, 8, 4096));
+  c.width_px = static_cast<int>(camera.whole_number("width_px", c.width_px, 8, 4096));
+  c.height_px = static_cast<int>(camera.whole_number("height_px", c.height_px, 8, 4096));
   c.vertical_fov_deg = camera.number("vertical_fov_deg", c.vertical_fov_deg, 1.0, 170.0);
   c.max_range_m = camera.number("max_range_m", c.max_range_m, 0.5, 100.0);
   c.rate_hz = camera.number("rate_hz", c.rate_hz, 0.1, 100.0);

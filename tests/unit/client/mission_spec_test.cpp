@@ -128,6 +128,13 @@ TEST(MissionSpec, MistakesNameTheFileAndTheKey) {
             std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "seed: abc\n").find("seed must be a number"),
             std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "seed: 1.5\n").find("seed must be a whole number"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "camera: {width_px: 8.5}\n")
+                .find("camera.width_px must be a whole number"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "{[a]: 1}: 2\n").find("keys must be names"),
+            std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "mode: fast\n").find("mode must be lock-step"),
             std::string::npos);
   EXPECT_NE(error_of("start: {position_m: [0, 0, 1]}\n").find("scene is required"),
