@@ -1,5 +1,7 @@
 #include "session_scales.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -79,8 +81,7 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
   const double box_blocks = std::pow(2.0 * reach / (map::kBlockSide * voxel) + 2.0, 3);
   require_field(box_blocks <= limits.max_frame_blocks, "camera.max_range_m",
                 "with the camera's field of view, a frame may reach " +
-                    std::to_string(static_cast<long>(box_blocks)) +
-                    " map blocks, over the server limit of " +
+                    fmt::format("{:.3g}", box_blocks) + " map blocks, over the server limit of " +
                     std::to_string(limits.max_frame_blocks) + " (max_frame_blocks)");
   require_field(planner.max_edge_length_m() / planner.collision_check_step_m() <= kMaxChecksPerEdge,
                 "config.planner.collision_check_step_m",
@@ -102,7 +103,7 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
       motion.execution_time(start, turned) + motion.execution_time(start, edge);
   const double points = longest_s / planner.trajectory_sample_period_s() + 3.0;
   require_field(points <= limits.max_trajectory_points, "config.planner.trajectory_sample_period_s",
-                "would give segments of up to " + std::to_string(static_cast<long>(points)) +
+                "would give segments of up to " + fmt::format("{:.3g}", points) +
                     " points, over the server limit of " +
                     std::to_string(limits.max_trajectory_points));
 }

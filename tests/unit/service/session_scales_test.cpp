@@ -60,6 +60,8 @@ TEST(SessionScales, EachOutgrownScaleNamesTheFieldToChange) {
          s.config.mutable_planner()->set_max_edge_length_m(200.0);
          s.config.mutable_planner()->set_collision_check_step_m(0.001);
        }},
+      // A pinhole of no focal length: the view's box is beyond counting.
+      {"camera.max_range_m", [](Session& s) { s.camera.mutable_intrinsics()->set_fx_px(1e-12); }},
       // 170 degrees across: a frame's view may reach 1.5e5 blocks.
       {"camera.max_range_m",
        [](Session& s) {
