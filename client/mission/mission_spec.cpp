@@ -221,8 +221,8 @@ void check_mission_scales(const MissionSpec& spec) {
   const auto fail = [&](const std::string& key, const std::string& problem) {
     throw std::runtime_error(spec.source_path + ": " + key + " " + problem);
   };
-  const auto count = [](const std::string& what, double n) {
-    return fmt::format("would give {:.3g} {}", n, what);
+  const auto at_most = [&](const std::string& key, const std::string& what, double n, double max) {
+    if (n > max) fail(key, fmt::format("would give {:.3g} {}, over {:.3g}", n, what, max));
   };
   for (const double c : {spec.bounds.min.x(), spec.bounds.min.y(), spec.bounds.min.z(),
                          spec.bounds.max.x(), spec.bounds.max.y(), spec.bounds.max.z()}) {
@@ -232,31 +232,17 @@ void check_mission_scales(const MissionSpec& spec) {
     fail("bounds", fmt::format("must span at most {} m along each axis", kMaxExtentM));
   }
   const Eigen::Vector3d target = spec.target.max - spec.target.min;
-  const double volume_samples = target.prod() / std::pow(spec.evaluation.volume_spacing_m, 3);
-  if (volume_samples > kMaxSamples) {
-    fail("evaluation.volume_spacing_m",
-         count("free-space samples over the target", volume_samples) +
-             fmt::format(", over {:.3g}", kMaxSamples));
-  }
+  at_most("evaluation.volume_spacing_m", "free-space samples over the target",
+          target.prod() / std::pow(spec.evaluation.volume_spacing_m, 3), kMaxSamples);
   const Eigen::Vector3d bounds = spec.bounds.max - spec.bounds.min;
-  const double cells = bounds.x() * bounds.y() / std::pow(spec.evaluation.top_view_cell_m, 2);
-  if (cells > kMaxSamples) {
-    fail("evaluation.top_view_cell_m", count("top-view cells over the bounds", cells) +
-                                           fmt::format(", over {:.3g}", kMaxSamples));
-  }
+  at_most("evaluation.top_view_cell_m", "top-view cells over the bounds",
+          bounds.x() * bounds.y() / std::pow(spec.evaluation.top_view_cell_m, 2), kMaxSamples);
   if (!(spec.duration_s >= 1.0 && spec.duration_s <= kMaxDurationS)) {
     fail("duration_s", fmt::format("must be a number in [1, {}]", kMaxDurationS));
   }
-  const double rows = spec.duration_s / spec.step_s;
-  if (rows > kMaxSamples) {
-    fail("step_s", count("trajectory rows over duration_s", rows) +
-                       fmt::format(", over {:.3g}", kMaxSamples));
-  }
-  const double evaluations = spec.duration_s / spec.evaluation.interval_s;
-  if (evaluations > kMaxEvaluations) {
-    fail("evaluation.interval_s", count("evaluations over duration_s", evaluations) +
-                                      fmt::format(", over {}", kMaxEvaluations));
-  }
+  at_most("step_s", "trajectory rows over duration_s", spec.duration_s / spec.step_s, kMaxSamples);
+  at_most("evaluation.interval_s", "evaluations over duration_s",
+          spec.duration_s / spec.evaluation.interval_s, kMaxEvaluations);
   const double frame_bytes = 4.0 * spec.camera.width_px * spec.camera.height_px;
   if (frame_bytes > kMaxFrameBytes) {
     fail("camera", fmt::format("width_px x height_px x 4 bytes of depth must stay within {} MiB, "

@@ -159,13 +159,6 @@ S read_message(const Message& in, const std::vector<Binding<S>>& bindings) {
   return config;
 }
 
-std::string format_number(double v) {
-  std::string text = std::to_string(v);
-  text.erase(text.find_last_not_of('0') + 1);
-  if (text.ends_with('.')) text.pop_back();
-  return text;
-}
-
 template <typename S>
 void validate_message(const Message& in, const std::vector<Binding<S>>& bindings,
                       const std::string& path) {
@@ -200,6 +193,13 @@ void validate_message(const Message& in, const std::vector<Binding<S>>& bindings
 }
 
 }  // namespace
+
+std::string format_number(double v) {
+  std::string text = std::to_string(v);
+  text.erase(text.find_last_not_of('0') + 1);
+  if (text.ends_with('.')) text.pop_back();
+  return text;
+}
 
 ipp::v1::MapConfig to_proto(const map::MapConfig& config) {
   ipp::v1::MapConfig out;

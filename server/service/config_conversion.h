@@ -19,6 +19,9 @@ planning::PlannerConfig from_proto(const ipp::v1::PlannerConfig& config);
 void validate_map_config(const ipp::v1::MapConfig& config, const std::string& path);
 void validate_planner_config(const ipp::v1::PlannerConfig& config, const std::string& path);
 
+// `v` as short as it reads: no trailing zeros, no trailing point.
+std::string format_number(double v);
+
 // Number of fields the conversions cover; tests compare it with the proto
 // descriptors so that a new field cannot be forgotten.
 int bound_map_config_fields();

@@ -25,11 +25,6 @@ double field_as_double(const google::protobuf::Message& m, const FieldDescriptor
   return index < 0 ? r->GetFloat(m, &f) : r->GetRepeatedFloat(m, &f, index);
 }
 
-bool inside(const ipp::v1::Vector3& p, const ipp::v1::Box& box) {
-  return p.x() >= box.min_m().x() && p.y() >= box.min_m().y() && p.z() >= box.min_m().z() &&
-         p.x() <= box.max_m().x() && p.y() <= box.max_m().y() && p.z() <= box.max_m().z();
-}
-
 }  // namespace
 
 bool within_reach(const ipp::v1::Vector3& p, const ipp::v1::Box& box, double margin_m) {
@@ -174,8 +169,8 @@ void validate_create_session(const ipp::v1::CreateSessionRequest& request,
   validate_box(request.bounds(), limits.max_map_extent_m, "bounds");
   if (request.has_target()) {
     validate_box(request.target(), limits.max_map_extent_m, "target");
-    require_field(inside(request.target().min_m(), request.bounds()) &&
-                      inside(request.target().max_m(), request.bounds()),
+    require_field(within_reach(request.target().min_m(), request.bounds(), 0.0) &&
+                      within_reach(request.target().max_m(), request.bounds(), 0.0),
                   "target", "must lie within bounds");
   }
   if (request.has_camera()) validate_camera(request.camera(), limits, "camera");

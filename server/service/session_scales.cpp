@@ -29,10 +29,7 @@ constexpr double kMaxChecksPerEdge = 100'000.0;
 constexpr double kMaxKeptNeighbours = 5e7;
 
 std::string metres(double value) {
-  std::string text = std::to_string(value);
-  text.erase(text.find_last_not_of('0') + 1);
-  if (text.ends_with('.')) text.pop_back();
-  return text + " m";
+  return format_number(value) + " m";
 }
 
 }  // namespace
