@@ -1,10 +1,12 @@
 #include "mission_commands.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "mission/mission_report.h"
 #include "mission/mission_runner.h"
@@ -32,11 +34,26 @@ std::string default_out_dir(const MissionSpec& spec) {
       .string();
 }
 
+std::string outcome(const MissionRecord& record) {
+  if (!record.failure.empty()) {
+    return fmt::format("FAILED at t = {:.1f} s: {}", record.sim_time_s, record.failure);
+  }
+  if (record.collided) {
+    return fmt::format("COLLIDED at t = {:.1f} s near ({:.2f}, {:.2f}, {:.2f})",
+                       record.collision_time_s, record.collision_point.x(),
+                       record.collision_point.y(), record.collision_point.z());
+  }
+  return record.finished ? "finished, nothing left to gain" : "completed";
+}
+
 void print_result(const ClientOptions& options, const MissionRecord& record,
                   const std::string& out_dir, const std::string& plot_problem) {
   if (options.json) {
-    std::cout << fmt::format("{{\"out_dir\": \"{}\", \"collided\": {}}}\n", out_dir,
-                             record.collided);
+    std::cout << nlohmann::json{{"out_dir", out_dir},
+                                {"collided", record.collided},
+                                {"failed", !record.failure.empty()}}
+                     .dump()
+              << "\n";
     return;
   }
   const MetricsRow last = record.metrics.empty() ? MetricsRow{} : record.metrics.back();
@@ -45,19 +62,13 @@ void print_result(const ClientOptions& options, const MissionRecord& record,
       "  simulated {:.0f} s in {:.0f} s of wall time (wall/sim {:.3f})\n"
       "  explored {:.1f} %, surface coverage {:.1f} %, mean error {:.1f} mm, RMSE {:.1f} mm\n"
       "  flown {:.0f} m, tree {} nodes\n"
-      "  results in {}/ (summary.json, metrics.csv, trajectory.csv, tree.csv, mesh.ply, "
-      "map.bt, surface_error.ply, exploration.png, error.png, path.png)\n",
+      "  results in {}/ ({})\n",
       std::filesystem::path(record.spec.source_path).filename().string(), record.spec.planner,
-      record.spec.seed,
-      record.collided ? fmt::format("COLLIDED at t = {:.1f} s near ({:.2f}, {:.2f}, {:.2f})",
-                                    record.collision_time_s, record.collision_point.x(),
-                                    record.collision_point.y(), record.collision_point.z())
-                      : (record.finished ? "finished, nothing left to gain" : "completed"),
-      record.sim_time_s, record.wall_time_s,
+      record.spec.seed, outcome(record), record.sim_time_s, record.wall_time_s,
       record.sim_time_s > 0 ? record.wall_time_s / record.sim_time_s : 0.0,
       100 * last.quality.explored_ratio, 100 * last.quality.surface_coverage,
       1000 * last.quality.mean_error_m, 1000 * last.quality.rmse_m, record.distance_m,
-      last.tree_size, out_dir);
+      last.tree_size, out_dir, fmt::join(mission_outputs_in(out_dir), ", "));
   if (!plot_problem.empty()) std::cout << "  warning: " << plot_problem << "\n";
 }
 
@@ -101,6 +112,10 @@ void add_run(CLI::App& parent, const ClientOptions& options) {
     const auto record = run_mission(spec, mission);
     const std::string plot_problem = write_mission_report(record, mission.out_dir);
     print_result(options, record, mission.out_dir, plot_problem);
+    if (!record.failure.empty()) {
+      throw CommandError("the mission failed: " + record.failure +
+                         "; what it flew and measured until then is in " + mission.out_dir);
+    }
     if (record.collided) throw CommandError("the vehicle collided; see " + mission.out_dir);
   });
 }

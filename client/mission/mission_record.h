@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,11 +48,16 @@ struct MissionRecord {
   Eigen::Vector3d collision_point = Eigen::Vector3d::Zero();
   // The planner reported nothing left to gain.
   bool finished = false;
+  // Why the mission stopped early when the server or the world failed it
+  // once its session existed; empty when it ran to its end. The record then
+  // holds what was flown and measured until then.
+  std::string failure;
   std::map<std::string, int> segments_by_reason;
   double max_speed_mps = 0.0;
   double max_tracking_error_m = 0.0;
   uint64_t frames_sent = 0;
-  ipp::v1::SessionStats final_stats;
+  // Missing when the server failed the mission and was gone.
+  std::optional<ipp::v1::SessionStats> final_stats;
   // The world from above, for the path plot.
   sim::HeightMap top_view;
   // The ground-truth surface points and the map there at the last

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -19,6 +20,10 @@ const std::vector<std::pair<std::string_view, std::string_view>>& embedded_scrip
 namespace {
 
 namespace fs = std::filesystem;
+
+constexpr std::array<const char*, 11> kMissionOutputs = {
+    "summary.json", "metrics.csv",       "trajectory.csv",  "tree.csv",  "top_view.csv", "mesh.ply",
+    "map.bt",       "surface_error.ply", "exploration.png", "error.png", "path.png"};
 
 std::ofstream open_output(const fs::path& path) {
   std::ofstream out(path);
@@ -71,19 +76,25 @@ nlohmann::json or_null(double seconds) {
   return seconds >= 0.0 ? nlohmann::json(seconds) : nlohmann::json(nullptr);
 }
 
-nlohmann::json summary(const MissionRecord& record) {
-  const auto& spec = record.spec;
-  const MetricsRow last = record.metrics.empty() ? MetricsRow{} : record.metrics.back();
+// Null when the server was gone before it gave them.
+nlohmann::json planner_stats(const std::optional<ipp::v1::SessionStats>& final_stats) {
+  if (!final_stats) return nullptr;
   nlohmann::json stats;
-  for (const auto& [name, value] : record.final_stats.counters()) stats["counters"][name] = value;
-  for (const auto& t : record.final_stats.timings()) {
+  for (const auto& [name, value] : final_stats->counters()) stats["counters"][name] = value;
+  for (const auto& t : final_stats->timings()) {
     stats["timings_ms"][t.stage()] = {
         {"count", t.count()}, {"mean", t.mean_ms()}, {"max", t.max_ms()}};
   }
-  stats["tree_size"] = record.final_stats.tree_size();
-  stats["frames_integrated"] = record.final_stats.frames_integrated();
-  stats["map_voxels"] = record.final_stats.map_voxels();
-  stats["map_bytes"] = record.final_stats.map_bytes();
+  stats["tree_size"] = final_stats->tree_size();
+  stats["frames_integrated"] = final_stats->frames_integrated();
+  stats["map_voxels"] = final_stats->map_voxels();
+  stats["map_bytes"] = final_stats->map_bytes();
+  return stats;
+}
+
+nlohmann::json summary(const MissionRecord& record) {
+  const auto& spec = record.spec;
+  const MetricsRow last = record.metrics.empty() ? MetricsRow{} : record.metrics.back();
   return {
       {"mission", spec.source_path},
       {"scene", spec.scene_path},
@@ -112,6 +123,8 @@ nlohmann::json summary(const MissionRecord& record) {
                                          {"position_m", to_json(record.collision_point)}}
                         : nlohmann::json(nullptr)},
       {"finished", record.finished},
+      {"failure",
+       record.failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(record.failure)},
       {"segments", record.segments_by_reason},
       {"frames_sent", record.frames_sent},
       {"max_speed_mps", record.max_speed_mps},
@@ -119,7 +132,7 @@ nlohmann::json summary(const MissionRecord& record) {
       {"ground_truth",
        {{"surface_points", last.quality.surface_points},
         {"volume_points", last.quality.volume_points}}},
-      {"planner_stats", stats},
+      {"planner_stats", planner_stats(record.final_stats)},
   };
 }
 
@@ -158,6 +171,18 @@ std::string make_plots(const fs::path& out_dir) {
 }
 
 }  // namespace
+
+void remove_mission_outputs(const std::string& out_dir) {
+  for (const char* name : kMissionOutputs) fs::remove(fs::path(out_dir) / name);
+}
+
+std::vector<std::string> mission_outputs_in(const std::string& out_dir) {
+  std::vector<std::string> present;
+  for (const char* name : kMissionOutputs) {
+    if (fs::exists(fs::path(out_dir) / name)) present.emplace_back(name);
+  }
+  return present;
+}
 
 std::string metrics_csv_header() {
   return "sim_time_s,wall_time_s,explored_ratio,surface_coverage,mean_error_m,rmse_m,distance_m,"
@@ -204,7 +229,9 @@ std::string write_mission_report(const MissionRecord& record, const std::string&
   }
   auto json = summary(record);
   open_output(out / "summary.json") << json.dump(2) << "\n";
-  const std::string plot_problem = make_plots(out);
+  const std::string plot_problem = record.metrics.empty()
+                                       ? "no plots: the mission ended before its first evaluation"
+                                       : make_plots(out);
   json["plots"] = plot_problem.empty() ? "ok" : plot_problem;
   open_output(out / "summary.json") << json.dump(2) << "\n";
   return plot_problem;

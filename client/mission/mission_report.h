@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "ipp/v1/planning.pb.h"
 #include "mission_record.h"
@@ -12,6 +13,12 @@ namespace ipp::client {
 // matplotlib; a plotting failure is reported in summary.json and returned,
 // never fatal. Returns the plotting problem, empty when the plots exist.
 std::string write_mission_report(const MissionRecord& record, const std::string& out_dir);
+
+// Deletes the files a mission writes into `out_dir`, so that none left there
+// by an earlier run passes for the next one's when that one stops early.
+void remove_mission_outputs(const std::string& out_dir);
+// The files a mission writes that are in `out_dir`, in a fixed order.
+std::vector<std::string> mission_outputs_in(const std::string& out_dir);
 
 // metrics.csv, row by row: the runner appends each tick as it comes, so that
 // an interrupted mission keeps what it measured.

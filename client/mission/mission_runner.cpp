@@ -142,24 +142,20 @@ class Mission {
     truncation_m_ =
         session.config().map().voxel_size_m() * session.config().map().truncation_voxels();
     start_ = Clock::now();
-
-    if (!place_vehicle()) return finish();
-    capture_frame();
-    evaluate();
-    double flown_s = 1.0 / spec_.camera.rate_hz;
-    while (time_s_ < spec_.duration_s - 1e-9 && !record_.collided) {
-      link_.wait_for_acks();
-      const auto segment = link_.next_trajectory(budget(flown_s));
-      ++record_.segments_by_reason[reason_name(segment.reason())];
-      if (segment.reason() == ipp::v1::SEGMENT_REASON_FINISHED) {
-        record_.finished = true;
-        break;
-      }
-      ++segment_index_;
-      follower_.follow(reference_of(segment));
-      flown_s = fly_segment();
+    try {
+      fly();
+      finish_with_server();
+    } catch (const std::runtime_error& e) {
+      record_.failure = e.what();
+      salvage_from_server();
     }
-    return finish();
+    record_.sim_time_s = time_s_;
+    record_.wall_time_s = seconds_since(start_);
+    record_.surface_points = truth_.surface_points;
+    record_.truncation_m = truncation_m_;
+    record_.top_view = sim::top_view(world_, {spec_.bounds.min, spec_.bounds.max},
+                                     spec_.evaluation.top_view_cell_m);
+    return std::move(record_);
   }
 
  private:
@@ -176,6 +172,25 @@ class Mission {
     ClientOptions client = options.client;
     client.server = server;
     return client;
+  }
+
+  void fly() {
+    if (!place_vehicle()) return;
+    capture_frame();
+    evaluate();
+    double flown_s = 1.0 / spec_.camera.rate_hz;
+    while (time_s_ < spec_.duration_s - 1e-9 && !record_.collided) {
+      link_.wait_for_acks();
+      const auto segment = link_.next_trajectory(budget(flown_s));
+      ++record_.segments_by_reason[reason_name(segment.reason())];
+      if (segment.reason() == ipp::v1::SEGMENT_REASON_FINISHED) {
+        record_.finished = true;
+        break;
+      }
+      ++segment_index_;
+      follower_.follow(reference_of(segment));
+      flown_s = fly_segment();
+    }
   }
 
   std::optional<uint32_t> budget(double flown_s) const {
@@ -285,21 +300,35 @@ class Mission {
     std::cerr.flush();
   }
 
-  MissionRecord finish() {
+  // The last evaluation, the planner's figures and the final map.
+  void finish_with_server() {
     if (record_.metrics.empty() || record_.metrics.back().sim_time_s < time_s_) evaluate();
-    if (options_.progress && isatty(STDERR_FILENO) != 0) std::cerr << "\n";
-    record_.sim_time_s = time_s_;
-    record_.wall_time_s = seconds_since(start_);
+    end_progress_line();
+    download_results();
+  }
+
+  // After a failure, what the server can still give. A server that is gone
+  // refuses every call, so the first refusal ends the attempt rather than
+  // each call waiting out its deadline in turn.
+  void salvage_from_server() {
+    end_progress_line();
+    try {
+      download_results();
+    } catch (const std::runtime_error&) {
+      // The failure already recorded says why; the outputs missing show what.
+    }
+  }
+
+  void download_results() {
     record_.final_stats = link_.stats();
-    record_.surface_points = truth_.surface_points;
-    record_.truncation_m = truncation_m_;
-    record_.top_view = sim::top_view(world_, {spec_.bounds.min, spec_.bounds.max},
-                                     spec_.evaluation.top_view_cell_m);
     const std::filesystem::path out(options_.out_dir);
     link_.download_mesh((out / "mesh.ply").string());
     link_.download_occupancy_map((out / "map.bt").string());
     link_.close();
-    return std::move(record_);
+  }
+
+  void end_progress_line() const {
+    if (options_.progress && isatty(STDERR_FILENO) != 0) std::cerr << "\n";
   }
 
   const MissionSpec& spec_;
@@ -326,6 +355,7 @@ class Mission {
 
 MissionRecord run_mission(const MissionSpec& spec, const MissionOptions& options) {
   std::filesystem::create_directories(options.out_dir);
+  remove_mission_outputs(options.out_dir);
   std::unique_ptr<LocalServer> local;
   std::string server = options.server;
   if (server.empty()) {

@@ -21,8 +21,10 @@ struct MissionOptions {
 // Flies `spec` in the MuJoCo world against the planner, as a real vehicle
 // would: over gRPC only. Downloads the final mesh and OctoMap into the out
 // directory and returns the record; a collision ends the mission early (the
-// record says where and when). Throws CommandError when the server or the
-// world cannot be used.
+// record says where and when), and so does a failure of the server or the
+// world once the session exists (the record says why, and keeps what was
+// flown and measured until then). Throws CommandError when the server or the
+// world cannot be used at all.
 MissionRecord run_mission(const MissionSpec& spec, const MissionOptions& options);
 
 }  // namespace ipp::client

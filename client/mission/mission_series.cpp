@@ -29,6 +29,13 @@ struct Run {
   fs::path out_dir;
   int exit_code = -1;
   nlohmann::json summary;
+
+  // Ran to its end (or into a collision): its figures count. A run that
+  // failed midway leaves a summary of what it measured until then, which
+  // would pull the means down.
+  bool measured() const {
+    return summary.is_object() && summary.value("failure", nlohmann::json()).is_null();
+  }
 };
 
 // The figures tabulated, as summary.json keys, with how to show them.
@@ -119,9 +126,10 @@ std::string cell(const std::vector<double>& values, const Column& column, std::s
 
 std::string markdown_table(const SeriesOptions& options, const std::vector<Run>& runs,
                            const std::vector<std::string>& planners) {
-  std::string out = fmt::format("# {} — {} seed(s) per planner\n\n| planner | runs | collisions |",
-                                fs::path(options.mission_path).filename().string(), options.seeds);
-  std::string rule = "|---|---|---|";
+  std::string out =
+      fmt::format("# {} — {} seed(s) per planner\n\n| planner | runs | collisions | failed |",
+                  fs::path(options.mission_path).filename().string(), options.seeds);
+  std::string rule = "|---|---|---|---|";
   for (const auto& column : kColumns) {
     out += fmt::format(" {} |", column.heading);
     rule += "---|";
@@ -130,10 +138,15 @@ std::string markdown_table(const SeriesOptions& options, const std::vector<Run>&
   for (const auto& planner : planners) {
     std::size_t ok = 0;
     int collisions = 0;
+    int failed = 0;
     std::map<std::string, std::vector<double>> values;
     for (const auto& run : runs) {
+      if (run.planner != planner) continue;
       // A collided run ends non-zero but still has its figures: it counts.
-      if (run.planner != planner || !run.summary.is_object()) continue;
+      if (!run.measured()) {
+        ++failed;
+        continue;
+      }
       ++ok;
       collisions += run.summary.value("collided", false) ? 1 : 0;
       for (const auto& column : kColumns) {
@@ -141,7 +154,7 @@ std::string markdown_table(const SeriesOptions& options, const std::vector<Run>&
         if (v.is_number()) values[column.key].push_back(v.get<double>());
       }
     }
-    out += fmt::format("| {} | {} | {} |", planner, ok, collisions);
+    out += fmt::format("| {} | {} | {} | {} |", planner, ok, collisions, failed);
     for (const auto& column : kColumns) {
       out += fmt::format(" {} |", cell(values[column.key], column, ok));
     }
@@ -153,13 +166,13 @@ std::string markdown_table(const SeriesOptions& options, const std::vector<Run>&
 void write_csv(const std::vector<Run>& runs, const fs::path& path) {
   std::ofstream out(path);
   if (!out) throw CommandError("cannot write " + path.string());
-  out << "planner,seed,exit_code,collided";
+  out << "planner,seed,exit_code,collided,failed";
   for (const auto& column : kColumns) out << ',' << column.key;
   out << '\n';
   for (const auto& run : runs) {
-    const bool has = run.summary.is_object();
+    const bool has = run.measured();
     out << run.planner << ',' << run.seed << ',' << run.exit_code << ','
-        << (has && run.summary.value("collided", false) ? 1 : 0);
+        << (has && run.summary.value("collided", false) ? 1 : 0) << ',' << (has ? 0 : 1);
     for (const auto& column : kColumns) {
       out << ',';
       if (has && run.summary[column.key].is_number()) out << run.summary[column.key].get<double>();

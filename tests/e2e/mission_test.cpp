@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include "integration/child_process.h"
 #include "integration/server_process.h"
@@ -195,6 +197,64 @@ TEST(MissionRun, FliesAgainstARemoteServerAndCleansUp) {
   EXPECT_EQ(sessions.out.find("s-"), std::string::npos) << "the session was deleted";
 }
 
+TEST(MissionRun, AServerLostMidwayLeavesWhatWasFlownAndMeasured) {
+  auto server = std::make_unique<ServerProcess>();
+  const fs::path out = fresh_dir("server_lost");
+  fs::create_directories(out);
+  // An earlier run's map must not pass for this one's.
+  std::ofstream(out / "mesh.ply") << "from an earlier run";
+  CommandResult result;
+  std::thread flight([&] {
+    result = mission({"run", kMission, "--out", out.string(), "--quiet", "--duration-s", "600",
+                      "--server", server->address()});
+  });
+  const auto give_up = std::chrono::steady_clock::now() + 300s;
+  while (read_csv(out / "metrics.csv").size() < 2 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(50ms);
+  }
+  server->process().send_signal(SIGKILL);
+  flight.join();
+
+  EXPECT_NE(result.exit_code, 0);
+  EXPECT_NE(result.err.find("the mission failed"), std::string::npos) << result.err;
+  EXPECT_NE(result.out.find("FAILED at t = "), std::string::npos) << result.out;
+  const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
+  ASSERT_TRUE(summary["failure"].is_string()) << summary.dump(2);
+  const double flown_s = summary["sim_time_s"].get<double>();
+  EXPECT_GT(flown_s, 5.0);
+  EXPECT_LT(flown_s, 600.0);
+  const auto trajectory = read_csv(out / "trajectory.csv");
+  ASSERT_GT(trajectory.size(), 10u);
+  EXPECT_NEAR(std::stod(trajectory.back().at("sim_time_s")), flown_s, 0.1);
+  EXPECT_GE(read_csv(out / "metrics.csv").size(), 2u);
+  EXPECT_TRUE(fs::exists(out / "top_view.csv"));
+  EXPECT_TRUE(summary["planner_stats"].is_null()) << "the server was gone before its figures";
+  EXPECT_FALSE(fs::exists(out / "mesh.ply")) << "nor its mesh";
+}
+
+TEST(MissionRun, AFrameTheServerRefusesEndsTheMissionWithTheMapSoFar) {
+  // Room for the first seconds' map only.
+  ServerProcess server("drain_period_s: 0\nlimits:\n  max_map_blocks: 300\n");
+  const fs::path out = fresh_dir("refused");
+  const auto result =
+      mission({"run", kMission, "--out", out.string(), "--quiet", "--server", server.address()});
+  EXPECT_NE(result.exit_code, 0);
+  EXPECT_NE(result.err.find("max_map_blocks"), std::string::npos) << result.err;
+  const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
+  ASSERT_TRUE(summary["failure"].is_string()) << summary.dump(2);
+  EXPECT_NE(summary["failure"].get<std::string>().find("rejected"), std::string::npos);
+  EXPECT_GT(summary["sim_time_s"].get<double>(), 5.0);
+  EXPECT_LT(summary["sim_time_s"].get<double>(), 60.0);
+  EXPECT_GT(summary["explored_ratio"].get<double>(), 0.0);
+  // The server was still there: its figures and map came down.
+  EXPECT_GT(summary["planner_stats"]["frames_integrated"].get<int>(), 10);
+  EXPECT_GT(fs::file_size(out / "mesh.ply"), 1000u);
+  EXPECT_TRUE(fs::exists(out / "map.bt"));
+  EXPECT_EQ(summary["plots"], "ok");
+  const auto sessions = run_command({kCli, "--server", server.address(), "session", "list"});
+  EXPECT_EQ(sessions.out.find("s-"), std::string::npos) << "the session was deleted";
+}
+
 TEST(MissionRun, RealTimeFliesAtWallClockPaceWhileTheServerPlans) {
   const fs::path out = fresh_dir("real_time");
   const auto result = mission(
@@ -243,13 +303,14 @@ TEST(MissionSeries, TabulatesMeanAndSpreadPerPlanner) {
                "--duration-s", "8", "--jobs", "2", "--out", out.string()});
   ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
   const std::string table = read_text(out / "series.md");
-  EXPECT_NE(table.find("| exploration | 2 | 0 |"), std::string::npos) << table;
-  EXPECT_NE(table.find("| rh-nbvp | 2 | 0 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| exploration | 2 | 0 | 0 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| rh-nbvp | 2 | 0 | 0 |"), std::string::npos) << table;
   EXPECT_NE(table.find(" ± "), std::string::npos);
   const auto rows = read_csv(out / "series.csv");
   ASSERT_EQ(rows.size(), 4u);
   for (const auto& row : rows) {
     EXPECT_EQ(row.at("exit_code"), "0");
+    EXPECT_EQ(row.at("failed"), "0");
     EXPECT_GT(std::stod(row.at("explored_ratio")), 0.0);
   }
   EXPECT_TRUE(fs::exists(out / "rh-nbvp" / "seed-2" / "summary.json"));
