@@ -15,11 +15,11 @@ std::shared_ptr<grpc::Channel> open_channel(const ClientOptions& options) {
                                    grpc::InsecureChannelCredentials(), arguments);
 }
 
-std::unique_ptr<grpc::ClientContext> make_context(const ClientOptions& options) {
+std::unique_ptr<grpc::ClientContext> make_context(const ClientOptions& options, double work_s) {
   auto context = std::make_unique<grpc::ClientContext>();
   context->set_deadline(std::chrono::system_clock::now() +
                         std::chrono::duration_cast<std::chrono::system_clock::duration>(
-                            std::chrono::duration<double>(options.timeout_s)));
+                            std::chrono::duration<double>(options.timeout_s + work_s)));
   return context;
 }
 

@@ -28,8 +28,10 @@ class CommandError : public std::runtime_error {
 
 std::shared_ptr<grpc::Channel> open_channel(const ClientOptions& options);
 
-// A context whose deadline is the command timeout.
-std::unique_ptr<grpc::ClientContext> make_context(const ClientOptions& options);
+// A context whose deadline is the command timeout, plus `work_s` for a call
+// the server may work on that long before it answers.
+std::unique_ptr<grpc::ClientContext> make_context(const ClientOptions& options,
+                                                  double work_s = 0.0);
 
 // Throws CommandError "RPC failed (CODE): server message" unless OK.
 void check_status(const grpc::Status& status, const std::string& rpc);

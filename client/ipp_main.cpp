@@ -25,7 +25,9 @@ int main(int argc, char** argv) {
                  "Server HOST:PORT (env IPP_SERVER; default 127.0.0.1:50051, except that a "
                  "mission without one starts its own local server)");
   app.add_flag("--json", options.json, "Print JSON for scripts");
-  app.add_option("--timeout-s", options.timeout_s, "Deadline of each call")
+  app.add_option("--timeout-s", options.timeout_s,
+                 "Deadline of each call (a lock-step NextTrajectory gets 60 s more, the "
+                 "server's default time limit on planning budgets)")
       ->capture_default_str()
       ->check(ipp::client::number_in(0.001, 1e6));
 

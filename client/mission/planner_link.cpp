@@ -11,6 +11,10 @@ namespace {
 // points and message size.
 constexpr std::size_t kQueryBatch = 100000;
 
+// How long a server at its default limits may spend on a lock-step budget
+// (max_budget_cpu_ms) before it answers.
+constexpr double kServerBudgetLimit_s = 60.0;
+
 }  // namespace
 
 PlannerLink::PlannerLink(const ClientOptions& options)
@@ -76,8 +80,8 @@ ipp::v1::NextTrajectoryResponse PlannerLink::next_trajectory(std::optional<uint3
   request.set_session_id(session_.session_id());
   if (expansions) request.mutable_budget()->set_expansions(*expansions);
   ipp::v1::NextTrajectoryResponse response;
-  check_status(stub_->NextTrajectory(make_context(options_).get(), request, &response),
-               "NextTrajectory");
+  const auto context = make_context(options_, expansions ? kServerBudgetLimit_s : 0.0);
+  check_status(stub_->NextTrajectory(context.get(), request, &response), "NextTrajectory");
   return response;
 }
 
