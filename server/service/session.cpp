@@ -153,11 +153,15 @@ ipp::v1::Session Session::describe() const {
 ipp::v1::FrameAck Session::integrate(const ipp::v1::SensorFrame& frame) {
   ++frames_received_;
   try {
-    validate_sensor_frame(frame, description_, limits_);
+    return validate_and_integrate(frame);
   } catch (const RequestError&) {
     ++frames_rejected_;
     throw;
   }
+}
+
+ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& frame) {
+  validate_sensor_frame(frame, description_, limits_);
   PendingSlot slot(pending_frames_, limits_.max_pending_frames);
   const auto depth_frame = to_depth_frame(frame, description_.camera());
   ipp::v1::FrameAck ack;
@@ -169,12 +173,7 @@ ipp::v1::FrameAck Session::integrate(const ipp::v1::SensorFrame& frame) {
     ack.set_message("sequence number already integrated");
     return ack;
   }
-  try {
-    check_map_growth(depth_frame, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
-  } catch (const RequestError&) {
-    ++frames_rejected_;
-    throw;
-  }
+  check_map_growth(depth_frame, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
   const auto start = std::chrono::steady_clock::now();
   // Unknown space where the vehicle's body has been counts as free, and at
   // the start around it at its own height: a forward camera never sees the

@@ -58,6 +58,9 @@ class Session {
   const ipp::v1::Session description_;
   const ServerLimits limits_;
 
+  // integrate() but for the counting of rejected frames: whatever throws
+  // RequestError here is one.
+  ipp::v1::FrameAck validate_and_integrate(const ipp::v1::SensorFrame& frame);
   // Throws RESOURCE_EXHAUSTED where the frame's view spans more map blocks
   // than the limit (naming `intrinsics_path`) or could grow the map beyond
   // its limit.

@@ -240,6 +240,7 @@ TEST(MapServiceLimits, FramesThatWouldGrowTheMapPastItsLimitAreRefused) {
         << status.error_message();
     EXPECT_EQ(after.map_blocks(), before.map_blocks());
     EXPECT_EQ(after.frames_integrated(), before.frames_integrated());
+    EXPECT_EQ(after.frames_rejected(), before.frames_rejected() + 1);
   }
   EXPECT_GT(refused, 0);
   EXPECT_LT(refused, 12);
