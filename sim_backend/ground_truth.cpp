@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <sstream>
+#include <stdexcept>
 
 namespace ipp::sim {
 namespace {
@@ -57,8 +59,11 @@ struct SurfacePoint {
 
 class SurfaceSampler {
  public:
-  SurfaceSampler(const Region& target, double spacing, uint64_t seed)
-      : target_(target), spacing_(spacing), rng_(seed) {}
+  SurfaceSampler(const Region& target, const GroundTruthSpacing& spacing, uint64_t seed)
+      : target_(target),
+        spacing_(spacing.surface_m),
+        max_draws_(spacing.max_surface_draws),
+        rng_(seed) {}
 
   // Points on a patch of `area`, drawn by `draw` in geom coordinates (it
   // returns a Vector3d, not an Eigen expression that would outlive its
@@ -67,6 +72,14 @@ class SurfaceSampler {
   void patch(double area, const GeomFrame& f, Draw&& draw, Normal&& normal,
              std::vector<SurfacePoint>& out) {
     const double expected = area / (spacing_ * spacing_);
+    expected_draws_ += expected;
+    if (!(expected_draws_ <= max_draws_)) {
+      std::ostringstream message;
+      message << "the world's surfaces need more than " << max_draws_ << " points at " << spacing_
+              << " m apart (drawn over each geom's whole surface); sample them more "
+              << "coarsely";
+      throw std::runtime_error(message.str());
+    }
     std::poisson_distribution<long> count(std::max(expected, 1e-9));
     for (long i = count(rng_); i > 0; --i) {
       const Eigen::Vector3d local = draw();
@@ -88,6 +101,8 @@ class SurfaceSampler {
  private:
   Region target_;
   double spacing_;
+  double max_draws_;
+  double expected_draws_ = 0.0;
   std::mt19937_64 rng_;
 };
 
@@ -246,7 +261,7 @@ bool inside_any_geom(const MujocoWorld& world, const Eigen::Vector3d& point, dou
 GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target,
                                 const GroundTruthSpacing& spacing, uint64_t seed) {
   GroundTruth truth;
-  SurfaceSampler sampler(target, spacing.surface_m, seed);
+  SurfaceSampler sampler(target, spacing, seed);
   std::vector<SurfacePoint> candidates;
   for (int g = 0; g < world.model()->ngeom; ++g) {
     if (is_world_geom(world, g)) sample_geom(world.model(), world.data(), g, sampler, candidates);

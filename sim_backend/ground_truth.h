@@ -30,10 +30,16 @@ struct GroundTruth {
 struct GroundTruthSpacing {
   double surface_m = 0.1;
   double volume_m = 0.25;
+  // The most surface points drawn. Points are drawn over each geom's whole
+  // surface and those outside the target dropped, so a fine spacing over a
+  // large world costs time and memory without bound; beyond this the
+  // sampling fails instead.
+  double max_surface_draws = 5e7;
 };
 
 // Seeded. Planes, boxes, spheres, capsules, cylinders, ellipsoids and meshes;
-// the MAV's own geom is ignored.
+// the MAV's own geom is ignored. Throws std::runtime_error when the surfaces
+// need more than `max_surface_draws` points.
 GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target,
                                 const GroundTruthSpacing& spacing, uint64_t seed);
 

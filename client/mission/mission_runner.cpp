@@ -119,9 +119,7 @@ class Mission {
         camera_(world_, {spec.camera.width_px, spec.camera.height_px, spec.camera.max_range_m}),
         depth_noise_(spec.camera.depth_noise_coefficient, spec.seed * 2 + 1),
         pose_noise_(pose_noise_limits(spec.pose_noise), spec.seed * 2 + 2),
-        truth_(sim::sample_ground_truth(
-            world_, {spec.target.min, spec.target.max},
-            {spec.evaluation.surface_spacing_m, spec.evaluation.volume_spacing_m}, spec.seed)),
+        truth_(ground_truth(spec, world_)),
         link_(client_options(options, server)),
         follower_(sim::DynamicLimits{}, spec.start_position, spec.start_yaw_rad),
         metrics_file_(std::filesystem::path(options.out_dir) / "metrics.csv"),
@@ -166,6 +164,18 @@ class Mission {
     limits.roll_pitch_rad = spec.roll_pitch_deg * to_rad;
     limits.yaw_rad = spec.yaw_deg * to_rad;
     return limits;
+  }
+
+  static sim::GroundTruth ground_truth(const MissionSpec& spec, const sim::MujocoWorld& world) {
+    sim::GroundTruthSpacing spacing;
+    spacing.surface_m = spec.evaluation.surface_spacing_m;
+    spacing.volume_m = spec.evaluation.volume_spacing_m;
+    try {
+      return sim::sample_ground_truth(world, {spec.target.min, spec.target.max}, spacing,
+                                      spec.seed);
+    } catch (const std::runtime_error& e) {
+      throw CommandError(std::string("evaluation.surface_spacing_m: ") + e.what());
+    }
   }
 
   static ClientOptions client_options(const MissionOptions& options, const std::string& server) {

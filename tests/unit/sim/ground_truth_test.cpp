@@ -30,6 +30,26 @@ TEST(GroundTruth, SurfacePointsLieOnTheSurfaceAtTheRequestedDensity) {
   }
 }
 
+TEST(GroundTruth, SurfacesThatNeedTooManyPointsAreAnErrorNotAnAllocation) {
+  // A kilometre-wide slab, of which the target holds a corner: its points
+  // are drawn over the whole surface.
+  MujocoWorld world(
+      world_file("gt_slab.xml", "<geom type=\"box\" pos=\"0 0 -1\" size=\"500 500 1\"/>"));
+  GroundTruthSpacing spacing{0.05, 0.5};
+  spacing.max_surface_draws = 1e6;
+  try {
+    sample_ground_truth(world, {{0, 0, -0.5}, {2, 2, 1}}, spacing, 1);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("need more than 1e+06 points at 0.05 m apart"),
+              std::string::npos)
+        << e.what();
+  }
+  spacing.surface_m = 5.0;
+  EXPECT_FALSE(
+      sample_ground_truth(world, {{0, 0, -0.5}, {2, 2, 1}}, spacing, 1).free_points.empty());
+}
+
 TEST(GroundTruth, BuriedSurfacesAndTheOutsideOfTheTargetAreLeftOut) {
   MujocoWorld world(world_file("gt_nested.xml",
                                "<geom type=\"box\" size=\"1 1 1\"/>"
