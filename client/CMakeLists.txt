@@ -9,6 +9,7 @@ ipp_embed_text_files(embedded_scripts ipp::client "Embedding the mission plottin
 add_library(ipp_client STATIC
   connection.cpp
   output.cpp
+  mission/interruption.cpp
   mission/local_server.cpp
   mission/mission_report.cpp
   mission/mission_runner.cpp

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "conversion/vector_conversion.h"
+#include "interruption.h"
 #include "local_server.h"
 #include "mission_report.h"
 #include "planner_link.h"
@@ -190,6 +191,7 @@ class Mission {
     evaluate();
     double flown_s = 1.0 / spec_.camera.rate_hz;
     while (time_s_ < spec_.duration_s - 1e-9 && !record_.collided) {
+      stop_if_interrupted();
       link_.wait_for_acks();
       const auto segment = link_.next_trajectory(budget(flown_s));
       ++record_.segments_by_reason[reason_name(segment.reason())];
@@ -200,6 +202,12 @@ class Mission {
       ++segment_index_;
       follower_.follow(reference_of(segment));
       flown_s = fly_segment();
+    }
+  }
+
+  static void stop_if_interrupted() {
+    if (const char* signal_name = InterruptionGuard::received()) {
+      throw CommandError(std::string("interrupted by ") + signal_name);
     }
   }
 
@@ -216,6 +224,7 @@ class Mission {
     const double begin_s = time_s_;
     const double min_s = 1.0 / spec_.camera.rate_hz;
     while (time_s_ < spec_.duration_s - 1e-9) {
+      stop_if_interrupted();
       if (follower_.done() && time_s_ - begin_s >= min_s - 1e-9) break;
       const Eigen::Vector3d before = follower_.position();
       follower_.step(spec_.step_s);
@@ -364,6 +373,7 @@ class Mission {
 }  // namespace
 
 MissionRecord run_mission(const MissionSpec& spec, const MissionOptions& options) {
+  const InterruptionGuard interruption;
   std::filesystem::create_directories(options.out_dir);
   remove_mission_outputs(options.out_dir);
   std::unique_ptr<LocalServer> local;

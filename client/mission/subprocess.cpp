@@ -30,6 +30,9 @@ pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log_
     // Dies with its parent, however the parent ends (SIGKILL included).
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(125);
+    // Out of the terminal's process group: a Ctrl-C reaches the parent
+    // alone, which may still need the child while it stops in order.
+    setpgid(0, 0);
     execvp(pointers[0], pointers.data());
     _exit(127);
   }

@@ -232,6 +232,25 @@ TEST(MissionRun, AServerLostMidwayLeavesWhatWasFlownAndMeasured) {
   EXPECT_FALSE(fs::exists(out / "mesh.ply")) << "nor its mesh";
 }
 
+TEST(MissionRun, ACtrlCStopsTheMissionAndKeepsItsResults) {
+  const fs::path out = fresh_dir("interrupted");
+  ChildProcess cli(
+      {kCli, "mission", "run", kMission, "--out", out.string(), "--quiet", "--duration-s", "600"});
+  const auto give_up = std::chrono::steady_clock::now() + 300s;
+  while (read_csv(out / "metrics.csv").size() < 2 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(50ms);
+  }
+  cli.send_signal(SIGINT);
+  EXPECT_EQ(cli.wait_for_exit(120s), 1);
+  const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
+  EXPECT_EQ(summary["failure"], "interrupted by SIGINT");
+  EXPECT_LT(summary["sim_time_s"].get<double>(), 600.0);
+  EXPECT_GT(read_csv(out / "trajectory.csv").size(), 10u);
+  // The local server stayed up until the mission had what it needed.
+  EXPECT_GT(summary["planner_stats"]["frames_integrated"].get<int>(), 0);
+  EXPECT_GT(fs::file_size(out / "mesh.ply"), 1000u);
+}
+
 TEST(MissionRun, AFrameTheServerRefusesEndsTheMissionWithTheMapSoFar) {
   // Room for the first seconds' map only.
   ServerProcess server("drain_period_s: 0\nlimits:\n  max_map_blocks: 300\n");

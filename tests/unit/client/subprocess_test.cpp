@@ -38,6 +38,18 @@ TEST(Subprocess, LogsOutputAndReportsTheExitCode) {
   EXPECT_NE(text.find("to-err"), std::string::npos);
 }
 
+TEST(Subprocess, TheChildLeadsAProcessGroupOfItsOwn) {
+  // A Ctrl-C at the terminal then reaches the parent alone.
+  const std::string log = log_path("group.log");
+  const pid_t pid = spawn_logged({"sh", "-c", "cut -d' ' -f5 /proc/self/stat"}, log);
+  ASSERT_EQ(wait_for_exit(pid, 10s), 0);
+  std::ifstream in(log);
+  pid_t group = 0;
+  in >> group;
+  EXPECT_EQ(group, pid);
+  EXPECT_NE(group, getpgrp());
+}
+
 TEST(Subprocess, AProgramThatCannotRunExitsWith127) {
   const pid_t pid = spawn_logged({"/nonexistent/program"}, log_path("missing.log"));
   EXPECT_EQ(wait_for_exit(pid, 10s), 127);
