@@ -1,6 +1,7 @@
 #include "mission_series.h"
 
 #include <fmt/format.h>
+#include <signal.h>
 #include <sys/types.h>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include <thread>
 
 #include "connection.h"
+#include "interruption.h"
 #include "mission_spec.h"
 #include "subprocess.h"
 
@@ -27,6 +29,8 @@ struct Run {
   std::string planner;
   int seed = 0;
   fs::path out_dir;
+  // False for runs an interruption kept from starting.
+  bool started = false;
   int exit_code = -1;
   nlohmann::json summary;
 
@@ -80,10 +84,18 @@ void execute(const SeriesOptions& options, std::vector<Run>& runs) {
   std::deque<std::size_t> waiting;
   for (std::size_t i = 0; i < runs.size(); ++i) waiting.push_back(i);
   std::map<pid_t, std::size_t> running;
+  bool stopping = false;
   while (!waiting.empty() || !running.empty()) {
+    if (!stopping && InterruptionGuard::received() != nullptr) {
+      stopping = true;
+      waiting.clear();
+      // Each run stops at its next step and writes what it has.
+      for (const auto& entry : running) kill(entry.first, SIGTERM);
+    }
     while (!waiting.empty() && static_cast<int>(running.size()) < options.jobs) {
       auto& run = runs[waiting.front()];
       waiting.pop_front();
+      run.started = true;
       fs::create_directories(run.out_dir);
       fs::remove(run.out_dir / "summary.json");  // never read a previous run's figures
       std::cerr << fmt::format("series: {} seed {} -> {}\n", run.planner, run.seed,
@@ -141,7 +153,7 @@ std::string markdown_table(const SeriesOptions& options, const std::vector<Run>&
     int failed = 0;
     std::map<std::string, std::vector<double>> values;
     for (const auto& run : runs) {
-      if (run.planner != planner) continue;
+      if (run.planner != planner || !run.started) continue;
       // A collided run ends non-zero but still has its figures: it counts.
       if (!run.measured()) {
         ++failed;
@@ -170,6 +182,7 @@ void write_csv(const std::vector<Run>& runs, const fs::path& path) {
   for (const auto& column : kColumns) out << ',' << column.key;
   out << '\n';
   for (const auto& run : runs) {
+    if (!run.started) continue;
     const bool has = run.measured();
     out << run.planner << ',' << run.seed << ',' << run.exit_code << ','
         << (has && run.summary.value("collided", false) ? 1 : 0) << ',' << (has ? 0 : 1);
@@ -202,10 +215,16 @@ std::string run_series(const SeriesOptions& options) {
       runs.push_back(std::move(run));
     }
   }
+  const InterruptionGuard interruption;
   execute(options, runs);
   write_csv(runs, fs::path(options.out_dir) / "series.csv");
   const std::string table = markdown_table(options, runs, planners);
   std::ofstream(fs::path(options.out_dir) / "series.md") << table;
+  if (const char* signal_name = InterruptionGuard::received()) {
+    throw CommandError(
+        fmt::format("the series was interrupted by {}; the runs it started are in {}", signal_name,
+                    options.out_dir));
+  }
   return table;
 }
 

@@ -335,5 +335,26 @@ TEST(MissionSeries, TabulatesMeanAndSpreadPerPlanner) {
   EXPECT_TRUE(fs::exists(out / "rh-nbvp" / "seed-2" / "summary.json"));
 }
 
+TEST(MissionSeries, ACtrlCStopsTheRunsStartedAndTabulatesThem) {
+  const fs::path out = fresh_dir("series_interrupted");
+  ChildProcess cli({kCli, "mission", "series", kMission, "--seeds", "3", "--jobs", "1",
+                    "--duration-s", "600", "--out", out.string()});
+  const fs::path first = out / "exploration" / "seed-1";
+  const auto give_up = std::chrono::steady_clock::now() + 300s;
+  while (read_csv(first / "metrics.csv").size() < 2 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(50ms);
+  }
+  cli.send_signal(SIGINT);
+  EXPECT_EQ(cli.wait_for_exit(120s), 1);
+  // The run stopped in order, and the others never started.
+  const auto summary = nlohmann::json::parse(read_text(first / "summary.json"));
+  EXPECT_EQ(summary["failure"], "interrupted by SIGTERM");
+  EXPECT_FALSE(fs::exists(out / "exploration" / "seed-2"));
+  const auto rows = read_csv(out / "series.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].at("failed"), "1");
+  EXPECT_NE(read_text(out / "series.md").find("| exploration | 0 | 0 | 1 |"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace ipp::testing
