@@ -65,6 +65,14 @@ std::vector<std::map<std::string, std::string>> read_csv(const fs::path& path,
   return rows;
 }
 
+// Until a running mission has written `count` rows of metrics.
+void wait_for_evaluations(const fs::path& metrics_csv, std::size_t count) {
+  const auto give_up = std::chrono::steady_clock::now() + 300s;
+  while (read_csv(metrics_csv).size() < count && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(50ms);
+  }
+}
+
 bool is_png(const fs::path& path) {
   const std::string bytes = read_text(path);
   return bytes.size() > 1000 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
@@ -208,10 +216,7 @@ TEST(MissionRun, AServerLostMidwayLeavesWhatWasFlownAndMeasured) {
     result = mission({"run", kMission, "--out", out.string(), "--quiet", "--duration-s", "600",
                       "--server", server->address()});
   });
-  const auto give_up = std::chrono::steady_clock::now() + 300s;
-  while (read_csv(out / "metrics.csv").size() < 2 && std::chrono::steady_clock::now() < give_up) {
-    std::this_thread::sleep_for(50ms);
-  }
+  wait_for_evaluations(out / "metrics.csv", 2);
   server->process().send_signal(SIGKILL);
   flight.join();
 
@@ -236,10 +241,7 @@ TEST(MissionRun, ACtrlCStopsTheMissionAndKeepsItsResults) {
   const fs::path out = fresh_dir("interrupted");
   ChildProcess cli(
       {kCli, "mission", "run", kMission, "--out", out.string(), "--quiet", "--duration-s", "600"});
-  const auto give_up = std::chrono::steady_clock::now() + 300s;
-  while (read_csv(out / "metrics.csv").size() < 2 && std::chrono::steady_clock::now() < give_up) {
-    std::this_thread::sleep_for(50ms);
-  }
+  wait_for_evaluations(out / "metrics.csv", 2);
   cli.send_signal(SIGINT);
   EXPECT_EQ(cli.wait_for_exit(120s), 1);
   const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
@@ -340,10 +342,7 @@ TEST(MissionSeries, ACtrlCStopsTheRunsStartedAndTabulatesThem) {
   ChildProcess cli({kCli, "mission", "series", kMission, "--seeds", "3", "--jobs", "1",
                     "--duration-s", "600", "--out", out.string()});
   const fs::path first = out / "exploration" / "seed-1";
-  const auto give_up = std::chrono::steady_clock::now() + 300s;
-  while (read_csv(first / "metrics.csv").size() < 2 && std::chrono::steady_clock::now() < give_up) {
-    std::this_thread::sleep_for(50ms);
-  }
+  wait_for_evaluations(first / "metrics.csv", 2);
   cli.send_signal(SIGINT);
   EXPECT_EQ(cli.wait_for_exit(120s), 1);
   // The run stopped in order, and the others never started.
