@@ -1,5 +1,6 @@
 #pragma once
 
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -9,19 +10,29 @@
 namespace ipp::client {
 
 // Writes a streamed file (GetMesh, GetOccupancyMap) to `path`; returns its
-// size.
+// size. The file appears whole or not at all: a stream cut short leaves
+// nothing that could pass for the file.
 template <typename Reader>
 std::size_t save_stream(Reader& reader, const std::string& path, const std::string& rpc) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw CommandError("cannot write " + path);
-  ipp::v1::FileChunk chunk;
+  const std::string partial = path + ".part";
   std::size_t size = 0;
-  while (reader.Read(&chunk)) {
-    out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
-    size += chunk.data().size();
+  try {
+    std::ofstream out(partial, std::ios::binary);
+    if (!out) throw CommandError("cannot write " + partial);
+    ipp::v1::FileChunk chunk;
+    while (reader.Read(&chunk)) {
+      out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
+      size += chunk.data().size();
+    }
+    check_status(reader.Finish(), rpc);
+    out.close();
+    if (!out) throw CommandError("writing " + partial + " failed");
+    std::filesystem::rename(partial, path);
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(partial, ignored);
+    throw;
   }
-  check_status(reader.Finish(), rpc);
-  if (!out) throw CommandError("writing " + path + " failed");
   return size;
 }
 

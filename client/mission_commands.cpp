@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "mission/interruption.h"
 #include "mission/mission_report.h"
 #include "mission/mission_runner.h"
 #include "mission/mission_series.h"
@@ -109,6 +110,8 @@ void add_run(CLI::App& parent, const ClientOptions& options) {
     mission.server = options.server;
     mission.client = options;
     mission.progress = !args->quiet;
+    // Through the report too: a signal while it is written must not cut it.
+    const InterruptionGuard interruption;
     const auto record = run_mission(spec, mission);
     const std::string plot_problem = write_mission_report(record, mission.out_dir);
     print_result(options, record, mission.out_dir, plot_problem);

@@ -45,9 +45,10 @@ ipp_warnings(sim_unit_tests)
 target_link_libraries(sim_unit_tests PRIVATE ipp_sim GTest::gtest_main)
 gtest_discover_tests(sim_unit_tests PROPERTIES LABELS unit)
 
-# Unit tests of the client library (connections, mission files).
+# Unit tests of the client library (connections, downloads, mission files).
 add_executable(client_unit_tests
   unit/client/connection_test.cpp
+  unit/client/file_download_test.cpp
   unit/client/mission_spec_test.cpp
   unit/client/subprocess_test.cpp
 )

@@ -3,17 +3,24 @@
 #include <signal.h>
 
 #include <array>
+#include <atomic>
 
 namespace ipp::client {
 namespace {
 
 constexpr std::array kSignals = {SIGINT, SIGTERM};
 
-volatile sig_atomic_t received_signal = 0;
+// Atomic, not volatile: any thread may take the signal.
+std::atomic<int> received_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "written in a signal handler");
 std::array<struct sigaction, kSignals.size()> previous_actions;
 
+// Once: after either signal, the next of either ends the process.
 void note_signal(int signal_number) {
   received_signal = signal_number;
+  struct sigaction default_action {};
+  default_action.sa_handler = SIG_DFL;
+  for (const int s : kSignals) sigaction(s, &default_action, nullptr);
 }
 
 }  // namespace
@@ -23,8 +30,7 @@ InterruptionGuard::InterruptionGuard() {
   struct sigaction action {};
   action.sa_handler = note_signal;
   sigemptyset(&action.sa_mask);
-  // Once: the next signal finds the default action again.
-  action.sa_flags = SA_RESETHAND;
+  for (const int s : kSignals) sigaddset(&action.sa_mask, s);
   for (std::size_t i = 0; i < kSignals.size(); ++i) {
     sigaction(kSignals[i], &action, &previous_actions[i]);
   }
@@ -37,7 +43,7 @@ InterruptionGuard::~InterruptionGuard() {
 }
 
 const char* InterruptionGuard::received() {
-  switch (received_signal) {
+  switch (received_signal.load()) {
     case SIGINT:
       return "SIGINT";
     case SIGTERM:

@@ -148,6 +148,7 @@ class Mission {
       record_.failure = e.what();
       salvage_from_server();
     }
+    end_session();
     record_.sim_time_s = time_s_;
     record_.wall_time_s = seconds_since(start_);
     record_.surface_points = truth_.surface_points;
@@ -293,14 +294,16 @@ class Mission {
     link_.wait_for_acks();
     MetricsRow row;
     row.sim_time_s = time_s_;
-    record_.final_surface_samples = link_.query(truth_.surface_points);
-    row.quality = sim::evaluate_map(record_.final_surface_samples, link_.query(truth_.free_points),
-                                    truncation_m_);
+    auto surface_samples = link_.query(truth_.surface_points);
+    row.quality =
+        sim::evaluate_map(surface_samples, link_.query(truth_.free_points), truncation_m_);
     row.distance_m = record_.distance_m;
     row.tree_size = link_.stats().tree_size();
     tree_file_ << tree_csv_lines(time_s_, link_.tree()) << std::flush;
     record_.evaluation_wall_s += seconds_since(begin);
     row.wall_time_s = seconds_since(start_);
+    // With the row, so that the error cloud matches the last metrics.
+    record_.final_surface_samples = std::move(surface_samples);
     record_.metrics.push_back(row);
     metrics_file_ << metrics_csv_line(row) << std::flush;
     next_evaluation_s_ += spec_.evaluation.interval_s;
@@ -326,11 +329,12 @@ class Mission {
     download_results();
   }
 
-  // After a failure, what the server can still give. A server that is gone
-  // refuses every call, so the first refusal ends the attempt rather than
-  // each call waiting out its deadline in turn.
+  // After a failure, what the server can still give, unless it failed while
+  // giving it. A server that is gone refuses every call, so the first refusal
+  // ends the attempt rather than each call waiting out its deadline in turn.
   void salvage_from_server() {
     end_progress_line();
+    if (downloading_) return;
     try {
       download_results();
     } catch (const std::runtime_error&) {
@@ -339,11 +343,23 @@ class Mission {
   }
 
   void download_results() {
+    downloading_ = true;
     record_.final_stats = link_.stats();
     const std::filesystem::path out(options_.out_dir);
     link_.download_mesh((out / "mesh.ply").string());
     link_.download_occupancy_map((out / "map.bt").string());
-    link_.close();
+  }
+
+  // A session the server keeps after the mission is no lost result: the
+  // mission's outcome stands, with a warning unless it failed already.
+  void end_session() {
+    try {
+      link_.close();
+    } catch (const std::runtime_error& e) {
+      if (record_.failure.empty()) {
+        std::cerr << "warning: " << e.what() << "; the session may stay on the server\n";
+      }
+    }
   }
 
   void end_progress_line() const {
@@ -368,12 +384,12 @@ class Mission {
   double next_frame_s_ = 0.0;
   double next_evaluation_s_ = 0.0;
   int segment_index_ = 0;
+  bool downloading_ = false;
 };
 
 }  // namespace
 
 MissionRecord run_mission(const MissionSpec& spec, const MissionOptions& options) {
-  const InterruptionGuard interruption;
   std::filesystem::create_directories(options.out_dir);
   remove_mission_outputs(options.out_dir);
   std::unique_ptr<LocalServer> local;

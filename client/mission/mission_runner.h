@@ -23,8 +23,9 @@ struct MissionOptions {
 // directory and returns the record; a collision ends the mission early (the
 // record says where and when), and so does a failure of the server or the
 // world once the session exists (the record says why, and keeps what was
-// flown and measured until then). Throws CommandError when the server or the
-// world cannot be used at all.
+// flown and measured until then). So does a signal while an
+// InterruptionGuard lives: the mission stops at its next step. Throws
+// CommandError when the server or the world cannot be used at all.
 MissionRecord run_mission(const MissionSpec& spec, const MissionOptions& options);
 
 }  // namespace ipp::client

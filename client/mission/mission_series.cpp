@@ -216,6 +216,8 @@ std::string run_series(const SeriesOptions& options) {
     }
   }
   const InterruptionGuard interruption;
+  // For the tables, should a signal come before the first run.
+  fs::create_directories(options.out_dir);
   execute(options, runs);
   write_csv(runs, fs::path(options.out_dir) / "series.csv");
   const std::string table = markdown_table(options, runs, planners);

@@ -27,6 +27,12 @@ pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log_
     dup2(log, STDOUT_FILENO);
     dup2(log, STDERR_FILENO);
     close(log);
+    // Out of the terminal's group, a read of the terminal would stop it.
+    const int nothing = open("/dev/null", O_RDONLY);
+    if (nothing >= 0) {
+      dup2(nothing, STDIN_FILENO);
+      close(nothing);
+    }
     // Dies with its parent, however the parent ends (SIGKILL included).
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(125);

@@ -242,7 +242,7 @@ TEST(MissionRun, ACtrlCStopsTheMissionAndKeepsItsResults) {
   ChildProcess cli(
       {kCli, "mission", "run", kMission, "--out", out.string(), "--quiet", "--duration-s", "600"});
   wait_for_evaluations(out / "metrics.csv", 2);
-  cli.send_signal(SIGINT);
+  cli.signal_group(SIGINT);
   EXPECT_EQ(cli.wait_for_exit(120s), 1);
   const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
   EXPECT_EQ(summary["failure"], "interrupted by SIGINT");
@@ -343,9 +343,10 @@ TEST(MissionSeries, ACtrlCStopsTheRunsStartedAndTabulatesThem) {
                     "--duration-s", "600", "--out", out.string()});
   const fs::path first = out / "exploration" / "seed-1";
   wait_for_evaluations(first / "metrics.csv", 2);
-  cli.send_signal(SIGINT);
+  cli.signal_group(SIGINT);
   EXPECT_EQ(cli.wait_for_exit(120s), 1);
-  // The run stopped in order, and the others never started.
+  // The run, out of the terminal's group, was stopped by the series, in
+  // order; the others never started.
   const auto summary = nlohmann::json::parse(read_text(first / "summary.json"));
   EXPECT_EQ(summary["failure"], "interrupted by SIGTERM");
   EXPECT_FALSE(fs::exists(out / "exploration" / "seed-2"));

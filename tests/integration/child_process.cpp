@@ -22,6 +22,9 @@ pid_t spawn(const std::vector<std::string>& argv, int stdout_fd, int stderr_fd) 
   if (pid == 0) {
     dup2(stdout_fd, STDOUT_FILENO);
     dup2(stderr_fd, STDERR_FILENO);
+    // As a shell starts a job: signal_group() then reaches it and its own
+    // children as a terminal's Ctrl-C would.
+    setpgid(0, 0);
     execv(args[0], args.data());
     _exit(127);
   }
@@ -86,6 +89,10 @@ std::optional<std::string> ChildProcess::wait_for_stderr_line(const std::string&
 
 void ChildProcess::send_signal(int signal_number) {
   kill(pid_, signal_number);
+}
+
+void ChildProcess::signal_group(int signal_number) {
+  kill(-pid_, signal_number);
 }
 
 std::optional<int> ChildProcess::wait_for_exit(std::chrono::milliseconds timeout) {

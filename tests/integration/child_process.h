@@ -23,6 +23,9 @@ class ChildProcess {
   std::optional<std::string> wait_for_stderr_line(const std::string& needle,
                                                   std::chrono::milliseconds timeout);
   void send_signal(int signal_number);
+  // To the process group the program leads (what it started itself stays in
+  // it unless it moved it out).
+  void signal_group(int signal_number);
   // The exit code, or nothing if the process did not exit in time.
   std::optional<int> wait_for_exit(std::chrono::milliseconds timeout);
 
