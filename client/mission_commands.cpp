@@ -75,7 +75,9 @@ void print_result(const ClientOptions& options, const MissionRecord& record,
 
 void add_run(CLI::App& parent, const ClientOptions& options) {
   auto* command = parent.add_subcommand(
-      "run", "Fly a mission in the simulator against the planner and report how it went");
+      "run",
+      "Fly a mission in the simulator against the planner and report how it went (Ctrl-C, or "
+      "a failure midway, stops it and keeps what it flew and measured)");
   auto args = std::make_shared<RunArguments>();
   command->add_option("mission", args->mission_path, "Mission file (YAML)")
       ->required()
@@ -125,7 +127,9 @@ void add_run(CLI::App& parent, const ClientOptions& options) {
 
 void add_series(CLI::App& parent, const ClientOptions& options) {
   auto* command = parent.add_subcommand(
-      "series", "Run a mission for several seeds and planners; tabulate mean and spread");
+      "series",
+      "Run a mission for several seeds and planners; tabulate mean and spread (Ctrl-C stops the "
+      "runs under way and tabulates the runs started)");
   auto args = std::make_shared<SeriesOptions>();
   command->add_option("mission", args->mission_path, "Mission file (YAML)")
       ->required()
