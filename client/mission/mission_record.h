@@ -49,8 +49,8 @@ struct MissionRecord {
   // The planner reported nothing left to gain.
   bool finished = false;
   // Why the mission stopped early when the server or the world failed it
-  // once its session existed; empty when it ran to its end. The record then
-  // holds what was flown and measured until then.
+  // once its session existed, or a signal stopped it; empty when it ran to
+  // its end. The record then holds what was flown and measured until then.
   std::string failure;
   std::map<std::string, int> segments_by_reason;
   double max_speed_mps = 0.0;

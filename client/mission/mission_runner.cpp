@@ -148,6 +148,7 @@ class Mission {
       record_.failure = e.what();
       salvage_from_server();
     }
+    end_progress_line();
     end_session();
     record_.sim_time_s = time_s_;
     record_.wall_time_s = seconds_since(start_);
@@ -325,7 +326,6 @@ class Mission {
   // The last evaluation, the planner's figures and the final map.
   void finish_with_server() {
     if (record_.metrics.empty() || record_.metrics.back().sim_time_s < time_s_) evaluate();
-    end_progress_line();
     download_results();
   }
 
@@ -333,7 +333,6 @@ class Mission {
   // giving it. A server that is gone refuses every call, so the first refusal
   // ends the attempt rather than each call waiting out its deadline in turn.
   void salvage_from_server() {
-    end_progress_line();
     if (downloading_) return;
     try {
       download_results();
