@@ -25,6 +25,7 @@ add_executable(planning_unit_tests
   unit/planning/farthest_point_directions_test.cpp
   unit/planning/motion_model_test.cpp
   unit/planning/planner_test.cpp
+  unit/planning/planning_tree_test.cpp
   unit/planning/spatial_index_test.cpp
   unit/planning/value_function_test.cpp
   unit/planning/visibility_test.cpp

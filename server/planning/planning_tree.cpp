@@ -1,13 +1,16 @@
 #include "planning_tree.h"
 
 #include <algorithm>
+#include <functional>
 
 namespace ipp::planning {
 
 NodeId PlanningTree::reset(const Pose4& root_pose) {
-  // Ids keep counting so that an id never names two different nodes.
-  first_id_ += nodes_.size();
-  nodes_.clear();
+  for (TreeNode& node : nodes_) {
+    if (node.alive) free_slot(node);
+  }
+  // The lowest slots first, as in a new tree.
+  std::sort(free_slots_.begin(), free_slots_.end(), std::greater<>());
   index_.clear();
   root_ = kNoNode;
   root_ = add(kNoNode, root_pose, 0.0, 0.0);
@@ -15,21 +18,39 @@ NodeId PlanningTree::reset(const Pose4& root_pose) {
 }
 
 NodeId PlanningTree::add(NodeId parent, const Pose4& pose, double gain, double cost) {
-  TreeNode node;
-  node.id = first_id_ + nodes_.size();
+  NodeId id;
+  if (free_slots_.empty()) {
+    id = nodes_.size() + 1;
+    nodes_.emplace_back();
+  } else {
+    // The slot's next occupant.
+    id = nodes_[free_slots_.back()].id + (NodeId{1} << kSlotBits);
+    free_slots_.pop_back();
+  }
+  TreeNode& node = nodes_[slot(id)];
+  node = TreeNode{};
+  node.id = id;
   node.parent = parent;
   node.pose = pose;
   node.gain = gain;
   node.cost = cost;
   node.alive = true;
-  nodes_.push_back(node);
-  if (parent != kNoNode) this->node(parent).children.push_back(node.id);
-  index_.insert(node.id, pose.position);
-  return node.id;
+  if (parent != kNoNode) this->node(parent).children.push_back(id);
+  index_.insert(id, pose.position);
+  return id;
 }
 
 bool PlanningTree::contains(NodeId id) const {
-  return id >= first_id_ && id - first_id_ < nodes_.size() && nodes_[id - first_id_].alive;
+  const std::size_t s = slot(id);
+  return s < nodes_.size() && nodes_[s].alive && nodes_[s].id == id;
+}
+
+void PlanningTree::free_slot(TreeNode& node) {
+  node.alive = false;
+  node.parent = kNoNode;
+  // The capacity too: a slot may stay free for long.
+  std::vector<NodeId>().swap(node.children);
+  free_slots_.push_back(slot(node.id));
 }
 
 void PlanningTree::detach(NodeId id) {
@@ -83,8 +104,7 @@ void PlanningTree::remove_subtree(NodeId id) {
     stack.pop_back();
     TreeNode& t = node(n);
     stack.insert(stack.end(), t.children.begin(), t.children.end());
-    t.children.clear();
-    t.alive = false;
+    free_slot(t);
     index_.remove(n);
   }
   if (id == root_) root_ = kNoNode;

@@ -33,8 +33,10 @@ struct TreeNode {
 };
 
 // The planning tree: nodes with parent and children links and a spatial
-// index over their positions. Node ids only grow, so they stay valid for
-// clients across steps.
+// index over their positions. A node's storage slot is used again once the
+// node is removed, so that the storage follows the tree's size and not the
+// nodes ever added; its id stays unique to it (the slot and how many nodes
+// the slot held before), so that ids stay valid for clients across steps.
 class PlanningTree {
  public:
   // `kept`: the neighbourhood each node's index entry keeps (see SpatialIndex).
@@ -53,12 +55,12 @@ class PlanningTree {
 
   bool empty() const { return root_ == kNoNode; }
   NodeId root() const { return root_; }
-  const TreeNode& node(NodeId id) const { return nodes_[id - first_id_]; }
-  TreeNode& node(NodeId id) { return nodes_[id - first_id_]; }
+  const TreeNode& node(NodeId id) const { return nodes_[slot(id)]; }
+  TreeNode& node(NodeId id) { return nodes_[slot(id)]; }
   bool contains(NodeId id) const;
-  // Dense numbering of the nodes since the last reset, for per-node arrays:
-  // slot(id) < slot_count().
-  std::size_t slot(NodeId id) const { return id - first_id_; }
+  // Dense numbering of the live nodes, for per-node arrays: slot(id) <
+  // slot_count(). A slot a removal frees goes to the next node added.
+  static std::size_t slot(NodeId id) { return (id & kSlotMask) - 1; }
   std::size_t slot_count() const { return nodes_.size(); }
   std::size_t size() const { return index_.size(); }
   const SpatialIndex& index() const { return index_; }
@@ -69,10 +71,17 @@ class PlanningTree {
   std::vector<NodeId> breadth_first() const;
 
  private:
-  void detach(NodeId node);
+  // Ids: the slot plus one in the low bits (no id is 0, the protocol's "no
+  // parent"), the slot's earlier occupants above.
+  static constexpr int kSlotBits = 32;
+  static constexpr NodeId kSlotMask = (NodeId{1} << kSlotBits) - 1;
 
-  std::vector<TreeNode> nodes_;  // by id - first_id_
-  NodeId first_id_ = 1;
+  void detach(NodeId node);
+  void free_slot(TreeNode& node);
+
+  std::vector<TreeNode> nodes_;  // by slot
+  // Slots of removed nodes, the next to use last.
+  std::vector<std::size_t> free_slots_;
   NodeId root_ = kNoNode;
   SpatialIndex index_;
 };

@@ -2,11 +2,26 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
 #include <set>
+#include <vector>
 
 #include "planning/planning_tree.h"
 
 namespace ipp::testing {
+
+// A tree of `size` nodes besides the root, each under a random earlier one,
+// with random positions, gains and costs.
+inline void fill_random(planning::PlanningTree& tree, unsigned seed, int size) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<planning::NodeId> ids{tree.reset({})};
+  for (int i = 0; i < size; ++i) {
+    const planning::NodeId parent = ids[rng() % ids.size()];
+    ids.push_back(tree.add(parent, {Eigen::Vector3d(unit(rng), unit(rng), unit(rng)), 0.0},
+                           10 * unit(rng), 0.1 + unit(rng)));
+  }
+}
 
 // v_GN by its definition: the best sum(g) / sum(c) of any node in the subtree.
 inline double brute_force_gn(const planning::PlanningTree& tree, planning::NodeId id) {
