@@ -283,6 +283,7 @@ ipp::v1::SessionStats Session::stats() {
   out.set_map_bytes(map_stats.tsdf_bytes + map_stats.distance_field_bytes);
   (*out.mutable_counters())["distance_field_blocks"] = map_.distance_field().block_count();
   (*out.mutable_counters())["sequence_intervals"] = sequences_.interval_count();
+  (*out.mutable_counters())["trajectory_answers_repeated"] = answers_repeated_;
   add_stage_timings(map_.timings(), out);
   if (planner_) {
     out.set_tree_size(static_cast<uint32_t>(planner_->tree().size()));
@@ -313,6 +314,28 @@ ipp::v1::NextTrajectoryResponse Session::next_trajectory(
     require_field(!request.has_budget(), "budget", "must be unset in real-time mode");
   }
   std::lock_guard lock(map_mutex_);
+  const uint64_t number = request.request_number();
+  if (number != 0 && number < last_request_number_) {
+    throw RequestError(grpc::StatusCode::FAILED_PRECONDITION,
+                       "request_number: " + std::to_string(number) +
+                           " is below that of the last request answered, " +
+                           std::to_string(last_request_number_));
+  }
+  if (number != 0 && number == last_request_number_) {
+    ++answers_repeated_;
+    return last_answer_;
+  }
+  auto answer = plan_next_locked(request, lock_step);
+  if (number != 0) {
+    last_request_number_ = number;
+    last_answer_ = answer;
+  }
+  return answer;
+}
+
+ipp::v1::NextTrajectoryResponse Session::plan_next_locked(
+    const ipp::v1::NextTrajectoryRequest& request, bool lock_step) {
+  const auto& budget = request.budget();
   if (!latest_pose_) {
     throw RequestError(grpc::StatusCode::FAILED_PRECONDITION,
                        "session_id: no frame integrated yet; the planner needs a pose and a map");

@@ -48,7 +48,8 @@ class Session {
 
   // The next segment: lock-step requests carry the planning budget spent
   // first; real-time ones answer from the tree as it is. FAILED_PRECONDITION
-  // before the first frame.
+  // before the first frame. A request repeating the number of the last one
+  // answered gets its answer again.
   ipp::v1::NextTrajectoryResponse next_trajectory(const ipp::v1::NextTrajectoryRequest& request);
   ipp::v1::GetTreeResponse tree();
 
@@ -67,6 +68,9 @@ class Session {
   void check_map_growth(const map::DepthFrame& frame, const std::string& intrinsics_path) const;
   // Starts the planner at the latest pose if it has not started yet.
   planning::Planner& planner_locked();
+  // next_trajectory() once validated and not a repeat; map_mutex_ held.
+  ipp::v1::NextTrajectoryResponse plan_next_locked(const ipp::v1::NextTrajectoryRequest& request,
+                                                   bool lock_step);
   void grow_tree_in_background(std::stop_token stop);
 
   std::mutex map_mutex_;
@@ -78,6 +82,10 @@ class Session {
   // Why the real-time worker stopped, if it did.
   std::string worker_failure_;
   std::atomic<uint32_t> tree_size_{0};
+  // The last numbered NextTrajectory answered, for a client asking again.
+  uint64_t last_request_number_ = 0;
+  ipp::v1::NextTrajectoryResponse last_answer_;
+  uint64_t answers_repeated_ = 0;
 
   std::atomic<uint32_t> pending_frames_{0};
   std::atomic<uint64_t> frames_received_{0};

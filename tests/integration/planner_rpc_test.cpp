@@ -54,10 +54,11 @@ class PlannerRpcTest : public ::testing::Test {
   }
 
   grpc::Status next(const std::string& session, std::optional<uint32_t> expansions,
-                    ipp::v1::NextTrajectoryResponse* response) {
+                    ipp::v1::NextTrajectoryResponse* response, uint64_t request_number = 0) {
     ipp::v1::NextTrajectoryRequest request;
     request.set_session_id(session);
     if (expansions) request.mutable_budget()->set_expansions(*expansions);
+    request.set_request_number(request_number);
     grpc::ClientContext context;
     return stub_->NextTrajectory(&context, request, response);
   }
@@ -172,6 +173,36 @@ TEST_F(PlannerRpcTest, LockStepSegmentsExploreTheRoom) {
     EXPECT_TRUE(seen.contains(t.nodes(i).parent_id())) << "parents come first, breadth first";
     seen.insert(t.nodes(i).node_id());
   }
+}
+
+// A client whose link dropped before the answer came asks again with the
+// same number: the tree must not move a second time.
+TEST_F(PlannerRpcTest, ARequestAskedAgainGetsItsAnswerAgainWithoutPlanning) {
+  const auto session = create("forgetful", ipp::v1::PLANNING_MODE_LOCK_STEP);
+  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  ipp::v1::NextTrajectoryResponse first;
+  ASSERT_TRUE(next(session, 30, &first, 1).ok());
+  const std::string tree_after_first = tree(session).SerializeAsString();
+  const auto expansions = stats(session).counters().at("expansions");
+  ipp::v1::NextTrajectoryResponse again;
+  ASSERT_TRUE(next(session, 30, &again, 1).ok());
+  EXPECT_EQ(again.SerializeAsString(), first.SerializeAsString());
+  EXPECT_EQ(tree(session).SerializeAsString(), tree_after_first) << "nothing planned";
+  const auto counters = stats(session).counters();
+  EXPECT_EQ(counters.at("expansions"), expansions);
+  EXPECT_EQ(counters.at("trajectory_answers_repeated"), 1u);
+
+  ipp::v1::NextTrajectoryResponse second;
+  ASSERT_TRUE(next(session, 30, &second, 2).ok());
+  EXPECT_GT(stats(session).counters().at("expansions"), expansions);
+  const std::string tree_after_second = tree(session).SerializeAsString();
+  const auto stale = next(session, 30, &again, 1);
+  EXPECT_EQ(stale.error_code(), StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(stale.error_message().rfind("request_number: 1 is below", 0), 0u)
+      << stale.error_message();
+  EXPECT_EQ(tree(session).SerializeAsString(), tree_after_second) << "a refused request";
+  ASSERT_TRUE(next(session, 30, &again, 0).ok()) << "unnumbered requests always plan";
+  EXPECT_EQ(stats(session).counters().at("trajectory_answers_repeated"), 1u);
 }
 
 TEST_F(PlannerRpcTest, SameSeedSameLockStepRun) {
