@@ -10,6 +10,7 @@ add_library(ipp_client STATIC
   connection.cpp
   output.cpp
   mission/interruption.cpp
+  mission/link_recovery.cpp
   mission/local_server.cpp
   mission/mission_report.cpp
   mission/mission_runner.cpp

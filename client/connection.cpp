@@ -7,10 +7,21 @@
 
 namespace ipp::client {
 
+RpcError::RpcError(const std::string& rpc, const grpc::Status& status)
+    : CommandError(rpc + " failed (" + status_code_name(status.error_code()) +
+                   "): " + status.error_message()),
+      code_(status.error_code()) {}
+
 std::shared_ptr<grpc::Channel> open_channel(const ClientOptions& options) {
   grpc::ChannelArguments arguments;
   arguments.SetMaxReceiveMessageSize(options.max_message_bytes);
   arguments.SetMaxSendMessageSize(options.max_message_bytes);
+  // A dropped connection is tried again within a second, not after gRPC's
+  // default backoff of up to two minutes, so that a mission riding out an
+  // outage resumes as soon as the link is back.
+  arguments.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
+  arguments.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 100);
+  arguments.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 1000);
   return grpc::CreateCustomChannel(options.server.empty() ? kDefaultServer : options.server,
                                    grpc::InsecureChannelCredentials(), arguments);
 }
@@ -65,9 +76,7 @@ std::string status_code_name(grpc::StatusCode code) {
 }
 
 void check_status(const grpc::Status& status, const std::string& rpc) {
-  if (status.ok()) return;
-  throw CommandError(rpc + " failed (" + status_code_name(status.error_code()) +
-                     "): " + status.error_message());
+  if (!status.ok()) throw RpcError(rpc, status);
 }
 
 }  // namespace ipp::client

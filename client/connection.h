@@ -2,6 +2,7 @@
 
 #include <grpcpp/channel.h>
 #include <grpcpp/client_context.h>
+#include <grpcpp/support/status.h>
 
 #include <memory>
 #include <stdexcept>
@@ -17,6 +18,9 @@ struct ClientOptions {
   std::string server;
   bool json = false;
   double timeout_s = 30.0;
+  // How long calls that are safe to repeat go on being tried while the
+  // server cannot be reached (missions only; 0: not at all).
+  double reconnect_s = 30.0;
   int max_message_bytes = 32 << 20;
 };
 
@@ -26,6 +30,16 @@ class CommandError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A call the server refused or could not be reached for.
+class RpcError : public CommandError {
+ public:
+  RpcError(const std::string& rpc, const grpc::Status& status);
+  grpc::StatusCode code() const { return code_; }
+
+ private:
+  grpc::StatusCode code_;
+};
+
 std::shared_ptr<grpc::Channel> open_channel(const ClientOptions& options);
 
 // A context whose deadline is the command timeout, plus `work_s` for a call
@@ -33,7 +47,7 @@ std::shared_ptr<grpc::Channel> open_channel(const ClientOptions& options);
 std::unique_ptr<grpc::ClientContext> make_context(const ClientOptions& options,
                                                   double work_s = 0.0);
 
-// Throws CommandError "RPC failed (CODE): server message" unless OK.
+// Throws RpcError "RPC failed (CODE): server message" unless OK.
 void check_status(const grpc::Status& status, const std::string& rpc);
 
 std::string status_code_name(grpc::StatusCode code);

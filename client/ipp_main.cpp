@@ -30,6 +30,12 @@ int main(int argc, char** argv) {
                  "server's default time limit on planning budgets)")
       ->capture_default_str()
       ->check(ipp::client::number_in(0.001, 1e6));
+  app.add_option("--reconnect-s", options.reconnect_s,
+                 "How long a mission against --server rides out a lost link: calls safe to "
+                 "repeat are tried again, and unacknowledged frames sent again, until the "
+                 "server answers (0: fail at once)")
+      ->capture_default_str()
+      ->check(ipp::client::number_in(0.0, 1e6));
 
   ipp::client::add_health_command(app, options);
   ipp::client::add_session_commands(app, options);

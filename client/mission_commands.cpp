@@ -70,6 +70,10 @@ void print_result(const ClientOptions& options, const MissionRecord& record,
       100 * last.quality.explored_ratio, 100 * last.quality.surface_coverage,
       1000 * last.quality.mean_error_m, 1000 * last.quality.rmse_m, record.distance_m,
       last.tree_size, out_dir, fmt::join(mission_outputs_in(out_dir), ", "));
+  if (record.link_recoveries > 0) {
+    std::cout << fmt::format("  the link to the server dropped and came back {} times\n",
+                             record.link_recoveries);
+  }
   if (!plot_problem.empty()) std::cout << "  warning: " << plot_problem << "\n";
 }
 
@@ -146,7 +150,7 @@ void add_series(CLI::App& parent, const ClientOptions& options) {
   command->add_option("--duration-s", args->duration_s, "Simulated duration of each run")
       ->check(number_in(1.0, 86400.0));
   command->callback([&options, args] {
-    args->server = options.server;
+    args->client = options;
     std::cout << run_series(*args);
     std::cout << "runs and tables in " << args->out_dir << "/ (series.md, series.csv)\n";
   });

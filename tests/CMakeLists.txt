@@ -76,6 +76,8 @@ gtest_discover_tests(service_unit_tests PROPERTIES LABELS unit)
 # the ipp-server and ipp binaries as processes.
 add_executable(service_integration_tests
   integration/child_process.cpp
+  integration/link_cutter.cpp
+  integration/link_loss_test.cpp
   integration/map_service_test.cpp
   integration/planner_rpc_test.cpp
   integration/planner_service_test.cpp
@@ -84,7 +86,8 @@ add_executable(service_integration_tests
 )
 ipp_warnings(service_integration_tests)
 target_include_directories(service_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(service_integration_tests PRIVATE ipp_service ipp_test_support GTest::gtest_main)
+target_link_libraries(service_integration_tests PRIVATE ipp_service ipp_client ipp_test_support
+                      GTest::gtest_main)
 target_compile_definitions(service_integration_tests PRIVATE
   IPP_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(service_integration_tests ipp-server ipp)
@@ -127,6 +130,7 @@ find_package(nlohmann_json REQUIRED)
 add_executable(e2e_tests
   e2e/mission_test.cpp
   integration/child_process.cpp
+  integration/link_cutter.cpp
 )
 ipp_warnings(e2e_tests)
 target_include_directories(e2e_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

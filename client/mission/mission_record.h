@@ -56,6 +56,8 @@ struct MissionRecord {
   double max_speed_mps = 0.0;
   double max_tracking_error_m = 0.0;
   uint64_t frames_sent = 0;
+  // Outages of the link to the server ridden out.
+  int link_recoveries = 0;
   // Missing when the server failed the mission and was gone.
   std::optional<ipp::v1::SessionStats> final_stats;
   // The world from above, for the path plot.

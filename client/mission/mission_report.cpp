@@ -127,6 +127,7 @@ nlohmann::json summary(const MissionRecord& record) {
        record.failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(record.failure)},
       {"segments", record.segments_by_reason},
       {"frames_sent", record.frames_sent},
+      {"link_recoveries", record.link_recoveries},
       {"max_speed_mps", record.max_speed_mps},
       {"max_tracking_error_m", record.max_tracking_error_m},
       {"ground_truth",

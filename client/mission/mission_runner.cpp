@@ -150,6 +150,7 @@ class Mission {
     }
     end_progress_line();
     end_session();
+    record_.link_recoveries = link_.recoveries();
     record_.sim_time_s = time_s_;
     record_.wall_time_s = seconds_since(start_);
     record_.surface_points = truth_.surface_points;
@@ -183,6 +184,8 @@ class Mission {
 
   static ClientOptions client_options(const MissionOptions& options, const std::string& server) {
     ClientOptions client = options.client;
+    // A local server that stopped answering has failed; it does not come back.
+    if (options.server.empty()) client.reconnect_s = 0.0;
     client.server = server;
     return client;
   }

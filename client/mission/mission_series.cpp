@@ -76,7 +76,11 @@ std::vector<std::string> run_arguments(const SeriesOptions& options, const Run& 
   if (options.duration_s > 0.0) {
     argv.insert(argv.end(), {"--duration-s", fmt::format("{}", options.duration_s)});
   }
-  if (!options.server.empty()) argv.insert(argv.end(), {"--server", options.server});
+  argv.insert(argv.end(), {"--timeout-s", fmt::format("{}", options.client.timeout_s),
+                           "--reconnect-s", fmt::format("{}", options.client.reconnect_s)});
+  if (!options.client.server.empty()) {
+    argv.insert(argv.end(), {"--server", options.client.server});
+  }
   return argv;
 }
 

@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include "connection.h"
+
 namespace ipp::client {
 
 struct SeriesOptions {
@@ -12,7 +14,8 @@ struct SeriesOptions {
   int seeds = 3;                      // seeds 1..seeds
   int jobs = 1;                       // missions run at once
   double duration_s = 0.0;            // 0: the mission's own
-  std::string server;                 // empty: each run starts its own
+  // Passed on to every run; an empty server: each run starts its own.
+  ClientOptions client;
 };
 
 // Runs every planner x seed as a separate `ipp mission run` (each into

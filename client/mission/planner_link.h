@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -8,6 +9,7 @@
 
 #include "connection.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
+#include "link_recovery.h"
 #include "sim_backend/evaluation.h"
 
 namespace ipp::client {
@@ -16,6 +18,13 @@ namespace ipp::client {
 // StreamFrames call (the server integrates while the vehicle renders the
 // next), everything else is a unary call with a deadline. Every failure is
 // a CommandError naming the RPC and the server's status.
+//
+// Outages of the link up to options.reconnect_s are ridden out (see
+// LinkRecovery): frames are kept until acknowledged and sent again on a new
+// stream (the server ignores the ones it integrated already), each
+// NextTrajectory carries a number that lets the server recognise it asked
+// again, and the other calls only read. CreateSession alone is not repeated:
+// a session whose answer was lost would stay on the server.
 class PlannerLink {
  public:
   explicit PlannerLink(const ClientOptions& options);
@@ -30,6 +39,8 @@ class PlannerLink {
   // Blocks until the server has acknowledged every frame sent; a rejected
   // frame is an error (the simulator never sends a bad one).
   void wait_for_acks();
+  // Outages of the link ridden out so far.
+  int recoveries() const { return recovery_.recoveries(); }
 
   // Lock-step with an expansion budget, real-time without one.
   ipp::v1::NextTrajectoryResponse next_trajectory(std::optional<uint32_t> expansions);
@@ -43,16 +54,21 @@ class PlannerLink {
   void close();
 
  private:
-  void open_stream();
-  void close_stream();
+  // Opens a frame stream and sends it every frame not acknowledged yet.
+  void resume_stream();
+  // Ends a stream that failed and throws why.
+  [[noreturn]] void fail_stream();
+  grpc::Status end_stream();
 
   ClientOptions options_;
   std::unique_ptr<ipp::v1::PlannerService::Stub> stub_;
+  LinkRecovery recovery_;
   ipp::v1::Session session_;
   std::unique_ptr<grpc::ClientContext> stream_context_;
   std::unique_ptr<grpc::ClientReaderWriter<ipp::v1::SensorFrame, ipp::v1::FrameAck>> stream_;
-  uint64_t frames_sent_ = 0;
-  uint64_t frames_acknowledged_ = 0;
+  // Sent and not acknowledged, oldest first.
+  std::deque<ipp::v1::SensorFrame> unacknowledged_;
+  uint64_t next_request_number_ = 1;
 };
 
 }  // namespace ipp::client

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <atomic>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include <thread>
 
 #include "integration/child_process.h"
+#include "integration/link_cutter.h"
 #include "integration/server_process.h"
 
 namespace ipp::testing {
@@ -205,6 +207,47 @@ TEST(MissionRun, FliesAgainstARemoteServerAndCleansUp) {
   EXPECT_EQ(sessions.out.find("s-"), std::string::npos) << "the session was deleted";
 }
 
+// A radio link that keeps dropping: the mission rides the outages out and,
+// lock-step, flies exactly what it flies over a sound link.
+TEST(MissionRun, ALinkThatKeepsDroppingFliesTheSameMission) {
+  ServerProcess server;
+  const auto fly = [&](const std::string& name, const std::string& address) {
+    const fs::path out = fresh_dir(name);
+    const auto result = mission({"run", kMission, "--out", out.string(), "--quiet", "--duration-s",
+                                 "15", "--seed", "3", "--server", address});
+    EXPECT_EQ(result.exit_code, 0) << result.out << result.err;
+    return out;
+  };
+  const fs::path sound = fly("link_sound", server.address());
+  LinkCutter cutter(server.address());
+  std::atomic<bool> landed = false;
+  std::jthread drops([&] {
+    while (!landed) {
+      std::this_thread::sleep_for(700ms);
+      cutter.cut();
+    }
+  });
+  const fs::path dropping = fly("link_dropping", cutter.address());
+  landed = true;
+  drops.join();
+
+  EXPECT_GE(cutter.connections_cut(), 2);
+  const auto summary = nlohmann::json::parse(read_text(dropping / "summary.json"));
+  EXPECT_GE(summary["link_recoveries"].get<int>(), 1);
+  EXPECT_TRUE(summary["failure"].is_null()) << summary["failure"];
+  EXPECT_EQ(summary["planner_stats"]["frames_integrated"], summary["frames_sent"])
+      << "each frame once";
+  const std::string trajectory = read_text(sound / "trajectory.csv");
+  EXPECT_GT(trajectory.size(), 1000u);
+  EXPECT_EQ(read_text(dropping / "trajectory.csv"), trajectory);
+  auto measured = read_csv(dropping / "metrics.csv");
+  auto expected = read_csv(sound / "metrics.csv");
+  for (auto* rows : {&measured, &expected}) {
+    for (auto& row : *rows) row.erase("wall_time_s");
+  }
+  EXPECT_EQ(measured, expected);
+}
+
 TEST(MissionRun, AServerLostMidwayLeavesWhatWasFlownAndMeasured) {
   auto server = std::make_unique<ServerProcess>();
   const fs::path out = fresh_dir("server_lost");
@@ -214,7 +257,7 @@ TEST(MissionRun, AServerLostMidwayLeavesWhatWasFlownAndMeasured) {
   CommandResult result;
   std::thread flight([&] {
     result = mission({"run", kMission, "--out", out.string(), "--quiet", "--duration-s", "600",
-                      "--server", server->address()});
+                      "--server", server->address(), "--reconnect-s", "2"});
   });
   wait_for_evaluations(out / "metrics.csv", 2);
   server->process().send_signal(SIGKILL);

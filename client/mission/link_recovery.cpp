@@ -1,0 +1,49 @@
+#include "link_recovery.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <iostream>
+#include <thread>
+
+#include "interruption.h"
+
+namespace ipp::client {
+namespace {
+
+constexpr std::chrono::milliseconds kFirstPause{100};
+constexpr std::chrono::milliseconds kLongestPause{1000};
+
+}  // namespace
+
+void LinkRecovery::pause_or_rethrow(const RpcError& error) {
+  if (error.code() != grpc::StatusCode::UNAVAILABLE || lost_) throw error;
+  const auto now = Clock::now();
+  if (!outage_began_) {
+    outage_began_ = now;
+    pause_ = kFirstPause;
+    if (window_s_ > 0.0) {
+      std::cerr << fmt::format("warning: {}; trying again for up to {} s\n", error.what(),
+                               window_s_);
+    }
+  }
+  const std::chrono::duration<double> remaining =
+      std::chrono::duration<double>(window_s_) - (now - *outage_began_);
+  if (remaining.count() <= 0.0 || InterruptionGuard::received() != nullptr) {
+    outage_began_.reset();
+    lost_ = true;
+    throw error;
+  }
+  std::this_thread::sleep_for(std::min<std::chrono::duration<double>>(pause_, remaining));
+  pause_ = std::min(2 * pause_, kLongestPause);
+}
+
+void LinkRecovery::went_through() {
+  if (!outage_began_) return;
+  const std::chrono::duration<double> lasted = Clock::now() - *outage_began_;
+  std::cerr << fmt::format("the link to the server is back after {:.1f} s\n", lasted.count());
+  outage_began_.reset();
+  ++recoveries_;
+}
+
+}  // namespace ipp::client

@@ -1,0 +1,55 @@
+#pragma once
+
+#include <atomic>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+namespace ipp::testing {
+
+// A TCP relay on loopback between clients and a server whose connections
+// can be dropped, as an unreliable radio link drops them: both ends see
+// their connection reset.
+class LinkCutter {
+ public:
+  // `upstream`: the server's 127.0.0.1:PORT.
+  explicit LinkCutter(const std::string& upstream);
+  ~LinkCutter();
+  LinkCutter(const LinkCutter&) = delete;
+  LinkCutter& operator=(const LinkCutter&) = delete;
+
+  // 127.0.0.1:PORT to connect to instead of the server.
+  const std::string& address() const { return address_; }
+  // Resets every connection relayed now; returns once they are closed.
+  void cut();
+  // While down, new connections are reset as soon as they arrive.
+  void set_down(bool down) { down_ = down; }
+  // Connections reset by cut() so far.
+  int connections_cut() const { return connections_cut_; }
+
+ private:
+  void relay(std::stop_token stop);
+  void accept_client();
+  // Copies what `from` has to `to`; false once either end is gone.
+  static bool forward(int from, int to);
+  void reset_all();
+  void wake() const;
+
+  int upstream_port_ = 0;
+  int listener_ = -1;
+  int wake_read_ = -1;
+  int wake_write_ = -1;
+  std::string address_;
+  std::atomic<bool> down_{false};
+  std::atomic<int> connections_cut_{0};
+  std::mutex cut_mutex_;
+  std::atomic<int> cuts_asked_{0};
+  std::atomic<int> cuts_done_{0};
+  // (client, server) sockets of each connection relayed.
+  std::vector<std::pair<int, int>> connections_;
+  std::jthread thread_;
+};
+
+}  // namespace ipp::testing

@@ -1,0 +1,123 @@
+// A mission's link to the server dropping: PlannerLink against the real
+// server through a relay whose connections are reset, as a radio link
+// drops them.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "integration/link_cutter.h"
+#include "integration/loopback_server.h"
+#include "integration/sensor_frames.h"
+#include "mission/planner_link.h"
+#include "support/analytic_scene.h"
+
+namespace ipp::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+class LinkLossTest : public ::testing::Test {
+ protected:
+  client::ClientOptions options(double reconnect_s) const {
+    client::ClientOptions options;
+    options.server = cutter_.address();
+    options.reconnect_s = reconnect_s;
+    options.timeout_s = 20.0;
+    return options;
+  }
+
+  static ipp::v1::CreateSessionRequest session_request() {
+    ipp::v1::CreateSessionRequest request;
+    request.set_vehicle_id("radio");
+    request.set_preset("exploration");
+    request.set_config_yaml("planner: {collision_radius_m: 0.4, clearing_radius_m: 1.0}");
+    *request.mutable_bounds() = make_box(-5, -5, 0, 5, 5, 3);
+    *request.mutable_camera() = camera_model(test_camera());
+    request.set_seed(3);
+    request.set_mode(ipp::v1::PLANNING_MODE_LOCK_STEP);
+    return request;
+  }
+
+  ipp::v1::SensorFrame frame(double yaw) {
+    const Eigen::Vector3d position(-1.0, -2.5, 1.5);
+    const auto camera =
+        look_at(position, position + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0));
+    return sensor_frame("", ++sequence_, scene_.render(test_camera(), camera));
+  }
+
+  LoopbackServer server_;
+  LinkCutter cutter_{server_.server->address()};
+  AnalyticScene scene_ = room_scene();
+  uint64_t sequence_ = 0;
+};
+
+TEST_F(LinkLossTest, FramesAndAnswersGetThroughCutsNeitherLostNorDoubled) {
+  client::PlannerLink link(options(20.0));
+  link.create_session(session_request());
+  for (int i = 0; i < 3; ++i) link.send_frame(frame(0.3 * i));
+  link.wait_for_acks();
+  cutter_.cut();
+  for (int i = 3; i < 6; ++i) link.send_frame(frame(0.3 * i));
+  // Frames on their way, some perhaps integrated, their acks lost.
+  cutter_.cut();
+  link.wait_for_acks();
+  EXPECT_GT(link.next_trajectory(30).points_size(), 0);
+  cutter_.cut();
+  EXPECT_GT(link.next_trajectory(30).points_size(), 0);
+  cutter_.cut();
+  const auto stats = link.stats();
+  EXPECT_EQ(stats.frames_integrated(), 6u) << "each frame once";
+  EXPECT_EQ(stats.frames_rejected(), 0u);
+  EXPECT_GE(cutter_.connections_cut(), 4);
+  // A cut while no call is under way may go unnoticed: gRPC connects again
+  // before the next call.
+  EXPECT_GE(link.recoveries(), 1);
+}
+
+TEST_F(LinkLossTest, AnAnswerLostOnTheWayIsAskedForAgainNotPlannedTwice) {
+  client::PlannerLink link(options(20.0));
+  link.create_session(session_request());
+  link.send_frame(frame(0.0));
+  link.wait_for_acks();
+  ASSERT_GT(link.next_trajectory(30).points_size(), 0);
+  const auto expansions_before = link.stats().counters().at("expansions");
+  // A budget the server works on for a while, cut in the middle.
+  std::jthread cutter([&] {
+    std::this_thread::sleep_for(300ms);
+    cutter_.cut();
+  });
+  const auto start = std::chrono::steady_clock::now();
+  const auto answer = link.next_trajectory(400);
+  ASSERT_GT(std::chrono::steady_clock::now() - start, 300ms) << "the cut came after the answer";
+  EXPECT_GT(answer.points_size(), 0);
+  const auto stats = link.stats();
+  EXPECT_EQ(stats.counters().at("trajectory_answers_repeated"), 1u);
+  EXPECT_LE(stats.counters().at("expansions"), expansions_before + 400) << "planned once";
+}
+
+TEST_F(LinkLossTest, AnOutageLongerThanTheWindowFailsAndLaterCallsDoNotWaitAgain) {
+  client::PlannerLink link(options(1.0));
+  link.create_session(session_request());
+  link.send_frame(frame(0.0));
+  link.wait_for_acks();
+  cutter_.set_down(true);
+  cutter_.cut();
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    link.next_trajectory(30);
+    FAIL() << "the server could not be reached";
+  } catch (const client::RpcError& error) {
+    EXPECT_EQ(error.code(), grpc::StatusCode::UNAVAILABLE) << error.what();
+  }
+  const auto waited = std::chrono::steady_clock::now() - start;
+  EXPECT_GE(waited, 900ms);
+  EXPECT_LT(waited, 10s);
+  const auto again = std::chrono::steady_clock::now();
+  EXPECT_THROW(link.stats(), client::RpcError);
+  EXPECT_LT(std::chrono::steady_clock::now() - again, 900ms) << "the link counts as lost";
+  EXPECT_EQ(link.recoveries(), 0);
+}
+
+}  // namespace
+}  // namespace ipp::testing
