@@ -22,6 +22,13 @@ std::shared_ptr<grpc::Channel> open_channel(const ClientOptions& options) {
   arguments.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
   arguments.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 100);
   arguments.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 1000);
+  // A link that goes silent (a radio out of range resets nothing) fails the
+  // calls under way within kKeepaliveTime_ms + kKeepaliveTimeout_ms, rather
+  // than leaving a frame stream waiting for ever; ipp-server accepts pings
+  // this often.
+  arguments.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, kKeepaliveTime_ms);
+  arguments.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, kKeepaliveTimeout_ms);
+  arguments.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
   return grpc::CreateCustomChannel(options.server.empty() ? kDefaultServer : options.server,
                                    grpc::InsecureChannelCredentials(), arguments);
 }

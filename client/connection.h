@@ -12,6 +12,10 @@ namespace ipp::client {
 
 inline constexpr const char* kDefaultServer = "127.0.0.1:50051";
 
+// Pings while calls are under way, and how long an answer may take.
+inline constexpr int kKeepaliveTime_ms = 10000;
+inline constexpr int kKeepaliveTimeout_ms = 5000;
+
 // Options every command shares.
 struct ClientOptions {
   // HOST:PORT; empty means kDefaultServer (missions start their own then).

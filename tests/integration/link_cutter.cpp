@@ -77,10 +77,19 @@ LinkCutter::~LinkCutter() {
 }
 
 void LinkCutter::cut() {
+  ask(cuts_asked_);
+}
+
+void LinkCutter::stall() {
+  ask(stalls_asked_);
+}
+
+void LinkCutter::ask(std::atomic<int>& asked) {
   const std::lock_guard lock(cut_mutex_);
-  const int asked = ++cuts_asked_;
+  ++asked;
+  const int total = cuts_asked_ + stalls_asked_;
   wake();
-  while (cuts_done_ < asked) std::this_thread::yield();
+  while (requests_done_ < total) std::this_thread::yield();
 }
 
 void LinkCutter::wake() const {
@@ -91,11 +100,18 @@ void LinkCutter::wake() const {
 void LinkCutter::relay(std::stop_token stop) {
   std::vector<pollfd> watched;
   while (!stop.stop_requested()) {
+    // One request at a time: ask() waits for each.
     if (cuts_done_ < cuts_asked_) {
-      connections_cut_ += static_cast<int>(connections_.size());
+      connections_cut_ += static_cast<int>(connections_.size() + stalled_.size());
       reset_all();
-      cuts_done_ = cuts_asked_.load();
+      ++cuts_done_;
     }
+    if (stalls_done_ < stalls_asked_) {
+      stalled_.insert(stalled_.end(), connections_.begin(), connections_.end());
+      connections_.clear();
+      ++stalls_done_;
+    }
+    requests_done_ = cuts_done_ + stalls_done_;
     watched.assign({{listener_, POLLIN, 0}, {wake_read_, POLLIN, 0}});
     for (const auto& [client, server] : connections_) {
       watched.push_back({client, POLLIN, 0});
@@ -150,11 +166,13 @@ bool LinkCutter::forward(int from, int to) {
 }
 
 void LinkCutter::reset_all() {
-  for (const auto& [client, server] : connections_) {
-    reset_socket(client);
-    reset_socket(server);
+  for (auto* list : {&connections_, &stalled_}) {
+    for (const auto& [client, server] : *list) {
+      reset_socket(client);
+      reset_socket(server);
+    }
+    list->clear();
   }
-  connections_.clear();
 }
 
 }  // namespace ipp::testing

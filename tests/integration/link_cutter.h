@@ -22,8 +22,12 @@ class LinkCutter {
 
   // 127.0.0.1:PORT to connect to instead of the server.
   const std::string& address() const { return address_; }
-  // Resets every connection relayed now; returns once they are closed.
+  // Resets every connection relayed or stalled now; returns once they are
+  // closed.
   void cut();
+  // Stops relaying on every connection now, leaving it open: a radio out of
+  // range, which resets nothing. New connections are relayed.
+  void stall();
   // While down, new connections are reset as soon as they arrive.
   void set_down(bool down) { down_ = down; }
   // Connections reset by cut() so far.
@@ -36,6 +40,8 @@ class LinkCutter {
   static bool forward(int from, int to);
   void reset_all();
   void wake() const;
+  // Has the relay thread act on `asked` (a cut or a stall) and waits for it.
+  void ask(std::atomic<int>& asked);
 
   int upstream_port_ = 0;
   int listener_ = -1;
@@ -46,9 +52,15 @@ class LinkCutter {
   std::atomic<int> connections_cut_{0};
   std::mutex cut_mutex_;
   std::atomic<int> cuts_asked_{0};
-  std::atomic<int> cuts_done_{0};
-  // (client, server) sockets of each connection relayed.
+  std::atomic<int> stalls_asked_{0};
+  // By the relay thread.
+  int cuts_done_ = 0;
+  int stalls_done_ = 0;
+  std::atomic<int> requests_done_{0};
+  // (client, server) sockets of each connection relayed, and of those
+  // stalled.
   std::vector<std::pair<int, int>> connections_;
+  std::vector<std::pair<int, int>> stalled_;
   std::jthread thread_;
 };
 

@@ -3,6 +3,7 @@
 // drops them.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <thread>
 
@@ -94,6 +95,36 @@ TEST_F(LinkLossTest, AnAnswerLostOnTheWayIsAskedForAgainNotPlannedTwice) {
   const auto stats = link.stats();
   EXPECT_EQ(stats.counters().at("trajectory_answers_repeated"), 1u);
   EXPECT_LE(stats.counters().at("expansions"), expansions_before + 400) << "planned once";
+}
+
+// Out of radio range nothing resets the connection: keepalive pings must
+// notice that the frame stream went silent.
+TEST_F(LinkLossTest, ALinkThatGoesSilentIsNoticedAndRiddenOut) {
+  client::PlannerLink link(options(60.0));
+  link.create_session(session_request());
+  link.send_frame(frame(0.0));
+  link.wait_for_acks();
+  cutter_.stall();
+  // Without keepalive the wait would never end: reset the link after a
+  // minute so that the test fails rather than hangs.
+  std::atomic<bool> acknowledged = false;
+  std::jthread watchdog([&](std::stop_token stop) {
+    const auto give_up = std::chrono::steady_clock::now() + 60s;
+    while (!stop.stop_requested() && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(50ms);
+    }
+    if (!acknowledged) cutter_.cut();
+  });
+  const auto start = std::chrono::steady_clock::now();
+  link.send_frame(frame(0.5));
+  link.wait_for_acks();
+  acknowledged = true;
+  const auto waited = std::chrono::steady_clock::now() - start;
+  watchdog.request_stop();
+  EXPECT_LT(waited, std::chrono::milliseconds(
+                        3 * (client::kKeepaliveTime_ms + client::kKeepaliveTimeout_ms)));
+  EXPECT_EQ(link.stats().frames_integrated(), 2u);
+  EXPECT_EQ(link.recoveries(), 1);
 }
 
 TEST_F(LinkLossTest, AnOutageLongerThanTheWindowFailsAndLaterCallsDoNotWaitAgain) {
