@@ -12,15 +12,19 @@ RpcError::RpcError(const std::string& rpc, const grpc::Status& status)
                    "): " + status.error_message()),
       code_(status.error_code()) {}
 
+RpcError::RpcError(const RpcError& error, const std::string& addition)
+    : CommandError(error.what() + addition), code_(error.code_) {}
+
 std::shared_ptr<grpc::Channel> open_channel(const ClientOptions& options) {
   grpc::ChannelArguments arguments;
   arguments.SetMaxReceiveMessageSize(options.max_message_bytes);
   arguments.SetMaxSendMessageSize(options.max_message_bytes);
   // A dropped connection is tried again within a second, not after gRPC's
   // default backoff of up to two minutes, so that a mission riding out an
-  // outage resumes as soon as the link is back.
+  // outage resumes as soon as the link is back. (The minimum backoff, which
+  // gRPC takes as the time a connection attempt may take, stays at 20 s:
+  // a slow radio link needs it.)
   arguments.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
-  arguments.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 100);
   arguments.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 1000);
   // A link that goes silent (a radio out of range resets nothing) fails the
   // calls under way within kKeepaliveTime_ms + kKeepaliveTimeout_ms, rather

@@ -38,6 +38,8 @@ class CommandError : public std::runtime_error {
 class RpcError : public CommandError {
  public:
   RpcError(const std::string& rpc, const grpc::Status& status);
+  // `error` with `addition` at the end of its message.
+  RpcError(const RpcError& error, const std::string& addition);
   grpc::StatusCode code() const { return code_; }
 
  private:

@@ -17,7 +17,10 @@ constexpr std::chrono::milliseconds kLongestPause{1000};
 }  // namespace
 
 void LinkRecovery::pause_or_rethrow(const RpcError& error) {
-  if (error.code() != grpc::StatusCode::UNAVAILABLE || lost_) throw error;
+  if (error.code() != grpc::StatusCode::UNAVAILABLE || lost_) {
+    outage_began_.reset();
+    throw error;
+  }
   const auto now = Clock::now();
   if (!outage_began_) {
     outage_began_ = now;
@@ -27,14 +30,23 @@ void LinkRecovery::pause_or_rethrow(const RpcError& error) {
                                window_s_);
     }
   }
-  const std::chrono::duration<double> remaining =
-      std::chrono::duration<double>(window_s_) - (now - *outage_began_);
-  if (remaining.count() <= 0.0 || InterruptionGuard::received() != nullptr) {
+  const std::chrono::duration<double> lasted = now - *outage_began_;
+  if (const char* signal_name = InterruptionGuard::received()) {
     outage_began_.reset();
     lost_ = true;
-    throw error;
+    throw CommandError(std::string("interrupted by ") + signal_name +
+                       " while the server could not be reached");
   }
-  std::this_thread::sleep_for(std::min<std::chrono::duration<double>>(pause_, remaining));
+  const double remaining_s = window_s_ - lasted.count();
+  if (remaining_s <= 0.0) {
+    outage_began_.reset();
+    lost_ = true;
+    if (window_s_ <= 0.0) throw error;
+    throw RpcError(error,
+                   fmt::format(" (still after {:.0f} s of trying, --reconnect-s)", lasted.count()));
+  }
+  std::this_thread::sleep_for(
+      std::min<std::chrono::duration<double>>(pause_, std::chrono::duration<double>(remaining_s)));
   pause_ = std::min(2 * pause_, kLongestPause);
 }
 

@@ -12,8 +12,9 @@ namespace ipp::client {
 // UNAVAILABLE (the connection dropped, or the server cannot be reached) is
 // made again after a pause, the pauses growing to a second, until it goes
 // through or the outage has lasted the window. Only for calls that are safe
-// to make twice. Any other failure, an outage longer than the window, and
-// SIGINT or SIGTERM during one end the attempts with the call's error. Once
+// to make twice. Any other failure and an outage longer than the window end
+// the attempts with the call's error (saying how long it was tried), SIGINT
+// or SIGTERM during an outage with "interrupted by" the signal. Once
 // an outage has outlasted the window the link counts as lost: later calls
 // are made once, so that what is saved after a failure does not wait for
 // the window again at every call.

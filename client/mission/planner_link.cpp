@@ -53,7 +53,12 @@ void PlannerLink::fail_stream() {
 grpc::Status PlannerLink::end_stream() {
   stream_->WritesDone();
   ipp::v1::FrameAck ack;
+  // Acks still on their way count; a refused frame stays to be sent again,
+  // refused again and reported.
+  bool refused = false;
   while (stream_->Read(&ack)) {
+    refused = refused || ack.outcome() == ipp::v1::FRAME_OUTCOME_REJECTED;
+    if (!refused && !unacknowledged_.empty()) unacknowledged_.pop_front();
   }
   const auto status = stream_->Finish();
   stream_.reset();
@@ -177,10 +182,14 @@ void PlannerLink::close() {
   ipp::v1::DeleteSessionRequest request;
   request.set_session_id(session_.session_id());
   session_.clear_session_id();
+  bool repeated = false;
   recovery_.run([&] {
     ipp::v1::DeleteSessionResponse response;
-    check_status(stub_->DeleteSession(make_context(options_).get(), request, &response),
-                 "DeleteSession");
+    const auto status = stub_->DeleteSession(make_context(options_).get(), request, &response);
+    // Gone on a repeat: the first attempt deleted it and its answer was lost.
+    if (repeated && status.error_code() == grpc::StatusCode::NOT_FOUND) return;
+    repeated = true;
+    check_status(status, "DeleteSession");
   });
 }
 

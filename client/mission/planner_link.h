@@ -23,7 +23,8 @@ namespace ipp::client {
 // LinkRecovery): frames are kept until acknowledged and sent again on a new
 // stream (the server ignores the ones it integrated already), each
 // NextTrajectory carries a number that lets the server recognise it asked
-// again, and the other calls only read. CreateSession alone is not repeated:
+// again, DeleteSession takes NOT_FOUND on a repeat for done, and the other
+// calls only read. CreateSession alone is not repeated:
 // a session whose answer was lost would stay on the server.
 class PlannerLink {
  public:

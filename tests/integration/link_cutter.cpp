@@ -46,11 +46,12 @@ LinkCutter::LinkCutter(const std::string& upstream) {
   const auto colon = upstream.rfind(':');
   if (colon == std::string::npos) throw std::invalid_argument("upstream: no port in " + upstream);
   upstream_port_ = std::stoi(upstream.substr(colon + 1));
-  listener_ = socket(AF_INET, SOCK_STREAM, 0);
+  listener_ = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
   const sockaddr_in any_port = loopback(0);
   if (listener_ < 0 ||
       bind(listener_, reinterpret_cast<const sockaddr*>(&any_port), sizeof any_port) != 0 ||
       listen(listener_, 16) != 0) {
+    if (listener_ >= 0) close(listener_);
     throw std::runtime_error("LinkCutter: cannot listen on loopback");
   }
   sockaddr_in bound{};
@@ -59,6 +60,7 @@ LinkCutter::LinkCutter(const std::string& upstream) {
   address_ = "127.0.0.1:" + std::to_string(ntohs(bound.sin_port));
   std::array<int, 2> pipe_ends{};
   if (pipe2(pipe_ends.data(), O_CLOEXEC | O_NONBLOCK) != 0) {
+    close(listener_);
     throw std::runtime_error("LinkCutter: no pipe");
   }
   wake_read_ = pipe_ends[0];

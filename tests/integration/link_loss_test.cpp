@@ -85,16 +85,17 @@ TEST_F(LinkLossTest, AnAnswerLostOnTheWayIsAskedForAgainNotPlannedTwice) {
   const auto expansions_before = link.stats().counters().at("expansions");
   // A budget the server works on for a while, cut in the middle.
   std::jthread cutter([&] {
-    std::this_thread::sleep_for(300ms);
+    std::this_thread::sleep_for(200ms);
     cutter_.cut();
   });
   const auto start = std::chrono::steady_clock::now();
-  const auto answer = link.next_trajectory(400);
-  ASSERT_GT(std::chrono::steady_clock::now() - start, 300ms) << "the cut came after the answer";
+  const auto answer = link.next_trajectory(1000);
+  const auto took = std::chrono::steady_clock::now() - start;
+  ASSERT_GT(took, 200ms) << "the cut came after the answer";
   EXPECT_GT(answer.points_size(), 0);
   const auto stats = link.stats();
   EXPECT_EQ(stats.counters().at("trajectory_answers_repeated"), 1u);
-  EXPECT_LE(stats.counters().at("expansions"), expansions_before + 400) << "planned once";
+  EXPECT_LE(stats.counters().at("expansions"), expansions_before + 1000) << "planned once";
 }
 
 // Out of radio range nothing resets the connection: keepalive pings must
@@ -140,6 +141,8 @@ TEST_F(LinkLossTest, AnOutageLongerThanTheWindowFailsAndLaterCallsDoNotWaitAgain
     FAIL() << "the server could not be reached";
   } catch (const client::RpcError& error) {
     EXPECT_EQ(error.code(), grpc::StatusCode::UNAVAILABLE) << error.what();
+    EXPECT_NE(std::string(error.what()).find("of trying, --reconnect-s"), std::string::npos)
+        << error.what();
   }
   const auto waited = std::chrono::steady_clock::now() - start;
   EXPECT_GE(waited, 900ms);
