@@ -1,6 +1,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <fstream>
@@ -20,8 +21,9 @@ inline const std::string kCli = std::string(IPP_BIN_DIR) + "/ipp";
 class ServerProcess {
  public:
   explicit ServerProcess(const std::string& config_yaml = "drain_period_s: 0\n") {
-    const std::string path = ::testing::TempDir() + "/ipp_server_" +
-                             std::to_string(reinterpret_cast<uintptr_t>(this)) + ".yaml";
+    // Unique across the test processes ctest runs at once as well.
+    const std::string path = ::testing::TempDir() + "/ipp_server_" + std::to_string(getpid()) +
+                             "_" + std::to_string(reinterpret_cast<uintptr_t>(this)) + ".yaml";
     std::ofstream(path) << config_yaml;
     process_ = std::make_unique<ChildProcess>(
         std::vector<std::string>{kServer, "--listen", "127.0.0.1:0", "--config", path});

@@ -13,7 +13,9 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string write_mission(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "ipp_missions";
+  // A directory per test: ctest runs the tests of this file in parallel.
+  const fs::path dir = fs::path(::testing::TempDir()) / "ipp_missions" /
+                       ::testing::UnitTest::GetInstance()->current_test_info()->name();
   fs::create_directories(dir);
   const fs::path path = dir / name;
   std::ofstream(path) << text;
