@@ -26,8 +26,8 @@ int main(int argc, char** argv) {
                  "mission without one starts its own local server)");
   app.add_flag("--json", options.json, "Print JSON for scripts");
   app.add_option("--timeout-s", options.timeout_s,
-                 "Deadline of each call (a lock-step NextTrajectory gets 60 s more, the "
-                 "server's default time limit on planning budgets)")
+                 "Deadline of each call (a lock-step NextTrajectory gets the server's time "
+                 "limit on planning budgets more, as its session says)")
       ->capture_default_str()
       ->check(ipp::client::number_in(0.001, 1e6));
   app.add_option("--reconnect-s", options.reconnect_s,

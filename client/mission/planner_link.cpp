@@ -11,10 +11,6 @@ namespace {
 // points and message size.
 constexpr std::size_t kQueryBatch = 100000;
 
-// How long a server at its default limits may spend on a lock-step budget
-// (max_budget_cpu_ms) before it answers.
-constexpr double kServerBudgetLimit_s = 60.0;
-
 }  // namespace
 
 PlannerLink::PlannerLink(const ClientOptions& options)
@@ -100,7 +96,9 @@ ipp::v1::NextTrajectoryResponse PlannerLink::next_trajectory(std::optional<uint3
   request.set_request_number(next_request_number_++);
   return recovery_.run([&] {
     ipp::v1::NextTrajectoryResponse response;
-    const auto context = make_context(options_, expansions ? kServerBudgetLimit_s : 0.0);
+    // However long the server may plan, as it says.
+    const auto context =
+        make_context(options_, expansions ? session_.max_budget_cpu_ms() / 1000.0 : 0.0);
     check_status(stub_->NextTrajectory(context.get(), request, &response), "NextTrajectory");
     return response;
   });

@@ -22,6 +22,7 @@ class PlannerServiceTest : public ::testing::Test {
     ServerConfig config;
     config.limits.max_sessions = 3;
     config.limits.max_message_bytes = 1 << 20;
+    config.limits.max_budget_cpu_ms = 1500.0;
     config.shutdown_deadline_s = 1.0;
     loopback_ = std::make_unique<testing::LoopbackServer>(config);
     server_ = loopback_->server.get();
@@ -96,6 +97,7 @@ TEST_F(PlannerServiceTest, CreateGetListDelete) {
   EXPECT_EQ(created.target().SerializeAsString(), created.bounds().SerializeAsString());
   EXPECT_EQ(created.camera().intrinsics().width_px(), 640u);
   EXPECT_TRUE(created.camera().has_body_to_camera());
+  EXPECT_EQ(created.max_budget_cpu_ms(), 1500.0) << "the server's limit, for clients' deadlines";
 
   grpc::ClientContext get_context;
   ipp::v1::GetSessionRequest get;
