@@ -71,8 +71,8 @@ void print_result(const ClientOptions& options, const MissionRecord& record,
       1000 * last.quality.mean_error_m, 1000 * last.quality.rmse_m, record.distance_m,
       last.tree_size, out_dir, fmt::join(mission_outputs_in(out_dir), ", "));
   if (record.link_recoveries > 0) {
-    std::cout << fmt::format("  the link to the server dropped and came back {} times\n",
-                             record.link_recoveries);
+    std::cout << fmt::format("  the link to the server dropped and came back {} time{}\n",
+                             record.link_recoveries, record.link_recoveries == 1 ? "" : "s");
   }
   if (!plot_problem.empty()) std::cout << "  warning: " << plot_problem << "\n";
 }

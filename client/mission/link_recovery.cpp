@@ -31,17 +31,21 @@ void LinkRecovery::pause_or_rethrow(const RpcError& error) {
     }
   }
   const std::chrono::duration<double> lasted = now - *outage_began_;
+  const double remaining_s = window_s_ - lasted.count();
+  if (window_s_ <= 0.0) {
+    outage_began_.reset();
+    lost_ = true;
+    throw error;
+  }
   if (const char* signal_name = InterruptionGuard::received()) {
     outage_began_.reset();
     lost_ = true;
     throw CommandError(std::string("interrupted by ") + signal_name +
                        " while the server could not be reached");
   }
-  const double remaining_s = window_s_ - lasted.count();
   if (remaining_s <= 0.0) {
     outage_began_.reset();
     lost_ = true;
-    if (window_s_ <= 0.0) throw error;
     throw RpcError(error,
                    fmt::format(" (still after {:.0f} s of trying, --reconnect-s)", lasted.count()));
   }

@@ -49,8 +49,9 @@ void PlannerLink::fail_stream() {
 grpc::Status PlannerLink::end_stream() {
   stream_->WritesDone();
   ipp::v1::FrameAck ack;
-  // Acks still on their way count; a refused frame stays to be sent again,
-  // refused again and reported.
+  // Acks still on their way count. A refused frame stays unacknowledged:
+  // sent again, it is refused again and reported (or integrated, if what
+  // refused it has passed).
   bool refused = false;
   while (stream_->Read(&ack)) {
     refused = refused || ack.outcome() == ipp::v1::FRAME_OUTCOME_REJECTED;
@@ -184,7 +185,8 @@ void PlannerLink::close() {
   recovery_.run([&] {
     ipp::v1::DeleteSessionResponse response;
     const auto status = stub_->DeleteSession(make_context(options_).get(), request, &response);
-    // Gone on a repeat: the first attempt deleted it and its answer was lost.
+    // Gone on a repeat: deleted by an attempt whose answer was lost, or
+    // otherwise; in either case not left on the server.
     if (repeated && status.error_code() == grpc::StatusCode::NOT_FOUND) return;
     repeated = true;
     check_status(status, "DeleteSession");

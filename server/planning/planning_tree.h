@@ -34,8 +34,8 @@ struct TreeNode {
 
 // The planning tree: nodes with parent and children links and a spatial
 // index over their positions. A node's storage slot is used again once the
-// node is removed, so that the storage follows the tree's size and not the
-// nodes ever added; its id stays unique to it (the slot and how many nodes
+// node is removed, so that the storage follows the largest the tree has
+// been and not the nodes ever added; its id stays unique to it (the slot and how many nodes
 // the slot held before), so that ids stay valid for clients across steps.
 class PlanningTree {
  public:
@@ -58,8 +58,9 @@ class PlanningTree {
   const TreeNode& node(NodeId id) const { return nodes_[slot(id)]; }
   TreeNode& node(NodeId id) { return nodes_[slot(id)]; }
   bool contains(NodeId id) const;
-  // Dense numbering of the live nodes, for per-node arrays: slot(id) <
-  // slot_count(). A slot a removal frees goes to the next node added.
+  // Numbering of the live nodes for per-node arrays: slot(id) <
+  // slot_count(), the largest the tree has been. A slot a removal frees is
+  // a hole until the next node added takes it.
   static std::size_t slot(NodeId id) { return (id & kSlotMask) - 1; }
   std::size_t slot_count() const { return nodes_.size(); }
   std::size_t size() const { return index_.size(); }

@@ -49,11 +49,11 @@ void PlannerServer::start() {
   builder.AddListeningPort(config_.listen, grpc::InsecureServerCredentials(), &port_);
   builder.SetMaxReceiveMessageSize(static_cast<int>(config_.limits.max_message_bytes));
   builder.SetMaxSendMessageSize(static_cast<int>(config_.limits.max_message_bytes));
-  // Clients on unreliable links ping every 10 s to notice a link gone
-  // silent, also while a stream carries nothing (the vehicle waits for a
-  // segment); gRPC's default would take that for abuse and drop them.
+  // Clients on unreliable links ping every 10 s during their calls to notice
+  // a link gone silent, also while a stream carries no data (the vehicle
+  // waits for a segment); gRPC's default would take that for abuse and drop
+  // them.
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 5000);
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
   // And pings them, so that the calls of a client gone silent end (each
   // holds a server thread) rather than wait on a dead connection.
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 30000);
