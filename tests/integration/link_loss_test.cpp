@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <thread>
 
 #include "integration/link_cutter.h"
@@ -38,6 +39,15 @@ class LinkLossTest : public ::testing::Test {
     request.set_seed(3);
     request.set_mode(ipp::v1::PLANNING_MODE_LOCK_STEP);
     return request;
+  }
+
+  // A link whose session has integrated a first frame.
+  std::unique_ptr<client::PlannerLink> link_with_a_frame(double reconnect_s) {
+    auto link = std::make_unique<client::PlannerLink>(options(reconnect_s));
+    link->create_session(session_request());
+    link->send_frame(frame(0.0));
+    link->wait_for_acks();
+    return link;
   }
 
   ipp::v1::SensorFrame frame(double yaw) {
@@ -77,23 +87,20 @@ TEST_F(LinkLossTest, FramesAndAnswersGetThroughCutsNeitherLostNorDoubled) {
 }
 
 TEST_F(LinkLossTest, AnAnswerLostOnTheWayIsAskedForAgainNotPlannedTwice) {
-  client::PlannerLink link(options(20.0));
-  link.create_session(session_request());
-  link.send_frame(frame(0.0));
-  link.wait_for_acks();
-  ASSERT_GT(link.next_trajectory(30).points_size(), 0);
-  const auto expansions_before = link.stats().counters().at("expansions");
+  const auto link = link_with_a_frame(20.0);
+  ASSERT_GT(link->next_trajectory(30).points_size(), 0);
+  const auto expansions_before = link->stats().counters().at("expansions");
   // A budget the server works on for a while, cut in the middle.
   std::jthread cutter([&] {
     std::this_thread::sleep_for(200ms);
     cutter_.cut();
   });
   const auto start = std::chrono::steady_clock::now();
-  const auto answer = link.next_trajectory(1000);
+  const auto answer = link->next_trajectory(1000);
   const auto took = std::chrono::steady_clock::now() - start;
   ASSERT_GT(took, 200ms) << "the cut came after the answer";
   EXPECT_GT(answer.points_size(), 0);
-  const auto stats = link.stats();
+  const auto stats = link->stats();
   EXPECT_EQ(stats.counters().at("trajectory_answers_repeated"), 1u);
   EXPECT_LE(stats.counters().at("expansions"), expansions_before + 1000) << "planned once";
 }
@@ -101,10 +108,7 @@ TEST_F(LinkLossTest, AnAnswerLostOnTheWayIsAskedForAgainNotPlannedTwice) {
 // Out of radio range nothing resets the connection: keepalive pings must
 // notice that the frame stream went silent.
 TEST_F(LinkLossTest, ALinkThatGoesSilentIsNoticedAndRiddenOut) {
-  client::PlannerLink link(options(60.0));
-  link.create_session(session_request());
-  link.send_frame(frame(0.0));
-  link.wait_for_acks();
+  const auto link = link_with_a_frame(60.0);
   cutter_.stall();
   // Without keepalive the wait would never end: reset the link after a
   // minute so that the test fails rather than hangs.
@@ -117,27 +121,24 @@ TEST_F(LinkLossTest, ALinkThatGoesSilentIsNoticedAndRiddenOut) {
     if (!acknowledged) cutter_.cut();
   });
   const auto start = std::chrono::steady_clock::now();
-  link.send_frame(frame(0.5));
-  link.wait_for_acks();
+  link->send_frame(frame(0.5));
+  link->wait_for_acks();
   acknowledged = true;
   const auto waited = std::chrono::steady_clock::now() - start;
   watchdog.request_stop();
   EXPECT_LT(waited, std::chrono::milliseconds(
                         3 * (client::kKeepaliveTime_ms + client::kKeepaliveTimeout_ms)));
-  EXPECT_EQ(link.stats().frames_integrated(), 2u);
-  EXPECT_EQ(link.recoveries(), 1);
+  EXPECT_EQ(link->stats().frames_integrated(), 2u);
+  EXPECT_EQ(link->recoveries(), 1);
 }
 
 TEST_F(LinkLossTest, AnOutageLongerThanTheWindowFailsAndLaterCallsDoNotWaitAgain) {
-  client::PlannerLink link(options(1.0));
-  link.create_session(session_request());
-  link.send_frame(frame(0.0));
-  link.wait_for_acks();
+  const auto link = link_with_a_frame(1.0);
   cutter_.set_down(true);
   cutter_.cut();
   const auto start = std::chrono::steady_clock::now();
   try {
-    link.next_trajectory(30);
+    link->next_trajectory(30);
     FAIL() << "the server could not be reached";
   } catch (const client::RpcError& error) {
     EXPECT_EQ(error.code(), grpc::StatusCode::UNAVAILABLE) << error.what();
@@ -148,9 +149,9 @@ TEST_F(LinkLossTest, AnOutageLongerThanTheWindowFailsAndLaterCallsDoNotWaitAgain
   EXPECT_GE(waited, 900ms);
   EXPECT_LT(waited, 10s);
   const auto again = std::chrono::steady_clock::now();
-  EXPECT_THROW(link.stats(), client::RpcError);
+  EXPECT_THROW(link->stats(), client::RpcError);
   EXPECT_LT(std::chrono::steady_clock::now() - again, 900ms) << "the link counts as lost";
-  EXPECT_EQ(link.recoveries(), 0);
+  EXPECT_EQ(link->recoveries(), 0);
 }
 
 }  // namespace
