@@ -17,7 +17,8 @@ constexpr std::chrono::milliseconds kLongestPause{1000};
 }  // namespace
 
 void LinkRecovery::pause_or_rethrow(const RpcError& error) {
-  if (error.code() != grpc::StatusCode::UNAVAILABLE || lost_) {
+  // With no window every call is made once, and the error is its own.
+  if (error.code() != grpc::StatusCode::UNAVAILABLE || lost_ || window_s_ <= 0.0) {
     outage_began_.reset();
     throw error;
   }
@@ -25,27 +26,18 @@ void LinkRecovery::pause_or_rethrow(const RpcError& error) {
   if (!outage_began_) {
     outage_began_ = now;
     pause_ = kFirstPause;
-    if (window_s_ > 0.0) {
-      std::cerr << fmt::format("warning: {}; trying again for up to {} s\n", error.what(),
-                               window_s_);
-    }
+    std::cerr << fmt::format("warning: {}; trying again for up to {} s\n", error.what(), window_s_);
   }
   const std::chrono::duration<double> lasted = now - *outage_began_;
+  const char* signal_name = InterruptionGuard::received();
   const double remaining_s = window_s_ - lasted.count();
-  if (window_s_ <= 0.0) {
+  if (signal_name != nullptr || remaining_s <= 0.0) {
     outage_began_.reset();
     lost_ = true;
-    throw error;
-  }
-  if (const char* signal_name = InterruptionGuard::received()) {
-    outage_began_.reset();
-    lost_ = true;
-    throw CommandError(std::string("interrupted by ") + signal_name +
-                       " while the server could not be reached");
-  }
-  if (remaining_s <= 0.0) {
-    outage_began_.reset();
-    lost_ = true;
+    if (signal_name != nullptr) {
+      throw CommandError(std::string("interrupted by ") + signal_name +
+                         " while the server could not be reached");
+    }
     throw RpcError(error,
                    fmt::format(" (still after {:.0f} s of trying, --reconnect-s)", lasted.count()));
   }
