@@ -183,5 +183,28 @@ TEST(ServerProcess, BadSettingsExitNonZeroWithTheReason) {
   EXPECT_NE(bad_config.err.find("limits.max_sessions"), std::string::npos) << bad_config.err;
 }
 
+TEST(ServerProcess, CheckConfigJudgesTheSettingsWithoutServing) {
+  // The port of a running server: a check that tried to bind it would fail.
+  ServerProcess running;
+  const std::string path =
+      ::testing::TempDir() + "/ipp_checked_server_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(path) << "log_level: warn\nlimits: {max_sessions: 3}\n";
+  const auto valid =
+      run_command({kServer, "--check-config", "--config", path, "--listen", running.address()});
+  EXPECT_EQ(valid.exit_code, 0) << valid.err;
+  EXPECT_NE(valid.out.find("settings valid: listen " + running.address() + ", up to 3 sessions"),
+            std::string::npos)
+      << valid.out;
+
+  const auto bad_listen = run_command({kServer, "--check-config", "--listen", "nowhere"});
+  EXPECT_EQ(bad_listen.exit_code, 1);
+  EXPECT_NE(bad_listen.err.find("not HOST:PORT"), std::string::npos) << bad_listen.err;
+
+  std::ofstream(path) << "limits: {max_sesions: 3}\n";
+  const auto bad_key = run_command({kServer, "--check-config", "--config", path});
+  EXPECT_EQ(bad_key.exit_code, 1);
+  EXPECT_NE(bad_key.err.find("limits.max_sesions: unknown key"), std::string::npos) << bad_key.err;
+}
+
 }  // namespace
 }  // namespace ipp::testing
