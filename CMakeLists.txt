@@ -60,10 +60,15 @@ function(ipp_embed_text_files name namespace comment)
   set(${name}_source ${output} PARENT_SCOPE)
 endfunction()
 
+include(GNUInstallDirs)
+
 add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(sim_backend)
 add_subdirectory(client)
+
+# The mission files keep finding their worlds at ../worlds/ once installed.
+install(DIRECTORY missions worlds DESTINATION ${CMAKE_INSTALL_DATADIR}/ipp)
 
 if(IPP_BUILD_TESTS)
   enable_testing()

@@ -36,3 +36,4 @@ add_executable(ipp
 )
 ipp_warnings(ipp)
 target_link_libraries(ipp PRIVATE ipp_client CLI11::CLI11)
+install(TARGETS ipp)

@@ -60,3 +60,4 @@ target_link_libraries(ipp_service
 add_executable(ipp-server ipp_server_main.cpp)
 ipp_warnings(ipp-server)
 target_link_libraries(ipp-server PRIVATE ipp_service CLI11::CLI11)
+install(TARGETS ipp-server)

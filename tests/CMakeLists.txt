@@ -116,6 +116,24 @@ add_test(NAME interop.python_grpcio
           --server-binary $<TARGET_FILE:ipp-server> --stubs ${python_gen})
 set_tests_properties(interop.python_grpcio PROPERTIES LABELS integration TIMEOUT 60)
 
+# Deployment: the agreement of the image, Compose and Kubernetes files with
+# each other and with the server; the image's packages against the libraries
+# the binaries load; the installed tree in use.
+add_executable(deploy_tests deploy/deployment_files_test.cpp)
+ipp_warnings(deploy_tests)
+target_link_libraries(deploy_tests PRIVATE ipp_service GTest::gtest_main)
+target_compile_definitions(deploy_tests PRIVATE
+  IPP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IPP_VERSION="${PROJECT_VERSION}")
+gtest_discover_tests(deploy_tests PROPERTIES LABELS deploy)
+add_test(NAME deploy.runtime_packages
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/runtime_packages_test.sh
+          ${PROJECT_SOURCE_DIR}/docker/runtime-packages $<TARGET_FILE:ipp> $<TARGET_FILE:ipp-server>)
+add_test(NAME deploy.installed_tree
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/installed_tree_test.sh ${CMAKE_BINARY_DIR}
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(deploy.runtime_packages deploy.installed_tree PROPERTIES
+  LABELS deploy TIMEOUT 120)
+
 # Benchmarks: figures as ratios against a baseline measured in the same run.
 add_executable(ipp-bench-map bench/map_bench.cpp)
 ipp_warnings(ipp-bench-map)

@@ -1,0 +1,139 @@
+// The container image, the Compose file and the Kubernetes manifests agree
+// with each other and with the server: the port the settings listen on is
+// the one exposed, probed and served; the settings are mounted where the
+// server is told to read them; shutdown fits the grace periods; the image
+// runs as the user the manifests expect, under the project's version.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "service/planner_server.h"
+#include "service/server_config.h"
+
+namespace ipp::service {
+namespace {
+
+const std::filesystem::path kSource = IPP_SOURCE_DIR;
+
+std::string text_of(const std::filesystem::path& relative) {
+  std::ifstream in(kSource / relative);
+  if (!in) throw std::runtime_error("cannot read " + relative.string());
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+YAML::Node yaml_of(const std::filesystem::path& relative) {
+  return YAML::Load(text_of(relative));
+}
+
+// The first capture of `pattern` in the Dockerfile.
+std::string from_dockerfile(const std::string& pattern) {
+  std::smatch match;
+  const std::string text = text_of("docker/Dockerfile");
+  if (!std::regex_search(text, match, std::regex(pattern))) {
+    throw std::runtime_error("docker/Dockerfile has no match for " + pattern);
+  }
+  return match[1];
+}
+
+// The value following `flag` in a command line.
+std::string argument_after(const YAML::Node& command, const std::string& flag) {
+  for (std::size_t i = 0; i + 1 < command.size(); ++i) {
+    if (command[i].as<std::string>() == flag) return command[i + 1].as<std::string>();
+  }
+  return {};
+}
+
+class DeploymentFiles : public ::testing::Test {
+ protected:
+  const ServerConfig settings = parse_server_config(text_of("deploy/server.yaml"));
+  const int port = split_host_port(settings.listen).second;
+  const YAML::Node kustomization = yaml_of("deploy/kustomization.yaml");
+  const YAML::Node pod = yaml_of("deploy/kubernetes/deployment.yaml")["spec"]["template"]["spec"];
+  const YAML::Node container = pod["containers"][0];
+  const YAML::Node service = yaml_of("deploy/kubernetes/service.yaml")["spec"];
+  const YAML::Node compose = yaml_of("deploy/compose.yaml");
+  // The time the server may take to stop after SIGTERM.
+  const double shutdown_s = settings.drain_period_s + settings.shutdown_deadline_s;
+};
+
+TEST_F(DeploymentFiles, TheSettingsListenBeyondTheContainer) {
+  EXPECT_EQ(split_host_port(settings.listen).first, "0.0.0.0");
+  EXPECT_EQ(from_dockerfile(R"(EXPOSE (\d+))"), std::to_string(port));
+  EXPECT_EQ(from_dockerfile(R"re("--listen", "0\.0\.0\.0:(\d+)")re"), std::to_string(port));
+}
+
+TEST_F(DeploymentFiles, KubernetesProbesAndServesThePortTheSettingsListenOn) {
+  EXPECT_EQ(container["ports"][0]["containerPort"].as<int>(), port);
+  EXPECT_EQ(container["readinessProbe"]["grpc"]["port"].as<int>(), port);
+  EXPECT_EQ(container["readinessProbe"]["grpc"]["service"].as<std::string>(),
+            "ipp.v1.PlannerService");
+  EXPECT_EQ(container["livenessProbe"]["grpc"]["port"].as<int>(), port);
+  EXPECT_EQ(service["ports"][0]["port"].as<int>(), port);
+  EXPECT_EQ(service["ports"][0]["targetPort"].as<std::string>(),
+            container["ports"][0]["name"].as<std::string>());
+}
+
+TEST_F(DeploymentFiles, KubernetesMountsTheGeneratedSettingsWhereTheServerReadsThem) {
+  const std::filesystem::path config = argument_after(container["args"], "--config");
+  const YAML::Node generated = kustomization["configMapGenerator"][0];
+  ASSERT_EQ(container["volumeMounts"].size(), 1u);
+  EXPECT_EQ(container["volumeMounts"][0]["mountPath"].as<std::string>(),
+            config.parent_path().string());
+  EXPECT_EQ(pod["volumes"][0]["name"].as<std::string>(),
+            container["volumeMounts"][0]["name"].as<std::string>());
+  EXPECT_EQ(pod["volumes"][0]["configMap"]["name"].as<std::string>(),
+            generated["name"].as<std::string>());
+  EXPECT_EQ(generated["files"][0].as<std::string>(), config.filename().string());
+  for (const auto& resource : kustomization["resources"]) {
+    EXPECT_TRUE(std::filesystem::exists(kSource / "deploy" / resource.as<std::string>()));
+  }
+}
+
+TEST_F(DeploymentFiles, ShutdownFitsTheGracePeriods) {
+  EXPECT_GT(pod["terminationGracePeriodSeconds"].as<double>(), shutdown_s);
+  const std::string compose_grace = compose["services"]["server"]["stop_grace_period"].Scalar();
+  ASSERT_EQ(compose_grace.back(), 's');
+  EXPECT_GT(std::stod(compose_grace), shutdown_s);
+}
+
+TEST_F(DeploymentFiles, ComposeRunsTheServerOnTheSettingsAndTheMissionAgainstIt) {
+  const YAML::Node server = compose["services"]["server"];
+  EXPECT_EQ(server["ports"][0].as<std::string>(),
+            std::to_string(port) + ":" + std::to_string(port));
+  const YAML::Node settings_config = server["configs"][0];
+  EXPECT_EQ(argument_after(server["command"], "--config"),
+            settings_config["target"].as<std::string>());
+  const YAML::Node file = compose["configs"][settings_config["source"].as<std::string>()]["file"];
+  EXPECT_TRUE(std::filesystem::equivalent(kSource / "deploy" / file.as<std::string>(),
+                                          kSource / "deploy/server.yaml"));
+
+  const YAML::Node mission = compose["services"]["mission"]["command"];
+  EXPECT_EQ(argument_after(mission, "--server"), "server:" + std::to_string(port));
+  const std::filesystem::path installed = argument_after(mission, "run");
+  EXPECT_EQ(installed.parent_path(), "/opt/ipp/share/ipp/missions");
+  EXPECT_TRUE(std::filesystem::exists(kSource / "missions" / installed.filename()));
+}
+
+TEST_F(DeploymentFiles, TheImageRunsAsTheManifestsUserUnderTheProjectVersion) {
+  const std::string uid = from_dockerfile(R"(useradd .*--uid (\d+))");
+  EXPECT_EQ(pod["securityContext"]["runAsUser"].as<std::string>(), uid);
+  EXPECT_EQ(compose["services"]["mission"]["user"].as<std::string>(),
+            "${IPP_UID:-" + uid + "}:${IPP_GID:-" + uid + "}");
+  EXPECT_EQ(from_dockerfile(R"(-t ipp:(\S+) \.)"), IPP_VERSION);
+  EXPECT_EQ(kustomization["images"][0]["name"].as<std::string>(),
+            container["image"].as<std::string>());
+  EXPECT_EQ(kustomization["images"][0]["newTag"].as<std::string>(), IPP_VERSION);
+  for (const char* name : {"server", "mission"}) {
+    EXPECT_EQ(compose["services"][name]["image"].as<std::string>(),
+              std::string("ipp:") + IPP_VERSION);
+  }
+}
+
+}  // namespace
+}  // namespace ipp::service

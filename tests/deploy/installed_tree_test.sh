@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs the build into a fresh prefix, as docker/Dockerfile does into
+# /opt/ipp, and uses it from there: the server checks the deployment's
+# settings, and a short mission runs from the installed mission file (which
+# must find its world) with the installed ipp-server beside the CLI.
+# Usage: installed_tree_test.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+build=$1
+source=$2
+prefix=$(mktemp -d)
+trap 'rm -rf "$prefix"' EXIT
+
+cmake --install "$build" --prefix "$prefix" >/dev/null
+"$prefix/bin/ipp-server" --check-config --config "$source/deploy/server.yaml"
+# Nothing from the build tree on the way: the mission must find ipp-server
+# beside the installed CLI.
+env -i PATH=/usr/bin:/bin HOME="$prefix" "$prefix/bin/ipp" mission run \
+  "$prefix/share/ipp/missions/maze-exploration.yaml" --duration-s 4 --out "$prefix/results"
+python3 - "$prefix" <<'CHECK'
+import json, sys
+prefix = sys.argv[1]
+summary = json.load(open(f"{prefix}/results/summary.json"))
+assert summary["scene"] == f"{prefix}/share/ipp/worlds/maze.xml", summary["scene"]
+assert summary["failure"] is None, summary["failure"]
+assert abs(summary["sim_time_s"] - 4) < 0.01 and summary["frames_sent"] > 0, summary
+CHECK
+echo "installed tree: serves the deployment's settings and flies a mission from $prefix"
