@@ -1,5 +1,6 @@
 # ipp with Docker Compose, from the top of the checkout:
 #   docker compose -f deploy/compose.yaml up -d server   # the server, on port 50051
+#   mkdir -p results
 #   IPP_UID=$(id -u) IPP_GID=$(id -g) docker compose -f deploy/compose.yaml run --rm mission
 # The mission flies three simulated minutes of the maze against the server
 # and writes its results into results/compose-maze/ of the checkout.
@@ -26,7 +27,11 @@ services:
     depends_on:
       server:
         condition: service_healthy
-    # The owner of the results on the host.
+    # Its own health is its exit code: the image's check asks for a server.
+    healthcheck:
+      disable: true
+    # The owner of the results on the host (Docker would create a missing
+    # results/ as root).
     user: "${IPP_UID:-10001}:${IPP_GID:-10001}"
     environment:
       MPLCONFIGDIR: /tmp

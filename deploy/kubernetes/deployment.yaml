@@ -50,8 +50,10 @@ spec:
             timeoutSeconds: 5
             failureThreshold: 6
           resources:
+            # The planner's worker threads use every core they are given;
+            # one is enough to plan in real time.
             requests:
-              cpu: "2"
+              cpu: "1"
               memory: 1Gi
             limits:
               memory: 6Gi

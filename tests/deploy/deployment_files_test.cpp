@@ -66,6 +66,8 @@ TEST_F(DeploymentFiles, TheSettingsListenBeyondTheContainer) {
   EXPECT_EQ(split_host_port(settings.listen).first, "0.0.0.0");
   EXPECT_EQ(from_dockerfile(R"(EXPOSE (\d+))"), std::to_string(port));
   EXPECT_EQ(from_dockerfile(R"re("--listen", "0\.0\.0\.0:(\d+)")re"), std::to_string(port));
+  EXPECT_EQ(from_dockerfile(R"re(HEALTHCHECK[^[]*\[.*"127\.0\.0\.1:(\d+)")re"),
+            std::to_string(port));
 }
 
 TEST_F(DeploymentFiles, KubernetesProbesAndServesThePortTheSettingsListenOn) {
@@ -118,11 +120,18 @@ TEST_F(DeploymentFiles, ComposeRunsTheServerOnTheSettingsAndTheMissionAgainstIt)
   const std::filesystem::path installed = argument_after(mission, "run");
   EXPECT_EQ(installed.parent_path(), "/opt/ipp/share/ipp/missions");
   EXPECT_TRUE(std::filesystem::exists(kSource / "missions" / installed.filename()));
+  // Results outside the volume would go with the container.
+  const std::string volume = compose["services"]["mission"]["volumes"][0].as<std::string>();
+  const std::string results = volume.substr(volume.find(':') + 1) + "/";
+  EXPECT_EQ(argument_after(mission, "--out").rfind(results, 0), 0u) << results;
 }
 
 TEST_F(DeploymentFiles, TheImageRunsAsTheManifestsUserUnderTheProjectVersion) {
   const std::string uid = from_dockerfile(R"(useradd .*--uid (\d+))");
+  EXPECT_EQ(from_dockerfile(R"(useradd .*--gid (\d+))"), uid);
+  EXPECT_EQ(from_dockerfile(R"(\nUSER (\S+))"), uid);
   EXPECT_EQ(pod["securityContext"]["runAsUser"].as<std::string>(), uid);
+  EXPECT_EQ(pod["securityContext"]["runAsGroup"].as<std::string>(), uid);
   EXPECT_EQ(compose["services"]["mission"]["user"].as<std::string>(),
             "${IPP_UID:-" + uid + "}:${IPP_GID:-" + uid + "}");
   EXPECT_EQ(from_dockerfile(R"(-t ipp:(\S+) \.)"), IPP_VERSION);

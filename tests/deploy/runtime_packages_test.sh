@@ -23,10 +23,12 @@ owner() {
     dpkg-query -S "/usr$path" 2>/dev/null || true
 }
 for binary in "$@"; do
+  # Where the loader finds each library for this binary's architecture.
+  resolved=$(ldd "$binary")
   for library in $(objdump -p "$binary" | awk '/NEEDED/ {print $2}'); do
-    path=$(ldconfig -p | awk -v name="$library" '!found && $1 == name && /x86-64/ {print $NF; found = 1}')
+    path=$(awk -v name="$library" '$1 == name && $2 == "=>" {print $3}' <<<"$resolved")
     if [[ -z $path ]]; then
-      echo "$binary: $library is not a library of this machine" >&2
+      echo "$binary: the loader finds no $library" >&2
       failed=1
       continue
     fi
