@@ -4,6 +4,8 @@
 #include <grpcpp/security/credentials.h>
 
 #include <chrono>
+#include <fstream>
+#include <sstream>
 
 namespace ipp::client {
 
@@ -14,6 +16,50 @@ RpcError::RpcError(const std::string& rpc, const grpc::Status& status)
 
 RpcError::RpcError(const RpcError& error, const std::string& addition)
     : CommandError(error.what() + addition), code_(error.code_) {}
+
+namespace {
+
+std::string text_of(const std::string& path, const char* what) {
+  std::ifstream in(path);
+  if (!in) throw CommandError(std::string(what) + ": cannot read " + path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::shared_ptr<grpc::ChannelCredentials> channel_credentials(
+    const ClientCredentials& credentials) {
+  if (!credentials.tls) return grpc::InsecureChannelCredentials();
+  grpc::SslCredentialsOptions ssl;
+  if (!credentials.tls_ca_file.empty()) {
+    ssl.pem_root_certs = text_of(credentials.tls_ca_file, "--tls-ca");
+  }
+  return grpc::SslCredentials(ssl);
+}
+
+// Metadata rather than gRPC's call credentials, which are never sent over
+// plaintext: a server behind a proxy or mesh that encrypts for it may still
+// want the token.
+std::unique_ptr<grpc::ClientContext> authorized_context(const ClientOptions& options) {
+  auto context = std::make_unique<grpc::ClientContext>();
+  if (!options.credentials.token.empty()) {
+    context->AddMetadata("authorization", "Bearer " + options.credentials.token);
+  }
+  return context;
+}
+
+}  // namespace
+
+std::string read_token_file(const std::string& path) {
+  std::istringstream lines(text_of(path, "--token-file"));
+  std::string line;
+  while (std::getline(lines, line)) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    return line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+  }
+  throw CommandError("--token-file: " + path + " holds no token");
+}
 
 std::shared_ptr<grpc::Channel> open_channel(const ClientOptions& options) {
   grpc::ChannelArguments arguments;
@@ -34,11 +80,15 @@ std::shared_ptr<grpc::Channel> open_channel(const ClientOptions& options) {
   arguments.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, kKeepaliveTimeout_ms);
   arguments.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
   return grpc::CreateCustomChannel(options.server.empty() ? kDefaultServer : options.server,
-                                   grpc::InsecureChannelCredentials(), arguments);
+                                   channel_credentials(options.credentials), arguments);
+}
+
+std::unique_ptr<grpc::ClientContext> make_stream_context(const ClientOptions& options) {
+  return authorized_context(options);
 }
 
 std::unique_ptr<grpc::ClientContext> make_context(const ClientOptions& options, double work_s) {
-  auto context = std::make_unique<grpc::ClientContext>();
+  auto context = authorized_context(options);
   context->set_deadline(std::chrono::system_clock::now() +
                         std::chrono::duration_cast<std::chrono::system_clock::duration>(
                             std::chrono::duration<double>(options.timeout_s + work_s)));

@@ -16,6 +16,23 @@ inline constexpr const char* kDefaultServer = "127.0.0.1:50051";
 inline constexpr int kKeepaliveTime_ms = 10000;
 inline constexpr int kKeepaliveTimeout_ms = 5000;
 
+// How the CLI reaches a secured server (ipp-server's tls and auth settings).
+struct ClientCredentials {
+  // TLS, trusting the certificates of tls_ca_file, or the system's when
+  // that is empty.
+  bool tls = false;
+  std::string tls_ca_file;
+  // Sent with every call as "authorization: Bearer TOKEN"; empty: none.
+  std::string token;
+  // The file the token was read from (--token-file), for missions a series
+  // starts.
+  std::string token_file;
+};
+
+// The token in `path`: its first line that is neither empty nor a comment.
+// Throws CommandError when there is none.
+std::string read_token_file(const std::string& path);
+
 // Options every command shares.
 struct ClientOptions {
   // HOST:PORT; empty means kDefaultServer (missions start their own then).
@@ -26,6 +43,7 @@ struct ClientOptions {
   // server cannot be reached (missions only; 0: not at all).
   double reconnect_s = 30.0;
   int max_message_bytes = 32 << 20;
+  ClientCredentials credentials;
 };
 
 // An error to report to the user; the CLI prints it and exits non-zero.
@@ -52,6 +70,8 @@ std::shared_ptr<grpc::Channel> open_channel(const ClientOptions& options);
 // the server may work on that long before it answers.
 std::unique_ptr<grpc::ClientContext> make_context(const ClientOptions& options,
                                                   double work_s = 0.0);
+// A context without a deadline, for a stream that lasts the whole mission.
+std::unique_ptr<grpc::ClientContext> make_stream_context(const ClientOptions& options);
 
 // Throws RpcError "RPC failed (CODE): server message" unless OK.
 void check_status(const grpc::Status& status, const std::string& rpc);

@@ -34,6 +34,7 @@ file(GLOB preset_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/pre
 ipp_embed_text_files(embedded_presets ipp::service "Embedding planner presets" ${preset_files})
 
 add_library(ipp_service STATIC
+  service/access_tokens.cpp
   service/camera_defaults.cpp
   service/config_conversion.cpp
   service/frame_conversion.cpp

@@ -36,8 +36,8 @@ int main(int argc, char** argv) {
   app.add_option("--listen", listen, "HOST:PORT to bind; port 0 picks a free port");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off");
   app.add_flag("--check-config", check_only,
-               "Check the settings (the file and the flags above), say whether they are valid "
-               "and exit without serving");
+               "Check the settings (the file, the flags above, and the tokens, certificate and key "
+               "files they name), say whether they are valid and exit without serving");
   CLI11_PARSE(app, argc, argv);
 
   spdlog::set_default_logger(spdlog::stderr_color_mt("ipp-server"));
@@ -51,15 +51,14 @@ int main(int argc, char** argv) {
       throw std::runtime_error("unknown log level '" + config.log_level + "'");
     }
     spdlog::set_level(spdlog::level::from_str(config.log_level));
-    if (check_only) {
-      ipp::service::split_host_port(config.listen);
-      std::printf("ipp-server: settings valid: listen %s, up to %u sessions\n",
-                  config.listen.c_str(), config.limits.max_sessions);
-      return 0;
-    }
-
     const sigset_t signals = block_shutdown_signals();
     ipp::service::PlannerServer server(config);
+    if (check_only) {
+      ipp::service::split_host_port(config.listen);
+      std::printf("ipp-server: settings valid: listen %s, up to %u sessions, %s\n",
+                  config.listen.c_str(), config.limits.max_sessions, server.security().c_str());
+      return 0;
+    }
     server.start();
     std::fflush(stderr);
 

@@ -59,6 +59,7 @@ gtest_discover_tests(client_unit_tests PROPERTIES LABELS unit)
 
 # Unit tests of the service library: validation, configuration, sessions.
 add_executable(service_unit_tests
+  unit/service/access_tokens_test.cpp
   unit/service/config_conversion_test.cpp
   unit/service/request_validation_test.cpp
   unit/service/sequence_tracker_test.cpp
@@ -81,6 +82,7 @@ add_executable(service_integration_tests
   integration/map_service_test.cpp
   integration/planner_rpc_test.cpp
   integration/planner_service_test.cpp
+  integration/secured_server_test.cpp
   integration/sensor_frames.cpp
   integration/server_process_test.cpp
 )
@@ -89,7 +91,7 @@ target_include_directories(service_integration_tests PRIVATE ${CMAKE_CURRENT_SOU
 target_link_libraries(service_integration_tests PRIVATE ipp_service ipp_client ipp_test_support
                       GTest::gtest_main)
 target_compile_definitions(service_integration_tests PRIVATE
-  IPP_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  IPP_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}" IPP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(service_integration_tests ipp-server ipp)
 gtest_discover_tests(service_integration_tests PROPERTIES LABELS integration)
 

@@ -184,8 +184,12 @@ class Mission {
 
   static ClientOptions client_options(const MissionOptions& options, const std::string& server) {
     ClientOptions client = options.client;
-    // A local server that stopped answering has failed; it does not come back.
-    if (options.server.empty()) client.reconnect_s = 0.0;
+    // A local server that stopped answering has failed; it does not come
+    // back. It is plaintext and takes no tokens.
+    if (options.server.empty()) {
+      client.reconnect_s = 0.0;
+      client.credentials = {};
+    }
     client.server = server;
     return client;
   }

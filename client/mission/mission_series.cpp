@@ -81,6 +81,15 @@ std::vector<std::string> run_arguments(const SeriesOptions& options, const Run& 
   if (!options.client.server.empty()) {
     argv.insert(argv.end(), {"--server", options.client.server});
   }
+  // A token from IPP_TOKEN reaches the runs through their environment.
+  const ClientCredentials& credentials = options.client.credentials;
+  if (!credentials.tls_ca_file.empty()) {
+    argv.insert(argv.end(), {"--tls-ca", credentials.tls_ca_file});
+  } else if (credentials.tls) {
+    argv.push_back("--tls");
+  }
+  if (!credentials.token_file.empty())
+    argv.insert(argv.end(), {"--token-file", credentials.token_file});
   return argv;
 }
 

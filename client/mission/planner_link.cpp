@@ -34,7 +34,7 @@ const ipp::v1::Session& PlannerLink::create_session(const ipp::v1::CreateSession
 }
 
 void PlannerLink::resume_stream() {
-  stream_context_ = std::make_unique<grpc::ClientContext>();
+  stream_context_ = make_stream_context(options_);
   stream_ = stub_->StreamFrames(stream_context_.get());
   for (const auto& frame : unacknowledged_) {
     if (!stream_->Write(frame)) fail_stream();

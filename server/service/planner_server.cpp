@@ -8,12 +8,48 @@
 
 #include <charconv>
 #include <chrono>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace ipp::service {
 namespace {
 
 constexpr const char* kServiceName = "ipp.v1.PlannerService";
+
+[[noreturn]] void fail_setting(const std::string& key, const std::string& problem) {
+  throw std::runtime_error("server config: " + key + ": " + problem);
+}
+
+AccessTokens tokens_of(const ServerConfig& config) {
+  if (config.tokens_file.empty()) return {};
+  try {
+    return AccessTokens::load(config.tokens_file);
+  } catch (const std::runtime_error& e) {
+    fail_setting("auth.tokens_file", e.what());
+  }
+}
+
+std::string read_pem(const std::string& path, const std::string& key, const std::string& kind) {
+  std::ifstream in(path);
+  if (!in) fail_setting(key, "cannot read " + path);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (text.str().find("-----BEGIN ") == std::string::npos ||
+      text.str().find(kind + "-----") == std::string::npos) {
+    fail_setting(key, path + " holds no PEM " + kind);
+  }
+  return text.str();
+}
+
+std::shared_ptr<grpc::ServerCredentials> credentials_of(const ServerConfig& config) {
+  if (config.tls_cert_file.empty()) return grpc::InsecureServerCredentials();
+  grpc::SslServerCredentialsOptions options;
+  options.pem_key_cert_pairs.push_back(
+      {read_pem(config.tls_key_file, "tls.key_file", "PRIVATE KEY"),
+       read_pem(config.tls_cert_file, "tls.cert_file", "CERTIFICATE")});
+  return grpc::SslServerCredentials(options);
+}
 
 }  // namespace
 
@@ -35,7 +71,10 @@ std::pair<std::string, int> split_host_port(const std::string& address) {
 }
 
 PlannerServer::PlannerServer(ServerConfig config)
-    : config_(std::move(config)), sessions_(config_.limits), service_(config_.limits, sessions_) {}
+    : config_(std::move(config)),
+      sessions_(config_.limits),
+      service_(config_.limits, sessions_, tokens_of(config_)),
+      credentials_(credentials_of(config_)) {}
 
 PlannerServer::~PlannerServer() {
   shutdown();
@@ -46,7 +85,7 @@ void PlannerServer::start() {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(config_.listen, grpc::InsecureServerCredentials(), &port_);
+  builder.AddListeningPort(config_.listen, credentials_, &port_);
   builder.SetMaxReceiveMessageSize(static_cast<int>(config_.limits.max_message_bytes));
   builder.SetMaxSendMessageSize(static_cast<int>(config_.limits.max_message_bytes));
   // Clients on unreliable links ping every 10 s during their calls to notice
@@ -67,7 +106,12 @@ void PlannerServer::start() {
   auto* health = server_->GetHealthCheckService();
   health->SetServingStatus("", true);
   health->SetServingStatus(kServiceName, true);
-  spdlog::info("listening on {}", address());
+  spdlog::info("listening on {} ({})", address(), security());
+}
+
+std::string PlannerServer::security() const {
+  return std::string(config_.tls_cert_file.empty() ? "plaintext" : "TLS") + ", " +
+         (service_.tokens_required() ? "bearer tokens required" : "no tokens required");
 }
 
 std::string PlannerServer::address() const {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <grpcpp/security/server_credentials.h>
 #include <grpcpp/server.h>
 
 #include <memory>
@@ -15,6 +16,8 @@ namespace ipp::service {
 // "ipp.v1.PlannerService") and server reflection.
 class PlannerServer {
  public:
+  // Reads the tokens file and the TLS certificate and key the settings name;
+  // throws std::runtime_error naming the setting when one cannot be used.
   explicit PlannerServer(ServerConfig config);
   ~PlannerServer();
 
@@ -24,6 +27,8 @@ class PlannerServer {
   int port() const { return port_; }
   // The listen host with the bound port, e.g. "127.0.0.1:43121".
   std::string address() const;
+  // "TLS" or "plaintext", and whether calls need a token.
+  std::string security() const;
 
   // Health turns NOT_SERVING and new work is refused with UNAVAILABLE, while
   // reads and calls in flight go on.
@@ -38,6 +43,7 @@ class PlannerServer {
   ServerConfig config_;
   SessionRegistry sessions_;
   PlannerService service_;
+  std::shared_ptr<grpc::ServerCredentials> credentials_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
   bool shut_down_ = false;

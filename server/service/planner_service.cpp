@@ -3,6 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <optional>
+#include <string_view>
 
 #include "camera_defaults.h"
 #include "presets.h"
@@ -14,11 +16,25 @@
 namespace ipp::service {
 namespace {
 
-// Runs an RPC body, turning RequestError into its status and anything else
-// into INTERNAL, so that no exception escapes into gRPC.
+std::optional<std::string_view> authorization_of(const grpc::ServerContext& context) {
+  const auto& metadata = context.client_metadata();
+  const auto entry = metadata.find("authorization");
+  if (entry == metadata.end()) return std::nullopt;
+  return std::string_view(entry->second.data(), entry->second.size());
+}
+
+double unix_now_s() {
+  using namespace std::chrono;
+  return duration<double>(system_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
 template <typename Body>
-grpc::Status serve(const char* rpc, Body&& body) {
+grpc::Status PlannerService::serve(const grpc::ServerContext* context, const char* rpc,
+                                   Body&& body) const {
   try {
+    tokens_.authenticate(authorization_of(*context), rpc);
     body();
     return grpc::Status::OK;
   } catch (const RequestError& e) {
@@ -30,15 +46,8 @@ grpc::Status serve(const char* rpc, Body&& body) {
   }
 }
 
-double unix_now_s() {
-  using namespace std::chrono;
-  return duration<double>(system_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace
-
-PlannerService::PlannerService(ServerLimits limits, SessionRegistry& sessions)
-    : limits_(limits), sessions_(sessions) {}
+PlannerService::PlannerService(ServerLimits limits, SessionRegistry& sessions, AccessTokens tokens)
+    : limits_(limits), sessions_(sessions), tokens_(std::move(tokens)) {}
 
 void PlannerService::reject_while_draining(const char* rpc) const {
   if (draining_) {
@@ -47,10 +56,10 @@ void PlannerService::reject_while_draining(const char* rpc) const {
   }
 }
 
-grpc::Status PlannerService::CreateSession(grpc::ServerContext*,
+grpc::Status PlannerService::CreateSession(grpc::ServerContext* context,
                                            const ipp::v1::CreateSessionRequest* request,
                                            ipp::v1::Session* response) {
-  return serve("CreateSession", [&] {
+  return serve(context, "CreateSession", [&] {
     reject_while_draining("CreateSession");
     validate_create_session(*request, limits_);
     ipp::v1::Session description;
@@ -76,16 +85,17 @@ grpc::Status PlannerService::CreateSession(grpc::ServerContext*,
   });
 }
 
-grpc::Status PlannerService::GetSession(grpc::ServerContext*,
+grpc::Status PlannerService::GetSession(grpc::ServerContext* context,
                                         const ipp::v1::GetSessionRequest* request,
                                         ipp::v1::Session* response) {
-  return serve("GetSession", [&] { *response = session_for(request->session_id())->describe(); });
+  return serve(context, "GetSession",
+               [&] { *response = session_for(request->session_id())->describe(); });
 }
 
-grpc::Status PlannerService::ListSessions(grpc::ServerContext*,
+grpc::Status PlannerService::ListSessions(grpc::ServerContext* context,
                                           const ipp::v1::ListSessionsRequest* request,
                                           ipp::v1::ListSessionsResponse* response) {
-  return serve("ListSessions", [&] {
+  return serve(context, "ListSessions", [&] {
     if (!request->vehicle_id().empty()) validate_vehicle_id(request->vehicle_id(), "vehicle_id");
     for (const auto& session : sessions_.list()) {
       if (request->vehicle_id().empty() || session->vehicle_id() == request->vehicle_id()) {
@@ -95,30 +105,31 @@ grpc::Status PlannerService::ListSessions(grpc::ServerContext*,
   });
 }
 
-grpc::Status PlannerService::DeleteSession(grpc::ServerContext*,
+grpc::Status PlannerService::DeleteSession(grpc::ServerContext* context,
                                            const ipp::v1::DeleteSessionRequest* request,
                                            ipp::v1::DeleteSessionResponse*) {
-  return serve("DeleteSession", [&] {
+  return serve(context, "DeleteSession", [&] {
     validate_session_id(request->session_id(), "session_id");
     sessions_.remove(request->session_id());
     spdlog::info("session {} deleted", request->session_id());
   });
 }
 
-grpc::Status PlannerService::IntegrateFrame(grpc::ServerContext*, const ipp::v1::SensorFrame* frame,
+grpc::Status PlannerService::IntegrateFrame(grpc::ServerContext* context,
+                                            const ipp::v1::SensorFrame* frame,
                                             ipp::v1::FrameAck* ack) {
-  return serve("IntegrateFrame", [&] {
+  return serve(context, "IntegrateFrame", [&] {
     reject_while_draining("IntegrateFrame");
     *ack = session_for(frame->session_id())->integrate(*frame);
   });
 }
 
 grpc::Status PlannerService::StreamFrames(
-    grpc::ServerContext*,
+    grpc::ServerContext* context,
     grpc::ServerReaderWriter<ipp::v1::FrameAck, ipp::v1::SensorFrame>* stream) {
   // One frame at a time: the next is read only once this one is integrated,
   // so a client sending faster is held back by the transport's flow control.
-  return serve("StreamFrames", [&] {
+  return serve(context, "StreamFrames", [&] {
     ipp::v1::SensorFrame frame;
     std::shared_ptr<Session> session;
     while (stream->Read(&frame)) {
@@ -141,48 +152,53 @@ grpc::Status PlannerService::StreamFrames(
   });
 }
 
-grpc::Status PlannerService::NextTrajectory(grpc::ServerContext*,
+grpc::Status PlannerService::NextTrajectory(grpc::ServerContext* context,
                                             const ipp::v1::NextTrajectoryRequest* request,
                                             ipp::v1::NextTrajectoryResponse* response) {
-  return serve("NextTrajectory", [&] {
+  return serve(context, "NextTrajectory", [&] {
     reject_while_draining("NextTrajectory");
     *response = session_for(request->session_id())->next_trajectory(*request);
   });
 }
 
-grpc::Status PlannerService::GetTree(grpc::ServerContext*, const ipp::v1::GetTreeRequest* request,
+grpc::Status PlannerService::GetTree(grpc::ServerContext* context,
+                                     const ipp::v1::GetTreeRequest* request,
                                      ipp::v1::GetTreeResponse* response) {
-  return serve("GetTree", [&] { *response = session_for(request->session_id())->tree(); });
+  return serve(context, "GetTree", [&] { *response = session_for(request->session_id())->tree(); });
 }
 
-grpc::Status PlannerService::QueryMap(grpc::ServerContext*, const ipp::v1::QueryMapRequest* request,
+grpc::Status PlannerService::QueryMap(grpc::ServerContext* context,
+                                      const ipp::v1::QueryMapRequest* request,
                                       ipp::v1::QueryMapResponse* response) {
-  return serve("QueryMap",
+  return serve(context, "QueryMap",
                [&] { *response = session_for(request->session_id())->query(*request); });
 }
 
-grpc::Status PlannerService::GetMesh(grpc::ServerContext*, const ipp::v1::GetMeshRequest* request,
+grpc::Status PlannerService::GetMesh(grpc::ServerContext* context,
+                                     const ipp::v1::GetMeshRequest* request,
                                      grpc::ServerWriter<ipp::v1::FileChunk>* writer) {
-  return serve("GetMesh", [&] {
+  return serve(context, "GetMesh", [&] {
     require_field(ipp::v1::MeshFormat_IsValid(request->format()), "format",
                   "unknown value " + std::to_string(request->format()));
     write_chunks(session_for(request->session_id())->mesh_ply(), *writer);
   });
 }
 
-grpc::Status PlannerService::GetOccupancyMap(grpc::ServerContext*,
+grpc::Status PlannerService::GetOccupancyMap(grpc::ServerContext* context,
                                              const ipp::v1::GetOccupancyMapRequest* request,
                                              grpc::ServerWriter<ipp::v1::FileChunk>* writer) {
-  return serve("GetOccupancyMap", [&] {
+  return serve(context, "GetOccupancyMap", [&] {
     require_field(ipp::v1::OccupancyFormat_IsValid(request->format()), "format",
                   "unknown value " + std::to_string(request->format()));
     write_chunks(session_for(request->session_id())->occupancy_map(request->format()), *writer);
   });
 }
 
-grpc::Status PlannerService::GetStats(grpc::ServerContext*, const ipp::v1::GetStatsRequest* request,
+grpc::Status PlannerService::GetStats(grpc::ServerContext* context,
+                                      const ipp::v1::GetStatsRequest* request,
                                       ipp::v1::SessionStats* response) {
-  return serve("GetStats", [&] { *response = session_for(request->session_id())->stats(); });
+  return serve(context, "GetStats",
+               [&] { *response = session_for(request->session_id())->stats(); });
 }
 
 std::shared_ptr<Session> PlannerService::session_for(const std::string& session_id) const {

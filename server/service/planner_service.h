@@ -2,6 +2,7 @@
 
 #include <atomic>
 
+#include "access_tokens.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "server_limits.h"
 #include "session_registry.h"
@@ -11,7 +12,10 @@ namespace ipp::service {
 // The ipp.v1.PlannerService RPCs over a session registry.
 class PlannerService final : public ipp::v1::PlannerService::Service {
  public:
-  PlannerService(ServerLimits limits, SessionRegistry& sessions);
+  // Every RPC needs one of `tokens` (if there are any); health and
+  // reflection, other services, need none.
+  PlannerService(ServerLimits limits, SessionRegistry& sessions, AccessTokens tokens = {});
+  bool tokens_required() const { return tokens_.required(); }
 
   // While draining, requests that would start or change work answer
   // UNAVAILABLE; reads still work.
@@ -46,6 +50,11 @@ class PlannerService final : public ipp::v1::PlannerService::Service {
                         ipp::v1::SessionStats*) override;
 
  private:
+  // Runs an RPC body once the call's token is accepted, turning RequestError
+  // into its status and anything else into INTERNAL, so that no exception
+  // escapes into gRPC.
+  template <typename Body>
+  grpc::Status serve(const grpc::ServerContext* context, const char* rpc, Body&& body) const;
   void reject_while_draining(const char* rpc) const;
   // Validates the id; throws RequestError(NOT_FOUND) for unknown sessions.
   std::shared_ptr<Session> session_for(const std::string& session_id) const;
@@ -53,6 +62,7 @@ class PlannerService final : public ipp::v1::PlannerService::Service {
 
   const ServerLimits limits_;
   SessionRegistry& sessions_;
+  const AccessTokens tokens_;
   std::atomic<bool> draining_{false};
 };
 

@@ -64,6 +64,13 @@ Reader positive_length(double& target) {
   };
 }
 
+Reader file_path(std::string& target) {
+  return [&target](const YAML::Node& node, const std::string& key) {
+    target = read_scalar<std::string>(node, key);
+    if (target.empty()) fail(key, "must name a file");
+  };
+}
+
 void read_mapping(const YAML::Node& node, const std::string& prefix,
                   const std::map<std::string, Reader>& readers) {
   if (node.IsNull()) return;
@@ -124,8 +131,22 @@ ServerConfig parse_server_config(const std::string& yaml_text) {
       {"shutdown_deadline_s", positive_seconds(config.shutdown_deadline_s)},
       {"limits", [&](const YAML::Node& node,
                      const std::string& key) { read_mapping(node, key, limit_readers); }},
+      {"auth",
+       [&](const YAML::Node& node, const std::string& key) {
+         read_mapping(node, key, {{"tokens_file", file_path(config.tokens_file)}});
+       }},
+      {"tls",
+       [&](const YAML::Node& node, const std::string& key) {
+         read_mapping(node, key,
+                      {{"cert_file", file_path(config.tls_cert_file)},
+                       {"key_file", file_path(config.tls_key_file)}});
+       }},
   };
   read_mapping(root, "", readers);
+  if (config.tls_cert_file.empty() != config.tls_key_file.empty()) {
+    fail(config.tls_cert_file.empty() ? "tls.cert_file" : "tls.key_file",
+         "missing: TLS needs both the certificate and its key");
+  }
   // A segment the planner hands out must fit one response: it is too late
   // to refuse it once the tree's root has moved.
   if (uint64_t{config.limits.max_trajectory_points} * kTrajectoryPointBytes >

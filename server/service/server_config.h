@@ -13,12 +13,18 @@ namespace ipp::service {
 //   drain_period_s: 1.0        # NOT_SERVING before shutdown, for load balancers
 //   shutdown_deadline_s: 10.0  # in-flight calls are cancelled after this
 //   limits: {max_sessions: 16, max_message_bytes: 33554432, ...}
+//   auth: {tokens_file: /etc/ipp/tokens}   # AccessTokens; none: every call let in
+//   tls: {cert_file: server.crt, key_file: server.key}   # PEM; none: plaintext
 struct ServerConfig {
   std::string listen = "127.0.0.1:50051";
   std::string log_level = "info";
   double drain_period_s = 1.0;
   double shutdown_deadline_s = 10.0;
   ServerLimits limits;
+  std::string tokens_file;
+  // Both or neither.
+  std::string tls_cert_file;
+  std::string tls_key_file;
 };
 
 bool is_log_level(const std::string& name);

@@ -40,6 +40,8 @@ limits:
   max_frame_blocks: 500
   max_map_blocks: 9000
   max_trajectory_points: 300
+auth: {tokens_file: /etc/ipp/tokens}
+tls: {cert_file: server.crt, key_file: server.key}
 )");
   EXPECT_EQ(config.listen, "0.0.0.0:6000");
   EXPECT_EQ(config.log_level, "debug");
@@ -55,6 +57,9 @@ limits:
   EXPECT_EQ(config.limits.max_frame_blocks, 500u);
   EXPECT_EQ(config.limits.max_map_blocks, 9000u);
   EXPECT_EQ(config.limits.max_trajectory_points, 300u);
+  EXPECT_EQ(config.tokens_file, "/etc/ipp/tokens");
+  EXPECT_EQ(config.tls_cert_file, "server.crt");
+  EXPECT_EQ(config.tls_key_file, "server.key");
 }
 
 TEST(ServerConfig, RejectsWithTheKeyNamed) {
@@ -76,6 +81,12 @@ TEST(ServerConfig, RejectsWithTheKeyNamed) {
   EXPECT_NE(error_of("log_level: loud").find("log_level: unknown level"), std::string::npos);
   EXPECT_NE(error_of("limits: [1]").find("limits: expected a mapping"), std::string::npos);
   EXPECT_NE(error_of("listen: [").find("malformed YAML"), std::string::npos);
+  EXPECT_EQ(error_of("auth: {tokens_file: ''}"),
+            "server config: auth.tokens_file: must name a file");
+  EXPECT_EQ(error_of("tls: {cert_file: server.crt}"),
+            "server config: tls.key_file: missing: TLS needs both the certificate and its key");
+  EXPECT_EQ(error_of("tls: {key_file: server.key, ca_file: ca.crt}"),
+            "server config: tls.ca_file: unknown key");
 }
 
 TEST(ServerConfig, LoadsFromAFile) {

@@ -1,0 +1,120 @@
+// ipp-server with TLS and bearer tokens (its tls and auth settings), reached
+// by the ipp CLI with --tls-ca and --token-file.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "integration/child_process.h"
+#include "integration/server_process.h"
+
+namespace ipp::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+constexpr const char* kToken = "a-token-for-the-test-fleet-0001";
+
+// A certificate for 127.0.0.1, signed by itself so that the client can
+// trust it as its authority, the tokens the server accepts, the token the
+// client sends, and a server that needs TLS and a token.
+class SecuredServer : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::filesystem::create_directories(dir_);
+    const auto made = run_command({"/usr/bin/openssl", "req", "-x509", "-newkey", "ec", "-pkeyopt",
+                                   "ec_paramgen_curve:prime256v1", "-nodes", "-days", "2", "-subj",
+                                   "/CN=ipp-test", "-addext", "subjectAltName=IP:127.0.0.1",
+                                   "-keyout", path("key.pem"), "-out", path("cert.pem")});
+    ASSERT_EQ(made.exit_code, 0) << made.err;
+    std::ofstream(path("tokens")) << "# the test fleet\n" << kToken << " test fleet\n";
+    std::ofstream(path("client_token")) << kToken << "\n";
+    server_ = std::make_unique<ServerProcess>(settings(path("tokens"), path("key.pem")));
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string settings(const std::string& tokens, const std::string& key) const {
+    return "drain_period_s: 0\nauth: {tokens_file: " + tokens +
+           "}\ntls: {cert_file: " + path("cert.pem") + ", key_file: " + key + "}\n";
+  }
+  // ipp-server --check-config on the settings with these tokens and key.
+  CommandResult check_config(const std::string& tokens, const std::string& key) const {
+    std::ofstream(path("checked.yaml")) << settings(tokens, key);
+    return run_command({kServer, "--check-config", "--config", path("checked.yaml")});
+  }
+  // The CLI against the server, trusting its certificate.
+  CommandResult cli(std::vector<std::string> args, std::chrono::seconds timeout = 30s) const {
+    args.insert(args.begin(), {kCli, "--server", server_->address(), "--tls-ca", path("cert.pem")});
+    return run_command(args, timeout);
+  }
+
+  const std::filesystem::path dir_ =
+      std::filesystem::path(::testing::TempDir()) / ("ipp_secured_" + std::to_string(getpid()));
+  std::unique_ptr<ServerProcess> server_;
+};
+
+TEST_F(SecuredServer, TheCliWithTheAuthorityAndTheTokenIsServed) {
+  const auto listed = cli({"--token-file", path("client_token"), "session", "list"});
+  EXPECT_EQ(listed.exit_code, 0) << listed.err;
+  EXPECT_NE(listed.out.find("no sessions"), std::string::npos) << listed.out;
+  // Health needs no token: probes and load balancers send none.
+  const auto health = cli({"health"});
+  EXPECT_EQ(health.exit_code, 0) << health.err;
+  EXPECT_NE(health.out.find("SERVING"), std::string::npos);
+}
+
+TEST_F(SecuredServer, CallsWithoutAnAcceptedTokenAreUnauthenticated) {
+  const auto without = cli({"session", "list"});
+  EXPECT_EQ(without.exit_code, 1);
+  EXPECT_NE(without.err.find("ListSessions failed (UNAUTHENTICATED): ListSessions: metadata "
+                             "authorization: missing"),
+            std::string::npos)
+      << without.err;
+  std::ofstream(path("other_token")) << "# revoked\n  another-token-of-16-chars \n";
+  const auto wrong = cli({"--token-file", path("other_token"), "session", "create", "--vehicle",
+                          "intruder", "--bounds", "-5,-5,0,5,5,3"});
+  EXPECT_EQ(wrong.exit_code, 1);
+  EXPECT_NE(wrong.err.find("token not accepted"), std::string::npos) << wrong.err;
+  EXPECT_NE(cli({"--token-file", path("client_token"), "session", "list"}).out.find("no sessions"),
+            std::string::npos);
+}
+
+TEST_F(SecuredServer, APlaintextClientIsNotAnswered) {
+  const auto plaintext = run_command({kCli, "--server", server_->address(), "--token-file",
+                                      path("client_token"), "--timeout-s", "3", "session", "list"});
+  EXPECT_EQ(plaintext.exit_code, 1);
+  EXPECT_NE(plaintext.err.find("UNAVAILABLE"), std::string::npos) << plaintext.err;
+}
+
+TEST_F(SecuredServer, AMissionFliesOverTlsWithItsToken) {
+  const auto flown = cli({"--token-file", path("client_token"), "mission", "run",
+                          std::string(IPP_SOURCE_DIR) + "/missions/maze-exploration.yaml",
+                          "--duration-s", "3", "--out", path("mission"), "--quiet"},
+                         120s);
+  EXPECT_EQ(flown.exit_code, 0) << flown.err;
+  EXPECT_TRUE(std::filesystem::exists(path("mission/summary.json")));
+  EXPECT_TRUE(std::filesystem::exists(path("mission/mesh.ply")));
+}
+
+TEST_F(SecuredServer, CheckConfigReadsTheTokensAndTheCertificate) {
+  const auto valid = check_config(path("tokens"), path("key.pem"));
+  EXPECT_EQ(valid.exit_code, 0) << valid.err;
+  EXPECT_NE(valid.out.find("TLS, bearer tokens required"), std::string::npos) << valid.out;
+
+  std::ofstream(path("weak_tokens")) << "short\n";
+  const std::pair<CommandResult, std::string> refused[] = {
+      {check_config(path("weak_tokens"), path("key.pem")),
+       "auth.tokens_file: " + path("weak_tokens") + ":1: a token must be"},
+      {check_config(path("tokens"), path("cert.pem")),
+       "tls.key_file: " + path("cert.pem") + " holds no PEM PRIVATE KEY"},
+  };
+  for (const auto& [result, message] : refused) {
+    EXPECT_EQ(result.exit_code, 1);
+    EXPECT_NE(result.err.find(message), std::string::npos) << result.err;
+  }
+}
+
+}  // namespace
+}  // namespace ipp::testing
