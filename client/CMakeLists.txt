@@ -9,6 +9,7 @@ ipp_embed_text_files(embedded_scripts ipp::client "Embedding the mission plottin
 add_library(ipp_client STATIC
   connection.cpp
   output.cpp
+  text_file.cpp
   mission/interruption.cpp
   mission/link_recovery.cpp
   mission/local_server.cpp

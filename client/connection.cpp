@@ -3,8 +3,10 @@
 #include <grpcpp/create_channel.h>
 #include <grpcpp/security/credentials.h>
 
+#include "text_file.h"
+
+#include <algorithm>
 #include <chrono>
-#include <fstream>
 #include <sstream>
 
 namespace ipp::client {
@@ -19,21 +21,14 @@ RpcError::RpcError(const RpcError& error, const std::string& addition)
 
 namespace {
 
-std::string text_of(const std::string& path, const char* what) {
-  std::ifstream in(path);
-  if (!in) throw CommandError(std::string(what) + ": cannot read " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 std::shared_ptr<grpc::ChannelCredentials> channel_credentials(
     const ClientCredentials& credentials) {
-  if (!credentials.tls) return grpc::InsecureChannelCredentials();
-  grpc::SslCredentialsOptions ssl;
-  if (!credentials.tls_ca_file.empty()) {
-    ssl.pem_root_certs = text_of(credentials.tls_ca_file, "--tls-ca");
+  if (!credentials.tls && credentials.tls_ca_file.empty()) {
+    return grpc::InsecureChannelCredentials();
   }
+  grpc::SslCredentialsOptions ssl;
+  if (!credentials.tls_ca_file.empty())
+    ssl.pem_root_certs = read_text_file(credentials.tls_ca_file);
   return grpc::SslCredentials(ssl);
 }
 
@@ -50,15 +45,29 @@ std::unique_ptr<grpc::ClientContext> authorized_context(const ClientOptions& opt
 
 }  // namespace
 
+void check_token(const std::string& token, const std::string& origin) {
+  // gRPC aborts on metadata outside printable ASCII, printing it; the
+  // message names where the token came from, never the token.
+  const bool printable =
+      std::all_of(token.begin(), token.end(), [](char c) { return c > ' ' && c < 0x7f; });
+  if (token.empty() || !printable) {
+    throw CommandError(origin +
+                       ": a token is one word of printable ASCII characters (the first line "
+                       "of a token file that is not a # comment)");
+  }
+}
+
 std::string read_token_file(const std::string& path) {
-  std::istringstream lines(text_of(path, "--token-file"));
+  std::istringstream lines(read_text_file(path));
   std::string line;
   while (std::getline(lines, line)) {
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
-    return line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+    const std::string token = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+    check_token(token, "--token-file " + path);
+    return token;
   }
-  throw CommandError("--token-file: " + path + " holds no token");
+  throw CommandError("--token-file " + path + ": holds no token");
 }
 
 std::shared_ptr<grpc::Channel> open_channel(const ClientOptions& options) {

@@ -19,7 +19,7 @@ inline constexpr int kKeepaliveTimeout_ms = 5000;
 // How the CLI reaches a secured server (ipp-server's tls and auth settings).
 struct ClientCredentials {
   // TLS, trusting the certificates of tls_ca_file, or the system's when
-  // that is empty.
+  // that is empty; a tls_ca_file means TLS.
   bool tls = false;
   std::string tls_ca_file;
   // Sent with every call as "authorization: Bearer TOKEN"; empty: none.
@@ -29,8 +29,11 @@ struct ClientCredentials {
   std::string token_file;
 };
 
+// Throws CommandError naming `origin` unless `token` can be sent: one word
+// of printable ASCII.
+void check_token(const std::string& token, const std::string& origin);
 // The token in `path`: its first line that is neither empty nor a comment.
-// Throws CommandError when there is none.
+// Throws CommandError when there is none, or it cannot be sent.
 std::string read_token_file(const std::string& path);
 
 // Options every command shares.

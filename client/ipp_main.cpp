@@ -38,20 +38,25 @@ int main(int argc, char** argv) {
       ->check(ipp::client::number_in(0.0, 1e6));
 
   auto& credentials = options.credentials;
-  if (const char* token = std::getenv("IPP_TOKEN"); token != nullptr) credentials.token = token;
   app.add_flag("--tls", credentials.tls,
                "Reach the server over TLS, trusting the system's certificate authorities");
   app.add_option("--tls-ca", credentials.tls_ca_file,
                  "Reach the server over TLS, trusting the certificates in this PEM file")
-      ->check(CLI::ExistingFile)
-      ->each([&](const std::string&) { credentials.tls = true; });
+      ->check(CLI::ExistingFile);
   app.add_option("--token-file", credentials.token_file,
                  "Send the token in this file (its first line that is not a # comment) with "
                  "every call, as the server's auth.tokens_file asks (env IPP_TOKEN: the token "
-                 "itself)")
-      ->check(CLI::ExistingFile)
-      ->each(
-          [&](const std::string& path) { credentials.token = ipp::client::read_token_file(path); });
+                 "itself; this file wins over it)")
+      ->check(CLI::ExistingFile);
+  // Before any command runs.
+  app.parse_complete_callback([&] {
+    if (!credentials.token_file.empty()) {
+      credentials.token = ipp::client::read_token_file(credentials.token_file);
+    } else if (const char* token = std::getenv("IPP_TOKEN"); token != nullptr && *token != '\0') {
+      credentials.token = token;
+      ipp::client::check_token(credentials.token, "IPP_TOKEN");
+    }
+  });
 
   ipp::client::add_health_command(app, options);
   ipp::client::add_session_commands(app, options);

@@ -1,13 +1,12 @@
 #include "session_commands.h"
 
 #include <cmath>
-#include <fstream>
 #include <iostream>
 #include <numbers>
-#include <sstream>
 
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "output.h"
+#include "text_file.h"
 
 namespace ipp::client {
 namespace {
@@ -36,14 +35,6 @@ ipp::v1::Box to_box(const std::vector<double>& corners) {
   return box;
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw CommandError("cannot read " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // A pinhole camera with the given field of view; the server fills the mount.
 ipp::v1::CameraModel camera_from_fov(const CreateArguments& args) {
   const double to_rad = std::numbers::pi / 180.0;
@@ -68,7 +59,7 @@ ipp::v1::CreateSessionRequest create_request(const CreateArguments& args) {
   ipp::v1::CreateSessionRequest request;
   request.set_vehicle_id(args.vehicle_id);
   request.set_preset(args.preset);
-  if (!args.config_path.empty()) request.set_config_yaml(read_file(args.config_path));
+  if (!args.config_path.empty()) request.set_config_yaml(read_text_file(args.config_path));
   *request.mutable_bounds() = to_box(args.bounds);
   if (!args.target.empty()) *request.mutable_target() = to_box(args.target);
   request.set_seed(args.seed);

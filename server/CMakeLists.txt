@@ -45,6 +45,7 @@ add_library(ipp_service STATIC
   service/request_validation.cpp
   service/sequence_tracker.cpp
   service/server_config.cpp
+  service/text_file.cpp
   service/session.cpp
   service/session_config.cpp
   service/session_scales.cpp

@@ -1,16 +1,31 @@
 #include "access_tokens.h"
 
 #include <algorithm>
-#include <fstream>
+#include <cctype>
 #include <sstream>
 #include <stdexcept>
 
 #include "request_error.h"
+#include "text_file.h"
 
 namespace ipp::service {
 namespace {
 
-constexpr std::string_view kBearer = "Bearer ";
+constexpr std::string_view kBearer = "bearer ";
+
+// The scheme's name in any case (RFC 7235).
+bool names_bearer(std::string_view authorization) {
+  return authorization.size() >= kBearer.size() &&
+         std::equal(kBearer.begin(), kBearer.end(), authorization.begin(),
+                    [](char expected, char c) {
+                      return std::tolower(static_cast<unsigned char>(c)) == expected;
+                    });
+}
+
+[[noreturn]] void refuse(const char* rpc, const std::string& problem) {
+  throw RequestError(grpc::StatusCode::UNAUTHENTICATED,
+                     std::string(rpc) + ": metadata authorization: " + problem);
+}
 
 bool printable_ascii(std::string_view text) {
   return std::all_of(text.begin(), text.end(), [](char c) { return c > ' ' && c < 0x7f; });
@@ -67,22 +82,16 @@ AccessTokens AccessTokens::parse(const std::string& text, const std::string& ori
 }
 
 AccessTokens AccessTokens::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot read");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse(text.str(), path);
+  const auto text = read_text_file(path);
+  if (!text) throw std::runtime_error(path + ": cannot read");
+  return parse(*text, path);
 }
 
 std::string AccessTokens::authenticate(std::optional<std::string_view> authorization,
                                        const char* rpc) const {
   if (!required()) return {};
-  const auto refuse = [rpc](const std::string& problem) {
-    throw RequestError(grpc::StatusCode::UNAUTHENTICATED,
-                       std::string(rpc) + ": metadata authorization: " + problem);
-  };
-  if (!authorization) refuse("missing; send 'Bearer TOKEN' (ipp --token-file)");
-  if (!authorization->starts_with(kBearer)) refuse("not 'Bearer TOKEN'");
+  if (!authorization) refuse(rpc, "missing; send 'Bearer TOKEN' (ipp --token-file)");
+  if (!names_bearer(*authorization)) refuse(rpc, "not 'Bearer TOKEN'");
   const std::string_view token = authorization->substr(kBearer.size());
   const Client* found = nullptr;
   // Every token is compared, so that the time taken does not tell which one
@@ -90,7 +99,7 @@ std::string AccessTokens::authenticate(std::optional<std::string_view> authoriza
   for (const Client& client : clients_) {
     if (same_secret(client.token, token)) found = &client;
   }
-  if (found == nullptr) refuse("token not accepted");
+  if (found == nullptr) refuse(rpc, "token not accepted");
   return found->name;
 }
 

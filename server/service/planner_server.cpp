@@ -8,9 +8,9 @@
 
 #include <charconv>
 #include <chrono>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
+
+#include "text_file.h"
 
 namespace ipp::service {
 namespace {
@@ -31,15 +31,13 @@ AccessTokens tokens_of(const ServerConfig& config) {
 }
 
 std::string read_pem(const std::string& path, const std::string& key, const std::string& kind) {
-  std::ifstream in(path);
-  if (!in) fail_setting(key, "cannot read " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-  if (text.str().find("-----BEGIN ") == std::string::npos ||
-      text.str().find(kind + "-----") == std::string::npos) {
+  const auto text = read_text_file(path);
+  if (!text) fail_setting(key, "cannot read " + path);
+  if (text->find("-----BEGIN ") == std::string::npos ||
+      text->find(kind + "-----") == std::string::npos) {
     fail_setting(key, path + " holds no PEM " + kind);
   }
-  return text.str();
+  return *text;
 }
 
 std::shared_ptr<grpc::ServerCredentials> credentials_of(const ServerConfig& config) {
@@ -101,12 +99,18 @@ void PlannerServer::start() {
   server_ = builder.BuildAndStart();
   if (!server_ || port_ == 0) {
     server_.reset();
-    throw std::runtime_error("cannot listen on " + config_.listen);
+    // gRPC checks a certificate against its key only now.
+    throw std::runtime_error("cannot listen on " + config_.listen +
+                             (config_.tls_cert_file.empty()
+                                  ? std::string()
+                                  : " (or tls.key_file is not the key of tls.cert_file)"));
   }
   auto* health = server_->GetHealthCheckService();
   health->SetServingStatus("", true);
   health->SetServingStatus(kServiceName, true);
-  spdlog::info("listening on {} ({})", address(), security());
+  // Alone on its line: clients that start a server read the address there.
+  spdlog::info("serving {}", security());
+  spdlog::info("listening on {}", address());
 }
 
 std::string PlannerServer::security() const {

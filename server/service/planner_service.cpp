@@ -5,6 +5,7 @@
 #include <chrono>
 #include <optional>
 #include <string_view>
+#include <type_traits>
 
 #include "camera_defaults.h"
 #include "presets.h"
@@ -33,9 +34,20 @@ double unix_now_s() {
 template <typename Body>
 grpc::Status PlannerService::serve(const grpc::ServerContext* context, const char* rpc,
                                    Body&& body) const {
+  std::string client;
   try {
-    tokens_.authenticate(authorization_of(*context), rpc);
-    body();
+    client = tokens_.authenticate(authorization_of(*context), rpc);
+  } catch (const RequestError& e) {
+    // Who was turned away and why, never with the token they sent.
+    spdlog::warn("{} from {} refused: {}", rpc, context->peer(), e.what());
+    return e.status();
+  }
+  try {
+    if constexpr (std::is_invocable_v<Body, const std::string&>) {
+      body(client);
+    } else {
+      body();
+    }
     return grpc::Status::OK;
   } catch (const RequestError& e) {
     spdlog::debug("{} rejected: {}", rpc, e.what());
@@ -59,7 +71,7 @@ void PlannerService::reject_while_draining(const char* rpc) const {
 grpc::Status PlannerService::CreateSession(grpc::ServerContext* context,
                                            const ipp::v1::CreateSessionRequest* request,
                                            ipp::v1::Session* response) {
-  return serve(context, "CreateSession", [&] {
+  return serve(context, "CreateSession", [&](const std::string& client) {
     reject_while_draining("CreateSession");
     validate_create_session(*request, limits_);
     ipp::v1::Session description;
@@ -80,8 +92,9 @@ grpc::Status PlannerService::CreateSession(grpc::ServerContext* context,
     description.set_created_unix_s(unix_now_s());
     const auto session = sessions_.create(std::move(description));
     *response = session->describe();
-    spdlog::info("session {} created for vehicle '{}' (preset {})", session->id(),
-                 session->vehicle_id(), response->preset());
+    spdlog::info("session {} created for vehicle '{}' (preset {}){}", session->id(),
+                 session->vehicle_id(), response->preset(),
+                 client.empty() ? "" : " by '" + client + "'");
   });
 }
 

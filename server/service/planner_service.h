@@ -50,9 +50,9 @@ class PlannerService final : public ipp::v1::PlannerService::Service {
                         ipp::v1::SessionStats*) override;
 
  private:
-  // Runs an RPC body once the call's token is accepted, turning RequestError
-  // into its status and anything else into INTERNAL, so that no exception
-  // escapes into gRPC.
+  // Runs an RPC body (given the client's name, if it takes one) once the
+  // call's token is accepted, turning RequestError into its status and
+  // anything else into INTERNAL, so that no exception escapes into gRPC.
   template <typename Body>
   grpc::Status serve(const grpc::ServerContext* context, const char* rpc, Body&& body) const;
   void reject_while_draining(const char* rpc) const;

@@ -4,11 +4,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <map>
-#include <sstream>
 #include <stdexcept>
+
+#include "text_file.h"
 
 namespace ipp::service {
 namespace {
@@ -131,22 +131,25 @@ ServerConfig parse_server_config(const std::string& yaml_text) {
       {"shutdown_deadline_s", positive_seconds(config.shutdown_deadline_s)},
       {"limits", [&](const YAML::Node& node,
                      const std::string& key) { read_mapping(node, key, limit_readers); }},
+      // A section without its files is an error, not security turned off.
       {"auth",
        [&](const YAML::Node& node, const std::string& key) {
          read_mapping(node, key, {{"tokens_file", file_path(config.tokens_file)}});
+         if (config.tokens_file.empty()) fail(key + ".tokens_file", "missing");
        }},
       {"tls",
        [&](const YAML::Node& node, const std::string& key) {
          read_mapping(node, key,
                       {{"cert_file", file_path(config.tls_cert_file)},
                        {"key_file", file_path(config.tls_key_file)}});
+         for (const auto& [file, name] : {std::pair(&config.tls_cert_file, "cert_file"),
+                                          std::pair(&config.tls_key_file, "key_file")}) {
+           if (file->empty())
+             fail(key + "." + name, "missing: TLS needs the certificate and its key");
+         }
        }},
   };
   read_mapping(root, "", readers);
-  if (config.tls_cert_file.empty() != config.tls_key_file.empty()) {
-    fail(config.tls_cert_file.empty() ? "tls.cert_file" : "tls.key_file",
-         "missing: TLS needs both the certificate and its key");
-  }
   // A segment the planner hands out must fit one response: it is too late
   // to refuse it once the tree's root has moved.
   if (uint64_t{config.limits.max_trajectory_points} * kTrajectoryPointBytes >
@@ -159,11 +162,9 @@ ServerConfig parse_server_config(const std::string& yaml_text) {
 }
 
 ServerConfig load_server_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("server config: cannot read " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_server_config(text.str());
+  const auto text = read_text_file(path);
+  if (!text) throw std::runtime_error("server config: cannot read " + path);
+  return parse_server_config(*text);
 }
 
 }  // namespace ipp::service

@@ -5,8 +5,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
+#include <set>
 
 #include "integration/child_process.h"
+#include "integration/loopback_server.h"
 #include "integration/server_process.h"
 
 namespace ipp::testing {
@@ -114,6 +117,107 @@ TEST_F(SecuredServer, CheckConfigReadsTheTokensAndTheCertificate) {
     EXPECT_EQ(result.exit_code, 1);
     EXPECT_NE(result.err.find(message), std::string::npos) << result.err;
   }
+}
+
+TEST_F(SecuredServer, IppTokenIsSentWhenNoTokenFileIsGiven) {
+  const auto from_environment = [&](const std::string& token, std::vector<std::string> args) {
+    args.insert(args.begin(), {"/usr/bin/env", "IPP_TOKEN=" + token, kCli, "--server",
+                               server_->address(), "--tls-ca", path("cert.pem")});
+    return run_command(args);
+  };
+  EXPECT_EQ(from_environment(kToken, {"session", "list"}).exit_code, 0);
+  // The file wins over the environment.
+  EXPECT_EQ(from_environment("not-the-token-at-all",
+                             {"--token-file", path("client_token"), "session", "list"})
+                .exit_code,
+            0);
+  const auto unsendable = from_environment("two words", {"session", "list"});
+  EXPECT_EQ(unsendable.exit_code, 1);
+  EXPECT_NE(unsendable.err.find("IPP_TOKEN: a token is one word of printable ASCII"),
+            std::string::npos)
+      << unsendable.err;
+  EXPECT_EQ(unsendable.err.find("two words"), std::string::npos) << "the token was printed";
+}
+
+TEST_F(SecuredServer, ALocalMissionSaysItLeavesTheCredentialsUnused) {
+  const auto flown = run_command(
+      {kCli, "--tls-ca", path("cert.pem"), "--token-file", path("client_token"), "mission", "run",
+       std::string(IPP_SOURCE_DIR) + "/missions/maze-exploration.yaml", "--duration-s", "1",
+       "--out", path("local"), "--quiet"},
+      120s);
+  EXPECT_EQ(flown.exit_code, 0) << flown.err;
+  EXPECT_NE(flown.err.find("--token-file go unused: the mission's own local server"),
+            std::string::npos)
+      << flown.err;
+}
+
+using Stub = ipp::v1::PlannerService::Stub;
+
+// A unary RPC called without metadata and with an empty request.
+template <typename Request, typename Response>
+grpc::Status call_with_empty_request(Stub& stub,
+                                     grpc::Status (Stub::*rpc)(grpc::ClientContext*, const Request&,
+                                                               Response*)) {
+  grpc::ClientContext context;
+  Response response;
+  return (stub.*rpc)(&context, Request{}, &response);
+}
+
+// Every RPC of the service, called without a token, is refused before it
+// looks at its request; a new RPC must join this list.
+TEST(TokensRequired, EveryPlannerServiceCallWithoutATokenIsUnauthenticated) {
+  const std::string tokens = ::testing::TempDir() + "/ipp_tokens_" + std::to_string(getpid());
+  std::ofstream(tokens) << kToken << "\n";
+  service::ServerConfig config;
+  config.tokens_file = tokens;
+  LoopbackServer loopback(config);
+  auto& stub = *loopback.stub;
+  const auto streamed = [&](const auto& open) {
+    grpc::ClientContext context;
+    return open(context)->Finish();
+  };
+  const std::vector<std::pair<std::string, grpc::Status>> calls = {
+      {"CreateSession", call_with_empty_request(stub, &Stub::CreateSession)},
+      {"GetSession", call_with_empty_request(stub, &Stub::GetSession)},
+      {"ListSessions", call_with_empty_request(stub, &Stub::ListSessions)},
+      {"DeleteSession", call_with_empty_request(stub, &Stub::DeleteSession)},
+      {"IntegrateFrame", call_with_empty_request(stub, &Stub::IntegrateFrame)},
+      {"StreamFrames", streamed([&](grpc::ClientContext& context) {
+         auto stream = stub.StreamFrames(&context);
+         stream->Write({});
+         stream->WritesDone();
+         return stream;
+       })},
+      {"NextTrajectory", call_with_empty_request(stub, &Stub::NextTrajectory)},
+      {"GetTree", call_with_empty_request(stub, &Stub::GetTree)},
+      {"QueryMap", call_with_empty_request(stub, &Stub::QueryMap)},
+      {"GetMesh",
+       streamed([&](grpc::ClientContext& context) { return stub.GetMesh(&context, {}); })},
+      {"GetOccupancyMap",
+       streamed([&](grpc::ClientContext& context) { return stub.GetOccupancyMap(&context, {}); })},
+      {"GetStats", call_with_empty_request(stub, &Stub::GetStats)},
+  };
+  // The RPCs of the contract, read from it.
+  std::ifstream contract(std::string(IPP_SOURCE_DIR) + "/proto/ipp/v1/planner_service.proto");
+  std::set<std::string> declared;
+  const std::regex rpc_line(R"(^\s*rpc (\w+)\()");
+  for (std::string line; std::getline(contract, line);) {
+    std::smatch match;
+    if (std::regex_search(line, match, rpc_line)) declared.insert(match[1]);
+  }
+  std::set<std::string> called;
+  for (const auto& entry : calls) called.insert(entry.first);
+  EXPECT_EQ(called, declared);
+  for (const auto& [rpc, status] : calls) {
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED) << rpc;
+    EXPECT_EQ(status.error_message(), rpc +
+                                          ": metadata authorization: missing; send 'Bearer "
+                                          "TOKEN' (ipp --token-file)");
+  }
+  grpc::ClientContext context;
+  context.AddMetadata("authorization", std::string("bearer ") + kToken);
+  ipp::v1::ListSessionsResponse sessions;
+  EXPECT_TRUE(stub.ListSessions(&context, {}, &sessions).ok());
 }
 
 }  // namespace

@@ -57,6 +57,8 @@ TEST(AccessTokens, RefusesWeakRepeatedOrMissingTokensNamingTheLine) {
 TEST(AccessTokens, LetsInOnlyBearersOfATokenItHolds) {
   const auto tokens = AccessTokens::parse(std::string(kDrone) + " drone\n", "tokens");
   EXPECT_TRUE(outcome(tokens, std::string("Bearer ") + kDrone).ok());
+  // The scheme's name in any case (RFC 7235), the token exactly.
+  EXPECT_TRUE(outcome(tokens, std::string("BEARER ") + kDrone).ok());
   const auto refused = [&](std::optional<std::string_view> authorization) {
     const grpc::Status status = outcome(tokens, authorization);
     EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED) << status.error_message();

@@ -84,7 +84,12 @@ TEST(ServerConfig, RejectsWithTheKeyNamed) {
   EXPECT_EQ(error_of("auth: {tokens_file: ''}"),
             "server config: auth.tokens_file: must name a file");
   EXPECT_EQ(error_of("tls: {cert_file: server.crt}"),
-            "server config: tls.key_file: missing: TLS needs both the certificate and its key");
+            "server config: tls.key_file: missing: TLS needs the certificate and its key");
+  // A section without its files would be security turned off unnoticed.
+  EXPECT_EQ(error_of("auth: {}"), "server config: auth.tokens_file: missing");
+  EXPECT_EQ(error_of("auth:"), "server config: auth.tokens_file: missing");
+  EXPECT_EQ(error_of("tls: {}"),
+            "server config: tls.cert_file: missing: TLS needs the certificate and its key");
   EXPECT_EQ(error_of("tls: {key_file: server.key, ca_file: ca.crt}"),
             "server config: tls.ca_file: unknown key");
 }
