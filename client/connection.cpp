@@ -3,11 +3,11 @@
 #include <grpcpp/create_channel.h>
 #include <grpcpp/security/credentials.h>
 
-#include "text_file.h"
-
 #include <algorithm>
 #include <chrono>
 #include <sstream>
+
+#include "text_file.h"
 
 namespace ipp::client {
 
@@ -27,8 +27,9 @@ std::shared_ptr<grpc::ChannelCredentials> channel_credentials(
     return grpc::InsecureChannelCredentials();
   }
   grpc::SslCredentialsOptions ssl;
-  if (!credentials.tls_ca_file.empty())
+  if (!credentials.tls_ca_file.empty()) {
     ssl.pem_root_certs = read_text_file(credentials.tls_ca_file);
+  }
   return grpc::SslCredentials(ssl);
 }
 
