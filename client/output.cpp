@@ -38,7 +38,7 @@ std::string describe_session(const ipp::v1::Session& session) {
   const auto& intrinsics = session.camera().intrinsics();
   return fmt::format(
       "session  {}\n"
-      "vehicle  {}\n"
+      "vehicle  {}{}\n"
       "preset   {} (gain {}, value {}, {} tree)\n"
       "mode     {}, seed {}\n"
       "bounds   {}\n"
@@ -46,7 +46,8 @@ std::string describe_session(const ipp::v1::Session& session) {
       "camera   {}x{} px, fx {:g} fy {:g}, range {:g}-{:g} m\n"
       "voxel    {:g} m\n"
       "frames   {}, tree nodes {}\n",
-      session.session_id(), session.vehicle_id(), session.preset(),
+      session.session_id(), session.vehicle_id(),
+      session.client().empty() ? "" : " (client " + session.client() + ")", session.preset(),
       ipp::v1::GainKind_Name(planner.gain()), ipp::v1::ValueKind_Name(planner.value()),
       planner.persistent_tree() ? "persistent" : "per-step", mode_name(session.mode()),
       session.seed(), format_box(session.bounds()), format_box(session.target()),

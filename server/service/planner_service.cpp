@@ -43,11 +43,7 @@ grpc::Status PlannerService::serve(const grpc::ServerContext* context, const cha
     return e.status();
   }
   try {
-    if constexpr (std::is_invocable_v<Body, const std::string&>) {
-      body(client);
-    } else {
-      body();
-    }
+    body(client);
     return grpc::Status::OK;
   } catch (const RequestError& e) {
     spdlog::debug("{} rejected: {}", rpc, e.what());
@@ -90,6 +86,7 @@ grpc::Status PlannerService::CreateSession(grpc::ServerContext* context,
                              ? ipp::v1::PLANNING_MODE_LOCK_STEP
                              : request->mode());
     description.set_created_unix_s(unix_now_s());
+    description.set_client(client);
     const auto session = sessions_.create(std::move(description));
     *response = session->describe();
     spdlog::info("session {} created for vehicle '{}' (preset {}){}", session->id(),
@@ -101,16 +98,19 @@ grpc::Status PlannerService::CreateSession(grpc::ServerContext* context,
 grpc::Status PlannerService::GetSession(grpc::ServerContext* context,
                                         const ipp::v1::GetSessionRequest* request,
                                         ipp::v1::Session* response) {
-  return serve(context, "GetSession",
-               [&] { *response = session_for(request->session_id())->describe(); });
+  return serve(context, "GetSession", [&](const std::string& client) {
+    *response = session_for(request->session_id(), client)->describe();
+  });
 }
 
 grpc::Status PlannerService::ListSessions(grpc::ServerContext* context,
                                           const ipp::v1::ListSessionsRequest* request,
                                           ipp::v1::ListSessionsResponse* response) {
-  return serve(context, "ListSessions", [&] {
+  return serve(context, "ListSessions", [&](const std::string& client) {
     if (!request->vehicle_id().empty()) validate_vehicle_id(request->vehicle_id(), "vehicle_id");
+    // A client sees its own sessions only.
     for (const auto& session : sessions_.list()) {
+      if (session->client() != client) continue;
       if (request->vehicle_id().empty() || session->vehicle_id() == request->vehicle_id()) {
         *response->add_sessions() = session->describe();
       }
@@ -121,8 +121,8 @@ grpc::Status PlannerService::ListSessions(grpc::ServerContext* context,
 grpc::Status PlannerService::DeleteSession(grpc::ServerContext* context,
                                            const ipp::v1::DeleteSessionRequest* request,
                                            ipp::v1::DeleteSessionResponse*) {
-  return serve(context, "DeleteSession", [&] {
-    validate_session_id(request->session_id(), "session_id");
+  return serve(context, "DeleteSession", [&](const std::string& client) {
+    session_for(request->session_id(), client);
     sessions_.remove(request->session_id());
     spdlog::info("session {} deleted", request->session_id());
   });
@@ -131,9 +131,9 @@ grpc::Status PlannerService::DeleteSession(grpc::ServerContext* context,
 grpc::Status PlannerService::IntegrateFrame(grpc::ServerContext* context,
                                             const ipp::v1::SensorFrame* frame,
                                             ipp::v1::FrameAck* ack) {
-  return serve(context, "IntegrateFrame", [&] {
+  return serve(context, "IntegrateFrame", [&](const std::string& client) {
     reject_while_draining("IntegrateFrame");
-    *ack = session_for(frame->session_id())->integrate(*frame);
+    *ack = session_for(frame->session_id(), client)->integrate(*frame);
   });
 }
 
@@ -142,7 +142,7 @@ grpc::Status PlannerService::StreamFrames(
     grpc::ServerReaderWriter<ipp::v1::FrameAck, ipp::v1::SensorFrame>* stream) {
   // One frame at a time: the next is read only once this one is integrated,
   // so a client sending faster is held back by the transport's flow control.
-  return serve(context, "StreamFrames", [&] {
+  return serve(context, "StreamFrames", [&](const std::string& client) {
     ipp::v1::SensorFrame frame;
     std::shared_ptr<Session> session;
     while (stream->Read(&frame)) {
@@ -150,7 +150,7 @@ grpc::Status PlannerService::StreamFrames(
       ipp::v1::FrameAck ack;
       try {
         if (!session || session->id() != frame.session_id()) {
-          session = session_for(frame.session_id());
+          session = session_for(frame.session_id(), client);
         }
         ack = session->integrate(frame);
       } catch (const RequestError& e) {
@@ -168,55 +168,66 @@ grpc::Status PlannerService::StreamFrames(
 grpc::Status PlannerService::NextTrajectory(grpc::ServerContext* context,
                                             const ipp::v1::NextTrajectoryRequest* request,
                                             ipp::v1::NextTrajectoryResponse* response) {
-  return serve(context, "NextTrajectory", [&] {
+  return serve(context, "NextTrajectory", [&](const std::string& client) {
     reject_while_draining("NextTrajectory");
-    *response = session_for(request->session_id())->next_trajectory(*request);
+    *response = session_for(request->session_id(), client)->next_trajectory(*request);
   });
 }
 
 grpc::Status PlannerService::GetTree(grpc::ServerContext* context,
                                      const ipp::v1::GetTreeRequest* request,
                                      ipp::v1::GetTreeResponse* response) {
-  return serve(context, "GetTree", [&] { *response = session_for(request->session_id())->tree(); });
+  return serve(context, "GetTree", [&](const std::string& client) {
+    *response = session_for(request->session_id(), client)->tree();
+  });
 }
 
 grpc::Status PlannerService::QueryMap(grpc::ServerContext* context,
                                       const ipp::v1::QueryMapRequest* request,
                                       ipp::v1::QueryMapResponse* response) {
-  return serve(context, "QueryMap",
-               [&] { *response = session_for(request->session_id())->query(*request); });
+  return serve(context, "QueryMap", [&](const std::string& client) {
+    *response = session_for(request->session_id(), client)->query(*request);
+  });
 }
 
 grpc::Status PlannerService::GetMesh(grpc::ServerContext* context,
                                      const ipp::v1::GetMeshRequest* request,
                                      grpc::ServerWriter<ipp::v1::FileChunk>* writer) {
-  return serve(context, "GetMesh", [&] {
+  return serve(context, "GetMesh", [&](const std::string& client) {
     require_field(ipp::v1::MeshFormat_IsValid(request->format()), "format",
                   "unknown value " + std::to_string(request->format()));
-    write_chunks(session_for(request->session_id())->mesh_ply(), *writer);
+    write_chunks(session_for(request->session_id(), client)->mesh_ply(), *writer);
   });
 }
 
 grpc::Status PlannerService::GetOccupancyMap(grpc::ServerContext* context,
                                              const ipp::v1::GetOccupancyMapRequest* request,
                                              grpc::ServerWriter<ipp::v1::FileChunk>* writer) {
-  return serve(context, "GetOccupancyMap", [&] {
+  return serve(context, "GetOccupancyMap", [&](const std::string& client) {
     require_field(ipp::v1::OccupancyFormat_IsValid(request->format()), "format",
                   "unknown value " + std::to_string(request->format()));
-    write_chunks(session_for(request->session_id())->occupancy_map(request->format()), *writer);
+    write_chunks(session_for(request->session_id(), client)->occupancy_map(request->format()),
+                 *writer);
   });
 }
 
 grpc::Status PlannerService::GetStats(grpc::ServerContext* context,
                                       const ipp::v1::GetStatsRequest* request,
                                       ipp::v1::SessionStats* response) {
-  return serve(context, "GetStats",
-               [&] { *response = session_for(request->session_id())->stats(); });
+  return serve(context, "GetStats", [&](const std::string& client) {
+    *response = session_for(request->session_id(), client)->stats();
+  });
 }
 
-std::shared_ptr<Session> PlannerService::session_for(const std::string& session_id) const {
+std::shared_ptr<Session> PlannerService::session_for(const std::string& session_id,
+                                                     const std::string& client) const {
   validate_session_id(session_id, "session_id");
-  return sessions_.get(session_id);
+  auto session = sessions_.get(session_id);
+  if (session->client() != client) {
+    throw RequestError(grpc::StatusCode::PERMISSION_DENIED,
+                       "session_id: " + session_id + " belongs to another client");
+  }
+  return session;
 }
 
 void PlannerService::write_chunks(const std::string& bytes,

@@ -12,7 +12,8 @@ namespace ipp::service {
 // The ipp.v1.PlannerService RPCs over a session registry.
 class PlannerService final : public ipp::v1::PlannerService::Service {
  public:
-  // Every RPC needs one of `tokens` (if there are any); health and
+  // Every RPC needs one of `tokens` (if there are any), and reaches only the
+  // sessions created with a token of the same client; health and
   // reflection, other services, need none.
   PlannerService(ServerLimits limits, SessionRegistry& sessions, AccessTokens tokens = {});
   bool tokens_required() const { return tokens_.required(); }
@@ -50,14 +51,16 @@ class PlannerService final : public ipp::v1::PlannerService::Service {
                         ipp::v1::SessionStats*) override;
 
  private:
-  // Runs an RPC body (given the client's name, if it takes one) once the
-  // call's token is accepted, turning RequestError into its status and
-  // anything else into INTERNAL, so that no exception escapes into gRPC.
+  // Runs an RPC body, given the client's name, once the call's token is
+  // accepted, turning RequestError into its status and anything else into
+  // INTERNAL, so that no exception escapes into gRPC.
   template <typename Body>
   grpc::Status serve(const grpc::ServerContext* context, const char* rpc, Body&& body) const;
   void reject_while_draining(const char* rpc) const;
-  // Validates the id; throws RequestError(NOT_FOUND) for unknown sessions.
-  std::shared_ptr<Session> session_for(const std::string& session_id) const;
+  // Validates the id; throws RequestError: NOT_FOUND for unknown sessions,
+  // PERMISSION_DENIED for sessions another client created.
+  std::shared_ptr<Session> session_for(const std::string& session_id,
+                                       const std::string& client) const;
   void write_chunks(const std::string& bytes, grpc::ServerWriter<ipp::v1::FileChunk>& writer) const;
 
   const ServerLimits limits_;

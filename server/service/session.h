@@ -32,6 +32,7 @@ class Session {
 
   const std::string& id() const { return id_; }
   const std::string& vehicle_id() const { return vehicle_id_; }
+  const std::string& client() const { return description_.client(); }
   ipp::v1::Session describe() const;
 
   // Validates and integrates a frame; a frame whose sequence number was

@@ -10,6 +10,7 @@
 
 #include "integration/child_process.h"
 #include "integration/loopback_server.h"
+#include "integration/sensor_frames.h"
 #include "integration/server_process.h"
 
 namespace ipp::testing {
@@ -62,6 +63,11 @@ TEST_F(SecuredServer, TheCliWithTheAuthorityAndTheTokenIsServed) {
   const auto listed = cli({"--token-file", path("client_token"), "session", "list"});
   EXPECT_EQ(listed.exit_code, 0) << listed.err;
   EXPECT_NE(listed.out.find("no sessions"), std::string::npos) << listed.out;
+  const auto created = cli({"--token-file", path("client_token"), "session", "create", "--vehicle",
+                            "mav-1", "--bounds", "-5,-5,0,5,5,3"});
+  EXPECT_EQ(created.exit_code, 0) << created.err;
+  EXPECT_NE(created.out.find("vehicle  mav-1 (client test fleet)"), std::string::npos)
+      << created.out;
   // Health needs no token: probes and load balancers send none.
   const auto health = cli({"health"});
   EXPECT_EQ(health.exit_code, 0) << health.err;
@@ -165,13 +171,34 @@ grpc::Status call_with_empty_request(Stub& stub,
 
 // Every RPC of the service, called without a token, is refused before it
 // looks at its request; a new RPC must join this list.
-TEST(TokensRequired, EveryPlannerServiceCallWithoutATokenIsUnauthenticated) {
-  const std::string tokens = ::testing::TempDir() + "/ipp_tokens_" + std::to_string(getpid());
-  std::ofstream(tokens) << kToken << "\n";
-  service::ServerConfig config;
-  config.tokens_file = tokens;
-  LoopbackServer loopback(config);
-  auto& stub = *loopback.stub;
+// An in-process server (plaintext) with the tokens of two clients, one of
+// which has two (an old one and its replacement).
+class TokensRequired : public ::testing::Test {
+ protected:
+  static constexpr const char* kAlpha = "alpha-token-0000000001";
+  static constexpr const char* kAlphaRenewed = "alpha-token-0000000002";
+  static constexpr const char* kBeta = "beta-token-00000000001";
+
+  static service::ServerConfig config() {
+    const std::string tokens = ::testing::TempDir() + "/ipp_tokens_" + std::to_string(getpid());
+    std::ofstream(tokens) << kAlpha << " alpha\n"
+                          << kAlphaRenewed << " alpha\n"
+                          << kBeta << " beta\n";
+    service::ServerConfig config;
+    config.tokens_file = tokens;
+    return config;
+  }
+  static std::unique_ptr<grpc::ClientContext> as(const char* token) {
+    auto context = std::make_unique<grpc::ClientContext>();
+    context->AddMetadata("authorization", std::string("Bearer ") + token);
+    return context;
+  }
+
+  LoopbackServer loopback{config()};
+  Stub& stub = *loopback.stub;
+};
+
+TEST_F(TokensRequired, EveryPlannerServiceCallWithoutATokenIsUnauthenticated) {
   const auto streamed = [&](const auto& open) {
     grpc::ClientContext context;
     return open(context)->Finish();
@@ -214,10 +241,46 @@ TEST(TokensRequired, EveryPlannerServiceCallWithoutATokenIsUnauthenticated) {
                                           ": metadata authorization: missing; send 'Bearer "
                                           "TOKEN' (ipp --token-file)");
   }
-  grpc::ClientContext context;
-  context.AddMetadata("authorization", std::string("bearer ") + kToken);
   ipp::v1::ListSessionsResponse sessions;
-  EXPECT_TRUE(stub.ListSessions(&context, {}, &sessions).ok());
+  EXPECT_TRUE(stub.ListSessions(as(kBeta).get(), {}, &sessions).ok());
+}
+
+TEST_F(TokensRequired, AClientReachesOnlyTheSessionsItsTokensCreated) {
+  ipp::v1::CreateSessionRequest request;
+  request.set_vehicle_id("alpha-1");
+  *request.mutable_bounds() = make_box(-5, -5, 0, 5, 5, 3);
+  ipp::v1::Session created;
+  ASSERT_TRUE(stub.CreateSession(as(kAlpha).get(), request, &created).ok());
+  EXPECT_EQ(created.client(), "alpha");
+
+  ipp::v1::GetSessionRequest get;
+  get.set_session_id(created.session_id());
+  ipp::v1::Session got;
+  const grpc::Status foreign = stub.GetSession(as(kBeta).get(), get, &got);
+  EXPECT_EQ(foreign.error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  EXPECT_EQ(foreign.error_message(),
+            "session_id: " + created.session_id() + " belongs to another client");
+  ipp::v1::GetStatsRequest stats_request;
+  stats_request.set_session_id(created.session_id());
+  ipp::v1::SessionStats stats;
+  EXPECT_EQ(stub.GetStats(as(kBeta).get(), stats_request, &stats).error_code(),
+            grpc::StatusCode::PERMISSION_DENIED);
+  ipp::v1::DeleteSessionRequest remove;
+  remove.set_session_id(created.session_id());
+  ipp::v1::DeleteSessionResponse removed;
+  EXPECT_EQ(stub.DeleteSession(as(kBeta).get(), remove, &removed).error_code(),
+            grpc::StatusCode::PERMISSION_DENIED);
+  ipp::v1::ListSessionsResponse beta_sees;
+  ASSERT_TRUE(stub.ListSessions(as(kBeta).get(), {}, &beta_sees).ok());
+  EXPECT_EQ(beta_sees.sessions_size(), 0);
+
+  // The same client under its renewed token: the session is there and its own.
+  EXPECT_TRUE(stub.GetSession(as(kAlphaRenewed).get(), get, &got).ok());
+  ipp::v1::ListSessionsResponse alpha_sees;
+  ASSERT_TRUE(stub.ListSessions(as(kAlphaRenewed).get(), {}, &alpha_sees).ok());
+  ASSERT_EQ(alpha_sees.sessions_size(), 1);
+  EXPECT_EQ(alpha_sees.sessions(0).client(), "alpha");
+  EXPECT_TRUE(stub.DeleteSession(as(kAlphaRenewed).get(), remove, &removed).ok());
 }
 
 }  // namespace
