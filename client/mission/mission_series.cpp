@@ -88,8 +88,9 @@ std::vector<std::string> run_arguments(const SeriesOptions& options, const Run& 
   } else if (credentials.tls) {
     argv.push_back("--tls");
   }
-  if (!credentials.token_file.empty())
+  if (!credentials.token_file.empty()) {
     argv.insert(argv.end(), {"--token-file", credentials.token_file});
+  }
   return argv;
 }
 

@@ -5,7 +5,6 @@
 #include <chrono>
 #include <optional>
 #include <string_view>
-#include <type_traits>
 
 #include "camera_defaults.h"
 #include "presets.h"
