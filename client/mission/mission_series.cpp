@@ -244,6 +244,16 @@ std::string run_series(const SeriesOptions& options) {
         fmt::format("the series was interrupted by {}; the runs it started are in {}", signal_name,
                     options.out_dir));
   }
+  // A script must not take a series of failed runs for a measured one.
+  std::vector<std::string> failed_logs;
+  for (const auto& run : runs) {
+    if (!run.measured()) failed_logs.push_back((run.out_dir / "mission.log").string());
+  }
+  if (!failed_logs.empty()) {
+    throw CommandError(fmt::format("{} of {} runs failed (see {}); the tables in {} leave them out",
+                                   failed_logs.size(), runs.size(), fmt::join(failed_logs, ", "),
+                                   options.out_dir));
+  }
   return table;
 }
 

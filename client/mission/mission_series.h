@@ -20,7 +20,9 @@ struct SeriesOptions {
 
 // Runs every planner x seed as a separate `ipp mission run` (each into
 // OUT/<planner>/seed-<n>/), then writes series.csv (one row per run) and
-// series.md (mean +- std per planner) into OUT and returns the Markdown.
+// series.md (mean +- std per planner) into OUT and returns the Markdown;
+// CommandError, after the tables, when a run failed (a collided run has
+// not: its figures count).
 // SIGINT or SIGTERM stop every run at its next step and start no more; the
 // tables of the runs started are written, then CommandError says so.
 std::string run_series(const SeriesOptions& options);

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "integration/child_process.h"
@@ -22,6 +23,12 @@ namespace {
 using namespace std::chrono_literals;
 
 constexpr const char* kToken = "a-token-for-the-test-fleet-0001";
+
+std::string text_of(const std::string& file) {
+  std::stringstream text;
+  text << std::ifstream(file).rdbuf();
+  return text.str();
+}
 
 // A certificate for 127.0.0.1, signed by itself so that the client can
 // trust it as its authority, the tokens the server accepts, the token the
@@ -236,6 +243,38 @@ TEST_F(SecuredServer, AMissionFliesOverTlsWithItsToken) {
   EXPECT_EQ(flown.exit_code, 0) << flown.err;
   EXPECT_TRUE(std::filesystem::exists(path("mission/summary.json")));
   EXPECT_TRUE(std::filesystem::exists(path("mission/mesh.ply")));
+}
+
+TEST_F(SecuredServer, ASeriesPassesTheCredentialsOnToEachRun) {
+  // Dialled by a name its certificate lacks: each run is served only with the
+  // authority, the name it must check and the token of the series.
+  const std::string port = server_->address().substr(server_->address().rfind(':'));
+  const auto series = run_command(
+      {kCli, "--server", "localhost" + port, "--tls-ca", path("cert.pem"), "--tls-server-name",
+       "planner.test", "--token-file", path("client_token"), "mission", "series",
+       std::string(IPP_SOURCE_DIR) + "/missions/maze-exploration.yaml", "--seeds", "1",
+       "--duration-s", "3", "--out", path("series")},
+      180s);
+  EXPECT_EQ(series.exit_code, 0) << series.out << series.err;
+  const std::string run = path("series/exploration/seed-1");
+  EXPECT_TRUE(std::filesystem::exists(run + "/summary.json")) << text_of(run + "/mission.log");
+}
+
+TEST_F(SecuredServer, ASeriesWhoseRunsFailEndsInErrorNamingTheirLogs) {
+  const auto series =
+      cli({"mission", "series", std::string(IPP_SOURCE_DIR) + "/missions/maze-exploration.yaml",
+           "--seeds", "2", "--duration-s", "3", "--out", path("tokenless")},
+          180s);
+  EXPECT_EQ(series.exit_code, 1);
+  EXPECT_NE(
+      series.err.find("2 of 2 runs failed (see " + path("tokenless/exploration/seed-1") +
+                      "/mission.log, " + path("tokenless/exploration/seed-2") +
+                      "/mission.log); the tables in " + path("tokenless") + " leave them out"),
+      std::string::npos)
+      << series.err;
+  const std::string log = text_of(path("tokenless/exploration/seed-1/mission.log"));
+  EXPECT_NE(log.find("UNAUTHENTICATED"), std::string::npos) << log;
+  EXPECT_TRUE(std::filesystem::exists(path("tokenless/series.csv")));
 }
 
 TEST_F(SecuredServer, CheckConfigReadsTheTokensAndTheCertificate) {
