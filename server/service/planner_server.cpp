@@ -9,8 +9,6 @@
 #include <chrono>
 #include <stdexcept>
 
-#include "tls_credentials.h"
-
 namespace ipp::service {
 namespace {
 

@@ -192,6 +192,20 @@ TEST_F(SecuredServer, ARenewedCertificateIsServedWithoutARestart) {
   ASSERT_TRUE(within_10s("renewed_cert.pem", true));
 }
 
+TEST_F(SecuredServer, AMissingKeyLeavesThePairInUseServed) {
+  std::filesystem::rename(path("key.pem"), path("moved_key.pem"));
+  const auto complaint = server_->process().wait_for_stderr_line("cannot read", 10s);
+  ASSERT_TRUE(complaint);
+  EXPECT_NE(complaint->find(path("key.pem") + "; the pair in use stays"), std::string::npos)
+      << *complaint;
+  // Past gRPC's next reads of the files, new handshakes still succeed.
+  std::this_thread::sleep_for(2500ms);
+  const auto served = cli({"--timeout-s", "3", "health"});
+  EXPECT_EQ(served.exit_code, 0) << served.err;
+  std::filesystem::rename(path("moved_key.pem"), path("key.pem"));
+  EXPECT_TRUE(server_->process().wait_for_stderr_line("readable again, unchanged", 10s));
+}
+
 TEST_F(SecuredServer, TheServerNameIsTheOneTheCertificateMustCarry) {
   const auto named = cli({"--tls-server-name", "planner.test", "health"});
   EXPECT_EQ(named.exit_code, 0) << named.err;
