@@ -149,15 +149,13 @@ grpc::Status PlannerService::StreamFrames(
   // so a client sending faster is held back by the transport's flow control.
   return serve(context, "StreamFrames", [&](const std::string& client) {
     ipp::v1::SensorFrame frame;
-    std::shared_ptr<Session> session;
     while (stream->Read(&frame)) {
       reject_while_draining("StreamFrames");
       ipp::v1::FrameAck ack;
       try {
-        if (!session || session->id() != frame.session_id()) {
-          session = session_for(frame.session_id(), client);
-        }
-        ack = session->integrate(frame);
+        // Looked up for every frame: a session deleted while its stream
+        // goes on must not live on in it.
+        ack = session_for(frame.session_id(), client)->integrate(frame);
       } catch (const RequestError& e) {
         // A bad frame is refused on its own; the stream goes on.
         ack.Clear();

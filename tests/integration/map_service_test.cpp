@@ -139,6 +139,27 @@ TEST_F(MapServiceTest, BadFramesInAStreamAreRejectedOneByOne) {
   EXPECT_EQ(stats().frames_rejected(), 1u);
 }
 
+TEST_F(MapServiceTest, FramesStreamedAfterTheirSessionWasDeletedAreRejected) {
+  const auto frames = room_frames(2);
+  grpc::ClientContext context;
+  auto call = stub_->StreamFrames(&context);
+  ipp::v1::FrameAck ack;
+  ASSERT_TRUE(call->Write(frames[0]) && call->Read(&ack));
+  EXPECT_EQ(ack.outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
+  {
+    grpc::ClientContext delete_context;
+    ipp::v1::DeleteSessionRequest request;
+    request.set_session_id(session_id_);
+    ipp::v1::DeleteSessionResponse response;
+    ASSERT_TRUE(stub_->DeleteSession(&delete_context, request, &response).ok());
+  }
+  ASSERT_TRUE(call->Write(frames[1]) && call->Read(&ack));
+  EXPECT_EQ(ack.outcome(), ipp::v1::FRAME_OUTCOME_REJECTED);
+  EXPECT_EQ(ack.message(), "session_id: no session '" + session_id_ + "'");
+  call->WritesDone();
+  EXPECT_TRUE(call->Finish().ok());
+}
+
 TEST_F(MapServiceTest, InvalidFramesAreRejectedAndLeaveTheMapUnchanged) {
   ipp::v1::FrameAck ack;
   ASSERT_TRUE(integrate(room_frames(1)[0], &ack).ok());
