@@ -485,12 +485,18 @@ Segment Planner::next() {
   if (tree_.empty()) return segment;
   values_.update(tree_);
   recheck_best_path();
-  const TreeNode& root = tree_.node(tree_.root());
-  NodeId best = kNoNode;
-  for (const NodeId child : root.children) {
-    if (best == kNoNode || tree_.node(child).value > tree_.node(best).value) best = child;
+  NodeId best = best_branch();
+  // Frames since the last update may have closed it (a real-time worker may
+  // not have run since): the vehicle is never sent through what the map
+  // now holds.
+  if (best != kNoNode &&
+      !segment_is_free(tree_.node(tree_.root()).pose.position, tree_.node(best).pose.position)) {
+    ++counters_["closed_branch_updates"];
+    update();
+    best = best_branch();
   }
   if (best == kNoNode || tree_.node(best).value <= kScoreEpsilon) return backtrack();
+  const TreeNode& root = tree_.node(tree_.root());
   const TreeNode& chosen = tree_.node(best);
   segment.samples = motion_.sample(root.pose, chosen.pose, config_.trajectory_sample_period_s);
   segment.reason = SegmentReason::kNormal;
@@ -509,6 +515,14 @@ Segment Planner::next() {
   ++counters_["root_moves"];
   values_.update(tree_);
   return segment;
+}
+
+NodeId Planner::best_branch() const {
+  NodeId best = kNoNode;
+  for (const NodeId child : tree_.node(tree_.root()).children) {
+    if (best == kNoNode || tree_.node(child).value > tree_.node(best).value) best = child;
+  }
+  return best;
 }
 
 Segment Planner::look_around() {

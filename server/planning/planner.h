@@ -103,6 +103,8 @@ class Planner {
   // Computes gains on the best path again (best_path_rechecks) until every
   // gain on it was computed since the latest update().
   void recheck_best_path();
+  // The root child with the best value (its subtree's best), if any.
+  NodeId best_branch() const;
   // Units of work and refreshes among them, within one budget.
   struct WorkShare {
     int units = 0;

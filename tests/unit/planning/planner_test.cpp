@@ -364,21 +364,25 @@ TEST(Planner, RecheckingTheBestPathChoosesByTheGainsOfTheLatestMap) {
 // A tree grown in cleared space, into which an obstacle can appear.
 class ClearedSpaceTree {
  public:
+  inline static const Eigen::Vector3d kStart{0, 0, 3};
+
   explicit ClearedSpaceTree(const PlannerConfig& config)
       : map_(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true}),
         planner_(config, map_.tsdf(), map_.distance_field(), space(), 9) {
-    map_.distance_field().add_clearing_sphere({0, 0, 3}, 6.0);
-    planner_.start({{0, 0, 3}, 0.0});
+    map_.distance_field().add_clearing_sphere(kStart, 6.0);
+    planner_.start({kStart, 0.0});
     planner_.expand(300);
   }
 
   // A sphere among the nodes, seen from one side; then the update step.
-  void strike() {
+  void strike() { strike_at({1.5, 0.0, 3.0}, 0.6, true); }
+  // A sphere seen from the tree's start, then the update step or not.
+  void strike_at(const Eigen::Vector3d& centre, double radius, bool update) {
     testing::AnalyticScene scene;
-    scene.add(testing::make_sphere({1.5, 0.0, 3.0}, 0.6));
-    map_.integrate(
-        scene.render(testing::test_camera(320, 240), testing::look_at({-1, 0, 3}, {1.5, 0, 3})));
-    planner_.update();
+    scene.add(testing::make_sphere(centre, radius));
+    const Eigen::Vector3d from = centre + 2.5 * (kStart - centre).normalized();
+    map_.integrate(scene.render(testing::test_camera(320, 240), testing::look_at(from, centre)));
+    if (update) planner_.update();
   }
 
   double clearance(const Eigen::Vector3d& position) const {
@@ -397,6 +401,35 @@ class ClearedSpaceTree {
   map::VolumetricMap map_;
   Planner planner_;
 };
+
+TEST(Planner, ABranchClosedSinceTheLastUpdateIsNeverHandedOut) {
+  PlannerConfig config = small_vehicle();
+  config.local_sampling = false;
+  ClearedSpaceTree grown(config);
+  Planner& planner = grown.planner();
+  planner.update();
+  const PlanningTree& tree = planner.tree();
+  NodeId best = kNoNode;
+  for (const NodeId child : tree.node(tree.root()).children) {
+    if (best == kNoNode || tree.node(child).value > tree.node(best).value) best = child;
+  }
+  ASSERT_NE(best, kNoNode);
+  // An obstacle just past the end of the branch next() would choose, seen
+  // without an update.
+  const Eigen::Vector3d root = tree.node(tree.root()).pose.position;
+  const Eigen::Vector3d end = tree.node(best).pose.position;
+  grown.strike_at(end + 0.2 * (end - root).normalized(), 0.15, /*update=*/false);
+  ASSERT_GT(grown.clearance(root), config.collision_radius_m);
+  ASSERT_FALSE(planner.segment_is_free(root, end));
+
+  const Segment segment = planner.next();
+  EXPECT_NE(segment.node, best);
+  for (const auto& sample : segment.samples) {
+    EXPECT_GE(grown.clearance(sample.position), config.collision_radius_m - 0.05)
+        << sample.position.transpose();
+  }
+  EXPECT_EQ(planner.counters().at("closed_branch_updates"), 1u);
+}
 
 struct StruckTree {
   std::size_t infeasible = 0;     // lost nodes the obstacle made infeasible
