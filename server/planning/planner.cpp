@@ -114,15 +114,13 @@ NodeId Planner::best_parent(const Pose4& pose, double gain, const std::vector<No
   std::vector<Candidate> ranked;
   for (const NodeId id : candidates) {
     const TreeNode& parent = tree_.node(id);
-    const double edge_cost = config_.cost == CostKind::kExecutionTime
-                                 ? motion_.execution_time(parent.pose, pose)
-                                 : (pose.position - parent.pose.position).norm();
-    const double score = values_.extend(parent, gain, edge_cost).score;
+    const double cost_from_parent = edge_cost(parent.pose, pose);
+    const double score = values_.extend(parent, gain, cost_from_parent).score;
     if (score <= must_beat) continue;
     // Exclusion may walk the tree, which costs more than scoring: only for
     // candidates that would be chosen.
     if (excluded && excluded(id)) continue;
-    ranked.push_back({score, edge_cost, id});
+    ranked.push_back({score, cost_from_parent, id});
   }
   std::sort(ranked.begin(), ranked.end(), [](const Candidate& a, const Candidate& b) {
     return a.score != b.score ? a.score > b.score : a.id < b.id;
@@ -190,11 +188,7 @@ bool Planner::expand_once() {
         nullptr, &cost);
     if (parent == kNoNode) parent = nearest;
   }
-  if (parent == nearest) {
-    cost = config_.cost == CostKind::kExecutionTime
-               ? motion_.execution_time(tree_.node(nearest).pose, pose)
-               : reach;
-  }
+  if (parent == nearest) cost = edge_cost(tree_.node(nearest).pose, pose);
   const NodeId id = tree_.add(parent, pose, view.gain, cost);
   include_in_extent(end);
   TreeNode& node = tree_.node(id);
@@ -218,9 +212,7 @@ void Planner::rewire_towards(NodeId id) {
     if (neighbour == tree_.root() || tree_.is_ancestor(neighbour, id)) continue;
     TreeNode& n = tree_.node(neighbour);
     if (n.parent == id) continue;
-    const double cost = config_.cost == CostKind::kExecutionTime
-                            ? motion_.execution_time(hub.pose, n.pose)
-                            : (n.pose.position - hub.pose.position).norm();
+    const double cost = edge_cost(hub.pose, n.pose);
     if (values_.extend(hub, n.gain, cost).score <= n.score + kScoreEpsilon) continue;
     if (!segment_is_free(hub.pose.position, n.pose.position)) continue;
     if (!tree_.reparent(neighbour, id, cost)) continue;
@@ -309,9 +301,21 @@ bool Planner::refresh_one_gain() {
 void Planner::evaluate_again(TreeNode& node) {
   const ViewpointGain view = evaluator_.evaluate(node.pose.position, node.pose.yaw);
   node.gain = view.gain;
-  node.pose.yaw = view.yaw;
   node.gain_stale = false;
   node.gain_update = updates_;
+  if (view.yaw == node.pose.yaw) return;
+  // Turning to the new yaw changes what the edges to and from it take.
+  node.pose.yaw = view.yaw;
+  if (node.parent != kNoNode) node.cost = edge_cost(tree_.node(node.parent).pose, node.pose);
+  for (const NodeId child : node.children) {
+    TreeNode& next = tree_.node(child);
+    next.cost = edge_cost(node.pose, next.pose);
+  }
+}
+
+double Planner::edge_cost(const Pose4& from, const Pose4& to) const {
+  return config_.cost == CostKind::kExecutionTime ? motion_.execution_time(from, to)
+                                                  : (to.position - from.position).norm();
 }
 
 NodeId Planner::best_scoring_node() const {
@@ -532,16 +536,17 @@ Segment Planner::look_around() {
   const Pose4 turned{here.position, yaw_difference(0.0, here.yaw + 2.0 * std::numbers::pi / 3.0)};
   segment.samples = motion_.sample(here, turned, config_.trajectory_sample_period_s);
   segment.reason = SegmentReason::kBacktracking;
-  segment.cost = motion_.execution_time(here, turned);
-  move_root_to(turned, segment.cost);
+  segment.cost = edge_cost(here, turned);
+  move_root_to(turned);
   segment.node = tree_.root();
   ++counters_["look_arounds"];
   values_.update(tree_);
   return segment;
 }
 
-void Planner::move_root_to(const Pose4& pose, double cost) {
-  const NodeId id = tree_.add(tree_.root(), pose, 0.0, cost);
+void Planner::move_root_to(const Pose4& pose) {
+  const NodeId id =
+      tree_.add(tree_.root(), pose, 0.0, edge_cost(tree_.node(tree_.root()).pose, pose));
   if (config_.persistent_tree) {
     tree_.make_root(id);
   } else {
@@ -574,8 +579,8 @@ Segment Planner::backtrack() {
     segment.samples.push_back(flight[i]);
   }
   segment.reason = SegmentReason::kBacktracking;
-  segment.cost = motion_.execution_time(here, turned) + motion_.execution_time(turned, target);
-  move_root_to(target, segment.cost);
+  segment.cost = edge_cost(here, turned) + edge_cost(turned, target);
+  move_root_to(target);
   segment.node = tree_.root();
   ++counters_["backtracks"];
   values_.update(tree_);

@@ -82,6 +82,9 @@ class Planner {
   // from a start within it, leaves without approaching: ClearanceRule) and
   // ends clear of it.
   bool segment_is_free(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const;
+  // The cost of the edge between two poses: the motion model's time, or the
+  // path length, as configured.
+  double edge_cost(const Pose4& from, const Pose4& to) const;
 
  private:
   // A straight extension from a node towards a sample, cut before it comes
@@ -140,8 +143,8 @@ class Planner {
   void remove_infeasible(NodeId node);
   Segment backtrack();
   Segment look_around();
-  // Adds `pose` under the root, reached at `cost`, and makes it the root.
-  void move_root_to(const Pose4& pose, double cost);
+  // Adds `pose` under the root and makes it the root.
+  void move_root_to(const Pose4& pose);
 
   PlannerConfig config_;
   const map::TsdfLayer& tsdf_;

@@ -132,6 +132,28 @@ TEST(Planner, ValuesStayTheGlobalNormalisationOfTheTree) {
   }
 }
 
+TEST(Planner, EdgeCostsStayThoseOfTheirPosesThroughRefreshesAndRootMoves) {
+  for (const CostKind cost : {CostKind::kExecutionTime, CostKind::kPathLength}) {
+    PlannerConfig config = small_vehicle();
+    config.cost = cost;
+    ClosedLoop loop(config);
+    for (int step = 0; step < 6; ++step) {
+      loop.step(30);
+      // Refreshed gains turn their nodes to new yaws.
+      loop.planner().update();
+      loop.planner().expand(30);
+      const auto& tree = loop.planner().tree();
+      for (const NodeId id : tree.breadth_first()) {
+        if (id == tree.root()) continue;
+        const TreeNode& n = tree.node(id);
+        EXPECT_NEAR(n.cost, loop.planner().edge_cost(tree.node(n.parent).pose, n.pose), 1e-9)
+            << "node " << id << " at step " << step;
+      }
+    }
+    EXPECT_GT(loop.planner().counters().at("gain_refreshes"), 0u);
+  }
+}
+
 TEST(Planner, RootMovesLoseNoNode) {
   ClosedLoop loop(small_vehicle());
   for (int step = 0; step < 4; ++step) {
