@@ -32,6 +32,9 @@ Eigen::Isometry3d to_isometry(const ipp::v1::Pose& pose) {
 void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::Session& session,
                            const ServerLimits& limits) {
   const ipp::v1::CameraModel& camera = session.camera();
+  // 0 is what a client that never sets it sends: every frame after its
+  // first would be a duplicate.
+  require_field(frame.sequence_number() > 0, "sequence_number", "must be set (numbers start at 1)");
   require_field(std::isfinite(frame.timestamp_s()), "timestamp_s", "must be finite");
   require_field(frame.timestamp_s() >= 0.0, "timestamp_s", "must be >= 0");
   require_field(frame.has_body_pose(), "body_pose", "required");

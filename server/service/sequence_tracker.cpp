@@ -1,5 +1,7 @@
 #include "sequence_tracker.h"
 
+#include <iterator>
+
 namespace ipp::service {
 
 bool SequenceTracker::contains(uint64_t number) const {
@@ -11,6 +13,18 @@ bool SequenceTracker::contains(uint64_t number) const {
 
 bool SequenceTracker::insert(uint64_t number) {
   if (contains(number)) return false;
+  add(number);
+  if (intervals_.size() > max_intervals_ && intervals_.size() > 1) {
+    const auto lowest = intervals_.begin();
+    const auto above = std::next(lowest);
+    lowest->second = above->second;
+    intervals_.erase(above);
+    ++gaps_forgotten_;
+  }
+  return true;
+}
+
+void SequenceTracker::add(uint64_t number) {
   auto next = intervals_.upper_bound(number);
   const bool joins_next = next != intervals_.end() && next->first == number + 1;
   if (next != intervals_.begin()) {
@@ -18,17 +32,16 @@ bool SequenceTracker::insert(uint64_t number) {
     if (previous->second + 1 == number) {
       previous->second = joins_next ? next->second : number;
       if (joins_next) intervals_.erase(next);
-      return true;
+      return;
     }
   }
   if (joins_next) {
     const uint64_t last = next->second;
     intervals_.erase(next);
     intervals_.emplace(number, last);
-    return true;
+    return;
   }
   intervals_.emplace(number, number);
-  return true;
 }
 
 }  // namespace ipp::service

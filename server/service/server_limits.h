@@ -28,6 +28,10 @@ struct ServerLimits {
   // Frames of one session waiting for its map at once (unary calls and
   // streams together); more are refused with RESOURCE_EXHAUSTED.
   uint32_t max_pending_frames = 8;
+  // Gaps between the sequence numbers a session has integrated that it
+  // remembers (about 64 B each); beyond, frames of the oldest gap count as
+  // duplicates.
+  uint32_t max_sequence_intervals = 100'000;
   // Largest planning budget one lock-step NextTrajectory may ask for.
   uint32_t max_budget_expansions = 100'000;
   double max_budget_cpu_ms = 60'000.0;

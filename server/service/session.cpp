@@ -92,7 +92,8 @@ Session::Session(ipp::v1::Session description, const ServerLimits& limits)
       vehicle_id_(description.vehicle_id()),
       description_(std::move(description)),
       limits_(limits),
-      map_(from_proto(description_.config().map()), distance_config(description_.config())) {
+      map_(from_proto(description_.config().map()), distance_config(description_.config())),
+      sequences_(limits.max_sequence_intervals) {
   if (description_.mode() == ipp::v1::PLANNING_MODE_REAL_TIME) {
     worker_ = std::jthread([this](std::stop_token stop) { grow_tree_in_background(stop); });
   }
@@ -284,6 +285,7 @@ ipp::v1::SessionStats Session::stats() {
   out.set_map_bytes(map_stats.tsdf_bytes + map_stats.distance_field_bytes);
   (*out.mutable_counters())["distance_field_blocks"] = map_.distance_field().block_count();
   (*out.mutable_counters())["sequence_intervals"] = sequences_.interval_count();
+  (*out.mutable_counters())["sequence_gaps_forgotten"] = sequences_.gaps_forgotten();
   (*out.mutable_counters())["trajectory_answers_repeated"] = answers_repeated_;
   add_stage_timings(map_.timings(), out);
   if (planner_) {

@@ -173,6 +173,7 @@ TEST_F(MapServiceTest, InvalidFramesAreRejectedAndLeaveTheMapUnchanged) {
   const std::vector<Case> cases = {
       {"session_id", StatusCode::INVALID_ARGUMENT, [](auto& f) { f.clear_session_id(); }},
       {"session_id", StatusCode::NOT_FOUND, [](auto& f) { f.set_session_id("s-nobody"); }},
+      {"sequence_number", StatusCode::INVALID_ARGUMENT, [](auto& f) { f.clear_sequence_number(); }},
       {"timestamp_s", StatusCode::INVALID_ARGUMENT, [](auto& f) { f.set_timestamp_s(NAN); }},
       {"timestamp_s", StatusCode::INVALID_ARGUMENT, [](auto& f) { f.set_timestamp_s(-1); }},
       {"body_pose", StatusCode::INVALID_ARGUMENT, [](auto& f) { f.clear_body_pose(); }},

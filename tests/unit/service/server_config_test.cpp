@@ -40,6 +40,11 @@ limits:
   max_frame_blocks: 500
   max_map_blocks: 9000
   max_trajectory_points: 300
+  max_pending_frames: 3
+  max_sequence_intervals: 40
+  file_chunk_bytes: 4096
+  max_budget_expansions: 70
+  max_budget_cpu_ms: 800
 auth: {tokens_file: /etc/ipp/tokens}
 tls: {cert_file: server.crt, key_file: server.key, reload_interval_s: 300}
 )");
@@ -57,6 +62,11 @@ tls: {cert_file: server.crt, key_file: server.key, reload_interval_s: 300}
   EXPECT_EQ(config.limits.max_frame_blocks, 500u);
   EXPECT_EQ(config.limits.max_map_blocks, 9000u);
   EXPECT_EQ(config.limits.max_trajectory_points, 300u);
+  EXPECT_EQ(config.limits.max_pending_frames, 3u);
+  EXPECT_EQ(config.limits.max_sequence_intervals, 40u);
+  EXPECT_EQ(config.limits.file_chunk_bytes, 4096u);
+  EXPECT_EQ(config.limits.max_budget_expansions, 70u);
+  EXPECT_DOUBLE_EQ(config.limits.max_budget_cpu_ms, 800.0);
   EXPECT_EQ(config.tokens_file, "/etc/ipp/tokens");
   EXPECT_EQ(config.tls_cert_file, "server.crt");
   EXPECT_EQ(config.tls_key_file, "server.key");
