@@ -16,6 +16,10 @@ enum class OctomapFormat { kBinary, kFull };  // .bt, .ot
 // ending in the same voxel are cast once.
 class OccupancyLayer {
  public:
+  // How many voxels from the origin along each axis OctoMap's keys reach;
+  // beyond, it drops what it is given (with a warning per ray).
+  static constexpr double kReachVoxels = 32767.0;
+
   explicit OccupancyLayer(double resolution_m) : tree_(resolution_m) {}
 
   // The TSDF's observed voxels as a tree at the voxel size (occupied and free

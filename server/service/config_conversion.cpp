@@ -1,5 +1,6 @@
 #include "config_conversion.h"
 
+#include <fmt/format.h>
 #include <google/protobuf/descriptor.h>
 
 #include <cmath>
@@ -195,10 +196,7 @@ void validate_message(const Message& in, const std::vector<Binding<S>>& bindings
 }  // namespace
 
 std::string format_number(double v) {
-  std::string text = std::to_string(v);
-  text.erase(text.find_last_not_of('0') + 1);
-  if (text.ends_with('.')) text.pop_back();
-  return text;
+  return fmt::format("{:.6g}", v);
 }
 
 ipp::v1::MapConfig to_proto(const map::MapConfig& config) {

@@ -19,7 +19,7 @@ planning::PlannerConfig from_proto(const ipp::v1::PlannerConfig& config);
 void validate_map_config(const ipp::v1::MapConfig& config, const std::string& path);
 void validate_planner_config(const ipp::v1::PlannerConfig& config, const std::string& path);
 
-// `v` as short as it reads: no trailing zeros, no trailing point.
+// `v` to six significant digits, without trailing zeros (5, 0.005, 1e-07).
 std::string format_number(double v);
 
 // Number of fields the conversions cover; tests compare it with the proto

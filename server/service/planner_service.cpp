@@ -86,6 +86,7 @@ grpc::Status PlannerService::CreateSession(grpc::ServerContext* context,
     *description.mutable_camera() =
         complete_camera(request->has_camera() ? &request->camera() : nullptr);
     validate_session_scales(description.config(), description.camera(), limits_);
+    validate_frame_reach(description);
     description.set_seed(request->seed());
     description.set_mode(request->mode() == ipp::v1::PLANNING_MODE_UNSPECIFIED
                              ? ipp::v1::PLANNING_MODE_LOCK_STEP

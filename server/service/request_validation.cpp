@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "config_conversion.h"
 #include "request_error.h"
 
 namespace ipp::service {
@@ -89,7 +90,7 @@ void validate_quaternion(const ipp::v1::Quaternion& q, const std::string& path) 
   validate_finite_numbers(q, path);
   const double norm = std::sqrt(q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z());
   require_field(std::abs(norm - 1.0) <= kQuaternionNormTolerance, path,
-                "must be a unit quaternion (norm " + std::to_string(norm) + ")");
+                "must be a unit quaternion (norm " + format_number(norm) + ")");
 }
 
 void validate_pose(const ipp::v1::Pose& pose, const std::string& path) {
@@ -117,7 +118,7 @@ void validate_box(const ipp::v1::Box& box, double max_extent_m, const std::strin
                   std::string("max_m.") + axes[axis] + " must be greater than min_m." + axes[axis]);
     require_field(extents[axis] <= max_extent_m, path,
                   std::string("extent along ") + axes[axis] + " exceeds the server limit of " +
-                      std::to_string(max_extent_m) + " m");
+                      format_number(max_extent_m) + " m");
   }
 }
 

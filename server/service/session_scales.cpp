@@ -7,6 +7,7 @@
 #include <string>
 
 #include "config_conversion.h"
+#include "map/occupancy_layer.h"
 #include "map/voxel_grid.h"
 #include "planning/motion_model.h"
 #include "request_error.h"
@@ -103,6 +104,26 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
                 "would give segments of up to " + fmt::format("{:.3g}", points) +
                     " points, over the server limit of " +
                     std::to_string(limits.max_trajectory_points));
+}
+
+double frame_reach_m(const ipp::v1::Session& description) {
+  return map::OccupancyLayer::kReachVoxels * description.config().map().voxel_size_m() -
+         2.0 * description.camera().max_range_m();
+}
+
+void validate_frame_reach(const ipp::v1::Session& description) {
+  const double reach = frame_reach_m(description);
+  const auto& box = description.bounds();
+  for (const auto& corner : {box.min_m(), box.max_m()}) {
+    for (const double coordinate : {corner.x(), corner.y(), corner.z()}) {
+      require_field(std::abs(coordinate) <= reach, "bounds",
+                    "must lie within " + metres(reach) +
+                        " of the origin along each axis: the session's OctoMap reaches " +
+                        format_number(map::OccupancyLayer::kReachVoxels) + " voxels of " +
+                        metres(description.config().map().voxel_size_m()) +
+                        ", less twice the camera's range");
+    }
+  }
 }
 
 }  // namespace ipp::service

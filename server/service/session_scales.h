@@ -19,4 +19,12 @@ map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config);
 void validate_session_scales(const ipp::v1::SessionConfig& config,
                              const ipp::v1::CameraModel& camera, const ServerLimits& limits);
 
+// How far from the origin along each axis a session's frames may be taken:
+// their rays, up to twice the camera's range (misses), stay within the reach
+// of the OctoMap the session keeps or exports.
+double frame_reach_m(const ipp::v1::Session& description);
+// Throws RequestError (INVALID_ARGUMENT) naming `bounds` when they reach
+// beyond frame_reach_m.
+void validate_frame_reach(const ipp::v1::Session& description);
+
 }  // namespace ipp::service

@@ -160,6 +160,37 @@ TEST_F(MapServiceTest, FramesStreamedAfterTheirSessionWasDeletedAreRejected) {
   EXPECT_TRUE(call->Finish().ok());
 }
 
+TEST_F(MapServiceTest, SessionsAndFramesStayWithinTheOctomapsReach) {
+  // 32767 voxels of 0.1 m, less twice the camera's 5 m.
+  const auto create = [&](double x0, ipp::v1::Session* session) {
+    ipp::v1::CreateSessionRequest request;
+    request.set_vehicle_id("far-" + std::to_string(static_cast<int>(x0)));
+    *request.mutable_bounds() = make_box(x0, 0, 0, x0 + 10, 10, 3);
+    *request.mutable_camera() = camera_model(test_camera());
+    grpc::ClientContext context;
+    return stub_->CreateSession(&context, request, session);
+  };
+  ipp::v1::Session refused;
+  const auto beyond = create(3260, &refused);
+  EXPECT_EQ(beyond.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(beyond.error_message(),
+            "bounds: must lie within 3266.7 m of the origin along each axis: the session's OctoMap "
+            "reaches 32767 voxels of 0.1 m, less twice the camera's range");
+  ipp::v1::Session session;
+  ASSERT_TRUE(create(3250, &session).ok());
+  auto frame = room_frames(1)[0];
+  frame.set_session_id(session.session_id());
+  frame.mutable_body_pose()->mutable_position_m()->set_x(3255);
+  ipp::v1::FrameAck ack;
+  EXPECT_TRUE(integrate(frame, &ack).ok());
+  frame.set_sequence_number(2);
+  frame.mutable_body_pose()->mutable_position_m()->set_x(3270);
+  const auto far = integrate(frame, &ack);
+  EXPECT_EQ(far.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(far.error_message().rfind("body_pose.position_m: lies beyond 3266.7 m", 0), 0u)
+      << far.error_message();
+}
+
 TEST_F(MapServiceTest, InvalidFramesAreRejectedAndLeaveTheMapUnchanged) {
   ipp::v1::FrameAck ack;
   ASSERT_TRUE(integrate(room_frames(1)[0], &ack).ok());

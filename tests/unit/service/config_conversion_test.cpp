@@ -68,6 +68,10 @@ TEST(ConfigConversion, ValidationNamesTheOutOfRangeField) {
   EXPECT_NE(
       planner_error(config).find("config.planner.max_edge_length_m: must be in [0.001, 1000]"),
       std::string::npos);
+  // A value too small for six decimals is still told as it was given.
+  config.set_max_edge_length_m(2e-7);
+  EXPECT_NE(planner_error(config).find("must be in [0.001, 1000], got 2e-07"), std::string::npos)
+      << planner_error(config);
   config = {};
   config.set_yaw_sections(0);
   EXPECT_NE(planner_error(config).find("config.planner.yaw_sections"), std::string::npos);
