@@ -91,6 +91,11 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
                 "times max_parent_candidates must be at most " +
                     std::to_string(static_cast<long>(kMaxKeptNeighbours)) +
                     " (the neighbourhoods the tree keeps)");
+  require_field(planner.max_tree_nodes() * kMaxTreeNodeBytes <= limits.max_message_bytes,
+                "config.planner.max_tree_nodes",
+                "at up to " + std::to_string(kMaxTreeNodeBytes) +
+                    " bytes a node, GetTree's answer would exceed the server limit of " +
+                    std::to_string(limits.max_message_bytes) + " bytes (max_message_bytes)");
   // The longest segment: a full edge, after a half turn when back-tracking.
   const planning::MotionModel motion(from_proto(planner));
   const planning::Pose4 start{};

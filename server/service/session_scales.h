@@ -1,10 +1,15 @@
 #pragma once
 
+#include <cstdint>
+
 #include "ipp/v1/session.pb.h"
 #include "map/distance_field.h"
 #include "server_limits.h"
 
 namespace ipp::service {
+
+// The most a node of GetTree's answer takes on the wire, with its framing.
+inline constexpr uint64_t kMaxTreeNodeBytes = 96;
 
 // The distance field a session's configuration asks for.
 map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config);
@@ -13,8 +18,8 @@ map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config);
 // distance field's reach and coarsening, the camera's range in map voxels
 // (which sizes the planner's view and each frame's rays) and the map blocks
 // one frame may reach, the work of one
-// tree expansion, the tree's kept neighbourhoods and the points of one
-// trajectory segment. Throws
+// tree expansion, the tree's kept neighbourhoods and the whole tree in one
+// GetTree answer, and the points of one trajectory segment. Throws
 // RequestError (INVALID_ARGUMENT) naming the field to change.
 void validate_session_scales(const ipp::v1::SessionConfig& config,
                              const ipp::v1::CameraModel& camera, const ServerLimits& limits);
