@@ -196,7 +196,7 @@ void validate_message(const Message& in, const std::vector<Binding<S>>& bindings
 }  // namespace
 
 std::string format_number(double v) {
-  return fmt::format("{:.6g}", v);
+  return fmt::format("{}", v);
 }
 
 ipp::v1::MapConfig to_proto(const map::MapConfig& config) {

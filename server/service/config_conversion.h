@@ -19,7 +19,7 @@ planning::PlannerConfig from_proto(const ipp::v1::PlannerConfig& config);
 void validate_map_config(const ipp::v1::MapConfig& config, const std::string& path);
 void validate_planner_config(const ipp::v1::PlannerConfig& config, const std::string& path);
 
-// `v` to six significant digits, without trailing zeros (5, 0.005, 1e-07).
+// `v` in the fewest digits that read back as it (5, 0.005, 1e-07, 10000001).
 std::string format_number(double v);
 
 // Number of fields the conversions cover; tests compare it with the proto

@@ -1,12 +1,10 @@
 #include "frame_conversion.h"
 
-#include <algorithm>
 #include <cmath>
 
 #include "config_conversion.h"
 #include "request_error.h"
 #include "request_validation.h"
-#include "session_scales.h"
 
 namespace ipp::service {
 namespace {
@@ -47,13 +45,6 @@ void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::Ses
       "body_pose.position_m",
       "lies more than max_map_extent_m (" + format_number(limits.max_map_extent_m) +
           " m) outside the session's bounds");
-  const auto& position = frame.body_pose().position_m();
-  const double reach = frame_reach_m(session);
-  require_field(
-      std::max({std::abs(position.x()), std::abs(position.y()), std::abs(position.z())}) <= reach,
-      "body_pose.position_m",
-      "lies beyond " + format_number(reach) +
-          " m of the origin along an axis, where the session's OctoMap ends");
   if (frame.has_intrinsics()) validate_intrinsics(frame.intrinsics(), limits, "intrinsics");
   require_field(frame.has_depth(), "depth", "required");
   const auto& depth = frame.depth();

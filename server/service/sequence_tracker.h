@@ -6,9 +6,9 @@
 namespace ipp::service {
 
 // The set of sequence numbers seen, as disjoint closed intervals: memory
-// grows with the number of gaps, not of frames, up to `max_intervals`;
-// beyond, the lowest gap is forgotten (taken as seen): frames that late are
-// the least likely to come.
+// grows with the number of gaps, not of frames, up to `max_intervals`
+// intervals; beyond, the gap between the two lowest is forgotten (taken as
+// seen): frames that late are the least likely to come.
 class SequenceTracker {
  public:
   explicit SequenceTracker(std::size_t max_intervals) : max_intervals_(max_intervals) {}

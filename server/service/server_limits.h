@@ -28,9 +28,10 @@ struct ServerLimits {
   // Frames of one session waiting for its map at once (unary calls and
   // streams together); more are refused with RESOURCE_EXHAUSTED.
   uint32_t max_pending_frames = 8;
-  // Gaps between the sequence numbers a session has integrated that it
-  // remembers (about 64 B each); beyond, frames of the oldest gap count as
-  // duplicates.
+  // Runs of consecutive sequence numbers a session remembers having
+  // integrated (about 64 B each; a gap between runs is a frame yet to come):
+  // beyond, the two lowest runs merge, and frames of the gap between them
+  // count as duplicates.
   uint32_t max_sequence_intervals = 100'000;
   // Largest planning budget one lock-step NextTrajectory may ask for.
   uint32_t max_budget_expansions = 100'000;

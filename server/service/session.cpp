@@ -1,7 +1,10 @@
 #include "session.h"
 
+#include <fmt/format.h>
+
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -176,6 +179,7 @@ ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& fr
     return ack;
   }
   check_map_growth(depth_frame, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
+  check_occupancy_reach(frame);
   const auto start = std::chrono::steady_clock::now();
   // Unknown space where the vehicle's body has been counts as free, and at
   // the start around it at its own height: a forward camera never sees the
@@ -202,6 +206,18 @@ ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& fr
   ack.set_integration_time_s(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   return ack;
+}
+
+void Session::check_occupancy_reach(const ipp::v1::SensorFrame& frame) const {
+  const double reach =
+      frame_reach_m(description_, frame.has_intrinsics() ? frame.intrinsics()
+                                                         : description_.camera().intrinsics());
+  const auto& position = frame.body_pose().position_m();
+  require_field(
+      std::max({std::abs(position.x()), std::abs(position.y()), std::abs(position.z())}) <= reach,
+      "body_pose.position_m",
+      "lies beyond " + format_number(reach) +
+          " m of the origin along an axis, where the session's OctoMap ends for its rays");
 }
 
 void Session::check_map_growth(const map::DepthFrame& frame,
@@ -385,6 +401,14 @@ ipp::v1::GetTreeResponse Session::tree() {
   std::lock_guard lock(map_mutex_);
   if (!planner_) return response;
   const auto& tree = planner_->tree();
+  // Refused before it is built: gRPC would refuse to send it, naming nothing.
+  if (tree.size() * kMaxTreeNodeBytes > limits_.max_message_bytes) {
+    throw RequestError(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        fmt::format("GetTree: the tree's {} nodes take up to {} bytes, over the server's "
+                    "max_message_bytes ({}); lower config.planner.max_tree_nodes",
+                    tree.size(), tree.size() * kMaxTreeNodeBytes, limits_.max_message_bytes));
+  }
   response.set_root_id(tree.root());
   for (const planning::NodeId id : tree.breadth_first()) {
     const auto& node = tree.node(id);

@@ -52,7 +52,10 @@ class Session {
   // before the first frame. A request repeating the number of the last one
   // answered gets its answer again.
   ipp::v1::NextTrajectoryResponse next_trajectory(const ipp::v1::NextTrajectoryRequest& request);
+  // Every node of the tree; RESOURCE_EXHAUSTED when they could not fit one
+  // message (at up to kMaxTreeNodeBytes each).
   ipp::v1::GetTreeResponse tree();
+  static constexpr uint64_t kMaxTreeNodeBytes = 96;
 
  private:
   const std::string id_;
@@ -67,6 +70,9 @@ class Session {
   // than the limit (naming `intrinsics_path`) or could grow the map beyond
   // its limit.
   void check_map_growth(const map::DepthFrame& frame, const std::string& intrinsics_path) const;
+  // Throws INVALID_ARGUMENT naming body_pose.position_m where the frame's
+  // rays would reach beyond the OctoMap (frame_reach_m).
+  void check_occupancy_reach(const ipp::v1::SensorFrame& frame) const;
   // Starts the planner at the latest pose if it has not started yet.
   planning::Planner& planner_locked();
   // next_trajectory() once validated and not a repeat; map_mutex_ held.

@@ -33,6 +33,16 @@ std::string metres(double value) {
   return format_number(value) + " m";
 }
 
+// How much farther than its depth the image's farthest corner pixel sees.
+double corner_stretch(const ipp::v1::CameraIntrinsics& intrinsics) {
+  const double corner_x =
+      std::max(intrinsics.cx_px(), intrinsics.width_px() - intrinsics.cx_px()) / intrinsics.fx_px();
+  const double corner_y =
+      std::max(intrinsics.cy_px(), intrinsics.height_px() - intrinsics.cy_px()) /
+      intrinsics.fy_px();
+  return std::sqrt(1.0 + corner_x * corner_x + corner_y * corner_y);
+}
+
 }  // namespace
 
 map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config) {
@@ -68,14 +78,8 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
                     " map voxels (" + metres(limits.max_range_voxels * voxel) + ")");
   // Whatever the camera's orientation, its view lies in the ball of the far
   // corners' distance, whose box each frame's view box stays within.
-  const auto& intrinsics = camera.intrinsics();
-  const double corner_x =
-      std::max(intrinsics.cx_px(), intrinsics.width_px() - intrinsics.cx_px()) / intrinsics.fx_px();
-  const double corner_y =
-      std::max(intrinsics.cy_px(), intrinsics.height_px() - intrinsics.cy_px()) /
-      intrinsics.fy_px();
   const double reach = (camera.max_range_m() + map.truncation_voxels() * voxel) *
-                       std::sqrt(1.0 + corner_x * corner_x + corner_y * corner_y);
+                       corner_stretch(camera.intrinsics());
   const double box_blocks = std::pow(2.0 * reach / (map::kBlockSide * voxel) + 2.0, 3);
   require_field(box_blocks <= limits.max_frame_blocks, "camera.max_range_m",
                 "with the camera's field of view, a frame may reach " +
@@ -91,11 +95,6 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
                 "times max_parent_candidates must be at most " +
                     std::to_string(static_cast<long>(kMaxKeptNeighbours)) +
                     " (the neighbourhoods the tree keeps)");
-  require_field(planner.max_tree_nodes() * kMaxTreeNodeBytes <= limits.max_message_bytes,
-                "config.planner.max_tree_nodes",
-                "at up to " + std::to_string(kMaxTreeNodeBytes) +
-                    " bytes a node, GetTree's answer would exceed the server limit of " +
-                    std::to_string(limits.max_message_bytes) + " bytes (max_message_bytes)");
   // The longest segment: a full edge, after a half turn when back-tracking.
   const planning::MotionModel motion(from_proto(planner));
   const planning::Pose4 start{};
@@ -111,13 +110,23 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
                     std::to_string(limits.max_trajectory_points));
 }
 
-double frame_reach_m(const ipp::v1::Session& description) {
-  return map::OccupancyLayer::kReachVoxels * description.config().map().voxel_size_m() -
-         2.0 * description.camera().max_range_m();
+double frame_reach_m(const ipp::v1::Session& description,
+                     const ipp::v1::CameraIntrinsics& intrinsics) {
+  const auto& camera = description.camera();
+  // Hits lie up to the range deep (farther at the corners), misses are cast
+  // twice the range long (OccupancyLayer::integrate), from the camera's mount.
+  const double rays = camera.max_range_m() * std::max(2.0, corner_stretch(intrinsics));
+  const auto& mount = camera.body_to_camera().position_m();
+  const double offset =
+      std::sqrt(mount.x() * mount.x() + mount.y() * mount.y() + mount.z() * mount.z());
+  const double reach =
+      map::OccupancyLayer::kReachVoxels * description.config().map().voxel_size_m() - rays - offset;
+  // In tenths of millimetres, so that messages read as short as they are.
+  return std::floor(reach * 1e4) / 1e4;
 }
 
 void validate_frame_reach(const ipp::v1::Session& description) {
-  const double reach = frame_reach_m(description);
+  const double reach = frame_reach_m(description, description.camera().intrinsics());
   const auto& box = description.bounds();
   for (const auto& corner : {box.min_m(), box.max_m()}) {
     for (const double coordinate : {corner.x(), corner.y(), corner.z()}) {
@@ -126,7 +135,7 @@ void validate_frame_reach(const ipp::v1::Session& description) {
                         " of the origin along each axis: the session's OctoMap reaches " +
                         format_number(map::OccupancyLayer::kReachVoxels) + " voxels of " +
                         metres(description.config().map().voxel_size_m()) +
-                        ", less twice the camera's range");
+                        ", less the camera's rays and mount");
     }
   }
 }

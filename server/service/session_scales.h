@@ -1,15 +1,10 @@
 #pragma once
 
-#include <cstdint>
-
 #include "ipp/v1/session.pb.h"
 #include "map/distance_field.h"
 #include "server_limits.h"
 
 namespace ipp::service {
-
-// The most a node of GetTree's answer takes on the wire, with its framing.
-inline constexpr uint64_t kMaxTreeNodeBytes = 96;
 
 // The distance field a session's configuration asks for.
 map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config);
@@ -18,16 +13,17 @@ map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config);
 // distance field's reach and coarsening, the camera's range in map voxels
 // (which sizes the planner's view and each frame's rays) and the map blocks
 // one frame may reach, the work of one
-// tree expansion, the tree's kept neighbourhoods and the whole tree in one
-// GetTree answer, and the points of one trajectory segment. Throws
+// tree expansion, the tree's kept neighbourhoods and the points of one
+// trajectory segment. Throws
 // RequestError (INVALID_ARGUMENT) naming the field to change.
 void validate_session_scales(const ipp::v1::SessionConfig& config,
                              const ipp::v1::CameraModel& camera, const ServerLimits& limits);
 
-// How far from the origin along each axis a session's frames may be taken:
-// their rays, up to twice the camera's range (misses), stay within the reach
-// of the OctoMap the session keeps or exports.
-double frame_reach_m(const ipp::v1::Session& description);
+// How far from the origin along each axis a session's vehicle may take a
+// frame with `intrinsics`: its rays then stay within the reach of the
+// OctoMap the session keeps or exports.
+double frame_reach_m(const ipp::v1::Session& description,
+                     const ipp::v1::CameraIntrinsics& intrinsics);
 // Throws RequestError (INVALID_ARGUMENT) naming `bounds` when they reach
 // beyond frame_reach_m.
 void validate_frame_reach(const ipp::v1::Session& description);

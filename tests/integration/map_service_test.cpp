@@ -161,7 +161,7 @@ TEST_F(MapServiceTest, FramesStreamedAfterTheirSessionWasDeletedAreRejected) {
 }
 
 TEST_F(MapServiceTest, SessionsAndFramesStayWithinTheOctomapsReach) {
-  // 32767 voxels of 0.1 m, less twice the camera's 5 m.
+  // 32767 voxels of 0.1 m, less misses twice the camera's 5 m long.
   const auto create = [&](double x0, ipp::v1::Session* session) {
     ipp::v1::CreateSessionRequest request;
     request.set_vehicle_id("far-" + std::to_string(static_cast<int>(x0)));
@@ -175,7 +175,7 @@ TEST_F(MapServiceTest, SessionsAndFramesStayWithinTheOctomapsReach) {
   EXPECT_EQ(beyond.error_code(), StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(beyond.error_message(),
             "bounds: must lie within 3266.7 m of the origin along each axis: the session's OctoMap "
-            "reaches 32767 voxels of 0.1 m, less twice the camera's range");
+            "reaches 32767 voxels of 0.1 m, less the camera's rays and mount");
   ipp::v1::Session session;
   ASSERT_TRUE(create(3250, &session).ok());
   auto frame = room_frames(1)[0];

@@ -9,6 +9,7 @@
 #include "integration/sensor_frames.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "service/planner_server.h"
+#include "service/session.h"
 #include "support/analytic_scene.h"
 
 namespace ipp::testing {
@@ -228,6 +229,66 @@ TEST_F(PlannerRpcTest, RealTimeTreesGrowBetweenRequests) {
   const auto status = next(session, std::nullopt, &response);
   ASSERT_TRUE(status.ok()) << status.error_message();
   EXPECT_GT(response.points_size(), 0);
+}
+
+TEST_F(PlannerRpcTest, ATreeTooLargeForOneMessageIsRefusedNamingTheLimit) {
+  service::ServerConfig config;
+  config.limits.max_message_bytes = 16 * 1024;  // 170 nodes
+  config.limits.max_budget_expansions = 500;
+  loopback_ = std::make_unique<LoopbackServer>(config);
+  stub_ = loopback_->stub.get();
+  // Frames small enough for the messages.
+  const auto small = test_camera(40, 30);
+  ipp::v1::CreateSessionRequest request;
+  request.set_vehicle_id("big-tree");
+  request.set_preset("exploration");
+  request.set_config_yaml("planner: {collision_radius_m: 0.4, clearing_radius_m: 1.0}");
+  *request.mutable_bounds() = make_box(-5, -5, 0, 5, 5, 3);
+  *request.mutable_camera() = camera_model(small);
+  ipp::v1::Session session;
+  {
+    grpc::ClientContext context;
+    ASSERT_TRUE(stub_->CreateSession(&context, request, &session).ok());
+  }
+  const Eigen::Vector3d position(-1.0, -2.5, 1.5);
+  {
+    grpc::ClientContext context;
+    ipp::v1::FrameAck ack;
+    const auto frame = sensor_frame(session.session_id(), 1,
+                                    scene_.render(small, look_at(position, {0, -2.5, 1.5})));
+    ASSERT_TRUE(stub_->IntegrateFrame(&context, frame, &ack).ok());
+  }
+  ipp::v1::GetTreeRequest tree_request;
+  tree_request.set_session_id(session.session_id());
+  grpc::Status status;
+  for (int step = 0; step < 10; ++step) {
+    ipp::v1::NextTrajectoryResponse response;
+    ASSERT_TRUE(next(session.session_id(), 400, &response).ok());
+    grpc::ClientContext context;
+    ipp::v1::GetTreeResponse tree;
+    status = stub_->GetTree(&context, tree_request, &tree);
+    if (!status.ok()) break;
+    EXPECT_LE(tree.nodes_size(), 170);
+  }
+  EXPECT_EQ(status.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(status.error_message().find("over the server's max_message_bytes (16384)"),
+            std::string::npos)
+      << status.error_message();
+}
+
+TEST(TreeMessages, ANodeTakesAtMostItsBoundOnTheWire) {
+  ipp::v1::GetTreeResponse one;
+  auto* node = one.add_nodes();
+  node->set_node_id(UINT64_MAX);
+  node->set_parent_id(UINT64_MAX);
+  node->mutable_position_m()->set_x(-1e6);
+  node->mutable_position_m()->set_y(-1e6);
+  node->mutable_position_m()->set_z(-1e6);
+  node->set_yaw_rad(-3.1);
+  node->set_gain(1e9);
+  node->set_cost(1e9);
+  node->set_value(1e9);
+  EXPECT_LE(one.ByteSizeLong(), service::Session::kMaxTreeNodeBytes);
 }
 
 }  // namespace

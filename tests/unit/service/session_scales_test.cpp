@@ -4,7 +4,6 @@
 
 #include <functional>
 
-#include "ipp/v1/planning.pb.h"
 #include "service/camera_defaults.h"
 #include "service/request_error.h"
 #include "service/session_config.h"
@@ -73,9 +72,6 @@ TEST(SessionScales, EachOutgrownScaleNamesTheFieldToChange) {
          s.config.mutable_planner()->set_max_tree_nodes(1'000'000);
          s.config.mutable_planner()->set_max_parent_candidates(100);
        }},
-      // 1e6 x 96 bytes: more than 32 MiB.
-      {"config.planner.max_tree_nodes",
-       [](Session& s) { s.config.mutable_planner()->set_max_tree_nodes(1'000'000); }},
       {"config.planner.trajectory_sample_period_s",
        [](Session& s) {
          s.config.mutable_planner()->set_max_velocity_mps(0.001);
@@ -88,21 +84,6 @@ TEST(SessionScales, EachOutgrownScaleNamesTheFieldToChange) {
     const std::string message = error_of(session);
     EXPECT_EQ(message.rfind(std::string(c.field) + ": ", 0), 0u) << c.field << ": " << message;
   }
-}
-
-TEST(SessionScales, ATreeNodeTakesAtMostItsBoundOnTheWire) {
-  ipp::v1::GetTreeResponse one;
-  auto* node = one.add_nodes();
-  node->set_node_id(UINT64_MAX);
-  node->set_parent_id(UINT64_MAX);
-  node->mutable_position_m()->set_x(-1e6);
-  node->mutable_position_m()->set_y(-1e6);
-  node->mutable_position_m()->set_z(-1e6);
-  node->set_yaw_rad(-3.1);
-  node->set_gain(1e9);
-  node->set_cost(1e9);
-  node->set_value(1e9);
-  EXPECT_LE(one.ByteSizeLong(), kMaxTreeNodeBytes);
 }
 
 TEST(SessionScales, TheLimitsMoveWithTheServerConfiguration) {
