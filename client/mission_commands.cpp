@@ -151,8 +151,16 @@ void add_series(CLI::App& parent, const ClientOptions& options) {
       ->check(number_in(1.0, 86400.0));
   command->callback([&options, args] {
     args->client = options;
-    std::cout << run_series(*args);
+    const SeriesResult series = run_series(*args);
+    std::cout << series.table;
     std::cout << "runs and tables in " << args->out_dir << "/ (series.md, series.csv)\n";
+    // A script must not take a series of failed runs for a measured one.
+    if (!series.failed_logs.empty()) {
+      throw CommandError(
+          fmt::format("{} of {} runs failed (see {}); the tables in {} leave them out",
+                      series.failed_logs.size(), series.runs, fmt::join(series.failed_logs, ", "),
+                      args->out_dir));
+    }
   });
 }
 

@@ -213,7 +213,7 @@ void write_csv(const std::vector<Run>& runs, const fs::path& path) {
 
 }  // namespace
 
-std::string run_series(const SeriesOptions& options) {
+SeriesResult run_series(const SeriesOptions& options) {
   std::vector<std::string> planners = options.planners;
   if (planners.empty()) planners.push_back(load_mission(options.mission_path).planner);
   // Each planner's runs write into a directory of its name.
@@ -244,17 +244,11 @@ std::string run_series(const SeriesOptions& options) {
         fmt::format("the series was interrupted by {}; the runs it started are in {}", signal_name,
                     options.out_dir));
   }
-  // A script must not take a series of failed runs for a measured one.
-  std::vector<std::string> failed_logs;
+  SeriesResult result{table, runs.size(), {}};
   for (const auto& run : runs) {
-    if (!run.measured()) failed_logs.push_back((run.out_dir / "mission.log").string());
+    if (!run.measured()) result.failed_logs.push_back((run.out_dir / "mission.log").string());
   }
-  if (!failed_logs.empty()) {
-    throw CommandError(fmt::format("{} of {} runs failed (see {}); the tables in {} leave them out",
-                                   failed_logs.size(), runs.size(), fmt::join(failed_logs, ", "),
-                                   options.out_dir));
-  }
-  return table;
+  return result;
 }
 
 }  // namespace ipp::client

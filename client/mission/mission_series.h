@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -18,13 +19,18 @@ struct SeriesOptions {
   ClientOptions client;
 };
 
+struct SeriesResult {
+  std::string table;  // series.md
+  std::size_t runs = 0;
+  // Of the runs that failed (a collided run has not: its figures count).
+  std::vector<std::string> failed_logs;
+};
+
 // Runs every planner x seed as a separate `ipp mission run` (each into
 // OUT/<planner>/seed-<n>/), then writes series.csv (one row per run) and
-// series.md (mean +- std per planner) into OUT and returns the Markdown;
-// CommandError, after the tables, when a run failed (a collided run has
-// not: its figures count).
+// series.md (mean +- std per planner) into OUT.
 // SIGINT or SIGTERM stop every run at its next step and start no more; the
 // tables of the runs started are written, then CommandError says so.
-std::string run_series(const SeriesOptions& options);
+SeriesResult run_series(const SeriesOptions& options);
 
 }  // namespace ipp::client

@@ -497,6 +497,7 @@ Segment Planner::next() {
       !segment_is_free(tree_.node(tree_.root()).pose.position, tree_.node(best).pose.position)) {
     ++counters_["closed_branch_updates"];
     update();
+    recheck_best_path();
     best = best_branch();
   }
   if (best == kNoNode || tree_.node(best).value <= kScoreEpsilon) return backtrack();

@@ -286,6 +286,7 @@ TEST_F(SecuredServer, ASeriesWhoseRunsFailEndsInErrorNamingTheirLogs) {
                       "/mission.log); the tables in " + path("tokenless") + " leave them out"),
       std::string::npos)
       << series.err;
+  EXPECT_NE(series.out.find("| exploration | 0 | 0 | 2 |"), std::string::npos) << series.out;
   const std::string log = text_of(path("tokenless/exploration/seed-1/mission.log"));
   EXPECT_NE(log.find("UNAUTHENTICATED"), std::string::npos) << log;
   EXPECT_TRUE(std::filesystem::exists(path("tokenless/series.csv")));

@@ -229,6 +229,27 @@ TEST(Planner, AYoungTreeWithoutGainLooksAroundInsteadOfFinishing) {
   EXPECT_EQ(planner->counters().at("look_arounds"), 1u);
 }
 
+TEST(Planner, ALookAroundCostsWhatTheConfiguredCostCounts) {
+  for (const CostKind cost : {CostKind::kExecutionTime, CostKind::kPathLength}) {
+    PlannerConfig config = small_vehicle();
+    config.min_nodes_to_finish = 1000;
+    config.cost = cost;
+    map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
+    const auto planner = planner_without_gain(config, map);
+    const Segment segment = planner->next();
+    ASSERT_EQ(planner->counters().at("look_arounds"), 1u);
+    // A third of a turn at pi/2 rad/s, or no path at all.
+    EXPECT_NEAR(segment.cost, cost == CostKind::kExecutionTime ? 4.0 / 3.0 : 0.0, 1e-6);
+    const auto& tree = planner->tree();
+    for (const NodeId id : tree.breadth_first()) {
+      if (id == tree.root()) continue;
+      EXPECT_NEAR(tree.node(id).cost,
+                  planner->edge_cost(tree.node(tree.node(id).parent).pose, tree.node(id).pose),
+                  1e-9);
+    }
+  }
+}
+
 TEST(Planner, AVehicleFoundWithinTheCollisionRadiusBacksAwayFromTheSurface) {
   // Later frames put a wall closer to the vehicle than the radius (pose
   // drift, a surface first seen whole): it may leave, but not approach.
