@@ -17,7 +17,8 @@ enum class OctomapFormat { kBinary, kFull };  // .bt, .ot
 class OccupancyLayer {
  public:
   // How many voxels from the origin along each axis OctoMap's keys reach;
-  // beyond, it drops what it is given (with a warning per ray).
+  // beyond, points are refused or, in discretised insertion, wrap round to
+  // the far side.
   static constexpr double kReachVoxels = 32767.0;
 
   explicit OccupancyLayer(double resolution_m) : tree_(resolution_m) {}
