@@ -133,7 +133,7 @@ void add_series(CLI::App& parent, const ClientOptions& options) {
   auto* command = parent.add_subcommand(
       "series",
       "Run a mission for several seeds and planners; tabulate mean and spread (Ctrl-C stops the "
-      "runs under way and tabulates the runs started)");
+      "runs under way and tabulates the runs started); ends with status 1 when a run failed");
   auto args = std::make_shared<SeriesOptions>();
   command->add_option("mission", args->mission_path, "Mission file (YAML)")
       ->required()

@@ -9,13 +9,13 @@
 #include <fstream>
 #include <regex>
 #include <set>
-#include <sstream>
 #include <thread>
 
 #include "integration/child_process.h"
 #include "integration/loopback_server.h"
 #include "integration/sensor_frames.h"
 #include "integration/server_process.h"
+#include "service/text_file.h"
 
 namespace ipp::testing {
 namespace {
@@ -25,9 +25,7 @@ using namespace std::chrono_literals;
 constexpr const char* kToken = "a-token-for-the-test-fleet-0001";
 
 std::string text_of(const std::string& file) {
-  std::stringstream text;
-  text << std::ifstream(file).rdbuf();
-  return text.str();
+  return service::read_text_file(file).value_or("");
 }
 
 // A certificate for 127.0.0.1, signed by itself so that the client can
