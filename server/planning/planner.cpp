@@ -31,7 +31,7 @@ Planner::Planner(const PlannerConfig& config, const map::TsdfLayer& tsdf,
 
 void Planner::start(const Pose4& pose) {
   tree_.reset(pose);
-  values_.update(tree_);
+  update_values();
 }
 
 bool Planner::inside_bounds(const Eigen::Vector3d& p) const {
@@ -207,7 +207,8 @@ bool Planner::expand_once() {
 
 void Planner::rewire_towards(NodeId id) {
   const TreeNode& hub = tree_.node(id);
-  bool changed = false;
+  std::vector<NodeId> moved;
+  std::vector<NodeId> old_parents;
   for (const NodeId neighbour : tree_.index().neighbourhood(id)) {
     if (neighbour == tree_.root() || tree_.is_ancestor(neighbour, id)) continue;
     TreeNode& n = tree_.node(neighbour);
@@ -215,11 +216,20 @@ void Planner::rewire_towards(NodeId id) {
     const double cost = edge_cost(hub.pose, n.pose);
     if (values_.extend(hub, n.gain, cost).score <= n.score + kScoreEpsilon) continue;
     if (!segment_is_free(hub.pose.position, n.pose.position)) continue;
+    const NodeId old_parent = n.parent;
     if (!tree_.reparent(neighbour, id, cost)) continue;
+    moved.push_back(neighbour);
+    old_parents.push_back(old_parent);
     ++counters_["rewires"];
-    changed = true;
   }
-  if (changed) values_.update(tree_);
+  if (moved.empty()) return;
+  // A pass over the whole tree after every expansion that rewired would make
+  // growing a tree quadratic in its size.
+  if (values_current_) {
+    values_.update_moved(tree_, moved, old_parents);
+  } else {
+    update_values();
+  }
 }
 
 void Planner::rewire_all() {
@@ -302,6 +312,7 @@ void Planner::evaluate_again(TreeNode& node) {
   const ViewpointGain view = evaluator_.evaluate(node.pose.position, node.pose.yaw);
   node.gain = view.gain;
   node.gain_stale = false;
+  values_current_ = false;
   node.gain_update = updates_;
   if (view.yaw == node.pose.yaw) return;
   // Turning to the new yaw changes what the edges to and from it take.
@@ -311,6 +322,11 @@ void Planner::evaluate_again(TreeNode& node) {
     TreeNode& next = tree_.node(child);
     next.cost = edge_cost(node.pose, next.pose);
   }
+}
+
+void Planner::update_values() {
+  values_.update(tree_);
+  values_current_ = true;
 }
 
 double Planner::edge_cost(const Pose4& from, const Pose4& to) const {
@@ -350,7 +366,7 @@ void Planner::recheck_best_path() {
       rechecked = true;
     }
     if (!rechecked) return;
-    values_.update(tree_);
+    update_values();
   }
 }
 
@@ -441,12 +457,12 @@ void Planner::update() {
   }
   {
     map::ScopedStageTimer timer(timings_, "value_pass");
-    values_.update(tree_);
+    update_values();
   }
   if (config_.rewiring) {
     map::ScopedStageTimer timer(timings_, "rewiring");
     rewire_all();
-    values_.update(tree_);
+    update_values();
   }
   timings_.record("update", std::chrono::duration<double>(Clock::now() - start).count());
 }
@@ -466,7 +482,7 @@ int Planner::expand(int count, std::chrono::nanoseconds time_limit) {
     }
     added += work_once(share) ? 1 : 0;
   }
-  if (count > 0) values_.update(tree_);
+  if (count > 0) update_values();
   return added;
 }
 
@@ -480,14 +496,14 @@ int Planner::expand_for(std::chrono::nanoseconds budget) {
   while (Clock::now() < deadline && (!stale_.empty() || tree_.size() < config_.max_tree_nodes)) {
     added += work_once(share) ? 1 : 0;
   }
-  values_.update(tree_);
+  update_values();
   return added;
 }
 
 Segment Planner::next() {
   Segment segment;
   if (tree_.empty()) return segment;
-  values_.update(tree_);
+  update_values();
   recheck_best_path();
   NodeId best = best_branch();
   // Frames since the last update may have closed it (a real-time worker may
@@ -518,7 +534,7 @@ Segment Planner::next() {
     segment.node = tree_.root();
   }
   ++counters_["root_moves"];
-  values_.update(tree_);
+  update_values();
   return segment;
 }
 
@@ -541,7 +557,7 @@ Segment Planner::look_around() {
   move_root_to(turned);
   segment.node = tree_.root();
   ++counters_["look_arounds"];
-  values_.update(tree_);
+  update_values();
   return segment;
 }
 
@@ -584,7 +600,7 @@ Segment Planner::backtrack() {
   move_root_to(target);
   segment.node = tree_.root();
   ++counters_["backtracks"];
-  values_.update(tree_);
+  update_values();
   return segment;
 }
 

@@ -101,6 +101,8 @@ class Planner {
   // Refreshes the stale gain nearest the vehicle; false when none is left.
   bool refresh_one_gain();
   void evaluate_again(TreeNode& node);
+  // Scores and values of the whole tree, in one pass.
+  void update_values();
   // The node whose path score is the tree's best (kNoNode in a bare root).
   NodeId best_scoring_node() const;
   // Computes gains on the best path again (best_path_rechecks) until every
@@ -159,6 +161,10 @@ class Planner {
   std::vector<Pose4> flown_;   // poses the vehicle left, for back-tracking
   std::vector<NodeId> stale_;  // farthest first, so the nearest pops first
   uint64_t updates_ = 0;       // of the map, each through update()
+  // Every score and value is what update_values() would make of the tree:
+  // rewiring may then score only what it moved. A refreshed gain leaves
+  // scores behind until the next pass.
+  bool values_current_ = false;
   Eigen::Vector3d tree_min_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d tree_max_ = Eigen::Vector3d::Zero();
   std::map<std::string, uint64_t> counters_;

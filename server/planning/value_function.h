@@ -1,5 +1,7 @@
 #pragma once
 
+#include <span>
+
 #include "planner_config.h"
 #include "planning_tree.h"
 
@@ -27,7 +29,20 @@ class ValueFunction {
   // Scores top-down, then values bottom-up: one pass over the tree.
   void update(PlanningTree& tree) const;
 
+  // What `update` would make of a tree whose scores and values were current
+  // until the `moved` nodes were given new parents, away from `old_parents`:
+  // their subtrees are scored again, and the values on the paths from the old
+  // and the new parents to the root. The new parents' scores must be current
+  // (none lies in a moved subtree), so the work follows the subtrees and the
+  // depth rather than the tree.
+  void update_moved(PlanningTree& tree, std::span<const NodeId> moved,
+                    std::span<const NodeId> old_parents) const;
+
  private:
+  void score(PlanningTree& tree, NodeId id) const;
+  // The best of its score and its children's values.
+  static void take_value(PlanningTree& tree, NodeId id);
+
   ValueKind kind_;
   double alpha_;
   double lambda_;

@@ -198,12 +198,14 @@ int main(int argc, char** argv) {
     config.max_tree_nodes = static_cast<uint32_t>(size);
     ipp::planning::Planner planner(config, map.tsdf(), map.distance_field(), room_space(), 1);
     planner.start({{0, 0, 1.5}, 0.0});
+    // In budgets as a lock-step mission spends them: 30 expansions a
+    // simulated second, segments of about two seconds.
+    constexpr int kBudget = 60;
     int added = 0;
     const double grow_s = seconds([&] {
       for (int attempts = 0;
-           planner.tree().size() < static_cast<std::size_t>(size) && attempts < 50 * size;
-           ++attempts) {
-        added += planner.expand(1);
+           planner.tree().size() < static_cast<std::size_t>(size) && attempts < size; ++attempts) {
+        added += planner.expand(kBudget);
       }
     });
     planner.next();  // a root move, then the update that follows it

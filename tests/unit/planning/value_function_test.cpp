@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <vector>
 
 namespace ipp::planning {
 namespace {
@@ -35,6 +37,62 @@ TEST(ValueFunction, LinearAndExponentialAccumulateAlongThePath) {
   ValueFunction(exponential).update(tree);
   EXPECT_DOUBLE_EQ(tree.node(b).score, 10.0 * std::exp(-1.0) + 4.0 * std::exp(-0.5));
   EXPECT_DOUBLE_EQ(tree.node(root).value, tree.node(b).score);
+}
+
+// Rewiring's case: a new node joins, and nodes elsewhere in the tree (with
+// their subtrees) move under it. Scoring only what moved must leave every
+// node exactly as a pass over the whole tree does.
+TEST(ValueFunction, ScoringWhatMovedMatchesAWholePassExactly) {
+  for (const ValueKind kind :
+       {ValueKind::kGlobalNormalization, ValueKind::kLinear, ValueKind::kExponential}) {
+    PlannerConfig config;
+    config.value = kind;
+    const ValueFunction values(config);
+    PlanningTree tree;
+    testing::fill_random(tree, 5, 400);
+    values.update(tree);
+    std::mt19937 rng(11);
+    int moves = 0;
+    for (int round = 0; round < 60; ++round) {
+      const auto nodes = tree.breadth_first();
+      const NodeId under = nodes[rng() % nodes.size()];
+      const NodeId hub = tree.add(under, {}, 20.0 * (rng() % 100) / 100.0, 0.2);
+      // As an expansion leaves it: the new leaf scored, values raised above.
+      const auto path = values.extend(tree.node(under), tree.node(hub).gain, 0.2);
+      tree.node(hub).gain_sum = path.gain_sum;
+      tree.node(hub).cost_sum = path.cost_sum;
+      tree.node(hub).score = tree.node(hub).value = path.score;
+      for (NodeId n = under; n != kNoNode; n = tree.node(n).parent) {
+        tree.node(n).value = std::max(tree.node(n).value, path.score);
+      }
+      std::vector<NodeId> moved;
+      std::vector<NodeId> old_parents;
+      for (int k = 0; k < 4; ++k) {
+        const NodeId node = nodes[rng() % nodes.size()];
+        if (node == tree.root() || tree.node(node).parent == hub) continue;
+        const NodeId old_parent = tree.node(node).parent;
+        if (!tree.reparent(node, hub, 0.1 + (rng() % 10) / 10.0)) continue;
+        moved.push_back(node);
+        old_parents.push_back(old_parent);
+      }
+      values.update_moved(tree, moved, old_parents);
+      moves += static_cast<int>(moved.size());
+      std::vector<std::array<double, 4>> incremental;
+      for (const NodeId id : tree.breadth_first()) {
+        const TreeNode& n = tree.node(id);
+        incremental.push_back({n.gain_sum, n.cost_sum, n.score, n.value});
+      }
+      values.update(tree);
+      std::size_t i = 0;
+      for (const NodeId id : tree.breadth_first()) {
+        const TreeNode& n = tree.node(id);
+        const std::array<double, 4> whole{n.gain_sum, n.cost_sum, n.score, n.value};
+        ASSERT_EQ(incremental[i++], whole) << "node " << id << " in round " << round;
+      }
+    }
+    // Most rounds moved something; some moved nodes held others that moved.
+    EXPECT_GT(moves, 150);
+  }
 }
 
 }  // namespace
