@@ -164,6 +164,18 @@ ServerConfig parse_server_config(const std::string& yaml_text, ServerConfig conf
                  "at up to " + std::to_string(kTrajectoryPointBytes) +
                      " bytes a point, segments must fit in max_message_bytes");
   }
+  // gRPC would refuse a frame or chunk over it before the service saw it,
+  // naming no limit.
+  const uint64_t largest_frame =
+      uint64_t{config.limits.max_image_pixels} * kMaxDepthPixelBytes + kFrameEnvelopeBytes;
+  if (largest_frame > config.limits.max_message_bytes) {
+    fail_setting("limits.max_image_pixels",
+                 "frames of as many pixels take up to " + std::to_string(largest_frame) +
+                     " bytes (4 a pixel as FLOAT32_M), over max_message_bytes");
+  }
+  if (config.limits.file_chunk_bytes + kFileChunkEnvelopeBytes > config.limits.max_message_bytes) {
+    fail_setting("limits.file_chunk_bytes", "chunks must fit in max_message_bytes");
+  }
   return config;
 }
 

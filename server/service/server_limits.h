@@ -9,7 +9,9 @@ namespace ipp::service {
 struct ServerLimits {
   uint32_t max_sessions = 16;
   uint32_t max_message_bytes = 32u << 20;
-  uint32_t max_image_pixels = 4096u * 4096u;
+  // 3840 x 2160: as FLOAT32_M, the largest depth encoding, such a frame
+  // fits in max_message_bytes.
+  uint32_t max_image_pixels = 3840u * 2160u;
   uint32_t max_query_points = 1'000'000;
   // Longest side of a session's map bounds.
   double max_map_extent_m = 1000.0;
@@ -39,5 +41,13 @@ struct ServerLimits {
   // Size of the pieces GetMesh and GetOccupancyMap stream.
   uint32_t file_chunk_bytes = 1u << 20;
 };
+
+// What a SensorFrame holds besides its depth pixels, at most (with a session
+// id as long as the server accepts), and what a FileChunk holds besides its
+// data: the largest frame and chunk must fit in max_message_bytes with it.
+inline constexpr uint64_t kFrameEnvelopeBytes = 512;
+inline constexpr uint64_t kFileChunkEnvelopeBytes = 32;
+// Bytes of a FLOAT32_M pixel, the largest depth encoding.
+inline constexpr uint64_t kMaxDepthPixelBytes = 4;
 
 }  // namespace ipp::service

@@ -427,5 +427,44 @@ TEST_F(MapServiceTest, UnknownSessionsAndFormatsAreRefused) {
             StatusCode::NOT_FOUND);
 }
 
+// The bounds the server's limits are checked with: a frame with every field
+// at its longest, and a chunk, each but for its data.
+TEST(FrameMessages, AFrameAndAChunkTakeAtMostTheirBoundsBesideTheirData) {
+  ipp::v1::SensorFrame frame;
+  frame.set_session_id(std::string(128, 's'));
+  frame.set_sequence_number(UINT64_MAX);
+  frame.set_timestamp_s(1e9);
+  auto* position = frame.mutable_body_pose()->mutable_position_m();
+  position->set_x(-1e6);
+  position->set_y(-1e6);
+  position->set_z(-1e6);
+  auto* q = frame.mutable_body_pose()->mutable_orientation();
+  q->set_w(-0.5);
+  q->set_x(-0.5);
+  q->set_y(-0.5);
+  q->set_z(-0.5);
+  auto* intrinsics = frame.mutable_intrinsics();
+  intrinsics->set_width_px(UINT32_MAX);
+  intrinsics->set_height_px(UINT32_MAX);
+  for (const auto set :
+       {&ipp::v1::CameraIntrinsics::set_fx_px, &ipp::v1::CameraIntrinsics::set_fy_px,
+        &ipp::v1::CameraIntrinsics::set_cx_px, &ipp::v1::CameraIntrinsics::set_cy_px}) {
+    (intrinsics->*set)(1e9);
+  }
+  frame.mutable_depth()->set_width_px(UINT32_MAX);
+  frame.mutable_depth()->set_height_px(UINT32_MAX);
+  frame.mutable_depth()->set_encoding(ipp::v1::DEPTH_ENCODING_UINT16_MM);
+  frame.mutable_depth()->set_data("d");
+  // Less the byte of data; plus four bytes each for the lengths of the data
+  // and of the image, which take five bytes rather than one when large.
+  EXPECT_LE(frame.ByteSizeLong() - 1 + 8, service::kFrameEnvelopeBytes);
+
+  ipp::v1::FileChunk chunk;
+  chunk.set_data("d");
+  chunk.set_offset(UINT64_MAX);
+  chunk.set_total_bytes(UINT64_MAX);
+  EXPECT_LE(chunk.ByteSizeLong() - 1 + 4, service::kFileChunkEnvelopeBytes);
+}
+
 }  // namespace
 }  // namespace ipp::testing

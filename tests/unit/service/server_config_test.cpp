@@ -89,6 +89,13 @@ TEST(ServerConfig, RejectsWithTheKeyNamed) {
   EXPECT_NE(error_of("limits: {max_message_bytes: 1000000}")
                 .find("limits.max_trajectory_points: at up to 100 bytes a point"),
             std::string::npos);
+  // gRPC would otherwise refuse the largest frames and chunks unexplained.
+  EXPECT_EQ(error_of("limits: {max_message_bytes: 30000000}"),
+            "server config: limits.max_image_pixels: frames of as many pixels take up to "
+            "33178112 bytes (4 a pixel as FLOAT32_M), over max_message_bytes");
+  EXPECT_EQ(error_of("limits: {max_message_bytes: 30000000, max_image_pixels: 7000000}"), "");
+  EXPECT_EQ(error_of("limits: {file_chunk_bytes: 33554432}"),
+            "server config: limits.file_chunk_bytes: chunks must fit in max_message_bytes");
   EXPECT_NE(error_of("drain_period_s: -1").find("drain_period_s: must be"), std::string::npos);
   EXPECT_NE(error_of("log_level: loud").find("log_level: unknown level"), std::string::npos);
   EXPECT_NE(error_of("limits: [1]").find("limits: expected a mapping"), std::string::npos);
