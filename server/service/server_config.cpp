@@ -156,10 +156,13 @@ ServerConfig parse_server_config(const std::string& yaml_text, ServerConfig conf
        }},
   };
   read_mapping(root, "", readers);
+  return config;
+}
+
+void check_limits_agree(const ServerLimits& limits) {
   // A segment the planner hands out must fit one response: it is too late
   // to refuse it once the tree's root has moved.
-  if (uint64_t{config.limits.max_trajectory_points} * kTrajectoryPointBytes >
-      config.limits.max_message_bytes) {
+  if (uint64_t{limits.max_trajectory_points} * kTrajectoryPointBytes > limits.max_message_bytes) {
     fail_setting("limits.max_trajectory_points",
                  "at up to " + std::to_string(kTrajectoryPointBytes) +
                      " bytes a point, segments must fit in max_message_bytes");
@@ -167,16 +170,15 @@ ServerConfig parse_server_config(const std::string& yaml_text, ServerConfig conf
   // gRPC would refuse a frame or chunk over it before the service saw it,
   // naming no limit.
   const uint64_t largest_frame =
-      uint64_t{config.limits.max_image_pixels} * kMaxDepthPixelBytes + kFrameEnvelopeBytes;
-  if (largest_frame > config.limits.max_message_bytes) {
+      uint64_t{limits.max_image_pixels} * kMaxDepthPixelBytes + kFrameEnvelopeBytes;
+  if (largest_frame > limits.max_message_bytes) {
     fail_setting("limits.max_image_pixels",
                  "frames of as many pixels take up to " + std::to_string(largest_frame) +
                      " bytes (4 a pixel as FLOAT32_M), over max_message_bytes");
   }
-  if (config.limits.file_chunk_bytes + kFileChunkEnvelopeBytes > config.limits.max_message_bytes) {
+  if (limits.file_chunk_bytes + kFileChunkEnvelopeBytes > limits.max_message_bytes) {
     fail_setting("limits.file_chunk_bytes", "chunks must fit in max_message_bytes");
   }
-  return config;
 }
 
 ServerConfig load_server_config(const std::string& path, ServerConfig config) {

@@ -44,4 +44,10 @@ bool is_log_level(const std::string& name);
 ServerConfig parse_server_config(const std::string& yaml_text, ServerConfig config = {});
 ServerConfig load_server_config(const std::string& path, ServerConfig config = {});
 
+// Throws as above, naming a limit that others make useless: a trajectory,
+// frame or file chunk that it lets through but max_message_bytes does not.
+// For the settings once every file is read, as one file may lower
+// max_message_bytes and the next the limits it bounds.
+void check_limits_agree(const ServerLimits& limits);
+
 }  // namespace ipp::service

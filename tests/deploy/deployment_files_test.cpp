@@ -146,6 +146,11 @@ TEST_F(SecuredOverlay, ProbesOverTlsTheServiceByTheNameItsCertificateCarries) {
             container["readinessProbe"]["grpc"]["service"].as<std::string>());
 }
 
+TEST_F(SecuredOverlay, TheLimitsAgreeAloneAndLayered) {
+  EXPECT_NO_THROW(check_limits_agree(settings.limits));
+  EXPECT_NO_THROW(check_limits_agree(layered.limits));
+}
+
 TEST_F(DeploymentFiles, TheSettingsListenBeyondTheContainer) {
   EXPECT_EQ(split_host_port(settings.listen).first, "0.0.0.0");
   EXPECT_EQ(from_dockerfile(R"(EXPOSE (\d+))"), std::to_string(port));

@@ -446,11 +446,10 @@ TEST(FrameMessages, AFrameAndAChunkTakeAtMostTheirBoundsBesideTheirData) {
   auto* intrinsics = frame.mutable_intrinsics();
   intrinsics->set_width_px(UINT32_MAX);
   intrinsics->set_height_px(UINT32_MAX);
-  for (const auto set :
-       {&ipp::v1::CameraIntrinsics::set_fx_px, &ipp::v1::CameraIntrinsics::set_fy_px,
-        &ipp::v1::CameraIntrinsics::set_cx_px, &ipp::v1::CameraIntrinsics::set_cy_px}) {
-    (intrinsics->*set)(1e9);
-  }
+  intrinsics->set_fx_px(1e9);
+  intrinsics->set_fy_px(1e9);
+  intrinsics->set_cx_px(1e9);
+  intrinsics->set_cy_px(1e9);
   frame.mutable_depth()->set_width_px(UINT32_MAX);
   frame.mutable_depth()->set_height_px(UINT32_MAX);
   frame.mutable_depth()->set_encoding(ipp::v1::DEPTH_ENCODING_UINT16_MM);

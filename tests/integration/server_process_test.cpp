@@ -216,6 +216,19 @@ TEST(ServerProcess, CheckConfigJudgesTheSettingsWithoutServing) {
   EXPECT_EQ(layered.exit_code, 0) << layered.err;
   EXPECT_NE(layered.out.find("up to 5 sessions"), std::string::npos) << layered.out;
 
+  // Limits are judged together once every file is read: the first file's
+  // smaller messages need the second's smaller frames.
+  std::ofstream(path) << "limits: {max_message_bytes: 16777216}\n";
+  std::ofstream(over) << "limits: {max_image_pixels: 4000000}\n";
+  const auto agreeing = run_command({kServer, "--check-config", "--config", path, "--config", over,
+                                     "--listen", running.address()});
+  EXPECT_EQ(agreeing.exit_code, 0) << agreeing.err;
+  const auto disagreeing = run_command({kServer, "--check-config", "--config", path});
+  EXPECT_EQ(disagreeing.exit_code, 1);
+  EXPECT_NE(disagreeing.err.find("limits.max_image_pixels: frames of as many pixels"),
+            std::string::npos)
+      << disagreeing.err;
+
   std::ofstream(path) << "limits: {max_sesions: 3}\n";
   const auto bad_key = run_command({kServer, "--check-config", "--config", path});
   EXPECT_EQ(bad_key.exit_code, 1);

@@ -9,7 +9,7 @@ namespace {
 
 std::string error_of(const std::string& text) {
   try {
-    parse_server_config(text);
+    check_limits_agree(parse_server_config(text).limits);
   } catch (const std::runtime_error& e) {
     return e.what();
   }
@@ -94,6 +94,10 @@ TEST(ServerConfig, RejectsWithTheKeyNamed) {
             "server config: limits.max_image_pixels: frames of as many pixels take up to "
             "33178112 bytes (4 a pixel as FLOAT32_M), over max_message_bytes");
   EXPECT_EQ(error_of("limits: {max_message_bytes: 30000000, max_image_pixels: 7000000}"), "");
+  // Judged once files are layered, not file by file.
+  const auto smaller_messages = parse_server_config("limits: {max_message_bytes: 30000000}");
+  EXPECT_NO_THROW(check_limits_agree(
+      parse_server_config("limits: {max_image_pixels: 7000000}", smaller_messages).limits));
   EXPECT_EQ(error_of("limits: {file_chunk_bytes: 33554432}"),
             "server config: limits.file_chunk_bytes: chunks must fit in max_message_bytes");
   EXPECT_NE(error_of("drain_period_s: -1").find("drain_period_s: must be"), std::string::npos);
