@@ -40,7 +40,7 @@ void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::Ses
   require_field(frame.timestamp_s() >= 0.0, "timestamp_s", "must be >= 0");
   require_field(frame.has_body_pose(), "body_pose", "required");
   validate_pose(frame.body_pose(), "body_pose");
-  require_field(
+  require_within_limit(
       within_reach(frame.body_pose().position_m(), session.bounds(), limits.max_map_extent_m),
       "body_pose.position_m",
       "lies more than max_map_extent_m (" + format_number(limits.max_map_extent_m) +

@@ -116,9 +116,9 @@ void validate_box(const ipp::v1::Box& box, double max_extent_m, const std::strin
   for (int axis = 0; axis < 3; ++axis) {
     require_field(extents[axis] > 0.0, path,
                   std::string("max_m.") + axes[axis] + " must be greater than min_m." + axes[axis]);
-    require_field(extents[axis] <= max_extent_m, path,
-                  std::string("extent along ") + axes[axis] + " exceeds the server limit of " +
-                      format_number(max_extent_m) + " m");
+    require_within_limit(extents[axis] <= max_extent_m, path,
+                         std::string("extent along ") + axes[axis] +
+                             " exceeds the server limit of " + format_number(max_extent_m) + " m");
   }
 }
 
@@ -129,12 +129,9 @@ void validate_intrinsics(const ipp::v1::CameraIntrinsics& intrinsics, const Serv
   const uint64_t height = intrinsics.height_px();
   require_field(width > 0, path + ".width_px", "must be > 0");
   require_field(height > 0, path + ".height_px", "must be > 0");
-  if (width * height > limits.max_image_pixels) {
-    throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                       path + ": " + std::to_string(width * height) +
-                           " pixels exceed the server limit of " +
+  require_within_limit(width * height <= limits.max_image_pixels, path,
+                       std::to_string(width * height) + " pixels exceed the server limit of " +
                            std::to_string(limits.max_image_pixels));
-  }
   require_field(intrinsics.fx_px() > 0.0, path + ".fx_px", "must be > 0");
   require_field(intrinsics.fy_px() > 0.0, path + ".fy_px", "must be > 0");
   require_field(intrinsics.cx_px() >= 0.0 && intrinsics.cx_px() <= static_cast<double>(width),
@@ -150,7 +147,7 @@ void validate_camera(const ipp::v1::CameraModel& camera, const ServerLimits& lim
   if (camera.has_body_to_camera()) {
     validate_pose(camera.body_to_camera(), path + ".body_to_camera");
     const auto& offset = camera.body_to_camera().position_m();
-    require_field(
+    require_within_limit(
         std::sqrt(offset.x() * offset.x() + offset.y() * offset.y() + offset.z() * offset.z()) <=
             limits.max_camera_range_m,
         path + ".body_to_camera.position_m", "lies farther from the body than max_camera_range_m");
@@ -159,8 +156,9 @@ void validate_camera(const ipp::v1::CameraModel& camera, const ServerLimits& lim
   require_field(camera.min_range_m() >= 0.0, path + ".min_range_m", "must be >= 0");
   require_field(camera.max_range_m() > camera.min_range_m(), path + ".max_range_m",
                 "must be greater than min_range_m");
-  require_field(camera.max_range_m() <= limits.max_camera_range_m, path + ".max_range_m",
-                "exceeds the server limit of " + std::to_string(limits.max_camera_range_m) + " m");
+  require_within_limit(
+      camera.max_range_m() <= limits.max_camera_range_m, path + ".max_range_m",
+      "exceeds the server limit of " + format_number(limits.max_camera_range_m) + " m");
 }
 
 void validate_create_session(const ipp::v1::CreateSessionRequest& request,

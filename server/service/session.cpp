@@ -243,12 +243,10 @@ void Session::check_map_growth(const map::DepthFrame& frame,
 }
 
 ipp::v1::QueryMapResponse Session::query(const ipp::v1::QueryMapRequest& request) {
-  if (static_cast<uint64_t>(request.points_m_size()) > limits_.max_query_points) {
-    throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                       "points_m: " + std::to_string(request.points_m_size()) +
-                           " points exceed the server limit of " +
-                           std::to_string(limits_.max_query_points));
-  }
+  require_within_limit(
+      static_cast<uint64_t>(request.points_m_size()) <= limits_.max_query_points, "points_m",
+      std::to_string(request.points_m_size()) + " points exceed the server limit of " +
+          std::to_string(limits_.max_query_points));
   validate_finite_numbers(request, "");
   ipp::v1::QueryMapResponse response;
   response.mutable_samples()->Reserve(request.points_m_size());
@@ -321,13 +319,15 @@ ipp::v1::NextTrajectoryResponse Session::next_trajectory(
         request.has_budget() && budget.kind_case() != ipp::v1::PlanningBudget::KIND_NOT_SET,
         "budget", "required in lock-step mode (expansions or cpu_time_ms)");
     if (budget.kind_case() == ipp::v1::PlanningBudget::kExpansions) {
-      require_field(budget.expansions() <= limits_.max_budget_expansions, "budget.expansions",
-                    "exceeds the server limit of " + std::to_string(limits_.max_budget_expansions));
+      require_within_limit(
+          budget.expansions() <= limits_.max_budget_expansions, "budget.expansions",
+          "exceeds the server limit of " + std::to_string(limits_.max_budget_expansions));
     } else {
       require_field(std::isfinite(budget.cpu_time_ms()) && budget.cpu_time_ms() >= 0.0,
                     "budget.cpu_time_ms", "must be a finite number >= 0");
-      require_field(budget.cpu_time_ms() <= limits_.max_budget_cpu_ms, "budget.cpu_time_ms",
-                    "exceeds the server limit of " + std::to_string(limits_.max_budget_cpu_ms));
+      require_within_limit(
+          budget.cpu_time_ms() <= limits_.max_budget_cpu_ms, "budget.cpu_time_ms",
+          "exceeds the server limit of " + format_number(limits_.max_budget_cpu_ms) + " ms");
     }
   } else {
     require_field(!request.has_budget(), "budget", "must be unset in real-time mode");

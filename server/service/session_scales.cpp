@@ -73,18 +73,20 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
                 "must fit in the distance field's " +
                     std::to_string(map::DistanceField::kMaxVoxels) + " voxels (" +
                     metres(field_reach) + ")");
-  require_field(camera.max_range_m() <= limits.max_range_voxels * voxel, "camera.max_range_m",
-                "exceeds the server limit of " + std::to_string(limits.max_range_voxels) +
-                    " map voxels (" + metres(limits.max_range_voxels * voxel) + ")");
+  require_within_limit(camera.max_range_m() <= limits.max_range_voxels * voxel,
+                       "camera.max_range_m",
+                       "exceeds the server limit of " + std::to_string(limits.max_range_voxels) +
+                           " map voxels (" + metres(limits.max_range_voxels * voxel) + ")");
   // Whatever the camera's orientation, its view lies in the ball of the far
   // corners' distance, whose box each frame's view box stays within.
   const double reach = (camera.max_range_m() + map.truncation_voxels() * voxel) *
                        corner_stretch(camera.intrinsics());
   const double box_blocks = std::pow(2.0 * reach / (map::kBlockSide * voxel) + 2.0, 3);
-  require_field(box_blocks <= limits.max_frame_blocks, "camera.max_range_m",
-                "with the camera's field of view, a frame may reach " +
-                    fmt::format("{:.3g}", box_blocks) + " map blocks, over the server limit of " +
-                    std::to_string(limits.max_frame_blocks) + " (max_frame_blocks)");
+  require_within_limit(box_blocks <= limits.max_frame_blocks, "camera.max_range_m",
+                       "with the camera's field of view, a frame may reach " +
+                           fmt::format("{:.3g}", box_blocks) +
+                           " map blocks, over the server limit of " +
+                           std::to_string(limits.max_frame_blocks) + " (max_frame_blocks)");
   require_field(planner.max_edge_length_m() / planner.collision_check_step_m() <= kMaxChecksPerEdge,
                 "config.planner.collision_check_step_m",
                 "must be at least max_edge_length_m / " +
@@ -104,10 +106,10 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
   const double longest_s =
       motion.execution_time(start, turned) + motion.execution_time(start, edge);
   const double points = longest_s / planner.trajectory_sample_period_s() + 3.0;
-  require_field(points <= limits.max_trajectory_points, "config.planner.trajectory_sample_period_s",
-                "would give segments of up to " + fmt::format("{:.3g}", points) +
-                    " points, over the server limit of " +
-                    std::to_string(limits.max_trajectory_points));
+  require_within_limit(
+      points <= limits.max_trajectory_points, "config.planner.trajectory_sample_period_s",
+      "would give segments of up to " + fmt::format("{:.3g}", points) +
+          " points, over the server limit of " + std::to_string(limits.max_trajectory_points));
 }
 
 double frame_reach_m(const ipp::v1::Session& description,

@@ -125,7 +125,7 @@ TEST_F(PlannerRpcTest, BudgetsAreValidated) {
   EXPECT_EQ(status.error_code(), StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(status.error_message().rfind("budget", 0), 0u);
   status = next(lock_step, 501, &response);
-  EXPECT_EQ(status.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_code(), StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(status.error_message().rfind("budget.expansions", 0), 0u);
   ipp::v1::NextTrajectoryRequest request;
   request.set_session_id(lock_step);

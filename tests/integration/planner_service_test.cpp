@@ -174,8 +174,8 @@ TEST_F(PlannerServiceTest, EveryInvalidRequestClassIsRejectedAndChangesNothing) 
   expect_create_rejected([](auto& r) { r.set_config_yaml("planner: {collision_radius_m: 40}"); },
                          kInvalid, "config.planner.collision_radius_m");
   // The default camera's 5 m are 500 voxels of 1 cm.
-  expect_create_rejected([](auto& r) { r.set_config_yaml("map: {voxel_size_m: 0.01}"); }, kInvalid,
-                         "camera.max_range_m");
+  expect_create_rejected([](auto& r) { r.set_config_yaml("map: {voxel_size_m: 0.01}"); },
+                         StatusCode::RESOURCE_EXHAUSTED, "camera.max_range_m");
   expect_create_rejected([](auto& r) { r.set_mode(static_cast<ipp::v1::PlanningMode>(9)); },
                          kInvalid, "mode");
   expect_create_rejected([](auto& r) { r.set_vehicle_id("existing"); }, StatusCode::ALREADY_EXISTS,

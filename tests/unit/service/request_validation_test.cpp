@@ -51,6 +51,8 @@ void expect_rejected(const std::function<void(ipp::v1::CreateSessionRequest&)>& 
 }
 
 constexpr auto kInvalid = grpc::StatusCode::INVALID_ARGUMENT;
+// Over a limit of the server's configuration.
+constexpr auto kOverLimit = grpc::StatusCode::RESOURCE_EXHAUSTED;
 
 TEST(RequestValidation, AcceptsAValidRequest) {
   EXPECT_EQ(failure_of([] { validate_create_session(valid_request(), ServerLimits{}); }).code,
@@ -76,7 +78,7 @@ TEST(RequestValidation, Bounds) {
                   "bounds.min_m.y: must be finite");
   expect_rejected([](auto& r) { r.mutable_bounds()->mutable_max_m()->set_x(INFINITY); }, kInvalid,
                   "bounds.max_m.x: must be finite");
-  expect_rejected([](auto& r) { r.mutable_bounds()->mutable_max_m()->set_x(5000); }, kInvalid,
+  expect_rejected([](auto& r) { r.mutable_bounds()->mutable_max_m()->set_x(5000); }, kOverLimit,
                   "bounds: extent along x exceeds");
   expect_rejected(
       [](auto& r) {
@@ -112,8 +114,8 @@ TEST(RequestValidation, Camera) {
                   "camera.max_range_m: must be greater than min_range_m");
   expect_rejected([](auto& r) { r.mutable_camera()->set_min_range_m(-1); }, kInvalid,
                   "camera.min_range_m: must be >= 0");
-  expect_rejected([](auto& r) { r.mutable_camera()->set_max_range_m(1000); }, kInvalid,
-                  "camera.max_range_m: exceeds the server limit");
+  expect_rejected([](auto& r) { r.mutable_camera()->set_max_range_m(1000); }, kOverLimit,
+                  "camera.max_range_m: exceeds the server limit of 100 m");
   expect_rejected(
       [](auto& r) {
         r.mutable_camera()->mutable_body_to_camera()->mutable_orientation()->set_w(2);
@@ -126,7 +128,7 @@ TEST(RequestValidation, Camera) {
       [](auto& r) {
         r.mutable_camera()->mutable_body_to_camera()->mutable_position_m()->set_z(-1e12);
       },
-      kInvalid, "camera.body_to_camera.position_m: lies farther from the body");
+      kOverLimit, "camera.body_to_camera.position_m: lies farther from the body");
 }
 
 TEST(RequestValidation, ImageSizeBeyondTheLimitIsResourceExhausted) {

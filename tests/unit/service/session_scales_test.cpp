@@ -16,13 +16,17 @@ struct Session {
   ipp::v1::CameraModel camera = complete_camera(nullptr);
 };
 
-// The message of the INVALID_ARGUMENT error the session raises, or "" if
-// it passes.
+// The message of the error the session raises, or "" if it passes:
+// RESOURCE_EXHAUSTED over a limit of the server's, INVALID_ARGUMENT
+// otherwise.
 std::string error_of(const Session& session, const ServerLimits& limits = {}) {
   try {
     validate_session_scales(session.config, session.camera, limits);
   } catch (const RequestError& e) {
-    EXPECT_EQ(e.code(), grpc::StatusCode::INVALID_ARGUMENT);
+    const bool over_limit = std::string(e.what()).find("server limit") != std::string::npos;
+    EXPECT_EQ(e.code(), over_limit ? grpc::StatusCode::RESOURCE_EXHAUSTED
+                                   : grpc::StatusCode::INVALID_ARGUMENT)
+        << e.what();
     return e.what();
   }
   return {};
