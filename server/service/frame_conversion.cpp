@@ -40,11 +40,6 @@ void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::Ses
   require_field(frame.timestamp_s() >= 0.0, "timestamp_s", "must be >= 0");
   require_field(frame.has_body_pose(), "body_pose", "required");
   validate_pose(frame.body_pose(), "body_pose");
-  require_within_limit(
-      within_reach(frame.body_pose().position_m(), session.bounds(), limits.max_map_extent_m),
-      "body_pose.position_m",
-      "lies more than max_map_extent_m (" + format_number(limits.max_map_extent_m) +
-          " m) outside the session's bounds");
   if (frame.has_intrinsics()) validate_intrinsics(frame.intrinsics(), limits, "intrinsics");
   require_field(frame.has_depth(), "depth", "required");
   const auto& depth = frame.depth();
@@ -63,6 +58,12 @@ void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::Ses
   require_field(depth.data().size() == expected, "depth.data",
                 "holds " + std::to_string(depth.data().size()) + " bytes, expected " +
                     std::to_string(expected) + " (width_px * height_px * bytes per pixel)");
+  // A malformed frame is told so before it is told it lies too far out.
+  require_within_limit(
+      within_reach(frame.body_pose().position_m(), session.bounds(), limits.max_map_extent_m),
+      "body_pose.position_m",
+      "lies more than max_map_extent_m (" + format_number(limits.max_map_extent_m) +
+          " m) outside the session's bounds");
 }
 
 map::DepthFrame to_depth_frame(const ipp::v1::SensorFrame& frame,

@@ -113,9 +113,12 @@ void validate_box(const ipp::v1::Box& box, double max_extent_m, const std::strin
     require_field(std::abs(coordinate) <= kMaxCoordinateM, path,
                   "must lie within 1e6 m of the origin (a local frame)");
   }
+  // Malformed on any axis before over the limit on one.
   for (int axis = 0; axis < 3; ++axis) {
     require_field(extents[axis] > 0.0, path,
                   std::string("max_m.") + axes[axis] + " must be greater than min_m." + axes[axis]);
+  }
+  for (int axis = 0; axis < 3; ++axis) {
     require_within_limit(extents[axis] <= max_extent_m, path,
                          std::string("extent along ") + axes[axis] +
                              " exceeds the server limit of " + format_number(max_extent_m) + " m");
@@ -144,18 +147,19 @@ void validate_camera(const ipp::v1::CameraModel& camera, const ServerLimits& lim
                      const std::string& path) {
   require_field(camera.has_intrinsics(), path + ".intrinsics", "required");
   validate_intrinsics(camera.intrinsics(), limits, path + ".intrinsics");
+  if (camera.has_body_to_camera()) validate_pose(camera.body_to_camera(), path + ".body_to_camera");
+  validate_finite_numbers(camera, path);
+  require_field(camera.min_range_m() >= 0.0, path + ".min_range_m", "must be >= 0");
+  require_field(camera.max_range_m() > camera.min_range_m(), path + ".max_range_m",
+                "must be greater than min_range_m");
+  // Malformed fields first, then the server's limits.
   if (camera.has_body_to_camera()) {
-    validate_pose(camera.body_to_camera(), path + ".body_to_camera");
     const auto& offset = camera.body_to_camera().position_m();
     require_within_limit(
         std::sqrt(offset.x() * offset.x() + offset.y() * offset.y() + offset.z() * offset.z()) <=
             limits.max_camera_range_m,
         path + ".body_to_camera.position_m", "lies farther from the body than max_camera_range_m");
   }
-  validate_finite_numbers(camera, path);
-  require_field(camera.min_range_m() >= 0.0, path + ".min_range_m", "must be >= 0");
-  require_field(camera.max_range_m() > camera.min_range_m(), path + ".max_range_m",
-                "must be greater than min_range_m");
   require_within_limit(
       camera.max_range_m() <= limits.max_camera_range_m, path + ".max_range_m",
       "exceeds the server limit of " + format_number(limits.max_camera_range_m) + " m");

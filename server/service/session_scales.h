@@ -14,8 +14,9 @@ map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config);
 // (which sizes the planner's view and each frame's rays) and the map blocks
 // one frame may reach, the work of one
 // tree expansion, the tree's kept neighbourhoods and the points of one
-// trajectory segment. Throws
-// RequestError (INVALID_ARGUMENT) naming the field to change.
+// trajectory segment. Throws RequestError naming the field to change:
+// RESOURCE_EXHAUSTED over one of the server's limits, INVALID_ARGUMENT over
+// a fixed bound.
 void validate_session_scales(const ipp::v1::SessionConfig& config,
                              const ipp::v1::CameraModel& camera, const ServerLimits& limits);
 

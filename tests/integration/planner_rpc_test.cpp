@@ -127,6 +127,15 @@ TEST_F(PlannerRpcTest, BudgetsAreValidated) {
   status = next(lock_step, 501, &response);
   EXPECT_EQ(status.error_code(), StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(status.error_message().rfind("budget.expansions", 0), 0u);
+  ipp::v1::NextTrajectoryRequest over_time;
+  over_time.set_session_id(lock_step);
+  over_time.mutable_budget()->set_cpu_time_ms(1e5);
+  {
+    grpc::ClientContext context;
+    status = stub_->NextTrajectory(&context, over_time, &response);
+  }
+  EXPECT_EQ(status.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(status.error_message(), "budget.cpu_time_ms: exceeds the server limit of 60000 ms");
   ipp::v1::NextTrajectoryRequest request;
   request.set_session_id(lock_step);
   request.mutable_budget()->set_cpu_time_ms(NAN);

@@ -80,6 +80,13 @@ TEST(RequestValidation, Bounds) {
                   "bounds.max_m.x: must be finite");
   expect_rejected([](auto& r) { r.mutable_bounds()->mutable_max_m()->set_x(5000); }, kOverLimit,
                   "bounds: extent along x exceeds");
+  // Malformed on one axis and over the limit on another: malformed first.
+  expect_rejected(
+      [](auto& r) {
+        r.mutable_bounds()->mutable_max_m()->set_x(5000);
+        r.mutable_bounds()->mutable_max_m()->set_z(-5);
+      },
+      kInvalid, "bounds: max_m.z must be greater than min_m.z");
   expect_rejected(
       [](auto& r) {
         r.mutable_bounds()->mutable_min_m()->set_x(2e6);
@@ -129,6 +136,13 @@ TEST(RequestValidation, Camera) {
         r.mutable_camera()->mutable_body_to_camera()->mutable_position_m()->set_z(-1e12);
       },
       kOverLimit, "camera.body_to_camera.position_m: lies farther from the body");
+  // Malformed and over the limit: malformed is what the client must fix first.
+  expect_rejected(
+      [](auto& r) {
+        r.mutable_camera()->mutable_body_to_camera()->mutable_position_m()->set_z(-1e12);
+        r.mutable_camera()->set_min_range_m(-1.0);
+      },
+      kInvalid, "camera.min_range_m: must be >= 0");
 }
 
 TEST(RequestValidation, ImageSizeBeyondTheLimitIsResourceExhausted) {
