@@ -30,8 +30,8 @@ inline void require_field(bool ok, const std::string& field, const std::string& 
   if (!ok) throw_invalid_field(field, problem);
 }
 
-// For a field over one of the server's configured limits (`limits:`), which
-// a server configured otherwise might serve.
+// For a field over one of the server's configured limits (`limits:`); a
+// field's form is checked first.
 inline void require_within_limit(bool ok, const std::string& field, const std::string& problem) {
   if (!ok) throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED, field + ": " + problem);
 }

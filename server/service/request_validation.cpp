@@ -132,15 +132,15 @@ void validate_intrinsics(const ipp::v1::CameraIntrinsics& intrinsics, const Serv
   const uint64_t height = intrinsics.height_px();
   require_field(width > 0, path + ".width_px", "must be > 0");
   require_field(height > 0, path + ".height_px", "must be > 0");
-  require_within_limit(width * height <= limits.max_image_pixels, path,
-                       std::to_string(width * height) + " pixels exceed the server limit of " +
-                           std::to_string(limits.max_image_pixels));
   require_field(intrinsics.fx_px() > 0.0, path + ".fx_px", "must be > 0");
   require_field(intrinsics.fy_px() > 0.0, path + ".fy_px", "must be > 0");
   require_field(intrinsics.cx_px() >= 0.0 && intrinsics.cx_px() <= static_cast<double>(width),
                 path + ".cx_px", "must lie within [0, width_px]");
   require_field(intrinsics.cy_px() >= 0.0 && intrinsics.cy_px() <= static_cast<double>(height),
                 path + ".cy_px", "must lie within [0, height_px]");
+  require_within_limit(width * height <= limits.max_image_pixels, path,
+                       std::to_string(width * height) + " pixels exceed the server limit of " +
+                           std::to_string(limits.max_image_pixels));
 }
 
 void validate_camera(const ipp::v1::CameraModel& camera, const ServerLimits& limits,

@@ -152,6 +152,13 @@ TEST(RequestValidation, ImageSizeBeyondTheLimitIsResourceExhausted) {
         r.mutable_camera()->mutable_intrinsics()->set_height_px(100000);
       },
       grpc::StatusCode::RESOURCE_EXHAUSTED, "camera.intrinsics: ");
+  expect_rejected(
+      [](auto& r) {
+        r.mutable_camera()->mutable_intrinsics()->set_width_px(100000);
+        r.mutable_camera()->mutable_intrinsics()->set_height_px(100000);
+        r.mutable_camera()->mutable_intrinsics()->set_fx_px(0);
+      },
+      kInvalid, "camera.intrinsics.fx_px: must be > 0");
 }
 
 TEST(RequestValidation, Mode) {
