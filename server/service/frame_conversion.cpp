@@ -14,12 +14,12 @@ map::DepthEncoding to_encoding(ipp::v1::DepthEncoding encoding) {
                                                        : map::DepthEncoding::kFloat32Metres;
 }
 
+}  // namespace
+
 const ipp::v1::CameraIntrinsics& intrinsics_of(const ipp::v1::SensorFrame& frame,
                                                const ipp::v1::CameraModel& camera) {
   return frame.has_intrinsics() ? frame.intrinsics() : camera.intrinsics();
 }
-
-}  // namespace
 
 Eigen::Isometry3d to_isometry(const ipp::v1::Pose& pose) {
   const auto& q = pose.orientation();

@@ -20,4 +20,8 @@ map::DepthFrame to_depth_frame(const ipp::v1::SensorFrame& frame,
 
 Eigen::Isometry3d to_isometry(const ipp::v1::Pose& pose);
 
+// The frame's own intrinsics where it has them, else the camera's.
+const ipp::v1::CameraIntrinsics& intrinsics_of(const ipp::v1::SensorFrame& frame,
+                                               const ipp::v1::CameraModel& camera);
+
 }  // namespace ipp::service

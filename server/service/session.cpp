@@ -209,9 +209,7 @@ ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& fr
 }
 
 void Session::check_occupancy_reach(const ipp::v1::SensorFrame& frame) const {
-  const double reach =
-      frame_reach_m(description_, frame.has_intrinsics() ? frame.intrinsics()
-                                                         : description_.camera().intrinsics());
+  const double reach = frame_reach_m(description_, intrinsics_of(frame, description_.camera()));
   const auto& position = frame.body_pose().position_m();
   require_field(
       std::max({std::abs(position.x()), std::abs(position.y()), std::abs(position.z())}) <= reach,
