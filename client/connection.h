@@ -48,7 +48,7 @@ struct ClientOptions {
   bool json = false;
   double timeout_s = 30.0;
   // How long calls that are safe to repeat go on being tried while the
-  // server cannot be reached (missions only; 0: not at all).
+  // server cannot be reached (0: not at all).
   double reconnect_s = 30.0;
   int max_message_bytes = 32 << 20;
   ClientCredentials credentials;

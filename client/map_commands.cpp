@@ -7,6 +7,7 @@
 
 #include "file_download.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
+#include "mission/link_recovery.h"
 #include "output.h"
 
 namespace ipp::client {
@@ -22,12 +23,15 @@ void add_stats(CLI::App& parent, const ClientOptions& options) {
   auto id = std::make_shared<std::string>();
   command->add_option("session_id", *id, "Session id")->required();
   command->callback([&options, id] {
-    auto stub = ipp::v1::PlannerService::NewStub(open_channel(options));
+    const auto channel = open_channel(options);
+    auto stub = ipp::v1::PlannerService::NewStub(channel);
     ipp::v1::GetStatsRequest request;
     request.set_session_id(*id);
-    ipp::v1::SessionStats stats;
-    const auto context = make_context(options);
-    check_status(stub->GetStats(context.get(), request, &stats), "GetStats");
+    const auto stats = LinkRecovery(options.reconnect_s, channel).run([&] {
+      ipp::v1::SessionStats answer;
+      check_status(stub->GetStats(make_context(options).get(), request, &answer), "GetStats");
+      return answer;
+    });
     if (options.json) {
       std::cout << to_json(stats) << "\n";
       return;
@@ -57,7 +61,8 @@ void add_query(CLI::App& parent, const ClientOptions& options) {
       ->delimiter(',')
       ->allow_extra_args(false);
   command->callback([&options, id, points] {
-    auto stub = ipp::v1::PlannerService::NewStub(open_channel(options));
+    const auto channel = open_channel(options);
+    auto stub = ipp::v1::PlannerService::NewStub(channel);
     ipp::v1::QueryMapRequest request;
     request.set_session_id(*id);
     for (const auto& p : *points) {
@@ -66,9 +71,11 @@ void add_query(CLI::App& parent, const ClientOptions& options) {
       point->set_y(p[1]);
       point->set_z(p[2]);
     }
-    ipp::v1::QueryMapResponse response;
-    const auto context = make_context(options);
-    check_status(stub->QueryMap(context.get(), request, &response), "QueryMap");
+    const auto response = LinkRecovery(options.reconnect_s, channel).run([&] {
+      ipp::v1::QueryMapResponse answer;
+      check_status(stub->QueryMap(make_context(options).get(), request, &answer), "QueryMap");
+      return answer;
+    });
     if (options.json) {
       std::cout << to_json(response) << "\n";
       return;
@@ -90,13 +97,15 @@ void add_mesh(CLI::App& parent, const ClientOptions& options) {
   command->add_option("session_id", *id, "Session id")->required();
   command->add_option("--out", *path, "Output file")->capture_default_str();
   command->callback([&options, id, path] {
-    auto stub = ipp::v1::PlannerService::NewStub(open_channel(options));
+    const auto channel = open_channel(options);
+    auto stub = ipp::v1::PlannerService::NewStub(channel);
     ipp::v1::GetMeshRequest request;
     request.set_session_id(*id);
     request.set_format(ipp::v1::MESH_FORMAT_PLY_BINARY);
-    const auto context = make_context(options);
-    auto reader = stub->GetMesh(context.get(), request);
-    report_file(options, *path, save_stream(*reader, *path, "GetMesh"));
+    report_file(options, *path, LinkRecovery(options.reconnect_s, channel).run([&] {
+      const auto context = make_context(options);
+      return save_stream(*stub->GetMesh(context.get(), request), *path, "GetMesh");
+    }));
   });
 }
 
@@ -111,14 +120,16 @@ void add_octomap(CLI::App& parent, const ClientOptions& options) {
       ->check(CLI::IsMember({"bt", "ot"}))
       ->capture_default_str();
   command->callback([&options, id, path, format] {
-    auto stub = ipp::v1::PlannerService::NewStub(open_channel(options));
+    const auto channel = open_channel(options);
+    auto stub = ipp::v1::PlannerService::NewStub(channel);
     ipp::v1::GetOccupancyMapRequest request;
     request.set_session_id(*id);
     request.set_format(*format == "ot" ? ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_OT
                                        : ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_BT);
-    const auto context = make_context(options);
-    auto reader = stub->GetOccupancyMap(context.get(), request);
-    report_file(options, *path, save_stream(*reader, *path, "GetOccupancyMap"));
+    report_file(options, *path, LinkRecovery(options.reconnect_s, channel).run([&] {
+      const auto context = make_context(options);
+      return save_stream(*stub->GetOccupancyMap(context.get(), request), *path, "GetOccupancyMap");
+    }));
   });
 }
 

@@ -5,6 +5,8 @@
 #include <numbers>
 
 #include "ipp/v1/planner_service.grpc.pb.h"
+#include "mission/link_recovery.h"
+#include "mission/planner_link.h"
 #include "output.h"
 #include "text_file.h"
 
@@ -115,12 +117,15 @@ void add_get(CLI::App& parent, const ClientOptions& options) {
   auto id = std::make_shared<std::string>();
   command->add_option("session_id", *id, "Session id")->required();
   command->callback([&options, id] {
-    auto stub = ipp::v1::PlannerService::NewStub(open_channel(options));
+    const auto channel = open_channel(options);
+    auto stub = ipp::v1::PlannerService::NewStub(channel);
     ipp::v1::GetSessionRequest request;
     request.set_session_id(*id);
-    ipp::v1::Session session;
-    const auto context = make_context(options);
-    check_status(stub->GetSession(context.get(), request, &session), "GetSession");
+    const auto session = LinkRecovery(options.reconnect_s, channel).run([&] {
+      ipp::v1::Session answer;
+      check_status(stub->GetSession(make_context(options).get(), request, &answer), "GetSession");
+      return answer;
+    });
     print_session(options, session);
   });
 }
@@ -130,12 +135,16 @@ void add_list(CLI::App& parent, const ClientOptions& options) {
   auto vehicle = std::make_shared<std::string>();
   command->add_option("--vehicle", *vehicle, "Only this vehicle's sessions");
   command->callback([&options, vehicle] {
-    auto stub = ipp::v1::PlannerService::NewStub(open_channel(options));
+    const auto channel = open_channel(options);
+    auto stub = ipp::v1::PlannerService::NewStub(channel);
     ipp::v1::ListSessionsRequest request;
     request.set_vehicle_id(*vehicle);
-    ipp::v1::ListSessionsResponse response;
-    const auto context = make_context(options);
-    check_status(stub->ListSessions(context.get(), request, &response), "ListSessions");
+    const auto response = LinkRecovery(options.reconnect_s, channel).run([&] {
+      ipp::v1::ListSessionsResponse answer;
+      check_status(stub->ListSessions(make_context(options).get(), request, &answer),
+                   "ListSessions");
+      return answer;
+    });
     std::cout << (options.json ? to_json(response) + "\n" : session_table(response));
   });
 }
@@ -145,12 +154,10 @@ void add_delete(CLI::App& parent, const ClientOptions& options) {
   auto id = std::make_shared<std::string>();
   command->add_option("session_id", *id, "Session id")->required();
   command->callback([&options, id] {
-    auto stub = ipp::v1::PlannerService::NewStub(open_channel(options));
-    ipp::v1::DeleteSessionRequest request;
-    request.set_session_id(*id);
-    ipp::v1::DeleteSessionResponse response;
-    const auto context = make_context(options);
-    check_status(stub->DeleteSession(context.get(), request, &response), "DeleteSession");
+    const auto channel = open_channel(options);
+    auto stub = ipp::v1::PlannerService::NewStub(channel);
+    LinkRecovery recovery(options.reconnect_s, channel);
+    delete_session(*stub, options, recovery, *id);
     std::cout << (options.json ? "{\"deleted\": \"" + *id + "\"}\n" : "deleted " + *id + "\n");
   });
 }

@@ -41,8 +41,16 @@ void LinkRecovery::pause_or_rethrow(const RpcError& error) {
     throw RpcError(error,
                    fmt::format(" (still after {:.0f} s of trying, --reconnect-s)", lasted.count()));
   }
-  std::this_thread::sleep_for(
+  const auto pause = std::chrono::duration_cast<std::chrono::system_clock::duration>(
       std::min<std::chrono::duration<double>>(pause_, std::chrono::duration<double>(remaining_s)));
+  // Connected already, the call failed for another reason (a server that is
+  // draining, say): the whole pause, so as not to press it. Otherwise until
+  // connected, at most the pause.
+  if (channel_->GetState(false) == GRPC_CHANNEL_READY) {
+    std::this_thread::sleep_for(pause);
+  } else {
+    channel_->WaitForConnected(std::chrono::system_clock::now() + pause);
+  }
   pause_ = std::min(2 * pause_, kLongestPause);
 }
 

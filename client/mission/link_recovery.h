@@ -1,8 +1,10 @@
 #pragma once
 
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <type_traits>
+#include <utility>
 
 #include "connection.h"
 
@@ -18,9 +20,15 @@ namespace ipp::client {
 // an outage has outlasted the window the link counts as lost: later calls
 // are made once, so that what is saved after a failure does not wait for
 // the window again at every call.
+//
+// Between attempts it waits on `channel` connecting rather than sleeping:
+// the waiting drives gRPC's connection attempts, which otherwise progress
+// only when a call is under way or gRPC's backup poller runs (every 5 s), and
+// the next attempt follows as soon as the link is back.
 class LinkRecovery {
  public:
-  explicit LinkRecovery(double window_s) : window_s_(window_s) {}
+  LinkRecovery(double window_s, std::shared_ptr<grpc::Channel> channel)
+      : window_s_(window_s), channel_(std::move(channel)) {}
 
   template <typename Call>
   auto run(Call&& call) -> std::invoke_result_t<Call&> {
@@ -52,6 +60,7 @@ class LinkRecovery {
   void went_through();
 
   double window_s_;
+  std::shared_ptr<grpc::Channel> channel_;
   std::optional<Clock::time_point> outage_began_;
   std::chrono::milliseconds pause_{0};
   bool lost_ = false;

@@ -13,10 +13,25 @@ constexpr std::size_t kQueryBatch = 100000;
 
 }  // namespace
 
+void delete_session(ipp::v1::PlannerService::Stub& stub, const ClientOptions& options,
+                    LinkRecovery& recovery, const std::string& session_id) {
+  ipp::v1::DeleteSessionRequest request;
+  request.set_session_id(session_id);
+  bool repeated = false;
+  recovery.run([&] {
+    ipp::v1::DeleteSessionResponse response;
+    const auto status = stub.DeleteSession(make_context(options).get(), request, &response);
+    if (repeated && status.error_code() == grpc::StatusCode::NOT_FOUND) return;
+    repeated = true;
+    check_status(status, "DeleteSession");
+  });
+}
+
 PlannerLink::PlannerLink(const ClientOptions& options)
     : options_(options),
-      stub_(ipp::v1::PlannerService::NewStub(open_channel(options))),
-      recovery_(options.reconnect_s) {}
+      channel_(open_channel(options)),
+      stub_(ipp::v1::PlannerService::NewStub(channel_)),
+      recovery_(options.reconnect_s, channel_) {}
 
 PlannerLink::~PlannerLink() {
   try {
@@ -178,19 +193,9 @@ void PlannerLink::close() {
     if (!unacknowledged_.empty()) check_status(status, "StreamFrames");
   }
   if (session_.session_id().empty()) return;
-  ipp::v1::DeleteSessionRequest request;
-  request.set_session_id(session_.session_id());
+  const std::string id = session_.session_id();
   session_.clear_session_id();
-  bool repeated = false;
-  recovery_.run([&] {
-    ipp::v1::DeleteSessionResponse response;
-    const auto status = stub_->DeleteSession(make_context(options_).get(), request, &response);
-    // Gone on a repeat: deleted by an attempt whose answer was lost, or
-    // otherwise; in either case not left on the server.
-    if (repeated && status.error_code() == grpc::StatusCode::NOT_FOUND) return;
-    repeated = true;
-    check_status(status, "DeleteSession");
-  });
+  delete_session(*stub_, options_, recovery_, id);
 }
 
 }  // namespace ipp::client

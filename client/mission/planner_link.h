@@ -26,6 +26,12 @@ namespace ipp::client {
 // again, DeleteSession takes NOT_FOUND on a repeat for done, and the other
 // calls only read. CreateSession alone is not repeated:
 // a session whose answer was lost would stay on the server.
+// Deletes the session `session_id`, riding out outages as `recovery` does:
+// NOT_FOUND on a repeat counts as done (an attempt whose answer was lost
+// deleted it, or something else did; it is not left on the server either way).
+void delete_session(ipp::v1::PlannerService::Stub& stub, const ClientOptions& options,
+                    LinkRecovery& recovery, const std::string& session_id);
+
 class PlannerLink {
  public:
   explicit PlannerLink(const ClientOptions& options);
@@ -62,6 +68,7 @@ class PlannerLink {
   grpc::Status end_stream();
 
   ClientOptions options_;
+  std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<ipp::v1::PlannerService::Stub> stub_;
   LinkRecovery recovery_;
   ipp::v1::Session session_;

@@ -1,16 +1,21 @@
-// A mission's link to the server dropping: PlannerLink against the real
-// server through a relay whose connections are reset, as a radio link
-// drops them.
+// A mission's link to the server dropping, and the CLI's: PlannerLink and
+// the ipp commands against the real server through a relay whose
+// connections are reset, as a radio link drops them.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <memory>
 #include <thread>
+#include <vector>
 
+#include "integration/child_process.h"
 #include "integration/link_cutter.h"
 #include "integration/loopback_server.h"
 #include "integration/sensor_frames.h"
+#include "integration/server_process.h"
 #include "mission/planner_link.h"
 #include "support/analytic_scene.h"
 
@@ -152,6 +157,56 @@ TEST_F(LinkLossTest, AnOutageLongerThanTheWindowFailsAndLaterCallsDoNotWaitAgain
   EXPECT_THROW(link->stats(), client::RpcError);
   EXPECT_LT(std::chrono::steady_clock::now() - again, 900ms) << "the link counts as lost";
   EXPECT_EQ(link->recoveries(), 0);
+}
+
+TEST_F(LinkLossTest, CliCommandsSafeToRepeatRideOutALinkThatIsDown) {
+  constexpr auto kOutage = 1500ms;
+  const auto link = link_with_a_frame(30.0);
+  const std::string id = link->session().session_id();
+  const auto cli = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {kCli, "--server", cutter_.address()});
+    return run_command(args);
+  };
+  // A command whose link is down for kOutage as it starts. It must go through
+  // well before gRPC's backup poller (every 5 s) would have completed a
+  // connection attempt that nothing waits on.
+  const auto while_down = [&](const auto& command) {
+    cutter_.set_down(true);
+    cutter_.cut();
+    std::jthread restore([&] {
+      std::this_thread::sleep_for(kOutage);
+      cutter_.set_down(false);
+    });
+    const auto start = std::chrono::steady_clock::now();
+    const auto result = command();
+    EXPECT_LT(std::chrono::steady_clock::now() - start, kOutage + 3s);
+    return result;
+  };
+
+  const auto refused = while_down([&] { return cli({"--reconnect-s", "0", "map", "stats", id}); });
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.err.find("GetStats failed (UNAVAILABLE)"), std::string::npos) << refused.err;
+  EXPECT_EQ(refused.err.find("trying again"), std::string::npos) << refused.err;
+
+  const auto stats = while_down([&] { return cli({"map", "stats", id}); });
+  EXPECT_EQ(stats.exit_code, 0) << stats.err;
+  EXPECT_NE(stats.out.find("1 integrated"), std::string::npos) << stats.out;
+  EXPECT_NE(stats.err.find("GetStats failed (UNAVAILABLE)"), std::string::npos) << stats.err;
+  EXPECT_NE(stats.err.find("trying again for up to 30 s"), std::string::npos) << stats.err;
+  EXPECT_NE(stats.err.find("the link to the server is back"), std::string::npos) << stats.err;
+
+  const std::string mesh =
+      ::testing::TempDir() + "/ipp_link_loss_mesh_" + std::to_string(getpid()) + ".ply";
+  const auto downloaded = while_down([&] { return cli({"map", "mesh", id, "--out", mesh}); });
+  EXPECT_EQ(downloaded.exit_code, 0) << downloaded.err;
+  EXPECT_GT(std::filesystem::file_size(mesh), 0u);
+  std::filesystem::remove(mesh);
+
+  const auto deleted = while_down([&] { return cli({"session", "delete", id}); });
+  EXPECT_EQ(deleted.exit_code, 0) << deleted.err;
+  EXPECT_NE(deleted.out.find("deleted " + id), std::string::npos) << deleted.out;
+  const auto listed = cli({"session", "list"});
+  EXPECT_NE(listed.out.find("no sessions"), std::string::npos) << listed.out << listed.err;
 }
 
 }  // namespace

@@ -227,20 +227,23 @@ TEST(PlaintextToken, ATokenForAnotherMachineInPlaintextIsWarnedAbout) {
   std::ofstream(token_file) << kToken << "\n";
   // A documentation address (TEST-NET-1): nothing answers there.
   const auto remote = run_command({kCli, "--server", "192.0.2.1:50051", "--token-file", token_file,
-                                   "--timeout-s", "1", "session", "list"});
+                                   "--timeout-s", "1", "--reconnect-s", "0", "session", "list"});
   EXPECT_EQ(remote.exit_code, 1);
   EXPECT_NE(remote.err.find("warning: the token goes to 192.0.2.1:50051 in plaintext"),
             std::string::npos)
       << remote.err;
-  const auto encrypted = run_command({kCli, "--server", "192.0.2.1:50051", "--tls", "--token-file",
-                                      token_file, "--timeout-s", "1", "session", "list"});
+  const auto encrypted =
+      run_command({kCli, "--server", "192.0.2.1:50051", "--tls", "--token-file", token_file,
+                   "--timeout-s", "1", "--reconnect-s", "0", "session", "list"});
   EXPECT_EQ(encrypted.err.find("warning: the token"), std::string::npos) << encrypted.err;
   std::filesystem::remove(token_file);
 }
 
 TEST_F(SecuredServer, APlaintextClientIsNotAnswered) {
-  const auto plaintext = run_command({kCli, "--server", server_->address(), "--token-file",
-                                      path("client_token"), "--timeout-s", "3", "session", "list"});
+  // Refused at every attempt: not tried again for --reconnect-s.
+  const auto plaintext =
+      run_command({kCli, "--server", server_->address(), "--token-file", path("client_token"),
+                   "--timeout-s", "3", "--reconnect-s", "0", "session", "list"});
   EXPECT_EQ(plaintext.exit_code, 1);
   EXPECT_NE(plaintext.err.find("UNAVAILABLE"), std::string::npos) << plaintext.err;
   // On loopback, plaintext stays on the machine: no warning.
