@@ -97,6 +97,11 @@ void validate_pose(const ipp::v1::Pose& pose, const std::string& path) {
   require_field(pose.has_position_m(), path + ".position_m", "required");
   require_field(pose.has_orientation(), path + ".orientation", "required");
   validate_finite_numbers(pose.position_m(), path + ".position_m");
+  const auto& p = pose.position_m();
+  for (const double coordinate : {p.x(), p.y(), p.z()}) {
+    require_field(std::abs(coordinate) <= kMaxCoordinateM, path + ".position_m",
+                  "must lie within 1e6 m of the origin (a local frame)");
+  }
   validate_quaternion(pose.orientation(), path + ".orientation");
 }
 

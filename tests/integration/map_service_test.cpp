@@ -228,8 +228,10 @@ TEST_F(MapServiceTest, InvalidFramesAreRejectedAndLeaveTheMapUnchanged) {
        }},
       {"depth.height_px", StatusCode::INVALID_ARGUMENT,
        [](auto& f) { *f.mutable_intrinsics() = camera_model(test_camera(160, 100)).intrinsics(); }},
-      {"body_pose.position_m", StatusCode::RESOURCE_EXHAUSTED,
+      {"body_pose.position_m", StatusCode::INVALID_ARGUMENT,
        [](auto& f) { f.mutable_body_pose()->mutable_position_m()->set_z(-2e9); }},
+      {"body_pose.position_m", StatusCode::RESOURCE_EXHAUSTED,
+       [](auto& f) { f.mutable_body_pose()->mutable_position_m()->set_z(-9e5); }},
       // A view so wide that the box around it holds ~1e15 blocks.
       {"intrinsics", StatusCode::RESOURCE_EXHAUSTED,
        [](auto& f) {

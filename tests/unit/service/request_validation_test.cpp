@@ -135,11 +135,16 @@ TEST(RequestValidation, Camera) {
       [](auto& r) {
         r.mutable_camera()->mutable_body_to_camera()->mutable_position_m()->set_z(-1e12);
       },
+      kInvalid, "camera.body_to_camera.position_m: must lie within 1e6 m of the origin");
+  expect_rejected(
+      [](auto& r) {
+        r.mutable_camera()->mutable_body_to_camera()->mutable_position_m()->set_z(-1e3);
+      },
       kOverLimit, "camera.body_to_camera.position_m: lies farther from the body");
   // Malformed and over the limit: malformed is what the client must fix first.
   expect_rejected(
       [](auto& r) {
-        r.mutable_camera()->mutable_body_to_camera()->mutable_position_m()->set_z(-1e12);
+        r.mutable_camera()->mutable_body_to_camera()->mutable_position_m()->set_z(-1e3);
         r.mutable_camera()->set_min_range_m(-1.0);
       },
       kInvalid, "camera.min_range_m: must be >= 0");
@@ -180,6 +185,16 @@ TEST(RequestValidation, FiniteNumbersAreCheckedInRepeatedAndNestedFields) {
   pose.mutable_position_m()->set_z(-INFINITY);
   EXPECT_EQ(failure_of([&] { validate_pose(pose, "body_pose"); }).message,
             "body_pose.position_m.z: must be finite");
+}
+
+TEST(RequestValidation, APoseLiesWithinAMillionMetresOfTheOrigin) {
+  ipp::v1::Pose pose;
+  pose.mutable_orientation()->set_w(1);
+  pose.mutable_position_m()->set_y(-1e6);
+  EXPECT_EQ(failure_of([&] { validate_pose(pose, "body_pose"); }).code, grpc::StatusCode::OK);
+  pose.mutable_position_m()->set_y(-1.5e6);
+  EXPECT_EQ(failure_of([&] { validate_pose(pose, "body_pose"); }).message,
+            "body_pose.position_m: must lie within 1e6 m of the origin (a local frame)");
 }
 
 TEST(RequestValidation, QuaternionNormTolerance) {
