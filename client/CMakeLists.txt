@@ -17,6 +17,7 @@ add_library(ipp_client STATIC
   mission/mission_runner.cpp
   mission/mission_series.cpp
   mission/mission_spec.cpp
+  mission/planner_calls.cpp
   mission/planner_link.cpp
   mission/subprocess.cpp
   mission/surface_error_cloud.cpp

@@ -31,9 +31,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(ipp::client::number_in(0.001, 1e6));
   app.add_option("--reconnect-s", options.reconnect_s,
-                 "How long a lost link is ridden out: calls safe to repeat (all but session "
-                 "create and health) are tried again, and a mission against --server sends "
-                 "unacknowledged frames again, until the server answers (0: fail at once)")
+                 "How long a lost link to --server is ridden out: calls (all but health) are "
+                 "tried again, and a mission sends unacknowledged frames again, until the "
+                 "server answers (0: fail at once)")
       ->capture_default_str()
       ->check(ipp::client::number_in(0.0, 1e6));
 

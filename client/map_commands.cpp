@@ -2,12 +2,9 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
 #include <iostream>
 
-#include "file_download.h"
-#include "ipp/v1/planner_service.grpc.pb.h"
-#include "mission/link_recovery.h"
+#include "mission/planner_calls.h"
 #include "output.h"
 
 namespace ipp::client {
@@ -23,15 +20,7 @@ void add_stats(CLI::App& parent, const ClientOptions& options) {
   auto id = std::make_shared<std::string>();
   command->add_option("session_id", *id, "Session id")->required();
   command->callback([&options, id] {
-    const auto channel = open_channel(options);
-    auto stub = ipp::v1::PlannerService::NewStub(channel);
-    ipp::v1::GetStatsRequest request;
-    request.set_session_id(*id);
-    const auto stats = LinkRecovery(options.reconnect_s, channel).run([&] {
-      ipp::v1::SessionStats answer;
-      check_status(stub->GetStats(make_context(options).get(), request, &answer), "GetStats");
-      return answer;
-    });
+    const auto stats = PlannerCalls(options).stats(*id);
     if (options.json) {
       std::cout << to_json(stats) << "\n";
       return;
@@ -61,8 +50,6 @@ void add_query(CLI::App& parent, const ClientOptions& options) {
       ->delimiter(',')
       ->allow_extra_args(false);
   command->callback([&options, id, points] {
-    const auto channel = open_channel(options);
-    auto stub = ipp::v1::PlannerService::NewStub(channel);
     ipp::v1::QueryMapRequest request;
     request.set_session_id(*id);
     for (const auto& p : *points) {
@@ -71,11 +58,7 @@ void add_query(CLI::App& parent, const ClientOptions& options) {
       point->set_y(p[1]);
       point->set_z(p[2]);
     }
-    const auto response = LinkRecovery(options.reconnect_s, channel).run([&] {
-      ipp::v1::QueryMapResponse answer;
-      check_status(stub->QueryMap(make_context(options).get(), request, &answer), "QueryMap");
-      return answer;
-    });
+    const auto response = PlannerCalls(options).query(request);
     if (options.json) {
       std::cout << to_json(response) << "\n";
       return;
@@ -97,15 +80,7 @@ void add_mesh(CLI::App& parent, const ClientOptions& options) {
   command->add_option("session_id", *id, "Session id")->required();
   command->add_option("--out", *path, "Output file")->capture_default_str();
   command->callback([&options, id, path] {
-    const auto channel = open_channel(options);
-    auto stub = ipp::v1::PlannerService::NewStub(channel);
-    ipp::v1::GetMeshRequest request;
-    request.set_session_id(*id);
-    request.set_format(ipp::v1::MESH_FORMAT_PLY_BINARY);
-    report_file(options, *path, LinkRecovery(options.reconnect_s, channel).run([&] {
-      const auto context = make_context(options);
-      return save_stream(*stub->GetMesh(context.get(), request), *path, "GetMesh");
-    }));
+    report_file(options, *path, PlannerCalls(options).download_mesh(*id, *path));
   });
 }
 
@@ -120,16 +95,12 @@ void add_octomap(CLI::App& parent, const ClientOptions& options) {
       ->check(CLI::IsMember({"bt", "ot"}))
       ->capture_default_str();
   command->callback([&options, id, path, format] {
-    const auto channel = open_channel(options);
-    auto stub = ipp::v1::PlannerService::NewStub(channel);
-    ipp::v1::GetOccupancyMapRequest request;
-    request.set_session_id(*id);
-    request.set_format(*format == "ot" ? ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_OT
-                                       : ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_BT);
-    report_file(options, *path, LinkRecovery(options.reconnect_s, channel).run([&] {
-      const auto context = make_context(options);
-      return save_stream(*stub->GetOccupancyMap(context.get(), request), *path, "GetOccupancyMap");
-    }));
+    const auto bytes = PlannerCalls(options).download_occupancy_map(
+        *id,
+        *format == "ot" ? ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_OT
+                        : ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_BT,
+        *path);
+    report_file(options, *path, bytes);
   });
 }
 

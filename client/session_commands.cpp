@@ -5,8 +5,7 @@
 #include <numbers>
 
 #include "ipp/v1/planner_service.grpc.pb.h"
-#include "mission/link_recovery.h"
-#include "mission/planner_link.h"
+#include "mission/planner_calls.h"
 #include "output.h"
 #include "text_file.h"
 
@@ -103,12 +102,7 @@ void add_create(CLI::App& parent, const ClientOptions& options) {
       ->delimiter(',');
   command->add_option("--max-range-m", args->max_range_m, "Camera range (m)");
   command->callback([&options, args] {
-    auto stub = ipp::v1::PlannerService::NewStub(open_channel(options));
-    ipp::v1::Session session;
-    const auto context = make_context(options);
-    check_status(stub->CreateSession(context.get(), create_request(*args), &session),
-                 "CreateSession");
-    print_session(options, session);
+    print_session(options, PlannerCalls(options).create_session(create_request(*args)));
   });
 }
 
@@ -116,18 +110,8 @@ void add_get(CLI::App& parent, const ClientOptions& options) {
   auto* command = parent.add_subcommand("get", "Show one session and its resolved configuration");
   auto id = std::make_shared<std::string>();
   command->add_option("session_id", *id, "Session id")->required();
-  command->callback([&options, id] {
-    const auto channel = open_channel(options);
-    auto stub = ipp::v1::PlannerService::NewStub(channel);
-    ipp::v1::GetSessionRequest request;
-    request.set_session_id(*id);
-    const auto session = LinkRecovery(options.reconnect_s, channel).run([&] {
-      ipp::v1::Session answer;
-      check_status(stub->GetSession(make_context(options).get(), request, &answer), "GetSession");
-      return answer;
-    });
-    print_session(options, session);
-  });
+  command->callback(
+      [&options, id] { print_session(options, PlannerCalls(options).get_session(*id)); });
 }
 
 void add_list(CLI::App& parent, const ClientOptions& options) {
@@ -135,16 +119,7 @@ void add_list(CLI::App& parent, const ClientOptions& options) {
   auto vehicle = std::make_shared<std::string>();
   command->add_option("--vehicle", *vehicle, "Only this vehicle's sessions");
   command->callback([&options, vehicle] {
-    const auto channel = open_channel(options);
-    auto stub = ipp::v1::PlannerService::NewStub(channel);
-    ipp::v1::ListSessionsRequest request;
-    request.set_vehicle_id(*vehicle);
-    const auto response = LinkRecovery(options.reconnect_s, channel).run([&] {
-      ipp::v1::ListSessionsResponse answer;
-      check_status(stub->ListSessions(make_context(options).get(), request, &answer),
-                   "ListSessions");
-      return answer;
-    });
+    const auto response = PlannerCalls(options).list_sessions(*vehicle);
     std::cout << (options.json ? to_json(response) + "\n" : session_table(response));
   });
 }
@@ -154,10 +129,11 @@ void add_delete(CLI::App& parent, const ClientOptions& options) {
   auto id = std::make_shared<std::string>();
   command->add_option("session_id", *id, "Session id")->required();
   command->callback([&options, id] {
-    const auto channel = open_channel(options);
-    auto stub = ipp::v1::PlannerService::NewStub(channel);
-    LinkRecovery recovery(options.reconnect_s, channel);
-    delete_session(*stub, options, recovery, *id);
+    if (!PlannerCalls(options).delete_session(*id)) {
+      std::cerr << "DeleteSession: " << *id
+                << " was gone when the call was repeated after the link dropped: deleted "
+                   "by the attempt whose answer was lost, or by someone else\n";
+    }
     std::cout << (options.json ? "{\"deleted\": \"" + *id + "\"}\n" : "deleted " + *id + "\n");
   });
 }

@@ -2,8 +2,6 @@
 
 #include <chrono>
 
-#include "file_download.h"
-
 namespace ipp::client {
 namespace {
 
@@ -13,25 +11,7 @@ constexpr std::size_t kQueryBatch = 100000;
 
 }  // namespace
 
-void delete_session(ipp::v1::PlannerService::Stub& stub, const ClientOptions& options,
-                    LinkRecovery& recovery, const std::string& session_id) {
-  ipp::v1::DeleteSessionRequest request;
-  request.set_session_id(session_id);
-  bool repeated = false;
-  recovery.run([&] {
-    ipp::v1::DeleteSessionResponse response;
-    const auto status = stub.DeleteSession(make_context(options).get(), request, &response);
-    if (repeated && status.error_code() == grpc::StatusCode::NOT_FOUND) return;
-    repeated = true;
-    check_status(status, "DeleteSession");
-  });
-}
-
-PlannerLink::PlannerLink(const ClientOptions& options)
-    : options_(options),
-      channel_(open_channel(options)),
-      stub_(ipp::v1::PlannerService::NewStub(channel_)),
-      recovery_(options.reconnect_s, channel_) {}
+PlannerLink::PlannerLink(const ClientOptions& options) : calls_(options) {}
 
 PlannerLink::~PlannerLink() {
   try {
@@ -42,15 +22,14 @@ PlannerLink::~PlannerLink() {
 }
 
 const ipp::v1::Session& PlannerLink::create_session(const ipp::v1::CreateSessionRequest& request) {
-  check_status(stub_->CreateSession(make_context(options_).get(), request, &session_),
-               "CreateSession");
+  session_ = calls_.create_session(request);
   resume_stream();
   return session_;
 }
 
 void PlannerLink::resume_stream() {
-  stream_context_ = make_stream_context(options_);
-  stream_ = stub_->StreamFrames(stream_context_.get());
+  stream_context_ = make_stream_context(calls_.options());
+  stream_ = calls_.stub().StreamFrames(stream_context_.get());
   for (const auto& frame : unacknowledged_) {
     if (!stream_->Write(frame)) fail_stream();
   }
@@ -80,7 +59,7 @@ grpc::Status PlannerLink::end_stream() {
 void PlannerLink::send_frame(ipp::v1::SensorFrame frame) {
   frame.set_session_id(session_.session_id());
   unacknowledged_.push_back(std::move(frame));
-  recovery_.run([&] {
+  calls_.recovery().run([&] {
     if (!stream_) {
       resume_stream();
     } else if (!stream_->Write(unacknowledged_.back())) {
@@ -90,7 +69,7 @@ void PlannerLink::send_frame(ipp::v1::SensorFrame frame) {
 }
 
 void PlannerLink::wait_for_acks() {
-  recovery_.run([&] {
+  calls_.recovery().run([&] {
     if (!stream_) resume_stream();
     ipp::v1::FrameAck ack;
     while (!unacknowledged_.empty()) {
@@ -110,12 +89,12 @@ ipp::v1::NextTrajectoryResponse PlannerLink::next_trajectory(std::optional<uint3
   request.set_session_id(session_.session_id());
   if (expansions) request.mutable_budget()->set_expansions(*expansions);
   request.set_request_number(next_request_number_++);
-  return recovery_.run([&] {
+  return calls_.recovery().run([&] {
     ipp::v1::NextTrajectoryResponse response;
     // However long the server may plan, as it says.
     const auto context =
-        make_context(options_, expansions ? session_.max_budget_cpu_ms() / 1000.0 : 0.0);
-    check_status(stub_->NextTrajectory(context.get(), request, &response), "NextTrajectory");
+        make_context(calls_.options(), expansions ? session_.max_budget_cpu_ms() / 1000.0 : 0.0);
+    check_status(calls_.stub().NextTrajectory(context.get(), request, &response), "NextTrajectory");
     return response;
   });
 }
@@ -133,11 +112,7 @@ std::vector<sim::MapSample> PlannerLink::query(const std::vector<Eigen::Vector3d
       p->set_y(points[i].y());
       p->set_z(points[i].z());
     }
-    const auto response = recovery_.run([&] {
-      ipp::v1::QueryMapResponse answer;
-      check_status(stub_->QueryMap(make_context(options_).get(), request, &answer), "QueryMap");
-      return answer;
-    });
+    const auto response = calls_.query(request);
     for (const auto& s : response.samples()) {
       samples.push_back(
           {s.state() == ipp::v1::VOXEL_STATE_FREE || s.state() == ipp::v1::VOXEL_STATE_OCCUPIED,
@@ -148,42 +123,19 @@ std::vector<sim::MapSample> PlannerLink::query(const std::vector<Eigen::Vector3d
 }
 
 ipp::v1::SessionStats PlannerLink::stats() {
-  ipp::v1::GetStatsRequest request;
-  request.set_session_id(session_.session_id());
-  return recovery_.run([&] {
-    ipp::v1::SessionStats stats;
-    check_status(stub_->GetStats(make_context(options_).get(), request, &stats), "GetStats");
-    return stats;
-  });
+  return calls_.stats(session_.session_id());
 }
 
 ipp::v1::GetTreeResponse PlannerLink::tree() {
-  ipp::v1::GetTreeRequest request;
-  request.set_session_id(session_.session_id());
-  return recovery_.run([&] {
-    ipp::v1::GetTreeResponse tree;
-    check_status(stub_->GetTree(make_context(options_).get(), request, &tree), "GetTree");
-    return tree;
-  });
+  return calls_.tree(session_.session_id());
 }
 
 void PlannerLink::download_mesh(const std::string& path) {
-  ipp::v1::GetMeshRequest request;
-  request.set_session_id(session_.session_id());
-  recovery_.run([&] {
-    const auto context = make_context(options_);
-    save_stream(*stub_->GetMesh(context.get(), request), path, "GetMesh");
-  });
+  calls_.download_mesh(session_.session_id(), path);
 }
 
 void PlannerLink::download_occupancy_map(const std::string& path) {
-  ipp::v1::GetOccupancyMapRequest request;
-  request.set_session_id(session_.session_id());
-  request.set_format(ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_BT);
-  recovery_.run([&] {
-    const auto context = make_context(options_);
-    save_stream(*stub_->GetOccupancyMap(context.get(), request), path, "GetOccupancyMap");
-  });
+  calls_.download_occupancy_map(session_.session_id(), ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_BT, path);
 }
 
 void PlannerLink::close() {
@@ -195,7 +147,7 @@ void PlannerLink::close() {
   if (session_.session_id().empty()) return;
   const std::string id = session_.session_id();
   session_.clear_session_id();
-  delete_session(*stub_, options_, recovery_, id);
+  calls_.delete_session(id);
 }
 
 }  // namespace ipp::client

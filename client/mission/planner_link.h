@@ -9,7 +9,7 @@
 
 #include "connection.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
-#include "link_recovery.h"
+#include "planner_calls.h"
 #include "sim_backend/evaluation.h"
 
 namespace ipp::client {
@@ -23,15 +23,7 @@ namespace ipp::client {
 // LinkRecovery): frames are kept until acknowledged and sent again on a new
 // stream (the server ignores the ones it integrated already), each
 // NextTrajectory carries a number that lets the server recognise it asked
-// again, DeleteSession takes NOT_FOUND on a repeat for done, and the other
-// calls only read. CreateSession alone is not repeated:
-// a session whose answer was lost would stay on the server.
-// Deletes the session `session_id`, riding out outages as `recovery` does:
-// NOT_FOUND on a repeat counts as done (an attempt whose answer was lost
-// deleted it, or something else did; it is not left on the server either way).
-void delete_session(ipp::v1::PlannerService::Stub& stub, const ClientOptions& options,
-                    LinkRecovery& recovery, const std::string& session_id);
-
+// again, and the other calls are PlannerCalls'.
 class PlannerLink {
  public:
   explicit PlannerLink(const ClientOptions& options);
@@ -47,7 +39,7 @@ class PlannerLink {
   // frame is an error (the simulator never sends a bad one).
   void wait_for_acks();
   // Outages of the link ridden out so far.
-  int recoveries() const { return recovery_.recoveries(); }
+  int recoveries() const { return calls_.recoveries(); }
 
   // Lock-step with an expansion budget, real-time without one.
   ipp::v1::NextTrajectoryResponse next_trajectory(std::optional<uint32_t> expansions);
@@ -67,10 +59,7 @@ class PlannerLink {
   [[noreturn]] void fail_stream();
   grpc::Status end_stream();
 
-  ClientOptions options_;
-  std::shared_ptr<grpc::Channel> channel_;
-  std::unique_ptr<ipp::v1::PlannerService::Stub> stub_;
-  LinkRecovery recovery_;
+  PlannerCalls calls_;
   ipp::v1::Session session_;
   std::unique_ptr<grpc::ClientContext> stream_context_;
   std::unique_ptr<grpc::ClientReaderWriter<ipp::v1::SensorFrame, ipp::v1::FrameAck>> stream_;

@@ -93,10 +93,11 @@ grpc::Status PlannerService::CreateSession(grpc::ServerContext* context,
                              : request->mode());
     description.set_created_unix_s(unix_now_s());
     description.set_client(client);
-    const auto session = sessions_.create(std::move(description));
+    description.set_request_id(request->request_id());
+    const auto [session, repeated] = sessions_.create(std::move(description));
     *response = session->describe();
-    spdlog::info("session {} created for vehicle '{}' (preset {}){}", session->id(),
-                 session->vehicle_id(), response->preset(),
+    spdlog::info("session {} {} for vehicle '{}' (preset {}){}", session->id(),
+                 repeated ? "answered again" : "created", session->vehicle_id(), response->preset(),
                  client.empty() ? "" : " by '" + client + "'");
   });
 }
@@ -113,7 +114,8 @@ grpc::Status PlannerService::ListSessions(grpc::ServerContext* context,
                                           const ipp::v1::ListSessionsRequest* request,
                                           ipp::v1::ListSessionsResponse* response) {
   return serve(context, "ListSessions", [&](const std::string& client) {
-    if (!request->vehicle_id().empty()) validate_vehicle_id(request->vehicle_id(), "vehicle_id");
+    if (!request->vehicle_id().empty())
+      validate_printable_name(request->vehicle_id(), "vehicle_id");
     // A client sees its own sessions only.
     for (const auto& session : sessions_.list()) {
       if (session->client() != client) continue;

@@ -26,6 +26,11 @@ double field_as_double(const google::protobuf::Message& m, const FieldDescriptor
   return index < 0 ? r->GetFloat(m, &f) : r->GetRepeatedFloat(m, &f, index);
 }
 
+void require_local_coordinate(double coordinate, const std::string& path) {
+  require_field(std::abs(coordinate) <= kMaxCoordinateM, path,
+                "must lie within 1e6 m of the origin (a local frame)");
+}
+
 }  // namespace
 
 bool within_reach(const ipp::v1::Vector3& p, const ipp::v1::Box& box, double margin_m) {
@@ -77,7 +82,7 @@ void validate_session_id(const std::string& id, const std::string& path) {
   }
 }
 
-void validate_vehicle_id(const std::string& id, const std::string& path) {
+void validate_printable_name(const std::string& id, const std::string& path) {
   require_field(!id.empty(), path, "required");
   require_field(id.size() <= kMaxIdLength, path, "longer than 128 characters");
   for (const char c : id) {
@@ -99,8 +104,7 @@ void validate_pose(const ipp::v1::Pose& pose, const std::string& path) {
   validate_finite_numbers(pose.position_m(), path + ".position_m");
   const auto& p = pose.position_m();
   for (const double coordinate : {p.x(), p.y(), p.z()}) {
-    require_field(std::abs(coordinate) <= kMaxCoordinateM, path + ".position_m",
-                  "must lie within 1e6 m of the origin (a local frame)");
+    require_local_coordinate(coordinate, path + ".position_m");
   }
   validate_quaternion(pose.orientation(), path + ".orientation");
 }
@@ -114,10 +118,7 @@ void validate_box(const ipp::v1::Box& box, double max_extent_m, const std::strin
   const char* axes[] = {"x", "y", "z"};
   const double corners[] = {box.min_m().x(), box.min_m().y(), box.min_m().z(),
                             box.max_m().x(), box.max_m().y(), box.max_m().z()};
-  for (const double coordinate : corners) {
-    require_field(std::abs(coordinate) <= kMaxCoordinateM, path,
-                  "must lie within 1e6 m of the origin (a local frame)");
-  }
+  for (const double coordinate : corners) require_local_coordinate(coordinate, path);
   // Malformed on any axis before over the limit on one.
   for (int axis = 0; axis < 3; ++axis) {
     require_field(extents[axis] > 0.0, path,
@@ -172,7 +173,8 @@ void validate_camera(const ipp::v1::CameraModel& camera, const ServerLimits& lim
 
 void validate_create_session(const ipp::v1::CreateSessionRequest& request,
                              const ServerLimits& limits) {
-  validate_vehicle_id(request.vehicle_id(), "vehicle_id");
+  validate_printable_name(request.vehicle_id(), "vehicle_id");
+  if (!request.request_id().empty()) validate_printable_name(request.request_id(), "request_id");
   require_field(request.has_bounds(), "bounds", "required");
   validate_box(request.bounds(), limits.max_map_extent_m, "bounds");
   if (request.has_target()) {

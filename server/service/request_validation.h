@@ -16,7 +16,8 @@ namespace ipp::service {
 void validate_finite_numbers(const google::protobuf::Message& message, const std::string& path);
 
 void validate_session_id(const std::string& id, const std::string& path);
-void validate_vehicle_id(const std::string& id, const std::string& path);
+// 1-128 printable ASCII characters: a vehicle or request id.
+void validate_printable_name(const std::string& id, const std::string& path);
 void validate_quaternion(const ipp::v1::Quaternion& q, const std::string& path);
 void validate_pose(const ipp::v1::Pose& pose, const std::string& path);
 void validate_box(const ipp::v1::Box& box, double max_extent_m, const std::string& path);

@@ -33,6 +33,8 @@ class Session {
   const std::string& id() const { return id_; }
   const std::string& vehicle_id() const { return vehicle_id_; }
   const std::string& client() const { return description_.client(); }
+  // What it was created with; describe() adds its state now.
+  const ipp::v1::Session& creation() const { return description_; }
   ipp::v1::Session describe() const;
 
   // Validates and integrates a frame; a frame whose sequence number was

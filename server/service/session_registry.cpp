@@ -1,10 +1,24 @@
 #include "session_registry.h"
 
 #include <fmt/format.h>
+#include <google/protobuf/util/message_differencer.h>
 
 #include "request_error.h"
 
 namespace ipp::service {
+namespace {
+
+// Whether two descriptions ask for the same session: all but what the
+// server adds when it creates one.
+bool same_request(ipp::v1::Session a, ipp::v1::Session b) {
+  for (auto* description : {&a, &b}) {
+    description->clear_session_id();
+    description->clear_created_unix_s();
+  }
+  return google::protobuf::util::MessageDifferencer::Equals(a, b);
+}
+
+}  // namespace
 
 SessionRegistry::SessionRegistry(const ServerLimits& limits)
     : limits_(limits), id_generator_(std::random_device{}()) {}
@@ -18,26 +32,36 @@ std::string SessionRegistry::new_id() {
   }
 }
 
-std::shared_ptr<Session> SessionRegistry::create(ipp::v1::Session description) {
+SessionRegistry::Creation SessionRegistry::create(ipp::v1::Session description) {
   std::lock_guard lock(mutex_);
+  for (const auto& [id, session] : sessions_) {
+    // Per client, so that the refusal tells nothing of other clients' fleets.
+    if (session->vehicle_id() != description.vehicle_id() ||
+        session->client() != description.client()) {
+      continue;
+    }
+    const std::string& request_id = description.request_id();
+    if (request_id.empty() || request_id != session->creation().request_id()) {
+      throw RequestError(grpc::StatusCode::ALREADY_EXISTS,
+                         fmt::format("vehicle_id: vehicle '{}' already has session {}",
+                                     description.vehicle_id(), id));
+    }
+    if (!same_request(session->creation(), description)) {
+      throw RequestError(
+          grpc::StatusCode::ALREADY_EXISTS,
+          fmt::format("request_id: '{}' created session {} from another request", request_id, id));
+    }
+    return {session, true};
+  }
   if (sessions_.size() >= limits_.max_sessions) {
     throw RequestError(
         grpc::StatusCode::RESOURCE_EXHAUSTED,
         fmt::format("the server holds its limit of {} sessions", limits_.max_sessions));
   }
-  for (const auto& [id, session] : sessions_) {
-    // Per client, so that the refusal tells nothing of other clients' fleets.
-    if (session->vehicle_id() == description.vehicle_id() &&
-        session->client() == description.client()) {
-      throw RequestError(grpc::StatusCode::ALREADY_EXISTS,
-                         fmt::format("vehicle_id: vehicle '{}' already has session {}",
-                                     description.vehicle_id(), id));
-    }
-  }
   description.set_session_id(new_id());
   auto session = std::make_shared<Session>(std::move(description), limits_);
   sessions_.emplace(session->id(), session);
-  return session;
+  return {session, false};
 }
 
 std::shared_ptr<Session> SessionRegistry::get(const std::string& session_id) const {

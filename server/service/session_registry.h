@@ -19,9 +19,17 @@ class SessionRegistry {
  public:
   explicit SessionRegistry(const ServerLimits& limits);
 
-  // Assigns the session id. Throws RequestError: RESOURCE_EXHAUSTED at the
-  // session limit, ALREADY_EXISTS when the client's vehicle has a session.
-  std::shared_ptr<Session> create(ipp::v1::Session description);
+  struct Creation {
+    std::shared_ptr<Session> session;
+    // Created before, by an equal request with the same request_id.
+    bool repeated = false;
+  };
+  // Assigns the session id. A description whose request_id the client's
+  // vehicle's session was created with, and otherwise equal to what it was
+  // created with, gets that session back. Throws RequestError: ALREADY_EXISTS
+  // when the client's vehicle has a session otherwise, RESOURCE_EXHAUSTED at
+  // the session limit.
+  Creation create(ipp::v1::Session description);
   // Throws RequestError(NOT_FOUND).
   std::shared_ptr<Session> get(const std::string& session_id) const;
   std::vector<std::shared_ptr<Session>> list() const;

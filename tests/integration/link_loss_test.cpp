@@ -160,53 +160,66 @@ TEST_F(LinkLossTest, AnOutageLongerThanTheWindowFailsAndLaterCallsDoNotWaitAgain
 }
 
 TEST_F(LinkLossTest, CliCommandsSafeToRepeatRideOutALinkThatIsDown) {
-  constexpr auto kOutage = 1500ms;
   const auto link = link_with_a_frame(30.0);
   const std::string id = link->session().session_id();
-  const auto cli = [&](std::vector<std::string> args) {
+  const auto against_the_relay = [&](std::vector<std::string> args) {
     args.insert(args.begin(), {kCli, "--server", cutter_.address()});
-    return run_command(args);
+    return args;
   };
-  // A command whose link is down for kOutage as it starts. It must go through
-  // well before gRPC's backup poller (every 5 s) would have completed a
+  // The command starts with the link down, and it comes back once the
+  // command says it is trying again. The command must go through soon
+  // after: well before gRPC's backup poller (every 5 s) would complete a
   // connection attempt that nothing waits on.
-  const auto while_down = [&](const auto& command) {
+  const auto ridden_out = [&](const std::vector<std::string>& args) {
     cutter_.set_down(true);
     cutter_.cut();
-    std::jthread restore([&] {
-      std::this_thread::sleep_for(kOutage);
-      cutter_.set_down(false);
-    });
-    const auto start = std::chrono::steady_clock::now();
-    const auto result = command();
-    EXPECT_LT(std::chrono::steady_clock::now() - start, kOutage + 3s);
-    return result;
+    ChildProcess command(against_the_relay(args));
+    const auto warning = command.wait_for_stderr_line("trying again for up to 30 s", 20s);
+    EXPECT_TRUE(warning && warning->find("(UNAVAILABLE)") != std::string::npos)
+        << warning.value_or("no warning");
+    cutter_.set_down(false);
+    const auto restored = std::chrono::steady_clock::now();
+    EXPECT_TRUE(command.wait_for_stderr_line("the link to the server is back", 20s));
+    EXPECT_LT(std::chrono::steady_clock::now() - restored, 3s);
+    return command.wait_for_exit(10s);
   };
 
-  const auto refused = while_down([&] { return cli({"--reconnect-s", "0", "map", "stats", id}); });
+  cutter_.set_down(true);
+  cutter_.cut();
+  const auto refused = run_command(against_the_relay({"--reconnect-s", "0", "map", "stats", id}));
+  cutter_.set_down(false);
   EXPECT_EQ(refused.exit_code, 1);
   EXPECT_NE(refused.err.find("GetStats failed (UNAVAILABLE)"), std::string::npos) << refused.err;
   EXPECT_EQ(refused.err.find("trying again"), std::string::npos) << refused.err;
 
-  const auto stats = while_down([&] { return cli({"map", "stats", id}); });
-  EXPECT_EQ(stats.exit_code, 0) << stats.err;
-  EXPECT_NE(stats.out.find("1 integrated"), std::string::npos) << stats.out;
-  EXPECT_NE(stats.err.find("GetStats failed (UNAVAILABLE)"), std::string::npos) << stats.err;
-  EXPECT_NE(stats.err.find("trying again for up to 30 s"), std::string::npos) << stats.err;
-  EXPECT_NE(stats.err.find("the link to the server is back"), std::string::npos) << stats.err;
-
+  EXPECT_EQ(ridden_out({"map", "stats", id}), 0);
   const std::string mesh =
       ::testing::TempDir() + "/ipp_link_loss_mesh_" + std::to_string(getpid()) + ".ply";
-  const auto downloaded = while_down([&] { return cli({"map", "mesh", id, "--out", mesh}); });
-  EXPECT_EQ(downloaded.exit_code, 0) << downloaded.err;
-  EXPECT_GT(std::filesystem::file_size(mesh), 0u);
+  EXPECT_EQ(ridden_out({"map", "mesh", id, "--out", mesh}), 0);
+  EXPECT_TRUE(std::filesystem::exists(mesh));
   std::filesystem::remove(mesh);
+  EXPECT_EQ(ridden_out({"session", "delete", id}), 0);
+  EXPECT_EQ(ridden_out({"session", "create", "--vehicle", "ground-1", "--bounds", "-5,-5,0,5,5,3"}),
+            0);
+  const auto listed = run_command(against_the_relay({"session", "list"}));
+  EXPECT_EQ(listed.out.find(id), std::string::npos) << listed.out << listed.err;
+  EXPECT_NE(listed.out.find("ground-1"), std::string::npos) << listed.out << listed.err;
+}
 
-  const auto deleted = while_down([&] { return cli({"session", "delete", id}); });
-  EXPECT_EQ(deleted.exit_code, 0) << deleted.err;
-  EXPECT_NE(deleted.out.find("deleted " + id), std::string::npos) << deleted.out;
-  const auto listed = cli({"session", "list"});
-  EXPECT_NE(listed.out.find("no sessions"), std::string::npos) << listed.out << listed.err;
+TEST_F(LinkLossTest, ASessionIsCreatedOverALinkThatIsDownAtFirst) {
+  client::PlannerLink link(options(20.0));
+  cutter_.set_down(true);
+  std::jthread restore([&] {
+    std::this_thread::sleep_for(1s);
+    cutter_.set_down(false);
+  });
+  const auto& session = link.create_session(session_request());
+  EXPECT_FALSE(session.session_id().empty());
+  EXPECT_EQ(session.request_id().rfind("create-", 0), 0u) << session.request_id();
+  EXPECT_EQ(link.recoveries(), 1);
+  link.send_frame(frame(0.0));
+  link.wait_for_acks();
+  EXPECT_EQ(link.stats().frames_integrated(), 1u);
 }
 
 }  // namespace

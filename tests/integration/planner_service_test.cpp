@@ -180,6 +180,33 @@ TEST_F(PlannerServiceTest, EveryInvalidRequestClassIsRejectedAndChangesNothing) 
                          kInvalid, "mode");
   expect_create_rejected([](auto& r) { r.set_vehicle_id("existing"); }, StatusCode::ALREADY_EXISTS,
                          "vehicle_id");
+  expect_create_rejected([](auto& r) { r.set_request_id(std::string(129, 'r')); }, kInvalid,
+                         "request_id");
+  expect_create_rejected([](auto& r) { r.set_request_id("one\ntwo"); }, kInvalid, "request_id");
+}
+
+TEST_F(PlannerServiceTest, ARequestAskedAgainByItsRequestIdGetsTheSessionItCreated) {
+  auto request = valid_request("radio");
+  request.set_request_id("create-7f3a");
+  ipp::v1::Session first;
+  ASSERT_TRUE(create(request, &first).ok());
+  ipp::v1::Session again;
+  ASSERT_TRUE(create(request, &again).ok());
+  EXPECT_EQ(again.session_id(), first.session_id());
+  EXPECT_EQ(again.request_id(), "create-7f3a");
+  EXPECT_EQ(again.created_unix_s(), first.created_unix_s());
+
+  auto changed = request;
+  changed.set_seed(request.seed() + 1);
+  ipp::v1::Session refused;
+  const auto status = create(changed, &refused);
+  EXPECT_EQ(status.error_code(), StatusCode::ALREADY_EXISTS);
+  EXPECT_EQ(status.error_message(), "request_id: 'create-7f3a' created session " +
+                                        first.session_id() + " from another request");
+  auto unnamed = request;
+  unnamed.clear_request_id();
+  EXPECT_EQ(create(unnamed, &refused).error_code(), StatusCode::ALREADY_EXISTS);
+  EXPECT_EQ(list().sessions_size(), 1);
 }
 
 TEST_F(PlannerServiceTest, SessionIdsAreValidatedThenLookedUp) {

@@ -240,7 +240,8 @@ TEST(PlaintextToken, ATokenForAnotherMachineInPlaintextIsWarnedAbout) {
 }
 
 TEST_F(SecuredServer, APlaintextClientIsNotAnswered) {
-  // Refused at every attempt: not tried again for --reconnect-s.
+  // Refused at every attempt, as UNAVAILABLE: --reconnect-s 0 spares the
+  // test the window of attempts.
   const auto plaintext =
       run_command({kCli, "--server", server_->address(), "--token-file", path("client_token"),
                    "--timeout-s", "3", "--reconnect-s", "0", "session", "list"});

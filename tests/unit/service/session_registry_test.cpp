@@ -34,7 +34,7 @@ TEST(SessionRegistry, CreatesDistinctIdsAndFindsThem) {
   SessionRegistry registry(with_max_sessions(8));
   std::set<std::string> ids;
   for (int i = 0; i < 5; ++i) {
-    const auto session = registry.create(for_vehicle("mav-" + std::to_string(i)));
+    const auto session = registry.create(for_vehicle("mav-" + std::to_string(i))).session;
     EXPECT_EQ(registry.get(session->id())->vehicle_id(), "mav-" + std::to_string(i));
     EXPECT_EQ(session->describe().session_id(), session->id());
     ids.insert(session->id());
@@ -52,15 +52,44 @@ TEST(SessionRegistry, OneSessionPerVehicleOfAClient) {
   // Another client's vehicle of the same name is another vehicle.
   ipp::v1::Session theirs = for_vehicle("mav");
   theirs.set_client("other fleet");
-  const auto other = registry.create(theirs);
+  const auto other = registry.create(theirs).session;
   EXPECT_EQ(other->client(), "other fleet");
   EXPECT_EQ(code_of([&] { registry.create(theirs); }), grpc::StatusCode::ALREADY_EXISTS);
   EXPECT_EQ(registry.size(), 2u);
 }
 
+TEST(SessionRegistry, AnEqualRequestWithItsRequestIdGetsTheSessionBack) {
+  SessionRegistry registry(with_max_sessions(1));
+  ipp::v1::Session asked = for_vehicle("mav");
+  asked.set_request_id("create-1");
+  asked.set_created_unix_s(100.0);
+  const auto created = registry.create(asked);
+  EXPECT_FALSE(created.repeated);
+  // Again, a moment later, at the session limit.
+  asked.set_created_unix_s(101.0);
+  const auto again = registry.create(asked);
+  EXPECT_TRUE(again.repeated);
+  EXPECT_EQ(again.session, created.session);
+  EXPECT_EQ(registry.size(), 1u);
+
+  ipp::v1::Session other_seed = asked;
+  other_seed.set_seed(asked.seed() + 1);
+  EXPECT_EQ(code_of([&] { registry.create(other_seed); }), grpc::StatusCode::ALREADY_EXISTS);
+  ipp::v1::Session other_id = asked;
+  other_id.set_request_id("create-2");
+  EXPECT_EQ(code_of([&] { registry.create(other_id); }), grpc::StatusCode::ALREADY_EXISTS);
+  ipp::v1::Session no_id = asked;
+  no_id.clear_request_id();
+  EXPECT_EQ(code_of([&] { registry.create(no_id); }), grpc::StatusCode::ALREADY_EXISTS);
+  // Another client's request with the id is another request.
+  ipp::v1::Session theirs = asked;
+  theirs.set_client("other fleet");
+  EXPECT_EQ(code_of([&] { registry.create(theirs); }), grpc::StatusCode::RESOURCE_EXHAUSTED);
+}
+
 TEST(SessionRegistry, LimitIsResourceExhaustedAndFreedByRemove) {
   SessionRegistry registry(with_max_sessions(2));
-  const auto first = registry.create(for_vehicle("a"));
+  const auto first = registry.create(for_vehicle("a")).session;
   registry.create(for_vehicle("b"));
   EXPECT_EQ(code_of([&] { registry.create(for_vehicle("c")); }),
             grpc::StatusCode::RESOURCE_EXHAUSTED);
