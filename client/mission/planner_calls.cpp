@@ -44,7 +44,17 @@ ipp::v1::Session PlannerCalls::create_session(ipp::v1::CreateSessionRequest requ
     std::random_device entropy;
     request.set_request_id(fmt::format("create-{:08x}{:08x}", entropy(), entropy()));
   }
-  return unary(&Stub::CreateSession, request, "CreateSession");
+  try {
+    return unary(&Stub::CreateSession, request, "CreateSession");
+  } catch (const RpcError& error) {
+    // An attempt whose answer was lost may have created it.
+    if (error.code() != grpc::StatusCode::UNAVAILABLE &&
+        error.code() != grpc::StatusCode::DEADLINE_EXCEEDED) {
+      throw;
+    }
+    throw RpcError(error, " (if the server created the session, it lists it with request_id " +
+                              request.request_id() + ")");
+  }
 }
 
 ipp::v1::Session PlannerCalls::get_session(const std::string& session_id) {

@@ -1,6 +1,6 @@
 #include "planner_link.h"
 
-#include <chrono>
+#include <algorithm>
 
 namespace ipp::client {
 namespace {

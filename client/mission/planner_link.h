@@ -19,8 +19,8 @@ namespace ipp::client {
 // next), everything else is a unary call with a deadline. Every failure is
 // a CommandError naming the RPC and the server's status.
 //
-// Outages of the link up to options.reconnect_s are ridden out (see
-// LinkRecovery): frames are kept until acknowledged and sent again on a new
+// Outages of the link to a named server up to options.reconnect_s are
+// ridden out (see LinkRecovery): frames are kept until acknowledged and sent again on a new
 // stream (the server ignores the ones it integrated already), each
 // NextTrajectory carries a number that lets the server recognise it asked
 // again, and the other calls are PlannerCalls'.

@@ -128,8 +128,9 @@ void LinkCutter::relay(std::stop_token stop) {
     // Backwards, so that closing a connection leaves the indices before it.
     for (std::size_t c = connections_.size(); c-- > 0;) {
       const auto [client, server] = connections_[c];
-      const bool alive = (watched[2 + 2 * c].revents == 0 || forward(client, server)) &&
-                         (watched[3 + 2 * c].revents == 0 || forward(server, client));
+      const bool alive =
+          (watched[2 + 2 * c].revents == 0 || forward(client, server)) &&
+          (watched[3 + 2 * c].revents == 0 || forward(server, client, answers_lost_));
       if (!alive) {
         reset_socket(client);
         reset_socket(server);
@@ -161,10 +162,10 @@ void LinkCutter::accept_client() {
   connections_.emplace_back(client, server);
 }
 
-bool LinkCutter::forward(int from, int to) {
+bool LinkCutter::forward(int from, int to, bool lose) {
   std::array<char, 1 << 16> buffer{};
   const ssize_t size = recv(from, buffer.data(), buffer.size(), 0);
-  return size > 0 && write_all(to, buffer.data(), size);
+  return size > 0 && (lose || write_all(to, buffer.data(), size));
 }
 
 void LinkCutter::reset_all() {

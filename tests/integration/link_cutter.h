@@ -30,14 +30,18 @@ class LinkCutter {
   void stall();
   // While down, new connections are reset as soon as they arrive.
   void set_down(bool down) { down_ = down; }
+  // While set, what the server sends is read and thrown away, as on a link
+  // that loses answers on their way; connections stay open.
+  void set_answers_lost(bool lost) { answers_lost_ = lost; }
   // Connections reset by cut() so far.
   int connections_cut() const { return connections_cut_; }
 
  private:
   void relay(std::stop_token stop);
   void accept_client();
-  // Copies what `from` has to `to`; false once either end is gone.
-  static bool forward(int from, int to);
+  // Copies what `from` has to `to`, or only reads it when `lose`; false
+  // once either end is gone.
+  static bool forward(int from, int to, bool lose = false);
   void reset_all();
   void wake() const;
   // Has the relay thread act on `asked` (a cut or a stall) and waits for it.
@@ -49,6 +53,7 @@ class LinkCutter {
   int wake_write_ = -1;
   std::string address_;
   std::atomic<bool> down_{false};
+  std::atomic<bool> answers_lost_{false};
   std::atomic<int> connections_cut_{0};
   std::mutex cut_mutex_;
   std::atomic<int> cuts_asked_{0};

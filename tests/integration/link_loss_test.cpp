@@ -16,6 +16,7 @@
 #include "integration/loopback_server.h"
 #include "integration/sensor_frames.h"
 #include "integration/server_process.h"
+#include "mission/planner_calls.h"
 #include "mission/planner_link.h"
 #include "support/analytic_scene.h"
 
@@ -196,7 +197,7 @@ TEST_F(LinkLossTest, CliCommandsSafeToRepeatRideOutALinkThatIsDown) {
   const std::string mesh =
       ::testing::TempDir() + "/ipp_link_loss_mesh_" + std::to_string(getpid()) + ".ply";
   EXPECT_EQ(ridden_out({"map", "mesh", id, "--out", mesh}), 0);
-  EXPECT_TRUE(std::filesystem::exists(mesh));
+  EXPECT_GT(std::filesystem::file_size(mesh), 0u);
   std::filesystem::remove(mesh);
   EXPECT_EQ(ridden_out({"session", "delete", id}), 0);
   EXPECT_EQ(ridden_out({"session", "create", "--vehicle", "ground-1", "--bounds", "-5,-5,0,5,5,3"}),
@@ -204,6 +205,32 @@ TEST_F(LinkLossTest, CliCommandsSafeToRepeatRideOutALinkThatIsDown) {
   const auto listed = run_command(against_the_relay({"session", "list"}));
   EXPECT_EQ(listed.out.find(id), std::string::npos) << listed.out << listed.err;
   EXPECT_NE(listed.out.find("ground-1"), std::string::npos) << listed.out << listed.err;
+}
+
+TEST_F(LinkLossTest, ACreationWhoseAnswerIsLostIsAskedAgainAndGetsItsSession) {
+  client::PlannerCalls calls(options(20.0));
+  ASSERT_EQ(calls.list_sessions("").sessions_size(), 0);
+  // Asked past the relay.
+  const auto sessions_on_the_server = [&] {
+    grpc::ClientContext context;
+    ipp::v1::ListSessionsResponse listed;
+    EXPECT_TRUE(server_.stub->ListSessions(&context, {}, &listed).ok());
+    return listed.sessions_size();
+  };
+  cutter_.set_answers_lost(true);
+  std::jthread cutter([&] {
+    const auto give_up = std::chrono::steady_clock::now() + 10s;
+    while (sessions_on_the_server() == 0 && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(20ms);
+    }
+    cutter_.set_answers_lost(false);
+    cutter_.cut();
+  });
+  const auto session = calls.create_session(session_request());
+  cutter.join();
+  EXPECT_EQ(calls.recoveries(), 1);
+  EXPECT_EQ(sessions_on_the_server(), 1);
+  EXPECT_EQ(calls.get_session(session.session_id()).request_id(), session.request_id());
 }
 
 TEST_F(LinkLossTest, ASessionIsCreatedOverALinkThatIsDownAtFirst) {
