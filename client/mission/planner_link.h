@@ -20,10 +20,10 @@ namespace ipp::client {
 // a CommandError naming the RPC and the server's status.
 //
 // Outages of the link to a named server up to options.reconnect_s are
-// ridden out (see LinkRecovery): frames are kept until acknowledged and sent again on a new
-// stream (the server ignores the ones it integrated already), each
-// NextTrajectory carries a number that lets the server recognise it asked
-// again, and the other calls are PlannerCalls'.
+// ridden out (see LinkRecovery): frames are kept until acknowledged and sent
+// again on a new stream (the server ignores the ones it integrated already),
+// each NextTrajectory carries a number that lets the server recognise it
+// asked again, and the other calls are PlannerCalls'.
 class PlannerLink {
  public:
   explicit PlannerLink(const ClientOptions& options);
