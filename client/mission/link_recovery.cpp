@@ -1,6 +1,7 @@
 #include "link_recovery.h"
 
 #include <fmt/format.h>
+#include <grpc/support/time.h>
 
 #include <algorithm>
 #include <iostream>
@@ -41,7 +42,7 @@ void LinkRecovery::pause_or_rethrow(const RpcError& error) {
     throw RpcError(error,
                    fmt::format(" (still after {:.0f} s of trying, --reconnect-s)", lasted.count()));
   }
-  const auto pause = std::chrono::duration_cast<std::chrono::system_clock::duration>(
+  const auto pause = std::chrono::duration_cast<std::chrono::microseconds>(
       std::min<std::chrono::duration<double>>(pause_, std::chrono::duration<double>(remaining_s)));
   // Connected already, the call failed for another reason (a server that is
   // draining, say): the whole pause, so as not to press it. Otherwise until
@@ -49,7 +50,9 @@ void LinkRecovery::pause_or_rethrow(const RpcError& error) {
   if (channel_->GetState(false) == GRPC_CHANNEL_READY) {
     std::this_thread::sleep_for(pause);
   } else {
-    channel_->WaitForConnected(std::chrono::system_clock::now() + pause);
+    // On the monotonic clock, which a step of the wall clock leaves alone.
+    channel_->WaitForConnected(gpr_time_add(gpr_now(GPR_CLOCK_MONOTONIC),
+                                            gpr_time_from_micros(pause.count(), GPR_TIMESPAN)));
   }
   pause_ = std::min(2 * pause_, kLongestPause);
 }
