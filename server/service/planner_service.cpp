@@ -49,7 +49,8 @@ grpc::Status PlannerService::serve(const grpc::ServerContext* context, const cha
     return e.status();
   } catch (const std::exception& e) {
     spdlog::error("{} failed: {}", rpc, e.what());
-    return {grpc::StatusCode::INTERNAL, std::string(rpc) + ": internal error: " + e.what()};
+    return {grpc::StatusCode::INTERNAL,
+            bounded_status_message(std::string(rpc) + ": internal error: " + e.what())};
   }
 }
 
@@ -164,7 +165,7 @@ grpc::Status PlannerService::StreamFrames(
         ack.Clear();
         ack.set_sequence_number(frame.sequence_number());
         ack.set_outcome(ipp::v1::FRAME_OUTCOME_REJECTED);
-        ack.set_message(e.what());
+        ack.set_message(e.status().error_message());
       }
       if (!stream->Write(ack)) return;
     }

@@ -2,10 +2,27 @@
 
 #include <grpcpp/support/status.h>
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
 namespace ipp::service {
+
+// gRPC sends a status's message in a header, which clients bound (8 KiB by
+// default, refusing a larger one with a RESOURCE_EXHAUSTED of their own that
+// hides the real error): messages, which may echo what the client sent, are
+// cut to this many bytes.
+inline constexpr std::size_t kMaxStatusMessageBytes = 1024;
+
+inline std::string bounded_status_message(std::string message) {
+  if (message.size() <= kMaxStatusMessageBytes) return message;
+  const std::size_t total = message.size();
+  std::size_t cut = kMaxStatusMessageBytes;
+  // Not within a UTF-8 sequence.
+  while (cut > 0 && (static_cast<unsigned char>(message[cut]) & 0xC0) == 0x80) --cut;
+  message.resize(cut);
+  return message + "... (" + std::to_string(total) + " bytes in all)";
+}
 
 // A request that cannot be served, with the gRPC status it maps to. Thrown
 // by validation and session code; the RPC boundary turns it into a Status.
@@ -15,7 +32,7 @@ class RequestError : public std::runtime_error {
       : std::runtime_error(message), code_(code) {}
 
   grpc::StatusCode code() const { return code_; }
-  grpc::Status status() const { return {code_, what()}; }
+  grpc::Status status() const { return {code_, bounded_status_message(what())}; }
 
  private:
   grpc::StatusCode code_;

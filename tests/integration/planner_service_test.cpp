@@ -9,6 +9,7 @@
 #include "integration/loopback_server.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "service/planner_server.h"
+#include "service/request_error.h"
 
 namespace ipp::service {
 namespace {
@@ -183,6 +184,31 @@ TEST_F(PlannerServiceTest, EveryInvalidRequestClassIsRejectedAndChangesNothing) 
   expect_create_rejected([](auto& r) { r.set_request_id(std::string(129, 'r')); }, kInvalid,
                          "request_id");
   expect_create_rejected([](auto& r) { r.set_request_id("one\ntwo"); }, kInvalid, "request_id");
+}
+
+TEST_F(PlannerServiceTest, AnOverlongValueIsNotEchoedWhole) {
+  // gRPC carries the message in a header, which clients bound (8 KiB by
+  // default) and may refuse with the connection's later calls.
+  for (const auto& [mutate, field] :
+       std::vector<std::pair<std::function<void(ipp::v1::CreateSessionRequest&)>, std::string>>{
+           {[](auto& r) { r.set_preset(std::string(70'000, 'p')); }, "preset"},
+           {[](auto& r) { r.set_config_yaml("planner: {gain: " + std::string(70'000, 'g') + "}"); },
+            "config_yaml.planner.gain"},
+       }) {
+    auto request = valid_request();
+    mutate(request);
+    ipp::v1::Session session;
+    const auto status = create(request, &session);
+    EXPECT_EQ(status.error_code(), StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(status.error_message().rfind(field, 0), 0u) << status.error_message().substr(0, 200);
+    EXPECT_LE(status.error_message().size(), kMaxStatusMessageBytes + 32);
+    EXPECT_TRUE(create(valid_request(), &session).ok()) << "the next call on the channel";
+    grpc::ClientContext context;
+    ipp::v1::DeleteSessionRequest remove;
+    remove.set_session_id(session.session_id());
+    ipp::v1::DeleteSessionResponse removed;
+    ASSERT_TRUE(stub_->DeleteSession(&context, remove, &removed).ok());
+  }
 }
 
 TEST_F(PlannerServiceTest, ARequestAskedAgainByItsRequestIdGetsTheSessionItCreated) {

@@ -54,6 +54,18 @@ constexpr auto kInvalid = grpc::StatusCode::INVALID_ARGUMENT;
 // Over a limit of the server's configuration.
 constexpr auto kOverLimit = grpc::StatusCode::RESOURCE_EXHAUSTED;
 
+TEST(RequestError, AStatusMessageIsCutToItsBoundBetweenCharacters) {
+  EXPECT_EQ(RequestError(grpc::StatusCode::NOT_FOUND, "short").status().error_message(), "short");
+  // Two-byte characters from an odd offset: the bound falls within one.
+  std::string text = "x";
+  for (int i = 0; i < 1000; ++i) text += "\xc3\xa9";
+  const std::string cut =
+      RequestError(grpc::StatusCode::INVALID_ARGUMENT, text).status().error_message();
+  EXPECT_EQ(cut.rfind(text.substr(0, kMaxStatusMessageBytes - 1) + "... (2001 bytes in all)", 0),
+            0u);
+  EXPECT_EQ(cut.size(), kMaxStatusMessageBytes - 1 + std::string("... (2001 bytes in all)").size());
+}
+
 TEST(RequestValidation, AcceptsAValidRequest) {
   EXPECT_EQ(failure_of([] { validate_create_session(valid_request(), ServerLimits{}); }).code,
             grpc::StatusCode::OK);
