@@ -73,6 +73,18 @@ ipp_warnings(service_unit_tests)
 target_link_libraries(service_unit_tests PRIVATE ipp_service GTest::gtest_main)
 gtest_discover_tests(service_unit_tests PROPERTIES LABELS unit)
 
+# Requests edited at random against a real server on loopback; built with
+# the sanitizers too.
+add_executable(service_fuzz_tests
+  integration/mutated_requests_test.cpp
+  integration/sensor_frames.cpp
+  support/message_mutator.cpp
+)
+ipp_warnings(service_fuzz_tests)
+target_include_directories(service_fuzz_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(service_fuzz_tests PRIVATE ipp_service ipp_test_support GTest::gtest_main)
+gtest_discover_tests(service_fuzz_tests PROPERTIES LABELS fuzz TIMEOUT 600)
+
 # Integration tests: the real server on loopback, driven through the stubs,
 # the ipp-server and ipp binaries as processes.
 add_executable(service_integration_tests

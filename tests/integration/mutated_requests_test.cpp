@@ -1,0 +1,361 @@
+// Requests edited at random (MessageMutator) against a real server on
+// loopback: every answer is OK or a documented refusal, a refused request
+// leaves the session exactly as it was, and the server goes on serving. The
+// seeds are fixed, so a failure comes back on every run.
+#include <grpcpp/create_channel.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "integration/loopback_server.h"
+#include "integration/sensor_frames.h"
+#include "ipp/v1/planner_service.grpc.pb.h"
+#include "service/request_error.h"
+#include "support/analytic_scene.h"
+#include "support/message_mutator.h"
+
+namespace ipp::testing {
+namespace {
+
+using google::protobuf::Message;
+using Stub = ipp::v1::PlannerService::Stub;
+using grpc::StatusCode;
+
+// Rounds per request kind, and edits per request at most.
+constexpr int kRounds = 300;
+constexpr int kMaxEdits = 4;
+
+// The refusals the contract documents. Anything else is a bug: INTERNAL or
+// UNKNOWN an unhandled error, UNAVAILABLE a server gone, DEADLINE_EXCEEDED
+// a call that hung.
+bool documented(StatusCode code) {
+  switch (code) {
+    case StatusCode::OK:
+    case StatusCode::INVALID_ARGUMENT:
+    case StatusCode::NOT_FOUND:
+    case StatusCode::ALREADY_EXISTS:
+    case StatusCode::FAILED_PRECONDITION:
+    case StatusCode::RESOURCE_EXHAUSTED:
+    case StatusCode::OUT_OF_RANGE:
+      return true;
+    default:
+      return false;
+  }
+}
+
+std::string shown(const Message& request) {
+  std::string text = request.ShortDebugString();
+  if (text.size() > 600) text = text.substr(0, 600) + "...";
+  return text;
+}
+
+class MutatedRequests : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    service::ServerConfig config;
+    config.limits.max_sessions = 4;
+    config.limits.max_message_bytes = 4u << 20;
+    config.limits.max_image_pixels = 320 * 240;
+    config.limits.max_query_points = 5000;
+    config.limits.max_frame_blocks = 2048;
+    config.limits.max_map_blocks = 4096;
+    config.limits.max_budget_expansions = 100;
+    config.limits.max_budget_cpu_ms = 50.0;
+    config.limits.file_chunk_bytes = 256 * 1024;
+    loopback_ = std::make_unique<LoopbackServer>(config);
+    stub_ = loopback_->stub.get();
+
+    ipp::v1::Session session;
+    ASSERT_TRUE(call(&Stub::CreateSession, session_request("fuzz-base"), session).ok());
+    session_id_ = session.session_id();
+    for (int i = 0; i < 4; ++i) {
+      ipp::v1::FrameAck ack;
+      ASSERT_TRUE(call(&Stub::IntegrateFrame, next_frame(), ack).ok());
+      ASSERT_EQ(ack.outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
+      ++sequence_;
+    }
+    ASSERT_TRUE(plan(trajectory_request()).ok());
+    mutator_ = std::make_unique<MessageMutator>(
+        std::hash<std::string>{}(::testing::UnitTest::GetInstance()->current_test_info()->name()),
+        std::vector<std::string>{session_id_, "fuzz-base"});
+    before_ = fingerprint();
+  }
+
+  void TearDown() override {
+    // Still serving, and the session still plans.
+    auto health = grpc::health::v1::Health::NewStub(loopback_->channel);
+    grpc::ClientContext context;
+    context.set_deadline(deadline());
+    grpc::health::v1::HealthCheckResponse response;
+    ASSERT_TRUE(health->Check(&context, {}, &response).ok());
+    EXPECT_EQ(response.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+    const auto status = plan(trajectory_request());
+    EXPECT_TRUE(status.ok()) << status.error_message();
+  }
+
+  static std::chrono::system_clock::time_point deadline() {
+    return std::chrono::system_clock::now() + std::chrono::seconds(60);
+  }
+
+  ipp::v1::CreateSessionRequest session_request(const std::string& vehicle) const {
+    ipp::v1::CreateSessionRequest request;
+    request.set_vehicle_id(vehicle);
+    *request.mutable_bounds() = make_box(-6, -6, -1, 6, 6, 4);
+    *request.mutable_camera() = camera_model(test_camera());
+    request.set_seed(3);
+    return request;
+  }
+
+  ipp::v1::SensorFrame next_frame() const {
+    const auto poses = room_viewpoints(12);
+    return sensor_frame(session_id_, sequence_,
+                        scene_.render(test_camera(), poses[sequence_ % poses.size()]));
+  }
+
+  ipp::v1::NextTrajectoryRequest trajectory_request() const {
+    auto request = naming_the_session<ipp::v1::NextTrajectoryRequest>();
+    request.mutable_budget()->set_expansions(20);
+    return request;
+  }
+
+  template <typename Request>
+  Request naming_the_session() const {
+    Request request;
+    request.set_session_id(session_id_);
+    return request;
+  }
+
+  // A unary call, and a download read to its end, within the deadline.
+  template <typename Request, typename Response>
+  grpc::Status call(grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&, Response*),
+                    const Request& request, Response& response) {
+    grpc::ClientContext context;
+    context.set_deadline(deadline());
+    return (stub_->*method)(&context, request, &response);
+  }
+  template <typename Request>
+  grpc::Status download(std::unique_ptr<grpc::ClientReader<ipp::v1::FileChunk>> (Stub::*method)(
+                            grpc::ClientContext*, const Request&),
+                        const Request& request) {
+    grpc::ClientContext context;
+    context.set_deadline(deadline());
+    auto reader = (stub_->*method)(&context, request);
+    for (ipp::v1::FileChunk chunk; reader->Read(&chunk);) {
+    }
+    return reader->Finish();
+  }
+
+  grpc::Status plan(const ipp::v1::NextTrajectoryRequest& request,
+                    ipp::v1::NextTrajectoryResponse* response = nullptr) {
+    ipp::v1::NextTrajectoryResponse ignored;
+    return call(&Stub::NextTrajectory, request, response ? *response : ignored);
+  }
+
+  // What a request could change of the session: its description, the tree,
+  // the map's size and its samples at points across the bounds.
+  std::string fingerprint() {
+    std::string out;
+    const auto append = [&](const grpc::Status& status, const Message& message) {
+      EXPECT_TRUE(status.ok()) << status.error_message();
+      out += message.SerializeAsString();
+    };
+    ipp::v1::Session session;
+    append(call(&Stub::GetSession, naming_the_session<ipp::v1::GetSessionRequest>(), session),
+           session);
+    ipp::v1::GetTreeResponse tree;
+    append(call(&Stub::GetTree, naming_the_session<ipp::v1::GetTreeRequest>(), tree), tree);
+    // Not the counts of frames received and refused, nor the timings.
+    ipp::v1::SessionStats stats;
+    EXPECT_TRUE(call(&Stub::GetStats, naming_the_session<ipp::v1::GetStatsRequest>(), stats).ok());
+    out += std::to_string(stats.map_blocks()) + "/" + std::to_string(stats.map_voxels()) + "/" +
+           std::to_string(stats.frames_integrated());
+    auto query = naming_the_session<ipp::v1::QueryMapRequest>();
+    for (double x = -5.5; x < 6; x += 1.0) {
+      for (double y = -5.5; y < 6; y += 1.0) {
+        for (double z = -0.5; z < 4; z += 1.0) {
+          auto* point = query.add_points_m();
+          point->set_x(x);
+          point->set_y(y);
+          point->set_z(z);
+        }
+      }
+    }
+    ipp::v1::QueryMapResponse samples;
+    append(call(&Stub::QueryMap, query, samples), samples);
+    return out;
+  }
+
+  // Checks the answer to one edited request; `changes` says whether an
+  // accepted one may change the session.
+  void check(const grpc::Status& status, const Message& request, int round, bool changes) {
+    ASSERT_TRUE(documented(status.error_code()))
+        << "round " << round << ": " << status.error_code() << " '" << status.error_message()
+        << "' for " << shown(request);
+    if (!status.ok()) {
+      EXPECT_FALSE(status.error_message().empty()) << "round " << round << ": " << shown(request);
+      // What a client can show, and within gRPC's limits on metadata.
+      EXPECT_LE(status.error_message().size(), service::kMaxStatusMessageBytes + 32)
+          << "round " << round << ": " << status.error_message().substr(0, 300);
+    }
+    const std::string after = fingerprint();
+    if (!status.ok() || !changes) {
+      ASSERT_TRUE(after == before_)
+          << "round " << round << ": " << status.error_code() << " '" << status.error_message()
+          << "' changed the session: " << shown(request);
+    }
+    before_ = after;
+  }
+
+  template <typename Request>
+  Request mutated(Request request) {
+    mutator_->mutate(request, 1 + static_cast<int>(round_edits_++ % kMaxEdits));
+    return request;
+  }
+
+  std::unique_ptr<LoopbackServer> loopback_;
+  Stub* stub_ = nullptr;
+  AnalyticScene scene_ = room_scene();
+  std::string session_id_;
+  uint64_t sequence_ = 1;
+  std::unique_ptr<MessageMutator> mutator_;
+  std::string before_;
+  uint64_t round_edits_ = 0;
+};
+
+TEST_F(MutatedRequests, CreateSessionIsAcceptedOrRefusedAsDocumented) {
+  for (int round = 0; round < kRounds; ++round) {
+    const auto request = mutated(session_request("fuzz-new"));
+    ipp::v1::Session session;
+    const auto status = call(&Stub::CreateSession, request, session);
+    check(status, request, round, false);
+    if (status.ok() && session.session_id() != session_id_) {
+      ipp::v1::DeleteSessionRequest remove;
+      remove.set_session_id(session.session_id());
+      ipp::v1::DeleteSessionResponse removed;
+      ASSERT_TRUE(call(&Stub::DeleteSession, remove, removed).ok());
+    }
+  }
+}
+
+TEST_F(MutatedRequests, FramesAreIntegratedOrRefusedWithoutATrace) {
+  for (int round = 0; round < kRounds; ++round) {
+    const auto frame = mutated(next_frame());
+    ipp::v1::FrameAck ack;
+    const auto status = call(&Stub::IntegrateFrame, frame, ack);
+    const bool integrated = status.ok() && ack.outcome() == ipp::v1::FRAME_OUTCOME_INTEGRATED;
+    if (status.ok()) {
+      EXPECT_NE(ack.outcome(), ipp::v1::FRAME_OUTCOME_UNSPECIFIED) << shown(frame);
+    }
+    check(status, frame, round, integrated);
+    if (integrated) sequence_ = std::max(sequence_, frame.sequence_number()) + 1;
+  }
+}
+
+TEST_F(MutatedRequests, AStreamRefusesABadFrameAndGoesOn) {
+  grpc::ClientContext context;
+  context.set_deadline(deadline());
+  auto stream = stub_->StreamFrames(&context);
+  for (int round = 0; round < kRounds; ++round) {
+    const auto frame = mutated(next_frame());
+    ASSERT_TRUE(stream->Write(frame)) << "round " << round;
+    ipp::v1::FrameAck ack;
+    ASSERT_TRUE(stream->Read(&ack)) << "round " << round << ": the stream ended";
+    const bool integrated = ack.outcome() == ipp::v1::FRAME_OUTCOME_INTEGRATED;
+    if (ack.outcome() == ipp::v1::FRAME_OUTCOME_REJECTED) {
+      EXPECT_FALSE(ack.message().empty()) << shown(frame);
+    }
+    check(grpc::Status::OK, frame, round, integrated);
+    if (integrated) sequence_ = std::max(sequence_, frame.sequence_number()) + 1;
+  }
+  stream->WritesDone();
+  EXPECT_TRUE(stream->Finish().ok());
+}
+
+TEST_F(MutatedRequests, TrajectoriesArePlannedOrRefusedWithoutATrace) {
+  uint64_t last_number = 0;
+  for (int round = 0; round < kRounds; ++round) {
+    auto base = trajectory_request();
+    base.set_request_number(last_number + 1);
+    const auto request = mutated(base);
+    ipp::v1::NextTrajectoryResponse response;
+    const auto status = plan(request, &response);
+    check(status, request, round, true);
+    if (!status.ok()) continue;
+    if (request.request_number() != 0) last_number = request.request_number();
+    for (const auto& point : response.points()) {
+      const auto& p = point.position_m();
+      ASSERT_TRUE(std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()) &&
+                  std::isfinite(point.yaw_rad()) && std::isfinite(point.time_from_start_s()))
+          << "round " << round << ": " << shown(request);
+    }
+  }
+}
+
+TEST_F(MutatedRequests, ReadsAndDeletionsChangeNothingTheyDoNotName) {
+  for (int round = 0; round < kRounds; ++round) {
+    switch (round % 8) {
+      case 0: {
+        const auto request = mutated(naming_the_session<ipp::v1::GetSessionRequest>());
+        ipp::v1::Session response;
+        check(call(&Stub::GetSession, request, response), request, round, false);
+        break;
+      }
+      case 1: {
+        ipp::v1::ListSessionsRequest request;
+        request.set_vehicle_id("fuzz-base");
+        request = mutated(request);
+        ipp::v1::ListSessionsResponse response;
+        check(call(&Stub::ListSessions, request, response), request, round, false);
+        break;
+      }
+      case 2: {
+        const auto request = mutated(naming_the_session<ipp::v1::GetTreeRequest>());
+        ipp::v1::GetTreeResponse response;
+        check(call(&Stub::GetTree, request, response), request, round, false);
+        break;
+      }
+      case 3: {
+        auto request = naming_the_session<ipp::v1::QueryMapRequest>();
+        request.add_points_m()->set_z(1.0);
+        request = mutated(request);
+        ipp::v1::QueryMapResponse response;
+        const auto status = call(&Stub::QueryMap, request, response);
+        if (status.ok()) {
+          EXPECT_EQ(response.samples_size(), request.points_m_size());
+        }
+        check(status, request, round, false);
+        break;
+      }
+      case 4: {
+        const auto request = mutated(naming_the_session<ipp::v1::GetMeshRequest>());
+        check(download(&Stub::GetMesh, request), request, round, false);
+        break;
+      }
+      case 5: {
+        const auto request = mutated(naming_the_session<ipp::v1::GetOccupancyMapRequest>());
+        check(download(&Stub::GetOccupancyMap, request), request, round, false);
+        break;
+      }
+      case 6: {
+        const auto request = mutated(naming_the_session<ipp::v1::GetStatsRequest>());
+        ipp::v1::SessionStats response;
+        check(call(&Stub::GetStats, request, response), request, round, false);
+        break;
+      }
+      default: {
+        const auto request = mutated(naming_the_session<ipp::v1::DeleteSessionRequest>());
+        // Deleting the session itself is what it asks for.
+        if (request.session_id() == session_id_) break;
+        ipp::v1::DeleteSessionResponse response;
+        check(call(&Stub::DeleteSession, request, response), request, round, false);
+        break;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ipp::testing
