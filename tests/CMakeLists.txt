@@ -73,8 +73,9 @@ ipp_warnings(service_unit_tests)
 target_link_libraries(service_unit_tests PRIVATE ipp_service GTest::gtest_main)
 gtest_discover_tests(service_unit_tests PROPERTIES LABELS unit)
 
-# Requests edited at random against a real server on loopback; built with
-# the sanitizers too.
+# Requests edited at random against a real server on loopback: apart from
+# the integration tests so that scripts/test-sanitizers.sh builds and runs
+# them too, where a memory error a bad request causes shows.
 add_executable(service_fuzz_tests
   integration/mutated_requests_test.cpp
   integration/sensor_frames.cpp

@@ -50,7 +50,7 @@ void LinkRecovery::pause_or_rethrow(const RpcError& error) {
   if (channel_->GetState(false) == GRPC_CHANNEL_READY) {
     std::this_thread::sleep_for(pause);
   } else {
-    // On the monotonic clock, which a step of the wall clock leaves alone.
+    // A span of time, so on the monotonic clock.
     channel_->WaitForConnected(gpr_time_add(gpr_now(GPR_CLOCK_MONOTONIC),
                                             gpr_time_from_micros(pause.count(), GPR_TIMESPAN)));
   }

@@ -11,15 +11,20 @@ namespace ipp::service {
 // gRPC sends a status's message in a header, which clients bound (8 KiB by
 // default, refusing a larger one with a RESOURCE_EXHAUSTED of their own that
 // hides the real error): messages, which may echo what the client sent, are
-// cut to this many bytes.
+// cut to this many bytes, and say how long they were.
 inline constexpr std::size_t kMaxStatusMessageBytes = 1024;
+inline constexpr std::size_t kLongestStatusMessageBytes = kMaxStatusMessageBytes + 32;
 
 inline std::string bounded_status_message(std::string message) {
   if (message.size() <= kMaxStatusMessageBytes) return message;
   const std::size_t total = message.size();
   std::size_t cut = kMaxStatusMessageBytes;
-  // Not within a UTF-8 sequence.
-  while (cut > 0 && (static_cast<unsigned char>(message[cut]) & 0xC0) == 0x80) --cut;
+  // Not within a UTF-8 character (of at most four bytes; echoed bytes that
+  // are not UTF-8 are cut where they fall).
+  for (int back = 0; back < 3 && (static_cast<unsigned char>(message[cut]) & 0xC0) == 0x80;
+       ++back) {
+    --cut;
+  }
   message.resize(cut);
   return message + "... (" + std::to_string(total) + " bytes in all)";
 }

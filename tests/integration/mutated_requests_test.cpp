@@ -1,13 +1,17 @@
 // Requests edited at random (MessageMutator) against a real server on
 // loopback: every answer is OK or a documented refusal, a refused request
-// leaves the session exactly as it was, and the server goes on serving. The
-// seeds are fixed, so a failure comes back on every run.
+// leaves the session exactly as it was, sessions created from edited
+// requests take frames and plan, and the server goes on serving. The edits
+// are the same on every run (a seed per test); answers to budgets of CPU
+// time, and the trees they grow, may differ.
+#include <google/protobuf/text_format.h>
 #include <grpcpp/create_channel.h>
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <map>
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "integration/loopback_server.h"
@@ -24,9 +28,10 @@ using google::protobuf::Message;
 using Stub = ipp::v1::PlannerService::Stub;
 using grpc::StatusCode;
 
-// Rounds per request kind, and edits per request at most.
-constexpr int kRounds = 300;
+// Rounds per test, and edits per request at most.
+constexpr int kRounds = 200;
 constexpr int kMaxEdits = 4;
+constexpr uint32_t kMaxQueryPoints = 5000;
 
 // The refusals the contract documents. Anything else is a bug: INTERNAL or
 // UNKNOWN an unhandled error, UNAVAILABLE a server gone, DEADLINE_EXCEEDED
@@ -39,17 +44,27 @@ bool documented(StatusCode code) {
     case StatusCode::ALREADY_EXISTS:
     case StatusCode::FAILED_PRECONDITION:
     case StatusCode::RESOURCE_EXHAUSTED:
-    case StatusCode::OUT_OF_RANGE:
       return true;
     default:
       return false;
   }
 }
 
+// Long strings and bytes (depth images) shortened, so that every field shows.
 std::string shown(const Message& request) {
-  std::string text = request.ShortDebugString();
-  if (text.size() > 600) text = text.substr(0, 600) + "...";
+  google::protobuf::TextFormat::Printer printer;
+  printer.SetSingleLineMode(true);
+  printer.SetTruncateStringFieldLongerThan(80);
+  std::string text;
+  printer.PrintToString(request, &text);
   return text;
+}
+
+// FNV-1a, the same on every standard library.
+uint64_t seed_of(const std::string& name) {
+  uint64_t hash = 14695981039346656037ull;
+  for (const char c : name) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return hash;
 }
 
 class MutatedRequests : public ::testing::Test {
@@ -59,11 +74,12 @@ class MutatedRequests : public ::testing::Test {
     config.limits.max_sessions = 4;
     config.limits.max_message_bytes = 4u << 20;
     config.limits.max_image_pixels = 320 * 240;
-    config.limits.max_query_points = 5000;
+    config.limits.max_query_points = kMaxQueryPoints;
     config.limits.max_frame_blocks = 2048;
     config.limits.max_map_blocks = 4096;
     config.limits.max_budget_expansions = 100;
     config.limits.max_budget_cpu_ms = 50.0;
+    config.limits.max_range_voxels = 64;
     config.limits.file_chunk_bytes = 256 * 1024;
     loopback_ = std::make_unique<LoopbackServer>(config);
     stub_ = loopback_->stub.get();
@@ -79,8 +95,8 @@ class MutatedRequests : public ::testing::Test {
     }
     ASSERT_TRUE(plan(trajectory_request()).ok());
     mutator_ = std::make_unique<MessageMutator>(
-        std::hash<std::string>{}(::testing::UnitTest::GetInstance()->current_test_info()->name()),
-        std::vector<std::string>{session_id_, "fuzz-base"});
+        seed_of(::testing::UnitTest::GetInstance()->current_test_info()->name()),
+        std::vector<std::string>{session_id_, "fuzz-base"}, 2 * kMaxQueryPoints);
     before_ = fingerprint();
   }
 
@@ -139,11 +155,12 @@ class MutatedRequests : public ::testing::Test {
   template <typename Request>
   grpc::Status download(std::unique_ptr<grpc::ClientReader<ipp::v1::FileChunk>> (Stub::*method)(
                             grpc::ClientContext*, const Request&),
-                        const Request& request) {
+                        const Request& request, std::string* bytes = nullptr) {
     grpc::ClientContext context;
     context.set_deadline(deadline());
     auto reader = (stub_->*method)(&context, request);
     for (ipp::v1::FileChunk chunk; reader->Read(&chunk);) {
+      if (bytes != nullptr) *bytes += chunk.data();
     }
     return reader->Finish();
   }
@@ -155,7 +172,8 @@ class MutatedRequests : public ::testing::Test {
   }
 
   // What a request could change of the session: its description, the tree,
-  // the map's size and its samples at points across the bounds.
+  // its counters, the server's sessions, the occupancy map and the TSDF's
+  // samples at points across the bounds.
   std::string fingerprint() {
     std::string out;
     const auto append = [&](const grpc::Status& status, const Message& message) {
@@ -167,11 +185,20 @@ class MutatedRequests : public ::testing::Test {
            session);
     ipp::v1::GetTreeResponse tree;
     append(call(&Stub::GetTree, naming_the_session<ipp::v1::GetTreeRequest>(), tree), tree);
-    // Not the counts of frames received and refused, nor the timings.
+    // Not what counts requests rather than the session's state: frames
+    // received and refused, answers given again; nor the timings.
     ipp::v1::SessionStats stats;
     EXPECT_TRUE(call(&Stub::GetStats, naming_the_session<ipp::v1::GetStatsRequest>(), stats).ok());
-    out += std::to_string(stats.map_blocks()) + "/" + std::to_string(stats.map_voxels()) + "/" +
-           std::to_string(stats.frames_integrated());
+    out += std::to_string(stats.map_blocks()) + "/" + std::to_string(stats.frames_integrated());
+    for (const auto& [name, count] : std::map(stats.counters().begin(), stats.counters().end())) {
+      if (name != "trajectory_answers_repeated") out += "/" + name + "=" + std::to_string(count);
+    }
+    ipp::v1::ListSessionsResponse sessions;
+    append(call(&Stub::ListSessions, ipp::v1::ListSessionsRequest{}, sessions), sessions);
+    // Every voxel, where the samples below see a few.
+    EXPECT_TRUE(download(&Stub::GetOccupancyMap,
+                         naming_the_session<ipp::v1::GetOccupancyMapRequest>(), &out)
+                    .ok());
     auto query = naming_the_session<ipp::v1::QueryMapRequest>();
     for (double x = -5.5; x < 6; x += 1.0) {
       for (double y = -5.5; y < 6; y += 1.0) {
@@ -188,18 +215,63 @@ class MutatedRequests : public ::testing::Test {
     return out;
   }
 
-  // Checks the answer to one edited request; `changes` says whether an
-  // accepted one may change the session.
-  void check(const grpc::Status& status, const Message& request, int round, bool changes) {
+  static void expect_documented(const grpc::Status& status, const Message& request, int round) {
     ASSERT_TRUE(documented(status.error_code()))
         << "round " << round << ": " << status.error_code() << " '" << status.error_message()
         << "' for " << shown(request);
     if (!status.ok()) {
       EXPECT_FALSE(status.error_message().empty()) << "round " << round << ": " << shown(request);
-      // What a client can show, and within gRPC's limits on metadata.
-      EXPECT_LE(status.error_message().size(), service::kMaxStatusMessageBytes + 32)
+      // What a client can show, and within gRPC's limits on metadata (past
+      // them the client's own RESOURCE_EXHAUSTED would hide the error).
+      EXPECT_LE(status.error_message().size(), service::kLongestStatusMessageBytes)
           << "round " << round << ": " << status.error_message().substr(0, 300);
+      EXPECT_EQ(status.error_message().find("metadata"), std::string::npos)
+          << "round " << round << ": " << status.error_message();
     }
+  }
+
+  // An ack answers its frame, and a refusal in one says why, briefly.
+  static void expect_sound(const ipp::v1::FrameAck& ack, const ipp::v1::SensorFrame& frame,
+                           int round) {
+    EXPECT_EQ(ack.sequence_number(), frame.sequence_number()) << "round " << round;
+    EXPECT_NE(ack.outcome(), ipp::v1::FRAME_OUTCOME_UNSPECIFIED) << "round " << round;
+    if (ack.outcome() == ipp::v1::FRAME_OUTCOME_REJECTED) {
+      EXPECT_FALSE(ack.message().empty()) << "round " << round << ": " << shown(frame);
+      EXPECT_LE(ack.message().size(), service::kLongestStatusMessageBytes) << "round " << round;
+    }
+  }
+
+  // A session created from an edited request (a configuration at the edges
+  // of what is valid) takes a frame of its own camera and plans, or refuses
+  // as documented.
+  void exercise(const ipp::v1::Session& session, int round) {
+    const auto& intrinsics = session.camera().intrinsics();
+    map::PinholeCamera camera;
+    camera.width = static_cast<int>(intrinsics.width_px());
+    camera.height = static_cast<int>(intrinsics.height_px());
+    camera.fx = intrinsics.fx_px();
+    camera.fy = intrinsics.fy_px();
+    camera.cx = intrinsics.cx_px();
+    camera.cy = intrinsics.cy_px();
+    camera.min_range_m = session.camera().min_range_m();
+    camera.max_range_m = session.camera().max_range_m();
+    const auto frame =
+        sensor_frame(session.session_id(), 1, scene_.render(camera, room_viewpoints(1)[0]));
+    ipp::v1::FrameAck ack;
+    expect_documented(call(&Stub::IntegrateFrame, frame, ack), frame, round);
+    ipp::v1::NextTrajectoryRequest request;
+    request.set_session_id(session.session_id());
+    if (session.mode() != ipp::v1::PLANNING_MODE_REAL_TIME) {
+      request.mutable_budget()->set_expansions(20);
+    }
+    ipp::v1::NextTrajectoryResponse response;
+    expect_documented(call(&Stub::NextTrajectory, request, response), request, round);
+  }
+
+  // Checks the answer to one edited request; `changes` says whether an
+  // accepted one may change the session.
+  void check(const grpc::Status& status, const Message& request, int round, bool changes) {
+    expect_documented(status, request, round);
     const std::string after = fingerprint();
     if (!status.ok() || !changes) {
       ASSERT_TRUE(after == before_)
@@ -211,7 +283,7 @@ class MutatedRequests : public ::testing::Test {
 
   template <typename Request>
   Request mutated(Request request) {
-    mutator_->mutate(request, 1 + static_cast<int>(round_edits_++ % kMaxEdits));
+    mutator_->mutate(request, kMaxEdits);
     return request;
   }
 
@@ -222,7 +294,6 @@ class MutatedRequests : public ::testing::Test {
   uint64_t sequence_ = 1;
   std::unique_ptr<MessageMutator> mutator_;
   std::string before_;
-  uint64_t round_edits_ = 0;
 };
 
 TEST_F(MutatedRequests, CreateSessionIsAcceptedOrRefusedAsDocumented) {
@@ -230,13 +301,15 @@ TEST_F(MutatedRequests, CreateSessionIsAcceptedOrRefusedAsDocumented) {
     const auto request = mutated(session_request("fuzz-new"));
     ipp::v1::Session session;
     const auto status = call(&Stub::CreateSession, request, session);
-    check(status, request, round, false);
     if (status.ok() && session.session_id() != session_id_) {
+      exercise(session, round);
       ipp::v1::DeleteSessionRequest remove;
       remove.set_session_id(session.session_id());
       ipp::v1::DeleteSessionResponse removed;
       ASSERT_TRUE(call(&Stub::DeleteSession, remove, removed).ok());
     }
+    // With the new session gone, the server's sessions are as they were.
+    check(status, request, round, false);
   }
 }
 
@@ -245,12 +318,9 @@ TEST_F(MutatedRequests, FramesAreIntegratedOrRefusedWithoutATrace) {
     const auto frame = mutated(next_frame());
     ipp::v1::FrameAck ack;
     const auto status = call(&Stub::IntegrateFrame, frame, ack);
-    const bool integrated = status.ok() && ack.outcome() == ipp::v1::FRAME_OUTCOME_INTEGRATED;
-    if (status.ok()) {
-      EXPECT_NE(ack.outcome(), ipp::v1::FRAME_OUTCOME_UNSPECIFIED) << shown(frame);
-    }
-    check(status, frame, round, integrated);
-    if (integrated) sequence_ = std::max(sequence_, frame.sequence_number()) + 1;
+    if (status.ok()) expect_sound(ack, frame, round);
+    check(status, frame, round, status.ok() && ack.outcome() == ipp::v1::FRAME_OUTCOME_INTEGRATED);
+    ++sequence_;
   }
 }
 
@@ -263,12 +333,9 @@ TEST_F(MutatedRequests, AStreamRefusesABadFrameAndGoesOn) {
     ASSERT_TRUE(stream->Write(frame)) << "round " << round;
     ipp::v1::FrameAck ack;
     ASSERT_TRUE(stream->Read(&ack)) << "round " << round << ": the stream ended";
-    const bool integrated = ack.outcome() == ipp::v1::FRAME_OUTCOME_INTEGRATED;
-    if (ack.outcome() == ipp::v1::FRAME_OUTCOME_REJECTED) {
-      EXPECT_FALSE(ack.message().empty()) << shown(frame);
-    }
-    check(grpc::Status::OK, frame, round, integrated);
-    if (integrated) sequence_ = std::max(sequence_, frame.sequence_number()) + 1;
+    expect_sound(ack, frame, round);
+    check(grpc::Status::OK, frame, round, ack.outcome() == ipp::v1::FRAME_OUTCOME_INTEGRATED);
+    ++sequence_;
   }
   stream->WritesDone();
   EXPECT_TRUE(stream->Finish().ok());
@@ -284,13 +351,20 @@ TEST_F(MutatedRequests, TrajectoriesArePlannedOrRefusedWithoutATrace) {
     const auto status = plan(request, &response);
     check(status, request, round, true);
     if (!status.ok()) continue;
-    if (request.request_number() != 0) last_number = request.request_number();
     for (const auto& point : response.points()) {
       const auto& p = point.position_m();
       ASSERT_TRUE(std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()) &&
                   std::isfinite(point.yaw_rad()) && std::isfinite(point.time_from_start_s()))
           << "round " << round << ": " << shown(request);
     }
+    if (request.request_number() == 0) continue;
+    last_number = request.request_number();
+    // Asked again, as after a lost answer: the same answer, nothing planned.
+    ipp::v1::NextTrajectoryResponse again;
+    const auto repeated = plan(request, &again);
+    check(repeated, request, round, false);
+    EXPECT_TRUE(repeated.ok() && again.SerializeAsString() == response.SerializeAsString())
+        << "round " << round << ": " << repeated.error_message() << " for " << shown(request);
   }
 }
 

@@ -188,7 +188,7 @@ TEST_F(PlannerServiceTest, EveryInvalidRequestClassIsRejectedAndChangesNothing) 
 
 TEST_F(PlannerServiceTest, AnOverlongValueIsNotEchoedWhole) {
   // gRPC carries the message in a header, which clients bound (8 KiB by
-  // default) and may refuse with the connection's later calls.
+  // default): past it the client sees a RESOURCE_EXHAUSTED of its own.
   for (const auto& [mutate, field] :
        std::vector<std::pair<std::function<void(ipp::v1::CreateSessionRequest&)>, std::string>>{
            {[](auto& r) { r.set_preset(std::string(70'000, 'p')); }, "preset"},
@@ -201,7 +201,8 @@ TEST_F(PlannerServiceTest, AnOverlongValueIsNotEchoedWhole) {
     const auto status = create(request, &session);
     EXPECT_EQ(status.error_code(), StatusCode::INVALID_ARGUMENT);
     EXPECT_EQ(status.error_message().rfind(field, 0), 0u) << status.error_message().substr(0, 200);
-    EXPECT_LE(status.error_message().size(), kMaxStatusMessageBytes + 32);
+    EXPECT_LE(status.error_message().size(), kLongestStatusMessageBytes);
+    EXPECT_TRUE(status.error_message().ends_with("bytes in all)")) << "cut, not left out";
     EXPECT_TRUE(create(valid_request(), &session).ok()) << "the next call on the channel";
     grpc::ClientContext context;
     ipp::v1::DeleteSessionRequest remove;

@@ -1,7 +1,5 @@
 #include "support/message_mutator.h"
 
-#include <google/protobuf/stubs/common.h>
-
 #include <cmath>
 #include <limits>
 
@@ -12,13 +10,21 @@ using google::protobuf::FieldDescriptor;
 using google::protobuf::Message;
 using google::protobuf::Reflection;
 
-// Deeper than any request nests: below it, message fields are only cleared.
+// Deeper than any request nests: below it, message fields are set or
+// cleared but not edited within.
 constexpr int kMaxDepth = 8;
+
+// The length of `text`'s first `n` bytes less any character they cut.
+std::size_t whole_characters(const std::string& text, std::size_t n) {
+  while (n > 0 && n < text.size() && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;
+  return n;
+}
 
 }  // namespace
 
-MessageMutator::MessageMutator(uint64_t seed, std::vector<std::string> strings)
-    : rng_(seed), strings_(std::move(strings)) {
+MessageMutator::MessageMutator(uint64_t seed, std::vector<std::string> strings,
+                               std::size_t most_added)
+    : rng_(seed), strings_(std::move(strings)), most_added_(most_added) {
   for (std::string s :
        {"", "a", "s-", "s-0000000000000000", "with space", "tab\there", "\x01\x7f", "\xc3\xa9",
         "../../etc/passwd", "{", "a: [", "[1, 2, 3]", "planner: {max_velocity_mps: -1}",
@@ -29,8 +35,9 @@ MessageMutator::MessageMutator(uint64_t seed, std::vector<std::string> strings)
   strings_.push_back(std::string(70'000, 'l'));
 }
 
-void MessageMutator::mutate(Message& message, int edits) {
-  for (int i = 0; i < edits; ++i) edit(message, 0);
+void MessageMutator::mutate(Message& message, int most_edits) {
+  const std::size_t edits = 1 + below(static_cast<std::size_t>(most_edits));
+  for (std::size_t i = 0; i < edits; ++i) edit(message, 0);
 }
 
 void MessageMutator::edit(Message& message, int depth) {
@@ -52,8 +59,8 @@ void MessageMutator::edit(Message& message, int depth) {
     set_scalar(message, field, -1);
     return;
   }
+  // Made present (empty if it was not), and mostly edited within.
   Message* inner = reflection->MutableMessage(&message, field);
-  // Else present and empty.
   if (depth < kMaxDepth && chance(0.85)) edit(*inner, depth + 1);
 }
 
@@ -69,8 +76,9 @@ void MessageMutator::edit_repeated(Message& message, const FieldDescriptor* fiel
       if (size > 0) reflection->RemoveLast(&message, field);
       return;
     case 2: {
-      // Many of one element: what a bound on the count must catch.
-      const int copies = static_cast<int>(1 + below(2000));
+      // Many elements (copies of one, for messages): what a bound on the
+      // count must catch.
+      const int copies = static_cast<int>(1 + below(most_added_));
       if (is_message) {
         Message* first = reflection->AddMessage(&message, field);
         if (depth < kMaxDepth) edit(*first, depth + 1);
@@ -140,11 +148,17 @@ void MessageMutator::set_scalar(Message& message, const FieldDescriptor* field, 
       set(&Reflection::SetDouble, &Reflection::SetRepeatedDouble, &Reflection::AddDouble,
           real(current(&Reflection::GetDouble, &Reflection::GetRepeatedDouble, 1.0)));
       break;
-    case FieldDescriptor::CPPTYPE_FLOAT:
+    case FieldDescriptor::CPPTYPE_FLOAT: {
+      // Beyond float's range a conversion is undefined: infinity instead.
+      const double value =
+          real(current(&Reflection::GetFloat, &Reflection::GetRepeatedFloat, 1.0f));
+      const double bounded = std::abs(value) > std::numeric_limits<float>::max()
+                                 ? std::copysign(std::numeric_limits<double>::infinity(), value)
+                                 : value;
       set(&Reflection::SetFloat, &Reflection::SetRepeatedFloat, &Reflection::AddFloat,
-          static_cast<float>(
-              real(current(&Reflection::GetFloat, &Reflection::GetRepeatedFloat, 1.0f))));
+          static_cast<float>(bounded));
       break;
+    }
     case FieldDescriptor::CPPTYPE_BOOL:
       set(&Reflection::SetBool, &Reflection::SetRepeatedBool, &Reflection::AddBool, chance(0.5));
       break;
@@ -220,25 +234,22 @@ double MessageMutator::real(double current) {
 }
 
 std::string MessageMutator::text(const std::string& current) {
-  // Valid UTF-8 always: protobuf refuses to parse a string field that is not,
-  // before any service sees it, and clients in most languages cannot send one.
-  std::string out = any_text(current);
-  return google::protobuf::internal::IsStructurallyValidUTF8(out) ? out : "\xc3\xa9";
-}
-
-std::string MessageMutator::any_text(const std::string& current) {
+  // Every case keeps valid UTF-8 valid.
   switch (below(4)) {
     case 0:
       return current + "x";
     case 1:
-      return current.substr(0, current.size() / 2);
-    case 2:
-      if (!current.empty()) {
-        std::string out = current;
-        out[below(out.size())] = '\0';
-        return out;
+      return current.substr(0, whole_characters(current, current.size() / 2));
+    case 2: {
+      std::string out = current;
+      const std::size_t at = below(out.size() + 1);
+      if (at < out.size() && static_cast<unsigned char>(out[at]) < 0x80) {
+        out[at] = '\0';
+      } else {
+        out.push_back('\0');
       }
-      [[fallthrough]];
+      return out;
+    }
     default:
       return strings_[below(strings_.size())];
   }

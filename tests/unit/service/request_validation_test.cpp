@@ -55,15 +55,25 @@ constexpr auto kInvalid = grpc::StatusCode::INVALID_ARGUMENT;
 constexpr auto kOverLimit = grpc::StatusCode::RESOURCE_EXHAUSTED;
 
 TEST(RequestError, AStatusMessageIsCutToItsBoundBetweenCharacters) {
-  EXPECT_EQ(RequestError(grpc::StatusCode::NOT_FOUND, "short").status().error_message(), "short");
-  // Two-byte characters from an odd offset: the bound falls within one.
-  std::string text = "x";
-  for (int i = 0; i < 1000; ++i) text += "\xc3\xa9";
-  const std::string cut =
-      RequestError(grpc::StatusCode::INVALID_ARGUMENT, text).status().error_message();
-  EXPECT_EQ(cut.rfind(text.substr(0, kMaxStatusMessageBytes - 1) + "... (2001 bytes in all)", 0),
-            0u);
-  EXPECT_EQ(cut.size(), kMaxStatusMessageBytes - 1 + std::string("... (2001 bytes in all)").size());
+  const auto message = [](const std::string& text) {
+    return RequestError(grpc::StatusCode::INVALID_ARGUMENT, text).status().error_message();
+  };
+  EXPECT_EQ(message("short"), "short");
+  const std::string at_bound(kMaxStatusMessageBytes, 'a');
+  EXPECT_EQ(message(at_bound), at_bound);
+  EXPECT_EQ(message(at_bound + "b"), at_bound + "... (1025 bytes in all)");
+  // Characters of two, three and four bytes from an offset that puts the
+  // bound within one: the cut falls before it.
+  for (const std::string character : {"\xc3\xa9", "\xe2\x82\xac", "\xf0\x9f\x9a\x81"}) {
+    std::string text = "x";
+    while (text.size() < 2000) text += character;
+    const std::size_t whole =
+        1 + (kMaxStatusMessageBytes - 1) / character.size() * character.size();
+    const std::string cut = message(text);
+    EXPECT_EQ(cut, text.substr(0, whole) + "... (" + std::to_string(text.size()) + " bytes in all)")
+        << character.size() << "-byte characters";
+    EXPECT_LE(cut.size(), kLongestStatusMessageBytes);
+  }
 }
 
 TEST(RequestValidation, AcceptsAValidRequest) {
