@@ -28,7 +28,8 @@ using google::protobuf::Message;
 using Stub = ipp::v1::PlannerService::Stub;
 using grpc::StatusCode;
 
-// Rounds per test, and edits per request at most.
+// Rounds per test (in lock-step, where each is checked to the state it
+// leaves; half in real time), and edits per request at most.
 constexpr int kRounds = 200;
 constexpr int kMaxEdits = 4;
 constexpr uint32_t kMaxQueryPoints = 5000;
@@ -67,7 +68,9 @@ uint64_t seed_of(const std::string& name) {
   return hash;
 }
 
-class MutatedRequests : public ::testing::Test {
+// In lock-step mode and in real time, where the session's worker grows the
+// tree while the requests come.
+class MutatedRequests : public ::testing::TestWithParam<ipp::v1::PlanningMode> {
  protected:
   void SetUp() override {
     service::ServerConfig config;
@@ -122,8 +125,12 @@ class MutatedRequests : public ::testing::Test {
     *request.mutable_bounds() = make_box(-6, -6, -1, 6, 6, 4);
     *request.mutable_camera() = camera_model(test_camera());
     request.set_seed(3);
+    request.set_mode(GetParam());
     return request;
   }
+
+  bool lock_step() const { return GetParam() == ipp::v1::PLANNING_MODE_LOCK_STEP; }
+  int rounds() const { return lock_step() ? kRounds : kRounds / 2; }
 
   ipp::v1::SensorFrame next_frame() const {
     const auto poses = room_viewpoints(12);
@@ -133,7 +140,7 @@ class MutatedRequests : public ::testing::Test {
 
   ipp::v1::NextTrajectoryRequest trajectory_request() const {
     auto request = naming_the_session<ipp::v1::NextTrajectoryRequest>();
-    request.mutable_budget()->set_expansions(20);
+    if (lock_step()) request.mutable_budget()->set_expansions(20);
     return request;
   }
 
@@ -269,9 +276,11 @@ class MutatedRequests : public ::testing::Test {
   }
 
   // Checks the answer to one edited request; `changes` says whether an
-  // accepted one may change the session.
+  // accepted one may change the session. In real time the worker changes it
+  // at any moment, so only the answer is checked.
   void check(const grpc::Status& status, const Message& request, int round, bool changes) {
     expect_documented(status, request, round);
+    if (!lock_step()) return;
     const std::string after = fingerprint();
     if (!status.ok() || !changes) {
       ASSERT_TRUE(after == before_)
@@ -296,8 +305,8 @@ class MutatedRequests : public ::testing::Test {
   std::string before_;
 };
 
-TEST_F(MutatedRequests, CreateSessionIsAcceptedOrRefusedAsDocumented) {
-  for (int round = 0; round < kRounds; ++round) {
+TEST_P(MutatedRequests, CreateSessionIsAcceptedOrRefusedAsDocumented) {
+  for (int round = 0; round < rounds(); ++round) {
     const auto request = mutated(session_request("fuzz-new"));
     ipp::v1::Session session;
     const auto status = call(&Stub::CreateSession, request, session);
@@ -313,8 +322,8 @@ TEST_F(MutatedRequests, CreateSessionIsAcceptedOrRefusedAsDocumented) {
   }
 }
 
-TEST_F(MutatedRequests, FramesAreIntegratedOrRefusedWithoutATrace) {
-  for (int round = 0; round < kRounds; ++round) {
+TEST_P(MutatedRequests, FramesAreIntegratedOrRefusedWithoutATrace) {
+  for (int round = 0; round < rounds(); ++round) {
     const auto frame = mutated(next_frame());
     ipp::v1::FrameAck ack;
     const auto status = call(&Stub::IntegrateFrame, frame, ack);
@@ -324,11 +333,11 @@ TEST_F(MutatedRequests, FramesAreIntegratedOrRefusedWithoutATrace) {
   }
 }
 
-TEST_F(MutatedRequests, AStreamRefusesABadFrameAndGoesOn) {
+TEST_P(MutatedRequests, AStreamRefusesABadFrameAndGoesOn) {
   grpc::ClientContext context;
   context.set_deadline(deadline());
   auto stream = stub_->StreamFrames(&context);
-  for (int round = 0; round < kRounds; ++round) {
+  for (int round = 0; round < rounds(); ++round) {
     const auto frame = mutated(next_frame());
     ASSERT_TRUE(stream->Write(frame)) << "round " << round;
     ipp::v1::FrameAck ack;
@@ -341,9 +350,9 @@ TEST_F(MutatedRequests, AStreamRefusesABadFrameAndGoesOn) {
   EXPECT_TRUE(stream->Finish().ok());
 }
 
-TEST_F(MutatedRequests, TrajectoriesArePlannedOrRefusedWithoutATrace) {
+TEST_P(MutatedRequests, TrajectoriesArePlannedOrRefusedWithoutATrace) {
   uint64_t last_number = 0;
-  for (int round = 0; round < kRounds; ++round) {
+  for (int round = 0; round < rounds(); ++round) {
     auto base = trajectory_request();
     base.set_request_number(last_number + 1);
     const auto request = mutated(base);
@@ -368,8 +377,8 @@ TEST_F(MutatedRequests, TrajectoriesArePlannedOrRefusedWithoutATrace) {
   }
 }
 
-TEST_F(MutatedRequests, ReadsAndDeletionsChangeNothingTheyDoNotName) {
-  for (int round = 0; round < kRounds; ++round) {
+TEST_P(MutatedRequests, ReadsAndDeletionsChangeNothingTheyDoNotName) {
+  for (int round = 0; round < rounds(); ++round) {
     switch (round % 8) {
       case 0: {
         const auto request = mutated(naming_the_session<ipp::v1::GetSessionRequest>());
@@ -430,6 +439,14 @@ TEST_F(MutatedRequests, ReadsAndDeletionsChangeNothingTheyDoNotName) {
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Modes, MutatedRequests,
+                         ::testing::Values(ipp::v1::PLANNING_MODE_LOCK_STEP,
+                                           ipp::v1::PLANNING_MODE_REAL_TIME),
+                         [](const auto& info) {
+                           return info.param == ipp::v1::PLANNING_MODE_REAL_TIME ? "RealTime"
+                                                                                 : "LockStep";
+                         });
 
 }  // namespace
 }  // namespace ipp::testing
