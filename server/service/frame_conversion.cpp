@@ -66,18 +66,24 @@ void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::Ses
           " m) outside the session's bounds");
 }
 
+map::PinholeCamera to_pinhole_camera(const ipp::v1::CameraIntrinsics& intrinsics,
+                                     const ipp::v1::CameraModel& camera) {
+  map::PinholeCamera out;
+  out.width = static_cast<int>(intrinsics.width_px());
+  out.height = static_cast<int>(intrinsics.height_px());
+  out.fx = intrinsics.fx_px();
+  out.fy = intrinsics.fy_px();
+  out.cx = intrinsics.cx_px();
+  out.cy = intrinsics.cy_px();
+  out.min_range_m = camera.min_range_m();
+  out.max_range_m = camera.max_range_m();
+  return out;
+}
+
 map::DepthFrame to_depth_frame(const ipp::v1::SensorFrame& frame,
                                const ipp::v1::CameraModel& camera) {
-  const auto& intrinsics = intrinsics_of(frame, camera);
   map::DepthFrame out;
-  out.camera.width = static_cast<int>(intrinsics.width_px());
-  out.camera.height = static_cast<int>(intrinsics.height_px());
-  out.camera.fx = intrinsics.fx_px();
-  out.camera.fy = intrinsics.fy_px();
-  out.camera.cx = intrinsics.cx_px();
-  out.camera.cy = intrinsics.cy_px();
-  out.camera.min_range_m = camera.min_range_m();
-  out.camera.max_range_m = camera.max_range_m();
+  out.camera = to_pinhole_camera(intrinsics_of(frame, camera), camera);
   out.world_from_camera = to_isometry(frame.body_pose()) * to_isometry(camera.body_to_camera());
   out.depth_m = map::decode_depth(frame.depth().data(), to_encoding(frame.depth().encoding()),
                                   out.camera.width, out.camera.height);

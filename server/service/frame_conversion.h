@@ -13,6 +13,10 @@ namespace ipp::service {
 void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::Session& session,
                            const ServerLimits& limits);
 
+// The map's camera of `intrinsics` with `camera`'s range.
+map::PinholeCamera to_pinhole_camera(const ipp::v1::CameraIntrinsics& intrinsics,
+                                     const ipp::v1::CameraModel& camera);
+
 // A validated frame as the map takes it: depth decoded, camera pose in the
 // world from the body pose and the mount.
 map::DepthFrame to_depth_frame(const ipp::v1::SensorFrame& frame,

@@ -17,6 +17,7 @@
 #include "integration/loopback_server.h"
 #include "integration/sensor_frames.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
+#include "service/frame_conversion.h"
 #include "service/request_error.h"
 #include "support/analytic_scene.h"
 #include "support/message_mutator.h"
@@ -252,16 +253,7 @@ class MutatedRequests : public ::testing::TestWithParam<ipp::v1::PlanningMode> {
   // of what is valid) takes a frame of its own camera and plans, or refuses
   // as documented.
   void exercise(const ipp::v1::Session& session, int round) {
-    const auto& intrinsics = session.camera().intrinsics();
-    map::PinholeCamera camera;
-    camera.width = static_cast<int>(intrinsics.width_px());
-    camera.height = static_cast<int>(intrinsics.height_px());
-    camera.fx = intrinsics.fx_px();
-    camera.fy = intrinsics.fy_px();
-    camera.cx = intrinsics.cx_px();
-    camera.cy = intrinsics.cy_px();
-    camera.min_range_m = session.camera().min_range_m();
-    camera.max_range_m = session.camera().max_range_m();
+    const auto camera = service::to_pinhole_camera(session.camera().intrinsics(), session.camera());
     const auto frame =
         sensor_frame(session.session_id(), 1, scene_.render(camera, room_viewpoints(1)[0]));
     ipp::v1::FrameAck ack;
