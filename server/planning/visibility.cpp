@@ -47,8 +47,11 @@ map::VoxelIndex last_voxel_within(const Eigen::Vector3d& max, double voxel) {
 constexpr int kBlockLayer = map::kBlockSide * map::kBlockSide;
 
 // Neighbouring rays stopped within this many voxels of each other are taken
-// to have met one surface.
-constexpr double kSurfaceStepVoxels = 2.0;
+// to have met one surface. Two voxels left the surface between rays that met
+// a wall at a glancing angle unseen: iterative casting missed 2 % of the
+// voxels dense casting reported in the planner benchmark's corridors at
+// f_sub 1, and 1 % at one voxel.
+constexpr double kSurfaceStepVoxels = 1.0;
 
 // The closest spacing of the ray sequence, as a share of f_sub voxels seen
 // at the full range (see the constructor).
@@ -391,15 +394,18 @@ template <CastMode kMode>
                      : t >= ray.one_border_from_m  ? section_beside(ray, slot.index, origin)
                                                    : section_of(slot.index, origin);
     };
-    if constexpr (kMode == CastMode::kDense) {
-      // Most voxels of dense rays were found by the rays before: a branch
-      // that is mostly not taken.
-      if (inside && visited.first_visit(bit)) record(slots[count++]);
-    } else {
-      // About every other voxel of an iterative ray is new, which no branch
-      // predictor guesses: the slot is written in any case and kept if new.
-      record(slots[count]);
-      count += static_cast<std::size_t>(visited.first_visit(bit) & inside);
+    // Free voxels are passed through unreported: no gain counts them.
+    if (sample.state != map::VoxelState::kFree) {
+      if constexpr (kMode == CastMode::kDense) {
+        // Most voxels of dense rays were found by the rays before: a branch
+        // that is mostly not taken.
+        if (inside && visited.first_visit(bit)) record(slots[count++]);
+      } else {
+        // About every other voxel of an iterative ray is new, which no branch
+        // predictor guesses: the slot is written in any case and kept if new.
+        record(slots[count]);
+        count += static_cast<std::size_t>(visited.first_visit(bit) & inside);
+      }
     }
     if (sample.state == map::VoxelState::kOccupied) break;
     // The axis of the nearest boundary, without branches: which one it is

@@ -46,8 +46,10 @@ enum class CastMode {
 // configured vertical field of view turned all the way round), binned by the
 // azimuth of their centres into yaw sections. Rays pass through free and
 // unknown voxels and stop after the first occupied one, or once they leave
-// the target region for good; only voxels inside it are reported, each at
-// most once, with the yaw section of its azimuth.
+// the target region for good; the unknown and occupied voxels inside it are
+// reported, each at most once, with the yaw section of its azimuth. Free
+// voxels are not: no gain counts them (Gain), and leaving them out spares a
+// record, and a visited bit, per free voxel a ray passes.
 class VisibilityCaster {
  public:
   // A block of the map looked up for a cast (null where there is none).

@@ -52,8 +52,9 @@ std::set<std::tuple<int, int, int>> as_set(std::span<const ipp::planning::Visibl
 }
 
 // One row: time and voxel steps per viewpoint of both modes, the voxels
-// dense casting finds per viewpoint (what any schedule must step through at
-// least once), and the share of them that iterative casting finds too.
+// dense casting finds per viewpoint (the unknown and occupied ones, which
+// gains count; rays pass free ones unreported), and the share of them that
+// iterative casting finds too.
 void compare_casting(const char* scene, const ipp::map::TsdfLayer& tsdf,
                      const ipp::planning::ViewConfig& view,
                      const std::vector<Eigen::Vector3d>& viewpoints) {

@@ -12,7 +12,8 @@ namespace ipp::planning {
 // per visible voxel is a measurable share of a gain evaluation); a
 // viewpoint's gain is the sum over its visible voxels (each counted once).
 // Of the sample, ray casting reads the state of every voxel, the distance and
-// weight of occupied voxels only (VisibleVoxel).
+// weight of occupied voxels only (VisibleVoxel). A free voxel gains nothing:
+// ray casting does not report free voxels.
 class Gain {
  public:
   virtual ~Gain() = default;

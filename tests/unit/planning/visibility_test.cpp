@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <set>
 
@@ -122,12 +123,12 @@ TEST(Visibility, EachVoxelCarriesTheYawSectionOfItsAzimuth) {
   }
 }
 
-TEST(Visibility, EachVoxelCarriesItsOwnMapSample) {
+TEST(Visibility, EachVoxelCarriesItsOwnMapSampleAndNoneIsFree) {
   // Viewpoints either side of block borders and of the origin: rays follow
   // their voxel from block to block in both directions along each axis.
   const auto layer = room_map(12);
   const VisibilityCaster caster(layer, ViewConfig{});
-  std::size_t observed = 0;
+  std::size_t unknown = 0;
   std::size_t surfaces = 0;
   for (const Eigen::Vector3d& viewpoint :
        {Eigen::Vector3d(0.05, -0.05, 1.55), Eigen::Vector3d(-1.65, 1.55, 0.5),
@@ -136,16 +137,17 @@ TEST(Visibility, EachVoxelCarriesItsOwnMapSample) {
       for (const auto& v : cast(caster, viewpoint, mode)) {
         const map::VoxelSample expected = layer.voxel(v.index);
         ASSERT_EQ(v.sample.state, expected.state) << v.index.transpose();
+        ASSERT_NE(expected.state, map::VoxelState::kFree) << v.index.transpose();
         // Distance and weight of surfaces only.
         const bool surface = expected.state == map::VoxelState::kOccupied;
         ASSERT_EQ(v.sample.distance_m, surface ? expected.distance_m : 0.0f) << v.index.transpose();
         ASSERT_EQ(v.sample.weight, surface ? expected.weight : 0.0f) << v.index.transpose();
-        observed += expected.state != map::VoxelState::kUnknown;
+        unknown += expected.state == map::VoxelState::kUnknown;
         surfaces += surface;
       }
     }
   }
-  EXPECT_GT(observed, 10000u) << "the rays crossed mapped blocks";
+  EXPECT_GT(unknown, 10000u) << "the rays looked through unknown space";
   EXPECT_GT(surfaces, 1000u) << "the rays met the walls";
 }
 
@@ -160,34 +162,42 @@ TEST(Visibility, OnlyTheTargetRegionCounts) {
 }
 
 TEST(Visibility, ATargetKeepsExactlyTheVoxelsOfAnUnboundedCastWithinIt) {
-  // Rays enter and leave a box within the mapped room, from inside it, from
-  // beside and from above it, across block borders both ways: what dense
-  // casting finds is what it finds without a target, less what lies outside.
-  const auto layer = room_map(12);
-  ViewConfig unbounded;
-  const VisibilityCaster everywhere(layer, unbounded);
+  // Rays enter and leave a box, from inside it, from beside and from above
+  // it, across block borders both ways: what dense casting finds is what it
+  // finds without a target, less what lies outside. In an unmapped world
+  // every ray crosses the box's faces it points at; in the room, the walls
+  // stop rays (the box itself is mostly free there, and free voxels are not
+  // reported).
+  const map::TsdfLayer unmapped(map::MapConfig{});
+  const auto room = room_map(2);
   ViewConfig boxed;
   boxed.target_min = {-1.75, -2.35, 0.45};
   boxed.target_max = {2.25, 1.65, 2.05};
-  const VisibilityCaster within(layer, boxed);
-  const auto inside = [&](const map::VoxelIndex& v) {
-    const Eigen::Vector3d centre = layer.grid().centre_of(v);
-    return (centre.array() >= boxed.target_min.array()).all() &&
-           (centre.array() <= boxed.target_max.array()).all();
-  };
-  for (const Eigen::Vector3d& viewpoint :
-       {Eigen::Vector3d(0.05, -0.05, 1.55), Eigen::Vector3d(-3.2, 0.4, 1.2),
-        Eigen::Vector3d(3.3, 2.6, 0.3), Eigen::Vector3d(0.6, -0.3, 2.6)}) {
-    std::set<std::tuple<int, int, int>> expected;
-    for (const auto& v : cast(everywhere, viewpoint, CastMode::kDense)) {
-      if (inside(v.index)) expected.emplace(v.index.x(), v.index.y(), v.index.z());
+  for (const auto& [layer, least] : {std::pair<const map::TsdfLayer*, std::size_t>(&unmapped, 5000),
+                                     std::pair<const map::TsdfLayer*, std::size_t>(&room, 400)}) {
+    const VisibilityCaster everywhere(*layer, ViewConfig{});
+    const VisibilityCaster within(*layer, boxed);
+    const auto inside = [&](const map::VoxelIndex& v) {
+      const Eigen::Vector3d centre = layer->grid().centre_of(v);
+      return (centre.array() >= boxed.target_min.array()).all() &&
+             (centre.array() <= boxed.target_max.array()).all();
+    };
+    std::size_t least_found = std::numeric_limits<std::size_t>::max();
+    for (const Eigen::Vector3d& viewpoint :
+         {Eigen::Vector3d(0.05, -0.05, 1.55), Eigen::Vector3d(-3.2, 0.4, 1.2),
+          Eigen::Vector3d(3.3, 2.6, 0.3), Eigen::Vector3d(0.6, -0.3, 2.6)}) {
+      std::set<std::tuple<int, int, int>> expected;
+      for (const auto& v : cast(everywhere, viewpoint, CastMode::kDense)) {
+        if (inside(v.index)) expected.emplace(v.index.x(), v.index.y(), v.index.z());
+      }
+      std::size_t total = 0;
+      const auto found = as_set(cast(within, viewpoint, CastMode::kDense), &total);
+      EXPECT_EQ(found.size(), total) << "no voxel twice";
+      EXPECT_TRUE(found == expected)
+          << viewpoint.transpose() << ": " << found.size() << " against " << expected.size();
+      least_found = std::min(least_found, expected.size());
     }
-    std::size_t total = 0;
-    const auto found = as_set(cast(within, viewpoint, CastMode::kDense), &total);
-    EXPECT_EQ(found.size(), total) << "no voxel twice";
-    EXPECT_GT(expected.size(), 1000u) << viewpoint.transpose();
-    EXPECT_TRUE(found == expected)
-        << viewpoint.transpose() << ": " << found.size() << " against " << expected.size();
+    EXPECT_GT(least_found, least) << (layer == &room ? "room" : "unmapped");
   }
 }
 
