@@ -54,7 +54,6 @@ int main(int argc, char** argv) {
     for (const auto& path : config_paths) {
       config = ipp::service::load_server_config(path, std::move(config));
     }
-    ipp::service::check_limits_agree(config.limits);
     if (!listen.empty()) config.listen = listen;
     if (!log_level.empty()) config.log_level = log_level;
     if (!ipp::service::is_log_level(config.log_level)) {

@@ -14,6 +14,13 @@ namespace {
 
 constexpr const char* kServiceName = "ipp.v1.PlannerService";
 
+// Checked here rather than by the settings' reader alone, so that a server
+// embedded with settings built in code is held to the same limits.
+ServerConfig checked(ServerConfig config) {
+  check_limits_agree(config.limits);
+  return config;
+}
+
 // None without a tokens file.
 AccessTokens tokens_of(const ServerConfig& config) {
   if (config.tokens_file.empty()) return {};
@@ -44,7 +51,7 @@ std::pair<std::string, int> split_host_port(const std::string& address) {
 }
 
 PlannerServer::PlannerServer(ServerConfig config)
-    : config_(std::move(config)),
+    : config_(checked(std::move(config))),
       sessions_(config_.limits),
       service_(config_.limits, sessions_, tokens_of(config_)),
       credentials_(listening_credentials(config_)) {}

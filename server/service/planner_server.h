@@ -18,7 +18,8 @@ namespace ipp::service {
 class PlannerServer {
  public:
   // Reads the tokens file and the TLS certificate and key the settings name;
-  // throws std::runtime_error naming the setting when one cannot be used.
+  // throws std::runtime_error naming the setting when one cannot be used, or
+  // when the limits disagree (check_limits_agree).
   explicit PlannerServer(ServerConfig config);
   ~PlannerServer();
 

@@ -47,7 +47,8 @@ ServerConfig load_server_config(const std::string& path, ServerConfig config = {
 // Throws as above, naming a limit that others make useless: a trajectory,
 // frame or file chunk that it lets through but max_message_bytes does not.
 // For the settings once every file is read, as one file may lower
-// max_message_bytes and the next the limits it bounds.
+// max_message_bytes and the next the limits it bounds: PlannerServer checks
+// the settings it is given.
 void check_limits_agree(const ServerLimits& limits);
 
 }  // namespace ipp::service

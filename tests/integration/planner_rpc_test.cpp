@@ -243,6 +243,10 @@ TEST_F(PlannerRpcTest, RealTimeTreesGrowBetweenRequests) {
 TEST_F(PlannerRpcTest, ATreeTooLargeForOneMessageIsRefusedNamingTheLimit) {
   service::ServerConfig config;
   config.limits.max_message_bytes = 16 * 1024;  // 170 nodes
+  // Within it (check_limits_agree).
+  config.limits.max_trajectory_points = 160;
+  config.limits.max_image_pixels = 60 * 60;
+  config.limits.file_chunk_bytes = 8 * 1024;
   config.limits.max_budget_expansions = 500;
   loopback_ = std::make_unique<LoopbackServer>(config);
   stub_ = loopback_->stub.get();

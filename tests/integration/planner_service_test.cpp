@@ -23,6 +23,10 @@ class PlannerServiceTest : public ::testing::Test {
     ServerConfig config;
     config.limits.max_sessions = 3;
     config.limits.max_message_bytes = 1 << 20;
+    // Within it (check_limits_agree).
+    config.limits.max_trajectory_points = 10'000;
+    config.limits.max_image_pixels = 640 * 400;
+    config.limits.file_chunk_bytes = 512 * 1024;
     config.limits.max_budget_cpu_ms = 1500.0;
     config.shutdown_deadline_s = 1.0;
     loopback_ = std::make_unique<testing::LoopbackServer>(config);
@@ -318,6 +322,17 @@ TEST(PlannerServerStart, RejectsMalformedListenAddresses) {
     config.listen = address;
     PlannerServer server(config);
     EXPECT_THROW(server.start(), std::runtime_error) << address;
+  }
+}
+
+TEST(PlannerServerStart, SettingsBuiltInCodeAreHeldToTheLimitsToo) {
+  ServerConfig config;
+  config.limits.max_message_bytes = 16u << 20;
+  try {
+    PlannerServer server(config);
+    FAIL() << "4K frames do not fit in 16 MiB messages";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("limits.max_image_pixels"), std::string::npos) << e.what();
   }
 }
 
