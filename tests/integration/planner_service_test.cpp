@@ -22,10 +22,10 @@ class PlannerServiceTest : public ::testing::Test {
   void SetUp() override {
     ServerConfig config;
     config.limits.max_sessions = 3;
-    config.limits.max_message_bytes = 1 << 20;
-    // Within it (check_limits_agree).
+    config.limits.max_message_bytes = 2 << 20;
+    // Within it (check_limits_agree), and the default camera's frames too.
     config.limits.max_trajectory_points = 10'000;
-    config.limits.max_image_pixels = 640 * 400;
+    config.limits.max_image_pixels = 640 * 480;
     config.limits.file_chunk_bytes = 512 * 1024;
     config.limits.max_budget_cpu_ms = 1500.0;
     config.shutdown_deadline_s = 1.0;
@@ -284,9 +284,35 @@ TEST_F(PlannerServiceTest, SessionLimitIsResourceExhausted) {
                          "the server holds its limit of 3 sessions");
 }
 
+TEST_F(PlannerServiceTest, TheDefaultCameraIsHeldToTheLimitsAsASentOneIs) {
+  ServerConfig config;
+  config.limits.max_image_pixels = 320 * 240;
+  loopback_ = std::make_unique<testing::LoopbackServer>(config);
+  stub_ = loopback_->stub.get();
+  ipp::v1::Session session;
+  const auto refused = create(valid_request(), &session);
+  EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(refused.error_message().find("camera (default).intrinsics: 307200 pixels exceed"),
+            std::string::npos)
+      << refused.error_message();
+  EXPECT_EQ(list().sessions_size(), 0);
+
+  auto small = valid_request();
+  auto* intrinsics = small.mutable_camera()->mutable_intrinsics();
+  intrinsics->set_width_px(320);
+  intrinsics->set_height_px(240);
+  intrinsics->set_fx_px(160);
+  intrinsics->set_fy_px(160);
+  intrinsics->set_cx_px(160);
+  intrinsics->set_cy_px(120);
+  small.mutable_camera()->set_max_range_m(5.0);
+  const auto created = create(small, &session);
+  EXPECT_TRUE(created.ok()) << created.error_message();
+}
+
 TEST_F(PlannerServiceTest, OversizedMessagesAreResourceExhausted) {
   auto request = valid_request();
-  request.set_config_yaml("# " + std::string(2 << 20, 'x'));
+  request.set_config_yaml("# " + std::string(3 << 20, 'x'));
   ipp::v1::Session session;
   EXPECT_EQ(create(request, &session).error_code(), StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(list().sessions_size(), 0);
