@@ -87,7 +87,12 @@ int main(int argc, char** argv) {
     server.shutdown();
     server.wait();
   } catch (const std::exception& e) {
-    spdlog::critical("{}", e.what());
+    // Also with logging off: a server that does not start says why.
+    if (spdlog::should_log(spdlog::level::critical)) {
+      spdlog::critical("{}", e.what());
+    } else {
+      std::fprintf(stderr, "ipp-server: %s\n", e.what());
+    }
     return 1;
   }
   return 0;

@@ -189,6 +189,12 @@ TEST(ServerProcess, BadSettingsExitNonZeroWithTheReason) {
   const auto bad_config = run_command({kServer, "--config", path});
   EXPECT_EQ(bad_config.exit_code, 1);
   EXPECT_NE(bad_config.err.find("limits.max_sessions"), std::string::npos) << bad_config.err;
+
+  // With logging off as well.
+  std::ofstream(path) << "log_level: \"off\"\nlimits: {max_message_bytes: 16777216}\n";
+  const auto unlogged = run_command({kServer, "--config", path});
+  EXPECT_EQ(unlogged.exit_code, 1);
+  EXPECT_NE(unlogged.err.find("limits.max_image_pixels"), std::string::npos) << unlogged.err;
 }
 
 TEST(ServerProcess, CheckConfigJudgesTheSettingsWithoutServing) {
