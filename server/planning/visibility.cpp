@@ -47,10 +47,10 @@ map::VoxelIndex last_voxel_within(const Eigen::Vector3d& max, double voxel) {
 constexpr int kBlockLayer = map::kBlockSide * map::kBlockSide;
 
 // Neighbouring rays stopped within this many voxels of each other are taken
-// to have met one surface. Two voxels left the surface between rays that met
-// a wall at a glancing angle unseen: iterative casting missed 2 % of the
-// voxels dense casting reported in the planner benchmark's corridors at
-// f_sub 1, and 1 % at one voxel.
+// to have met one surface. With two voxels, the surface between rays that met
+// a wall at a glancing angle went unseen: in the planner benchmark's
+// corridors at f_sub 1, iterative casting found 97.96 % of the voxels dense
+// casting reported; with one voxel, 99.00 %.
 constexpr double kSurfaceStepVoxels = 1.0;
 
 // The closest spacing of the ray sequence, as a share of f_sub voxels seen
@@ -203,9 +203,10 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
   // presets' sub-sampling asks: with the closest spacing kSpacingAtRange of
   // that, it holds as many rays as the lattice of rows it replaced (2574 and
   // 2576 at f_sub 3) and finds as many voxels (about 78 and 77 thousand per
-  // viewpoint in the planner benchmark's room), the density the presets were
-  // tuned with. Never finer than rays that start within the range, which
-  // iterative casting would not cast. One voxel near the viewpoint, not
+  // viewpoint in the planner benchmark's room, free ones counted, when they
+  // were reported), the density the presets were tuned with. Never finer
+  // than rays that start within the range, which iterative casting would not
+  // cast. One voxel near the viewpoint, not
   // f_sub voxels as in the paper: with f_sub = 3 that thinned near space like
   // far space and explored the maze markedly slower.
   const double spacing_at_range = config.subsampling * voxel / config.range_m;

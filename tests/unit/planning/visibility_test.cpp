@@ -70,6 +70,41 @@ TEST(Visibility, IterativeCastingFindsWhatDenseCastingFinds) {
   }
 }
 
+TEST(Visibility, IterativeCastingSeesWallsMetAtAGlancingAngle) {
+  // A corridor 2 m wide, mapped from its middle looking both ways along it:
+  // from inside, its walls are met at ever more glancing angles, where rays
+  // that end a voxel apart in depth may leave surface between them unseen.
+  testing::AnalyticScene scene;
+  scene.add(testing::make_floor(0.0));
+  scene.add(testing::make_box({-10, -1.2, 0}, {10, -1.0, 3}));
+  scene.add(testing::make_box({-10, 1.0, 0}, {10, 1.2, 3}));
+  map::TsdfLayer layer(map::MapConfig{});
+  for (const double x : {-4.0, 0.0, 4.0}) {
+    for (const double towards : {-1.0, 1.0}) {
+      const Eigen::Vector3d from(x, 0.0, 1.5);
+      map::TsdfIntegrator().integrate(
+          scene.render(testing::test_camera(320, 240),
+                       testing::look_at(from, from + Eigen::Vector3d(towards, 0, 0))),
+          layer);
+    }
+  }
+  ViewConfig view;
+  view.subsampling = 1.0;
+  const VisibilityCaster caster(layer, view);
+  std::size_t dense_found = 0;
+  std::size_t both_found = 0;
+  for (const Eigen::Vector3d& viewpoint :
+       {Eigen::Vector3d(-2.0, 0.3, 1.2), Eigen::Vector3d(1.0, -0.4, 1.8),
+        Eigen::Vector3d(3.0, 0.6, 0.9)}) {
+    const auto dense = as_set(cast(caster, viewpoint, CastMode::kDense));
+    const auto iterative = as_set(cast(caster, viewpoint, CastMode::kIterative));
+    dense_found += dense.size();
+    for (const auto& voxel : dense) both_found += iterative.contains(voxel);
+  }
+  EXPECT_GT(dense_found, 3000u) << "the walls and floor were seen";
+  EXPECT_GE(static_cast<double>(both_found) / dense_found, 0.99);
+}
+
 TEST(Visibility, EachVoxelOnceAndRaysStopAtSurfaces) {
   const auto layer = room_map(12);
   const VisibilityCaster caster(layer, ViewConfig{});
@@ -128,7 +163,7 @@ TEST(Visibility, EachVoxelCarriesItsOwnMapSampleAndNoneIsFree) {
   // their voxel from block to block in both directions along each axis.
   const auto layer = room_map(12);
   const VisibilityCaster caster(layer, ViewConfig{});
-  std::size_t unknown = 0;
+  std::size_t unknown_in_mapped_blocks = 0;
   std::size_t surfaces = 0;
   for (const Eigen::Vector3d& viewpoint :
        {Eigen::Vector3d(0.05, -0.05, 1.55), Eigen::Vector3d(-1.65, 1.55, 0.5),
@@ -142,12 +177,13 @@ TEST(Visibility, EachVoxelCarriesItsOwnMapSampleAndNoneIsFree) {
         const bool surface = expected.state == map::VoxelState::kOccupied;
         ASSERT_EQ(v.sample.distance_m, surface ? expected.distance_m : 0.0f) << v.index.transpose();
         ASSERT_EQ(v.sample.weight, surface ? expected.weight : 0.0f) << v.index.transpose();
-        unknown += expected.state == map::VoxelState::kUnknown;
+        unknown_in_mapped_blocks += expected.state == map::VoxelState::kUnknown &&
+                                    layer.block(map::VoxelGrid::block_of(v.index)) != nullptr;
         surfaces += surface;
       }
     }
   }
-  EXPECT_GT(unknown, 10000u) << "the rays looked through unknown space";
+  EXPECT_GT(unknown_in_mapped_blocks, 1000u) << "the rays read unknown voxels of mapped blocks";
   EXPECT_GT(surfaces, 1000u) << "the rays met the walls";
 }
 
