@@ -206,9 +206,9 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
   // viewpoint in the planner benchmark's room, free ones counted, when they
   // were reported), the density the presets were tuned with. Never finer
   // than rays that start within the range, which iterative casting would not
-  // cast. One voxel near the viewpoint, not
-  // f_sub voxels as in the paper: with f_sub = 3 that thinned near space like
-  // far space and explored the maze markedly slower.
+  // cast. One voxel near the viewpoint, not f_sub voxels as in the paper:
+  // with f_sub = 3 that thinned near space like far space and explored the
+  // maze markedly slower.
   const double spacing_at_range = config.subsampling * voxel / config.range_m;
   const double finest_cast = voxel / (std::numbers::sqrt2 * config.range_m);
   const auto sequence = farthest_point_directions(
@@ -402,8 +402,10 @@ template <CastMode kMode>
         // that is mostly not taken.
         if (inside && visited.first_visit(bit)) record(slots[count++]);
       } else {
-        // About every other voxel of an iterative ray is new, which no branch
-        // predictor guesses: the slot is written in any case and kept if new.
+        // Iterative rays find new voxels too often and too irregularly for
+        // a branch predictor: the slot is written in any case and kept if
+        // new (a branch was no faster in three paired runs, free voxels left
+        // out as now).
         record(slots[count]);
         count += static_cast<std::size_t>(visited.first_visit(bit) & inside);
       }
