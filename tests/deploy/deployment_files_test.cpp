@@ -2,15 +2,21 @@
 // with each other and with the server: the port the settings listen on is
 // the one exposed, probed and served; the settings are mounted where the
 // server is told to read them; shutdown fits the grace periods; the image
-// runs as the user the manifests expect, under the project's version.
+// runs as the user the manifests expect, under the project's version. Where
+// kubectl is installed, what kustomize builds from the manifests says so too.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <array>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "service/planner_server.h"
 #include "service/server_config.h"
@@ -48,6 +54,45 @@ std::string argument_after(const YAML::Node& command, const std::string& flag) {
     if (command[i].as<std::string>() == flag) return command[i + 1].as<std::string>();
   }
   return {};
+}
+
+// The objects `kubectl kustomize` builds from a directory; none where kubectl
+// is not installed, which the project does not need (the tests above read the
+// files themselves).
+std::optional<std::vector<YAML::Node>> kustomized(const std::filesystem::path& relative) {
+  if (std::system("command -v kubectl > /dev/null 2>&1") != 0) return std::nullopt;
+  const std::string command = "kubectl kustomize '" + (kSource / relative).string() + "' 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) throw std::runtime_error("cannot run " + command);
+  std::string output;
+  std::array<char, 4096> chunk{};
+  while (const std::size_t read = std::fread(chunk.data(), 1, chunk.size(), pipe)) {
+    output.append(chunk.data(), read);
+  }
+  if (pclose(pipe) != 0) throw std::runtime_error(command + " failed:\n" + output);
+  return YAML::LoadAll(output);
+}
+
+YAML::Node object_of_kind(const std::vector<YAML::Node>& objects, const std::string& kind) {
+  for (const auto& object : objects) {
+    if (object["kind"].as<std::string>() == kind) return object;
+  }
+  throw std::runtime_error("kustomize built no " + kind);
+}
+
+// A container's mount of the pod's volume that has `source` (a configMap,
+// a projected one), and that volume.
+std::pair<YAML::Node, YAML::Node> mount_of(const YAML::Node& pod, const std::string& source) {
+  const YAML::Node container = pod["containers"][0];
+  for (const auto& volume : pod["volumes"]) {
+    if (!volume[source]) continue;
+    for (const auto& mount : container["volumeMounts"]) {
+      if (mount["name"].as<std::string>() == volume["name"].as<std::string>()) {
+        return {mount, volume};
+      }
+    }
+  }
+  throw std::runtime_error("the container mounts no " + source + " volume");
 }
 
 class DeploymentFiles : public ::testing::Test {
@@ -231,6 +276,76 @@ TEST_F(DeploymentFiles, TheImageRunsAsTheManifestsUserUnderTheProjectVersion) {
   for (const char* name : {"server", "mission"}) {
     EXPECT_EQ(compose["services"][name]["image"].as<std::string>(),
               std::string("ipp:") + IPP_VERSION);
+  }
+}
+
+// What a cluster is given: each directory built by kustomize, the pod
+// mounting the settings' generated ConfigMap by its hashed name.
+class Kustomized : public DeploymentFiles {
+ protected:
+  struct Build {
+    YAML::Node settings;  // the ConfigMap's files
+    std::filesystem::path settings_mount;
+    YAML::Node pod;
+    YAML::Node container;
+  };
+  static std::optional<Build> build(const std::filesystem::path& relative) {
+    const auto objects = kustomized(relative);
+    if (!objects) return std::nullopt;
+    const YAML::Node config_map = object_of_kind(*objects, "ConfigMap");
+    const YAML::Node pod = object_of_kind(*objects, "Deployment")["spec"]["template"]["spec"];
+    const auto [mount, volume] = mount_of(pod, "configMap");
+    EXPECT_EQ(volume["configMap"]["name"].as<std::string>(),
+              config_map["metadata"]["name"].as<std::string>());
+    return Build{config_map["data"], mount["mountPath"].as<std::string>(), pod,
+                 pod["containers"][0]};
+  }
+};
+
+TEST_F(Kustomized, TheDeploymentReadsTheSettingsFileFromItsConfigMap) {
+  const auto built = build("deploy/kubernetes");
+  if (!built) GTEST_SKIP() << "kubectl is not installed";
+  EXPECT_EQ(built->settings["server.yaml"].as<std::string>(),
+            text_of("deploy/kubernetes/server.yaml"));
+  EXPECT_EQ(argument_after(built->container["args"], "--config"),
+            built->settings_mount / "server.yaml");
+  EXPECT_EQ(built->container["image"].as<std::string>(), std::string("ipp:") + IPP_VERSION);
+  EXPECT_EQ(built->container["readinessProbe"]["grpc"]["port"].as<int>(), port);
+}
+
+TEST_F(Kustomized, TheSecuredOverlayLayersItsSettingsAndProbesOverTls) {
+  const auto built = build("deploy/secured");
+  if (!built) GTEST_SKIP() << "kubectl is not installed";
+  EXPECT_EQ(built->settings["server.yaml"].as<std::string>(),
+            text_of("deploy/kubernetes/server.yaml"));
+  EXPECT_EQ(built->settings["security.yaml"].as<std::string>(),
+            text_of("deploy/secured/security.yaml"));
+  // The base's settings, then the overlay's, as the server will layer them.
+  const YAML::Node args = built->container["args"];
+  ASSERT_EQ(args.size(), 4u);
+  EXPECT_EQ(args[1].as<std::string>(), built->settings_mount / "server.yaml");
+  EXPECT_EQ(args[3].as<std::string>(), built->settings_mount / "security.yaml");
+  const ServerConfig layered =
+      parse_server_config(built->settings["security.yaml"].as<std::string>(),
+                          parse_server_config(built->settings["server.yaml"].as<std::string>()));
+  // The files the settings name, in the Secrets' mount.
+  const auto [secrets_mount, secrets] = mount_of(built->pod, "projected");
+  std::set<std::string> mounted;
+  for (const auto& source : secrets["projected"]["sources"]) {
+    for (const auto& item : source["secret"]["items"]) {
+      mounted.insert(secrets_mount["mountPath"].as<std::string>() + "/" +
+                     item["path"].as<std::string>());
+    }
+  }
+  for (const std::string& file :
+       {layered.tokens_file, layered.tls_cert_file, layered.tls_key_file}) {
+    EXPECT_TRUE(mounted.contains(file)) << file;
+  }
+  // The base's gRPC probes, which speak no TLS, are gone.
+  for (const char* kind : {"readinessProbe", "livenessProbe"}) {
+    const YAML::Node probe = built->container[kind];
+    EXPECT_FALSE(probe["grpc"].IsDefined()) << kind;
+    EXPECT_TRUE(mounted.contains(argument_after(probe["exec"]["command"], "--tls-ca"))) << kind;
   }
 }
 
