@@ -40,6 +40,15 @@ struct Run {
   bool measured() const {
     return summary.is_object() && summary.value("failure", nlohmann::json()).is_null();
   }
+  bool collided() const { return measured() && summary.value("collided", false); }
+  // For the progress lines: a collision ends a run non-zero too, but counts.
+  std::string outcome() const {
+    if (collided()) {
+      return fmt::format("collided at t = {:.1f} s (counted; see mission.log)",
+                         summary["collision"].value("time_s", 0.0));
+    }
+    return exit_code == 0 ? "done" : "FAILED (see mission.log)";
+  }
 };
 
 // The figures tabulated, as summary.json keys, with how to show them.
@@ -126,8 +135,7 @@ void execute(const SeriesOptions& options, std::vector<Run>& runs) {
         run.exit_code = *code;
         std::ifstream in(run.out_dir / "summary.json");
         if (in) run.summary = nlohmann::json::parse(in, nullptr, false);
-        std::cerr << fmt::format("series: {} seed {} {}\n", run.planner, run.seed,
-                                 *code == 0 ? "done" : "FAILED (see mission.log)");
+        std::cerr << fmt::format("series: {} seed {} {}\n", run.planner, run.seed, run.outcome());
         it = running.erase(it);
       } else {
         ++it;
@@ -177,7 +185,7 @@ std::string markdown_table(const SeriesOptions& options, const std::vector<Run>&
         continue;
       }
       ++ok;
-      collisions += run.summary.value("collided", false) ? 1 : 0;
+      collisions += run.collided() ? 1 : 0;
       for (const auto& column : kColumns) {
         const auto& v = run.summary[column.key];
         if (v.is_number()) values[column.key].push_back(v.get<double>());
@@ -201,8 +209,8 @@ void write_csv(const std::vector<Run>& runs, const fs::path& path) {
   for (const auto& run : runs) {
     if (!run.started) continue;
     const bool has = run.measured();
-    out << run.planner << ',' << run.seed << ',' << run.exit_code << ','
-        << (has && run.summary.value("collided", false) ? 1 : 0) << ',' << (has ? 0 : 1);
+    out << run.planner << ',' << run.seed << ',' << run.exit_code << ',' << (run.collided() ? 1 : 0)
+        << ',' << (has ? 0 : 1);
     for (const auto& column : kColumns) {
       out << ',';
       if (has && run.summary[column.key].is_number()) out << run.summary[column.key].get<double>();

@@ -380,6 +380,27 @@ TEST(MissionSeries, TabulatesMeanAndSpreadPerPlanner) {
   EXPECT_TRUE(fs::exists(out / "rh-nbvp" / "seed-2" / "summary.json"));
 }
 
+TEST(MissionSeries, ACollidedRunCountsAndIsNotCalledFailed) {
+  const fs::path out = fresh_dir("series_collided");
+  // A start the vehicle's body already touches: the run collides at once.
+  std::string text = read_text(kMission);
+  const std::string start = "position_m: [-3, 0, 1.5]";
+  text.replace(text.find(start), start.size(), "position_m: [-5.5, 0, 1.5]");
+  const fs::path copy = fs::path(IPP_E2E_DIR) / "missions" / "collided_start.yaml.tmp";
+  std::ofstream(copy) << text;
+  const auto result = mission({"series", copy.string(), "--seeds", "1", "--out", out.string()});
+  fs::remove(copy);
+  EXPECT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.err.find("exploration seed 1 collided at t = 0.0 s (counted"), std::string::npos)
+      << result.err;
+  EXPECT_EQ(result.err.find("FAILED"), std::string::npos) << result.err;
+  EXPECT_NE(read_text(out / "series.md").find("| exploration | 1 | 1 | 0 |"), std::string::npos);
+  const auto rows = read_csv(out / "series.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].at("collided"), "1");
+  EXPECT_EQ(rows[0].at("failed"), "0");
+}
+
 TEST(MissionSeries, ACtrlCStopsTheRunsStartedAndTabulatesThem) {
   const fs::path out = fresh_dir("series_interrupted");
   ChildProcess cli({kCli, "mission", "series", kMission, "--seeds", "3", "--jobs", "1",
