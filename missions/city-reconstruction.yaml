@@ -9,4 +9,7 @@ planner: reconstruction
 seed: 1
 expansions_per_s: 30
 evaluation: {interval_s: 30, surface_spacing_m: 0.1, volume_spacing_m: 0.25}
-map_config: {octomap_enabled: false}
+# The roof's 6 cm antenna is thinner than a voxel: the rays passing beside it
+# carve it from the TSDF, and without surface evidence a vehicle flew into it
+# (README, Missions).
+map_config: {octomap_enabled: false, surface_evidence_frames: 2}

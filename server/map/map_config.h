@@ -16,7 +16,8 @@ struct MapConfig {
   // structures thinner than a voxel (a wire, a post, an antenna) that rays
   // passing beside them carve stay in the collision map. 0 (the default)
   // turns it off: under the simulator's pose drift it also holds surfaces
-  // where drift put them, and the city's coverage fell (README).
+  // where drift put them. The city mission sets 2, which keeps its roof
+  // antenna in the map (README).
   int surface_evidence_frames = 0;
   bool octomap_enabled = true;
   // The collision distance field's voxel (DistanceFieldConfig::voxel_size_m).
