@@ -41,13 +41,20 @@ struct Run {
     return summary.is_object() && summary.value("failure", nlohmann::json()).is_null();
   }
   bool collided() const { return measured() && summary.value("collided", false); }
-  // For the progress lines: a collision ends a run non-zero too, but counts.
+  // For the progress lines, by what the tables make of the run: a collision
+  // ends it non-zero, yet it counts.
   std::string outcome() const {
+    if (!measured()) return "FAILED (see mission.log)";
     if (collided()) {
-      return fmt::format("collided at t = {:.1f} s (counted; see mission.log)",
-                         summary["collision"].value("time_s", 0.0));
+      const auto collision = summary.find("collision");
+      return collision != summary.end() && collision->is_object()
+                 ? fmt::format("collided at t = {:.1f} s (counted; see mission.log)",
+                               collision->value("time_s", 0.0))
+                 : "collided (counted; see mission.log)";
     }
-    return exit_code == 0 ? "done" : "FAILED (see mission.log)";
+    return exit_code == 0
+               ? "done"
+               : fmt::format("done, exit status {} (counted; see mission.log)", exit_code);
   }
 };
 

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <array>
 #include <atomic>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -66,6 +68,25 @@ std::vector<std::map<std::string, std::string>> read_csv(const fs::path& path,
   }
   return rows;
 }
+
+// The test mission with one piece of its text replaced, written beside it
+// (paths in a mission are relative to its file) and removed with this.
+class MissionVariant {
+ public:
+  MissionVariant(const std::string& name, const std::string& from, const std::string& to)
+      : path_(fs::path(IPP_E2E_DIR) / "missions" / (name + ".yaml.tmp")) {
+    std::string text = read_text(kMission);
+    text.replace(text.find(from), from.size(), to);
+    std::ofstream(path_) << text;
+  }
+  MissionVariant(const MissionVariant&) = delete;
+  MissionVariant& operator=(const MissionVariant&) = delete;
+  ~MissionVariant() { fs::remove(path_); }
+  std::string path() const { return path_.string(); }
+
+ private:
+  fs::path path_;
+};
 
 // Until a running mission has written `count` rows of metrics.
 void wait_for_evaluations(const fs::path& metrics_csv, std::size_t count) {
@@ -335,13 +356,8 @@ TEST(MissionRun, RealTimeFliesAtWallClockPaceWhileTheServerPlans) {
 TEST(MissionRun, AMistakeInTheMissionFileNamesTheKey) {
   const fs::path dir = fresh_dir("bad");
   fs::create_directories(dir);
-  std::string text = read_text(kMission);
-  text.replace(text.find("duration_s"), 10, "durration_s");
-  // Paths in a mission are relative to its file.
-  const fs::path copy = fs::path(IPP_E2E_DIR) / "missions" / "bad_key.yaml.tmp";
-  std::ofstream(copy) << text;
-  const auto result = mission({"run", copy.string(), "--out", dir.string()});
-  fs::remove(copy);
+  const MissionVariant misspelt("bad_key", "duration_s", "durration_s");
+  const auto result = mission({"run", misspelt.path(), "--out", dir.string()});
   EXPECT_NE(result.exit_code, 0);
   EXPECT_NE(result.err.find("durration_s is not a mission key"), std::string::npos) << result.err;
 }
@@ -382,21 +398,25 @@ TEST(MissionSeries, TabulatesMeanAndSpreadPerPlanner) {
 
 TEST(MissionSeries, ACollidedRunCountsAndIsNotCalledFailed) {
   const fs::path out = fresh_dir("series_collided");
-  // A start the vehicle's body already touches: the run collides at once.
-  std::string text = read_text(kMission);
-  const std::string start = "position_m: [-3, 0, 1.5]";
-  text.replace(text.find(start), start.size(), "position_m: [-5.5, 0, 1.5]");
-  const fs::path copy = fs::path(IPP_E2E_DIR) / "missions" / "collided_start.yaml.tmp";
-  std::ofstream(copy) << text;
-  const auto result = mission({"series", copy.string(), "--seeds", "1", "--out", out.string()});
-  fs::remove(copy);
+  // A body wider than the clearance the planner keeps: it touches a wall
+  // within seconds of flight.
+  const MissionVariant wide("wide_body", "seed: 7", "seed: 7\nvehicle: {collision_radius_m: 1.35}");
+  const auto result = mission({"series", wide.path(), "--seeds", "1", "--out", out.string()});
   EXPECT_EQ(result.exit_code, 0) << result.err;
-  EXPECT_NE(result.err.find("exploration seed 1 collided at t = 0.0 s (counted"), std::string::npos)
-      << result.err;
+  const auto summary =
+      nlohmann::json::parse(read_text(out / "exploration" / "seed-1" / "summary.json"));
+  ASSERT_TRUE(summary["collided"].get<bool>()) << summary.dump(2);
+  EXPECT_GT(summary["collision"]["time_s"].get<double>(), 1.0);
+  std::array<char, 96> told{};
+  std::snprintf(told.data(), told.size(),
+                "exploration seed 1 collided at t = %.1f s (counted; see mission.log)",
+                summary["collision"]["time_s"].get<double>());
+  EXPECT_NE(result.err.find(told.data()), std::string::npos) << told.data() << "\n" << result.err;
   EXPECT_EQ(result.err.find("FAILED"), std::string::npos) << result.err;
   EXPECT_NE(read_text(out / "series.md").find("| exploration | 1 | 1 | 0 |"), std::string::npos);
   const auto rows = read_csv(out / "series.csv");
   ASSERT_EQ(rows.size(), 1u);
+  EXPECT_NE(rows[0].at("exit_code"), "0") << "a collision ends the run non-zero";
   EXPECT_EQ(rows[0].at("collided"), "1");
   EXPECT_EQ(rows[0].at("failed"), "0");
 }
