@@ -134,9 +134,10 @@ set_tests_properties(interop.python_grpcio PROPERTIES LABELS integration TIMEOUT
 # Deployment: the agreement of the image, Compose and Kubernetes files with
 # each other and with the server; the image's packages against the libraries
 # the binaries load; the installed tree in use.
-add_executable(deploy_tests deploy/deployment_files_test.cpp)
+add_executable(deploy_tests deploy/deployment_files_test.cpp integration/child_process.cpp)
 ipp_warnings(deploy_tests)
-target_link_libraries(deploy_tests PRIVATE ipp_service GTest::gtest_main)
+target_include_directories(deploy_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(deploy_tests PRIVATE ipp_service ipp_client GTest::gtest_main)
 target_compile_definitions(deploy_tests PRIVATE
   IPP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IPP_VERSION="${PROJECT_VERSION}")
 gtest_discover_tests(deploy_tests PROPERTIES LABELS deploy)

@@ -2,13 +2,13 @@
 // with each other and with the server: the port the settings listen on is
 // the one exposed, probed and served; the settings are mounted where the
 // server is told to read them; shutdown fits the grace periods; the image
-// runs as the user the manifests expect, under the project's version. Where
-// kubectl is installed, what kustomize builds from the manifests says so too.
+// runs as the user the manifests expect, under the project's version; the
+// shipped missions load, with settings the server accepts. Where kubectl is
+// installed, what kustomize builds from the manifests says so too.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
-#include <array>
-#include <cstdio>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -18,8 +18,13 @@
 #include <sstream>
 #include <vector>
 
+#include <unistd.h>
+
+#include "integration/child_process.h"
+#include "mission/mission_spec.h"
 #include "service/planner_server.h"
 #include "service/server_config.h"
+#include "service/session_config.h"
 
 namespace ipp::service {
 namespace {
@@ -56,28 +61,47 @@ std::string argument_after(const YAML::Node& command, const std::string& flag) {
   return {};
 }
 
-// The objects `kubectl kustomize` builds from a directory; none where kubectl
-// is not installed, which the project does not need (the tests above read the
+// A program on PATH, if there is one.
+std::optional<std::filesystem::path> on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::stringstream directories(path != nullptr ? path : "");
+  for (std::string directory; std::getline(directories, directory, ':');) {
+    const auto candidate = std::filesystem::path(directory) / program;
+    if (access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return std::nullopt;
+}
+
+// The objects `kubectl kustomize` builds from a directory; none where no
+// kubectl runs, which the project does not need (the tests above read the
 // files themselves).
 std::optional<std::vector<YAML::Node>> kustomized(const std::filesystem::path& relative) {
-  if (std::system("command -v kubectl > /dev/null 2>&1") != 0) return std::nullopt;
-  const std::string command = "kubectl kustomize '" + (kSource / relative).string() + "' 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) throw std::runtime_error("cannot run " + command);
-  std::string output;
-  std::array<char, 4096> chunk{};
-  while (const std::size_t read = std::fread(chunk.data(), 1, chunk.size(), pipe)) {
-    output.append(chunk.data(), read);
+  const auto kubectl = on_path("kubectl");
+  if (!kubectl || ipp::testing::run_command({*kubectl, "version", "--client"}).exit_code != 0) {
+    return std::nullopt;
   }
-  if (pclose(pipe) != 0) throw std::runtime_error(command + " failed:\n" + output);
-  return YAML::LoadAll(output);
+  const auto built = ipp::testing::run_command(
+      {*kubectl, "kustomize", (kSource / relative).string()}, std::chrono::seconds(60));
+  if (built.exit_code != 0) {
+    throw std::runtime_error("kubectl kustomize " + relative.string() + " failed:\n" + built.err);
+  }
+  return YAML::LoadAll(built.out);
 }
 
 YAML::Node object_of_kind(const std::vector<YAML::Node>& objects, const std::string& kind) {
   for (const auto& object : objects) {
-    if (object["kind"].as<std::string>() == kind) return object;
+    if (object.IsMap() && object["kind"] && object["kind"].Scalar() == kind) return object;
   }
   throw std::runtime_error("kustomize built no " + kind);
+}
+
+// The files a projected volume of Secrets gives its mount.
+std::set<std::string> projected_files(const YAML::Node& volume) {
+  std::set<std::string> files;
+  for (const auto& source : volume["projected"]["sources"]) {
+    for (const auto& item : source["secret"]["items"]) files.insert(item["path"].as<std::string>());
+  }
+  return files;
 }
 
 // A container's mount of the pod's volume that has `source` (a configMap,
@@ -119,14 +143,7 @@ class SecuredOverlay : public DeploymentFiles {
       parse_server_config(text_of("deploy/secured/security.yaml"), settings);
   const std::filesystem::path secrets = patched["volumeMounts"][0]["mountPath"].as<std::string>();
   // The files the Secrets give the mount.
-  std::set<std::string> mounted_files() const {
-    std::set<std::string> files;
-    for (const auto& source : patched_pod["volumes"][0]["projected"]["sources"]) {
-      for (const auto& item : source["secret"]["items"])
-        files.insert(item["path"].as<std::string>());
-    }
-    return files;
-  }
+  std::set<std::string> mounted_files() const { return projected_files(patched_pod["volumes"][0]); }
 };
 
 TEST_F(SecuredOverlay, LayersItsSettingsOverTheDeploymentsAndMountsTheFilesTheyName) {
@@ -279,6 +296,20 @@ TEST_F(DeploymentFiles, TheImageRunsAsTheManifestsUserUnderTheProjectVersion) {
   }
 }
 
+// A shipped mission that flies: its keys load, and the server takes its
+// planner and map settings as they are.
+TEST(ShippedMissions, LoadAndTheirSettingsAreOnesTheServerAccepts) {
+  std::size_t missions = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kSource / "missions")) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++missions;
+    const auto spec = ipp::client::load_mission(entry.path().string());
+    EXPECT_NO_THROW(resolve_session_config(spec.planner, spec.config_yaml, {})) << entry.path();
+    EXPECT_TRUE(std::filesystem::exists(spec.scene_path)) << entry.path();
+  }
+  EXPECT_GE(missions, 2u);
+}
+
 // What a cluster is given: each directory built by kustomize, the pod
 // mounting the settings' generated ConfigMap by its hashed name.
 class Kustomized : public DeploymentFiles {
@@ -289,14 +320,17 @@ class Kustomized : public DeploymentFiles {
     YAML::Node pod;
     YAML::Node container;
   };
-  static std::optional<Build> build(const std::filesystem::path& relative) {
+  std::optional<Build> build(const std::filesystem::path& relative) const {
     const auto objects = kustomized(relative);
     if (!objects) return std::nullopt;
     const YAML::Node config_map = object_of_kind(*objects, "ConfigMap");
     const YAML::Node pod = object_of_kind(*objects, "Deployment")["spec"]["template"]["spec"];
     const auto [mount, volume] = mount_of(pod, "configMap");
-    EXPECT_EQ(volume["configMap"]["name"].as<std::string>(),
-              config_map["metadata"]["name"].as<std::string>());
+    const std::string name = config_map["metadata"]["name"].as<std::string>();
+    EXPECT_EQ(volume["configMap"]["name"].as<std::string>(), name);
+    // Hashed, so that changed settings replace the pod.
+    const std::string generated = kustomization["configMapGenerator"][0]["name"].as<std::string>();
+    EXPECT_TRUE(name.starts_with(generated + "-")) << name;
     return Build{config_map["data"], mount["mountPath"].as<std::string>(), pod,
                  pod["containers"][0]};
   }
@@ -331,11 +365,8 @@ TEST_F(Kustomized, TheSecuredOverlayLayersItsSettingsAndProbesOverTls) {
   // The files the settings name, in the Secrets' mount.
   const auto [secrets_mount, secrets] = mount_of(built->pod, "projected");
   std::set<std::string> mounted;
-  for (const auto& source : secrets["projected"]["sources"]) {
-    for (const auto& item : source["secret"]["items"]) {
-      mounted.insert(secrets_mount["mountPath"].as<std::string>() + "/" +
-                     item["path"].as<std::string>());
-    }
+  for (const auto& file : projected_files(secrets)) {
+    mounted.insert(secrets_mount["mountPath"].as<std::string>() + "/" + file);
   }
   for (const std::string& file :
        {layered.tokens_file, layered.tls_cert_file, layered.tls_key_file}) {
