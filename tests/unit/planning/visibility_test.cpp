@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <set>
 
 #include "map/tsdf_integrator.h"
@@ -103,6 +104,75 @@ TEST(Visibility, IterativeCastingSeesWallsMetAtAGlancingAngle) {
   }
   EXPECT_GT(dense_found, 3000u) << "the walls and floor were seen";
   EXPECT_GE(static_cast<double>(both_found) / dense_found, 0.99);
+}
+
+TEST(Visibility, IterativeCastingSeesSmallObjectsInOpenSpace) {
+  // Cubes half a voxel to two voxels wide scattered through mapped open
+  // space: a ray that started later than where its gap is a voxel wide
+  // could pass one between the rays around it, miss its surface and look
+  // through it (dense casting sees everything a ray sees from the
+  // viewpoint). Starting rays up to twice as far out where the rays around
+  // them had seen only free space failed this, both ways.
+  testing::AnalyticScene scene;
+  scene.add(testing::make_floor(0.0));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> across(-6.0, 6.0);
+  std::uniform_real_distribution<double> height(0.4, 2.6);
+  std::uniform_real_distribution<double> side(0.05, 0.2);
+  for (int i = 0; i < 120; ++i) {
+    const Eigen::Vector3d centre(across(rng), across(rng), height(rng));
+    const Eigen::Vector3d half = Eigen::Vector3d::Constant(side(rng) / 2.0);
+    if (centre.head<2>().norm() > 1.0) scene.add(testing::make_box(centre - half, centre + half));
+  }
+  map::TsdfLayer layer(map::MapConfig{});
+  for (const double x : {-3.0, 0.0, 3.0}) {
+    for (const double y : {-3.0, 0.0, 3.0}) {
+      for (int quarter = 0; quarter < 4; ++quarter) {
+        const double yaw = quarter * std::numbers::pi / 2.0;
+        const Eigen::Vector3d from(x, y, 1.5);
+        const Eigen::Vector3d forward(std::cos(yaw), std::sin(yaw), 0.0);
+        map::TsdfIntegrator().integrate(
+            scene.render(testing::test_camera(320, 240), testing::look_at(from, from + forward)),
+            layer);
+      }
+    }
+  }
+  // The occupied voxels above the floor: the cubes' surfaces.
+  const auto on_cubes = [](std::span<const VisibleVoxel> visible) {
+    std::set<std::tuple<int, int, int>> out;
+    for (const auto& v : visible) {
+      if (v.sample.state == map::VoxelState::kOccupied && v.index.z() > 2) {
+        out.emplace(v.index.x(), v.index.y(), v.index.z());
+      }
+    }
+    return out;
+  };
+  for (const double subsampling : {1.0, 3.0}) {
+    ViewConfig view;
+    view.subsampling = subsampling;
+    const VisibilityCaster caster(layer, view);
+    std::size_t dense_cube_voxels = 0;
+    std::size_t cube_voxels_found = 0;
+    for (const Eigen::Vector3d& viewpoint :
+         {Eigen::Vector3d(0.2, 0.1, 1.5), Eigen::Vector3d(-1.5, 2.0, 1.0),
+          Eigen::Vector3d(2.0, -1.5, 2.0), Eigen::Vector3d(1.5, 1.5, 1.2)}) {
+      const auto dense = cast(caster, viewpoint, CastMode::kDense);
+      const auto iterative = cast(caster, viewpoint, CastMode::kIterative);
+      const auto dense_cubes = on_cubes(dense);
+      const auto iterative_cubes = on_cubes(iterative);
+      dense_cube_voxels += dense_cubes.size();
+      for (const auto& voxel : dense_cubes) cube_voxels_found += iterative_cubes.contains(voxel);
+      const auto seen_densely = as_set(dense);
+      for (const auto& voxel : as_set(iterative)) {
+        EXPECT_TRUE(seen_densely.contains(voxel))
+            << "f_sub " << subsampling << ": iterative casting looked through a surface at "
+            << std::get<0>(voxel) << " " << std::get<1>(voxel) << " " << std::get<2>(voxel);
+      }
+    }
+    EXPECT_GT(dense_cube_voxels, 500u) << "the cubes were seen";
+    EXPECT_GE(static_cast<double>(cube_voxels_found) / dense_cube_voxels, 0.995)
+        << "f_sub " << subsampling;
+  }
 }
 
 TEST(Visibility, EachVoxelOnceAndRaysStopAtSurfaces) {
