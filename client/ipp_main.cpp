@@ -59,6 +59,18 @@ int main(int argc, char** argv) {
       credentials.token = token;
       ipp::client::check_token(credentials.token, "IPP_TOKEN");
     }
+    // A mission without --server starts its own local server, over plaintext
+    // without tokens, and does not ride out losing it.
+    if (options.server.empty() && app.got_subcommand("mission")) {
+      for (const char* link_option :
+           {"--reconnect-s", "--tls", "--tls-ca", "--tls-server-name", "--token-file"}) {
+        if (app.count(link_option) > 0) {
+          std::cerr << "warning: " << link_option
+                    << " is for the link to --server; this mission starts its own local "
+                       "server and leaves it out\n";
+        }
+      }
+    }
     // Only where it can be read on the way; a mission without --server keeps
     // the token to itself.
     if (!credentials.token.empty() && !credentials.uses_tls() && !options.server.empty() &&

@@ -92,11 +92,12 @@ std::vector<std::string> run_arguments(const SeriesOptions& options, const Run& 
   if (options.duration_s > 0.0) {
     argv.insert(argv.end(), {"--duration-s", fmt::format("{}", options.duration_s)});
   }
-  argv.insert(argv.end(), {"--timeout-s", fmt::format("{}", options.client.timeout_s),
-                           "--reconnect-s", fmt::format("{}", options.client.reconnect_s)});
-  if (!options.client.server.empty()) {
-    argv.insert(argv.end(), {"--server", options.client.server});
-  }
+  argv.insert(argv.end(), {"--timeout-s", fmt::format("{}", options.client.timeout_s)});
+  // Without a server each run starts its own, which takes none of the link's
+  // options.
+  if (options.client.server.empty()) return argv;
+  argv.insert(argv.end(), {"--server", options.client.server, "--reconnect-s",
+                           fmt::format("{}", options.client.reconnect_s)});
   // A token from IPP_TOKEN reaches the runs through their environment.
   const ClientCredentials& credentials = options.client.credentials;
   if (!credentials.tls_ca_file.empty()) {
