@@ -257,6 +257,65 @@ TEST(Visibility, EachVoxelCarriesItsOwnMapSampleAndNoneIsFree) {
   EXPECT_GT(surfaces, 1000u) << "the rays met the walls";
 }
 
+TEST(Visibility, FreeAndUnknownVoxelsOfMappedBlocksReadAsTheyAre) {
+  // Rays pass free and unknown voxels alike, so that over a map of nothing
+  // else they take the paths they take through an empty map: the voxels a
+  // cast reports are then exactly the unknown ones among those it reports
+  // in the empty map. A voxel misread as free goes missing; one misread as
+  // unknown is reported.
+  const map::TsdfLayer empty(map::MapConfig{});
+  map::TsdfLayer mapped(map::MapConfig{});
+  // Free in an irregular pattern, so that both states take every place of
+  // the two-bit fields in a byte.
+  const auto is_free = [](const map::VoxelIndex& v) {
+    return ((v.x() * 7 + v.y() * 3 + v.z() * 5) % 11 + 11) % 11 < 6;
+  };
+  ViewConfig view;
+  view.range_m = 3.0;
+  const int reach = 4;  // blocks: beyond the range from either viewpoint
+  for (int bx = -reach; bx < reach; ++bx) {
+    for (int by = -reach; by < reach; ++by) {
+      for (int bz = -reach; bz < reach; ++bz) {
+        const map::BlockIndex index(bx, by, bz);
+        auto block = std::make_unique<map::TsdfBlock>(mapped.truncation_m(), mapped.classifier());
+        const map::VoxelIndex first = map::VoxelGrid::first_voxel_of(index);
+        for (int z = 0; z < map::kBlockSide; ++z) {
+          for (int y = 0; y < map::kBlockSide; ++y) {
+            for (int x = 0; x < map::kBlockSide; ++x) {
+              const map::VoxelIndex voxel = first + map::VoxelIndex(x, y, z);
+              if (is_free(voxel)) {
+                block->set(map::VoxelGrid::linear_in_block(voxel), mapped.truncation_m(), 1.0f);
+              }
+            }
+          }
+        }
+        mapped.insert(index, std::move(block));
+      }
+    }
+  }
+  ASSERT_EQ(mapped.state({3, -2, 1}),
+            is_free({3, -2, 1}) ? map::VoxelState::kFree : map::VoxelState::kUnknown);
+  for (const double subsampling : {1.0, 3.0}) {
+    view.subsampling = subsampling;
+    for (const Eigen::Vector3d& viewpoint :
+         {Eigen::Vector3d(0.05, -0.05, 0.3), Eigen::Vector3d(-1.65, 1.55, -0.4)}) {
+      for (const CastMode mode : {CastMode::kDense, CastMode::kIterative}) {
+        std::set<std::tuple<int, int, int>> expected;
+        for (const auto& v : cast(VisibilityCaster(empty, view), viewpoint, mode)) {
+          if (!is_free(v.index)) expected.emplace(v.index.x(), v.index.y(), v.index.z());
+        }
+        std::size_t reported = 0;
+        const auto found = as_set(cast(VisibilityCaster(mapped, view), viewpoint, mode), &reported);
+        EXPECT_GT(expected.size(), 10000u);
+        EXPECT_EQ(reported, found.size()) << "each voxel once";
+        EXPECT_TRUE(found == expected)
+            << "f_sub " << subsampling << ", " << (mode == CastMode::kDense ? "dense" : "iterative")
+            << ": " << found.size() << " voxels reported, " << expected.size() << " unknown ones";
+      }
+    }
+  }
+}
+
 TEST(Visibility, OnlyTheTargetRegionCounts) {
   const map::TsdfLayer empty(map::MapConfig{});
   ViewConfig view;
