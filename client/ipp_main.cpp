@@ -3,6 +3,7 @@
 
 #include <cstdlib>
 #include <iostream>
+#include <vector>
 
 #include "connection.h"
 #include "health_command.h"
@@ -30,27 +31,35 @@ int main(int argc, char** argv) {
                  "limit on planning budgets more, as its session says)")
       ->capture_default_str()
       ->check(ipp::client::number_in(0.001, 1e6));
-  app.add_option("--reconnect-s", options.reconnect_s,
-                 "How long a lost link to --server is ridden out: calls (all but health) are "
-                 "tried again, and a mission sends unacknowledged frames again, until the "
-                 "server answers (0: fail at once)")
-      ->capture_default_str()
-      ->check(ipp::client::number_in(0.0, 1e6));
+  // The options of the link to --server, which a mission without one leaves
+  // out.
+  std::vector<const CLI::Option*> link_options;
+  link_options.push_back(
+      app.add_option("--reconnect-s", options.reconnect_s,
+                     "How long a lost link to --server is ridden out: calls (all but health) are "
+                     "tried again, and a mission sends unacknowledged frames again, until the "
+                     "server answers (0: fail at once)")
+          ->capture_default_str()
+          ->check(ipp::client::number_in(0.0, 1e6)));
 
   auto& credentials = options.credentials;
-  app.add_flag("--tls", credentials.tls,
-               "Reach the server over TLS, trusting the system's certificate authorities");
-  app.add_option("--tls-ca", credentials.tls_ca_file,
-                 "Reach the server over TLS, trusting the certificates in this PEM file")
-      ->check(CLI::ExistingFile);
-  app.add_option("--tls-server-name", credentials.tls_server_name,
-                 "Reach the server over TLS, checking that its certificate names this host "
-                 "rather than the one --server dials (an address, a tunnel)");
-  app.add_option("--token-file", credentials.token_file,
-                 "Send the token in this file (its first line that is not a # comment) with "
-                 "every call, as the server's auth.tokens_file asks (env IPP_TOKEN: the token "
-                 "itself; this file wins over it)")
-      ->check(CLI::ExistingFile);
+  link_options.push_back(
+      app.add_flag("--tls", credentials.tls,
+                   "Reach the server over TLS, trusting the system's certificate authorities"));
+  link_options.push_back(
+      app.add_option("--tls-ca", credentials.tls_ca_file,
+                     "Reach the server over TLS, trusting the certificates in this PEM file")
+          ->check(CLI::ExistingFile));
+  link_options.push_back(
+      app.add_option("--tls-server-name", credentials.tls_server_name,
+                     "Reach the server over TLS, checking that its certificate names this host "
+                     "rather than the one --server dials (an address, a tunnel)"));
+  link_options.push_back(
+      app.add_option("--token-file", credentials.token_file,
+                     "Send the token in this file (its first line that is not a # comment) with "
+                     "every call, as the server's auth.tokens_file asks (env IPP_TOKEN: the token "
+                     "itself; this file wins over it)")
+          ->check(CLI::ExistingFile));
   // Before any command runs.
   app.parse_complete_callback([&] {
     if (!credentials.token_file.empty()) {
@@ -58,18 +67,6 @@ int main(int argc, char** argv) {
     } else if (const char* token = std::getenv("IPP_TOKEN"); token != nullptr && *token != '\0') {
       credentials.token = token;
       ipp::client::check_token(credentials.token, "IPP_TOKEN");
-    }
-    // A mission without --server starts its own local server, over plaintext
-    // without tokens, and does not ride out losing it.
-    if (options.server.empty() && app.got_subcommand("mission")) {
-      for (const char* link_option :
-           {"--reconnect-s", "--tls", "--tls-ca", "--tls-server-name", "--token-file"}) {
-        if (app.count(link_option) > 0) {
-          std::cerr << "warning: " << link_option
-                    << " is for the link to --server; this mission starts its own local "
-                       "server and leaves it out\n";
-        }
-      }
     }
     // Only where it can be read on the way; a mission without --server keeps
     // the token to itself.
@@ -84,7 +81,7 @@ int main(int argc, char** argv) {
   ipp::client::add_health_command(app, options);
   ipp::client::add_session_commands(app, options);
   ipp::client::add_map_commands(app, options);
-  ipp::client::add_mission_commands(app, options);
+  ipp::client::add_mission_commands(app, options, link_options);
   ipp::client::add_world_command(app, options);
 
   try {

@@ -77,7 +77,25 @@ void print_result(const ClientOptions& options, const MissionRecord& record,
   if (!plot_problem.empty()) std::cout << "  warning: " << plot_problem << "\n";
 }
 
-void add_run(CLI::App& parent, const ClientOptions& options) {
+using LinkOptions = std::vector<const CLI::Option*>;
+
+// A mission without --server starts its own local server: plaintext, without
+// tokens, and not ridden out when lost. (IPP_TOKEN, set for the shell rather
+// than for this command, goes unused unremarked.)
+void warn_of_unused_link_options(const ClientOptions& options, const LinkOptions& link_options) {
+  if (!options.server.empty()) return;
+  std::vector<std::string> given;
+  for (const CLI::Option* option : link_options) {
+    if (option->count() > 0) given.push_back(option->get_name());
+  }
+  if (given.empty()) return;
+  std::cerr << fmt::format(
+      "warning: {} {} for the link to --server; this mission starts its own local server, "
+      "plaintext and without tokens, and leaves {} out\n",
+      fmt::join(given, ", "), given.size() == 1 ? "is" : "are", given.size() == 1 ? "it" : "them");
+}
+
+void add_run(CLI::App& parent, const ClientOptions& options, const LinkOptions& link_options) {
   auto* command = parent.add_subcommand(
       "run",
       "Fly a mission in the simulator against the planner and report how it went (Ctrl-C, or "
@@ -95,7 +113,8 @@ void add_run(CLI::App& parent, const ClientOptions& options) {
   command->add_flag("--real-time", args->real_time,
                     "Fly in real time with the server planning continuously (default lock-step)");
   command->add_flag("--quiet", args->quiet, "No progress line");
-  command->callback([&options, args] {
+  command->callback([&options, link_options, args] {
+    warn_of_unused_link_options(options, link_options);
     MissionSpec spec;
     try {
       spec = load_mission(args->mission_path);
@@ -129,7 +148,7 @@ void add_run(CLI::App& parent, const ClientOptions& options) {
   });
 }
 
-void add_series(CLI::App& parent, const ClientOptions& options) {
+void add_series(CLI::App& parent, const ClientOptions& options, const LinkOptions& link_options) {
   auto* command = parent.add_subcommand(
       "series",
       "Run a mission for several seeds and planners; tabulate mean and spread (Ctrl-C stops the "
@@ -149,7 +168,8 @@ void add_series(CLI::App& parent, const ClientOptions& options) {
       ->check(CLI::Range(1, 64));
   command->add_option("--duration-s", args->duration_s, "Simulated duration of each run")
       ->check(number_in(1.0, 86400.0));
-  command->callback([&options, args] {
+  command->callback([&options, link_options, args] {
+    warn_of_unused_link_options(options, link_options);
     args->client = options;
     const SeriesResult series = run_series(*args);
     std::cout << series.table;
@@ -166,11 +186,12 @@ void add_series(CLI::App& parent, const ClientOptions& options) {
 
 }  // namespace
 
-void add_mission_commands(CLI::App& app, const ClientOptions& options) {
+void add_mission_commands(CLI::App& app, const ClientOptions& options,
+                          const LinkOptions& link_options) {
   auto* mission = app.add_subcommand("mission", "Simulated missions: fly, sense, measure");
   mission->require_subcommand(1);
-  add_run(*mission, options);
-  add_series(*mission, options);
+  add_run(*mission, options, link_options);
+  add_series(*mission, options, link_options);
 }
 
 }  // namespace ipp::client

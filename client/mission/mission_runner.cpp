@@ -401,12 +401,6 @@ MissionRecord run_mission(const MissionSpec& spec, const MissionOptions& options
   std::unique_ptr<LocalServer> local;
   std::string server = options.server;
   if (server.empty()) {
-    const ClientCredentials& credentials = options.client.credentials;
-    if (credentials.uses_tls() || !credentials.token_file.empty()) {
-      std::cerr << "ipp: --tls, --tls-ca, --tls-server-name and --token-file go unused: the "
-                   "mission's own local server speaks plaintext and takes no tokens (--server "
-                   "names another)\n";
-    }
     local = std::make_unique<LocalServer>(
         find_server_binary(), (std::filesystem::path(options.out_dir) / "server.log").string());
     server = local->address();

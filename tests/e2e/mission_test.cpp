@@ -362,23 +362,6 @@ TEST(MissionRun, AMistakeInTheMissionFileNamesTheKey) {
   EXPECT_NE(result.err.find("durration_s is not a mission key"), std::string::npos) << result.err;
 }
 
-TEST(MissionRun, LinkOptionsWithoutAServerAreSaidToBeLeftOut) {
-  // The mission file's mistake ends the run early: the warnings come first.
-  const fs::path dir = fresh_dir("link_options");
-  fs::create_directories(dir);
-  const MissionVariant misspelt("link_options", "duration_s", "durration_s");
-  const auto local = run_command({kCli, "--reconnect-s", "5", "mission", "run", misspelt.path(),
-                                  "--out", dir.string(), "--tls"});
-  EXPECT_NE(local.err.find("warning: --reconnect-s is for the link to --server"), std::string::npos)
-      << local.err;
-  EXPECT_NE(local.err.find("warning: --tls is for the link to --server"), std::string::npos)
-      << local.err;
-  EXPECT_EQ(local.err.find("--timeout-s is for"), std::string::npos) << local.err;
-  const auto remote = run_command({kCli, "--reconnect-s", "5", "mission", "run", misspelt.path(),
-                                   "--out", dir.string(), "--server", "127.0.0.1:1"});
-  EXPECT_EQ(remote.err.find("warning:"), std::string::npos) << remote.err;
-}
-
 TEST(WorldCheck, ListsAWorldsGeomsAndChecksAStart) {
   const std::string world = std::string(IPP_E2E_DIR) + "/worlds/two_rooms.xml";
   const auto free = run_command({kCli, "world", "check", world, "--start", "-3,0,1.5"});
@@ -397,8 +380,15 @@ TEST(MissionSeries, TabulatesMeanAndSpreadPerPlanner) {
   const fs::path out = fresh_dir("series");
   const auto result =
       mission({"series", kMission, "--seeds", "2", "--planner", "exploration,rh-nbvp",
-               "--duration-s", "8", "--jobs", "2", "--out", out.string()});
+               "--duration-s", "8", "--jobs", "2", "--out", out.string(), "--reconnect-s", "5"});
   ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  // Said once, by the series: its runs, each with its own local server too,
+  // are not given the option.
+  EXPECT_NE(result.err.find("warning: --reconnect-s is for the link to --server"),
+            std::string::npos)
+      << result.err;
+  EXPECT_EQ(read_text(out / "exploration" / "seed-1" / "mission.log").find("warning:"),
+            std::string::npos);
   const std::string table = read_text(out / "series.md");
   EXPECT_NE(table.find("| exploration | 2 | 0 | 0 |"), std::string::npos) << table;
   EXPECT_NE(table.find("| rh-nbvp | 2 | 0 | 0 |"), std::string::npos) << table;

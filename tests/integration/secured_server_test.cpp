@@ -374,16 +374,22 @@ TEST_F(SecuredServer, IppTokenIsSentWhenNoTokenFileIsGiven) {
   EXPECT_EQ(unsendable.err.find("two words"), std::string::npos) << "the token was printed";
 }
 
-TEST_F(SecuredServer, ALocalMissionSaysItLeavesTheCredentialsUnused) {
+TEST_F(SecuredServer, ALocalMissionSaysItLeavesTheLinkOptionsOut) {
+  // --timeout-s is for the local server's calls too.
   const auto flown = run_command(
-      {kCli, "--tls-ca", path("cert.pem"), "--token-file", path("client_token"), "mission", "run",
-       std::string(IPP_SOURCE_DIR) + "/missions/maze-exploration.yaml", "--duration-s", "1",
-       "--out", path("local"), "--quiet"},
+      {kCli, "--tls-ca", path("cert.pem"), "--token-file", path("client_token"), "--timeout-s",
+       "30", "mission", "run", std::string(IPP_SOURCE_DIR) + "/missions/maze-exploration.yaml",
+       "--duration-s", "1", "--out", path("local"), "--quiet", "--reconnect-s", "5"},
       120s);
   EXPECT_EQ(flown.exit_code, 0) << flown.err;
-  EXPECT_NE(flown.err.find("and --token-file go unused: the mission's own local server"),
-            std::string::npos)
-      << flown.err;
+  const std::string warning =
+      "warning: --reconnect-s, --tls-ca, --token-file are for the link to --server; this "
+      "mission starts its own local server, plaintext and without tokens, and leaves them out\n";
+  const std::size_t at = flown.err.find(warning);
+  EXPECT_NE(at, std::string::npos) << flown.err;
+  EXPECT_EQ(flown.err.find("warning", at + warning.size()), std::string::npos)
+      << "one warning: " << flown.err;
+  EXPECT_EQ(flown.err.find("unused"), std::string::npos) << flown.err;
 }
 
 using Stub = ipp::v1::PlannerService::Stub;

@@ -109,20 +109,30 @@ TEST(Visibility, IterativeCastingSeesWallsMetAtAGlancingAngle) {
 TEST(Visibility, IterativeCastingSeesSmallObjectsInOpenSpace) {
   // Cubes half a voxel to two voxels wide scattered through mapped open
   // space: a ray that started later than where its gap is a voxel wide
-  // could pass one between the rays around it, miss its surface and look
-  // through it (dense casting sees everything a ray sees from the
-  // viewpoint). Starting rays up to twice as far out where the rays around
-  // them had seen only free space failed this, both ways.
+  // could pass one between the rays around it and miss its surface, or look
+  // through it. (Starting rays up to one and a half times as far out where
+  // the rays around them had seen only free space left a 0.1 m cube unseen
+  // and reported voxels behind others.)
+  struct Cube {
+    Eigen::Vector3d centre;
+    double side;
+  };
+  std::vector<Cube> cubes;
   testing::AnalyticScene scene;
   scene.add(testing::make_floor(0.0));
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> across(-6.0, 6.0);
   std::uniform_real_distribution<double> height(0.4, 2.6);
   std::uniform_real_distribution<double> side(0.05, 0.2);
-  for (int i = 0; i < 120; ++i) {
-    const Eigen::Vector3d centre(across(rng), across(rng), height(rng));
-    const Eigen::Vector3d half = Eigen::Vector3d::Constant(side(rng) / 2.0);
-    if (centre.head<2>().norm() > 1.0) scene.add(testing::make_box(centre - half, centre + half));
+  while (cubes.size() < 120) {
+    const double x = across(rng);
+    const double y = across(rng);
+    const double z = height(rng);
+    const Cube cube{{x, y, z}, side(rng)};
+    if (cube.centre.head<2>().norm() < 1.0) continue;
+    const Eigen::Vector3d half = Eigen::Vector3d::Constant(cube.side / 2.0);
+    scene.add(testing::make_box(cube.centre - half, cube.centre + half));
+    cubes.push_back(cube);
   }
   map::TsdfLayer layer(map::MapConfig{});
   for (const double x : {-3.0, 0.0, 3.0}) {
@@ -137,15 +147,32 @@ TEST(Visibility, IterativeCastingSeesSmallObjectsInOpenSpace) {
       }
     }
   }
-  // The occupied voxels above the floor: the cubes' surfaces.
-  const auto on_cubes = [](std::span<const VisibleVoxel> visible) {
-    std::set<std::tuple<int, int, int>> out;
-    for (const auto& v : visible) {
-      if (v.sample.state == map::VoxelState::kOccupied && v.index.z() > 2) {
-        out.emplace(v.index.x(), v.index.y(), v.index.z());
+  // The cube an occupied voxel's centre lies within a voxel of (-1 for the
+  // floor's).
+  const double voxel = layer.grid().voxel_size();
+  const auto cube_of = [&](const VisibleVoxel& v) {
+    const Eigen::Vector3d at = layer.grid().centre_of(v.index);
+    for (std::size_t i = 0; i < cubes.size(); ++i) {
+      if ((at - cubes[i].centre).cwiseAbs().maxCoeff() <= cubes[i].side / 2.0 + voxel) {
+        return static_cast<int>(i);
       }
     }
-    return out;
+    return -1;
+  };
+  struct Seen {
+    std::set<std::tuple<int, int, int>> voxels;  // on cubes
+    std::set<int> cubes;
+  };
+  const auto seen_on_cubes = [&](std::span<const VisibleVoxel> visible) {
+    Seen seen;
+    for (const auto& v : visible) {
+      if (v.sample.state != map::VoxelState::kOccupied) continue;
+      const int cube = cube_of(v);
+      if (cube < 0) continue;
+      seen.voxels.emplace(v.index.x(), v.index.y(), v.index.z());
+      seen.cubes.insert(cube);
+    }
+    return seen;
   };
   for (const double subsampling : {1.0, 3.0}) {
     ViewConfig view;
@@ -153,23 +180,31 @@ TEST(Visibility, IterativeCastingSeesSmallObjectsInOpenSpace) {
     const VisibilityCaster caster(layer, view);
     std::size_t dense_cube_voxels = 0;
     std::size_t cube_voxels_found = 0;
+    std::size_t narrow_cubes_seen = 0;
     for (const Eigen::Vector3d& viewpoint :
          {Eigen::Vector3d(0.2, 0.1, 1.5), Eigen::Vector3d(-1.5, 2.0, 1.0),
           Eigen::Vector3d(2.0, -1.5, 2.0), Eigen::Vector3d(1.5, 1.5, 1.2)}) {
       const auto dense = cast(caster, viewpoint, CastMode::kDense);
       const auto iterative = cast(caster, viewpoint, CastMode::kIterative);
-      const auto dense_cubes = on_cubes(dense);
-      const auto iterative_cubes = on_cubes(iterative);
-      dense_cube_voxels += dense_cubes.size();
-      for (const auto& voxel : dense_cubes) cube_voxels_found += iterative_cubes.contains(voxel);
-      const auto seen_densely = as_set(dense);
-      for (const auto& voxel : as_set(iterative)) {
-        EXPECT_TRUE(seen_densely.contains(voxel))
+      const Seen densely = seen_on_cubes(dense);
+      const Seen iteratively = seen_on_cubes(iterative);
+      dense_cube_voxels += densely.voxels.size();
+      for (const auto& v : densely.voxels) cube_voxels_found += iteratively.voxels.contains(v);
+      for (const int cube : densely.cubes) {
+        EXPECT_TRUE(iteratively.cubes.contains(cube))
+            << "f_sub " << subsampling << " at " << viewpoint.transpose() << ": the "
+            << cubes[cube].side << " m cube at " << cubes[cube].centre.transpose() << " unseen";
+        narrow_cubes_seen += cubes[cube].side < voxel;
+      }
+      // Through a cube into unknown space or onto another surface.
+      const auto everything_dense = as_set(dense);
+      for (const auto& v : as_set(iterative)) {
+        EXPECT_TRUE(everything_dense.contains(v))
             << "f_sub " << subsampling << ": iterative casting looked through a surface at "
-            << std::get<0>(voxel) << " " << std::get<1>(voxel) << " " << std::get<2>(voxel);
+            << std::get<0>(v) << " " << std::get<1>(v) << " " << std::get<2>(v);
       }
     }
-    EXPECT_GT(dense_cube_voxels, 500u) << "the cubes were seen";
+    EXPECT_GT(narrow_cubes_seen, 10u) << "cubes narrower than a voxel are in the map";
     EXPECT_GE(static_cast<double>(cube_voxels_found) / dense_cube_voxels, 0.995)
         << "f_sub " << subsampling;
   }
@@ -293,8 +328,11 @@ TEST(Visibility, FreeAndUnknownVoxelsOfMappedBlocksReadAsTheyAre) {
       }
     }
   }
-  ASSERT_EQ(mapped.state({3, -2, 1}),
-            is_free({3, -2, 1}) ? map::VoxelState::kFree : map::VoxelState::kUnknown);
+  for (int x = 0; x < 11; ++x) {
+    const map::VoxelIndex voxel(x, -2, 1);
+    ASSERT_EQ(mapped.state(voxel),
+              is_free(voxel) ? map::VoxelState::kFree : map::VoxelState::kUnknown);
+  }
   for (const double subsampling : {1.0, 3.0}) {
     view.subsampling = subsampling;
     for (const Eigen::Vector3d& viewpoint :
