@@ -16,8 +16,9 @@ struct MapConfig {
   // structures thinner than a voxel (a wire, a post, an antenna) that rays
   // passing beside them carve stay in the collision map. 0 (the default)
   // turns it off: under the simulator's pose drift it also holds surfaces
-  // where drift put them. The city mission sets 2, which keeps its roof
-  // antenna in the map (README).
+  // where drift put them, which cost the maze series 3.5 points of explored
+  // volume. The city mission sets 2, which keeps its roof antenna in the map
+  // (README).
   int surface_evidence_frames = 0;
   bool octomap_enabled = true;
   // The collision distance field's voxel (DistanceFieldConfig::voxel_size_m).
