@@ -5,19 +5,20 @@ find_package(nlohmann_json REQUIRED)
 ipp_embed_text_files(embedded_scripts ipp::client "Embedding the mission plotting script"
                      ${CMAKE_CURRENT_SOURCE_DIR}/mission/plot_mission.py)
 
-# The client library: connections, downloads and simulated missions.
+# The client library: connections and the calls over them, downloads, and
+# simulated missions.
 add_library(ipp_client STATIC
   connection.cpp
+  interruption.cpp
+  link_recovery.cpp
   output.cpp
+  planner_calls.cpp
   text_file.cpp
-  mission/interruption.cpp
-  mission/link_recovery.cpp
   mission/local_server.cpp
   mission/mission_report.cpp
   mission/mission_runner.cpp
   mission/mission_series.cpp
   mission/mission_spec.cpp
-  mission/planner_calls.cpp
   mission/planner_link.cpp
   mission/subprocess.cpp
   mission/surface_error_cloud.cpp

@@ -4,8 +4,8 @@
 
 #include <iostream>
 
-#include "mission/planner_calls.h"
 #include "output.h"
+#include "planner_calls.h"
 
 namespace ipp::client {
 namespace {

@@ -8,7 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "mission/interruption.h"
+#include "interruption.h"
 #include "mission/mission_report.h"
 #include "mission/mission_runner.h"
 #include "mission/mission_series.h"

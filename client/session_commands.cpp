@@ -5,8 +5,8 @@
 #include <numbers>
 
 #include "ipp/v1/planner_service.grpc.pb.h"
-#include "mission/planner_calls.h"
 #include "output.h"
+#include "planner_calls.h"
 #include "text_file.h"
 
 namespace ipp::client {

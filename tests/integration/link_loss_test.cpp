@@ -16,8 +16,8 @@
 #include "integration/loopback_server.h"
 #include "integration/sensor_frames.h"
 #include "integration/server_process.h"
-#include "mission/planner_calls.h"
 #include "mission/planner_link.h"
+#include "planner_calls.h"
 #include "support/analytic_scene.h"
 
 namespace ipp::testing {

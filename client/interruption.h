@@ -2,10 +2,10 @@
 
 namespace ipp::client {
 
-// While one exists, SIGINT and SIGTERM ask the mission to stop rather than
-// end the process, so that it can write what it flew and measured; a second
-// signal ends the process as usual. Restores the previous handlers when it
-// goes.
+// While one exists, SIGINT and SIGTERM ask the command to stop rather than
+// end the process, so that a mission can write what it flew and measured
+// and a link being waited for is given up; a second signal ends the process
+// as usual. Restores the previous handlers when it goes.
 class InterruptionGuard {
  public:
   InterruptionGuard();
