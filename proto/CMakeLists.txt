@@ -39,9 +39,22 @@ foreach(proto ${IPP_PROTO_FILES})
   list(APPEND gen_sources ${outputs})
 endforeach()
 
-add_library(ipp_proto STATIC ${gen_sources})
+# parsing/: how the server parses requests (see request_parse_traits.h).
+set(parsing_sources parsing/buffer_bytes.cpp parsing/request_parse_traits.cpp
+                    parsing/unparsable_message.cpp)
+add_library(ipp_proto STATIC ${gen_sources} ${parsing_sources})
+set_source_files_properties(${parsing_sources} PROPERTIES COMPILE_OPTIONS "${IPP_WARNINGS}")
+# Every file that sees the generated code sees the request traits first, as
+# the one definition rule asks of a specialisation.
+target_compile_options(ipp_proto PUBLIC
+  "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/parsing/request_parse_traits.h")
 target_include_directories(ipp_proto SYSTEM PUBLIC ${gen_dir})
 # conversion/: header-only Eigen bindings of the wire types.
 target_include_directories(ipp_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ipp_proto PUBLIC protobuf::libprotobuf gRPC::grpc++ Eigen3::Eigen)
 set_target_properties(ipp_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# planner_service.proto defines no message, so nothing would pull its
+# generated code out of the archive; without it the descriptor pool lacks
+# the service, which server reflection (grpcurl) describes from there.
+target_link_options(ipp_proto INTERFACE
+  "LINKER:--undefined=descriptor_table_ipp_2fv1_2fplanner_5fservice_2eproto")

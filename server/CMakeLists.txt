@@ -42,6 +42,7 @@ add_library(ipp_service STATIC
   service/planner_service.cpp
   service/planning_space.cpp
   service/presets.cpp
+  service/protobuf_log.cpp
   service/request_validation.cpp
   service/sequence_tracker.cpp
   service/server_config.cpp

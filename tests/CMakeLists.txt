@@ -57,8 +57,10 @@ ipp_warnings(client_unit_tests)
 target_link_libraries(client_unit_tests PRIVATE ipp_client GTest::gtest_main)
 gtest_discover_tests(client_unit_tests PROPERTIES LABELS unit)
 
-# Unit tests of the service library: validation, configuration, sessions.
+# Unit tests of the service library (validation, configuration, sessions)
+# and of how it parses requests (proto/parsing/).
 add_executable(service_unit_tests
+  unit/proto/unparsable_message_test.cpp
   unit/service/access_tokens_test.cpp
   unit/service/config_conversion_test.cpp
   unit/service/request_validation_test.cpp
@@ -95,9 +97,11 @@ add_executable(service_integration_tests
   integration/map_service_test.cpp
   integration/planner_rpc_test.cpp
   integration/planner_service_test.cpp
+  integration/raw_call.cpp
   integration/secured_server_test.cpp
   integration/sensor_frames.cpp
   integration/server_process_test.cpp
+  integration/unparsable_requests_test.cpp
 )
 ipp_warnings(service_integration_tests)
 target_include_directories(service_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

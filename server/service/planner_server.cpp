@@ -9,6 +9,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "protobuf_log.h"
+
 namespace ipp::service {
 namespace {
 
@@ -62,6 +64,7 @@ PlannerServer::~PlannerServer() {
 
 void PlannerServer::start() {
   split_host_port(config_.listen);  // reject malformed addresses with a clear message
+  send_protobuf_log_to_spdlog();
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;

@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "camera_defaults.h"
+#include "parsing/request_parse_traits.h"
 #include "presets.h"
 #include "request_error.h"
 #include "request_validation.h"
@@ -155,7 +156,11 @@ grpc::Status PlannerService::StreamFrames(
   // so a client sending faster is held back by the transport's flow control.
   return serve(context, "StreamFrames", [&](const std::string& client) {
     ipp::v1::SensorFrame frame;
+    // A refusal an earlier call on this thread left behind is not the stream's.
+    proto::take_unparsable_request();
+    int64_t frames_read = 0;
     while (stream->Read(&frame)) {
+      ++frames_read;
       reject_while_draining("StreamFrames");
       ipp::v1::FrameAck ack;
       try {
@@ -170,6 +175,13 @@ grpc::Status PlannerService::StreamFrames(
         ack.set_message(e.status().error_message());
       }
       if (!stream->Write(ack)) return;
+    }
+    // Read ends at a frame that cannot be parsed as at the end of the stream.
+    // Unlike a frame refused on its own, such a frame ends the stream: it has
+    // no sequence number to acknowledge it by.
+    if (const auto refusal = proto::take_unparsable_request()) {
+      throw RequestError(refusal->error_code(), "frame " + std::to_string(frames_read + 1) +
+                                                    " of the stream: " + refusal->error_message());
     }
   });
 }

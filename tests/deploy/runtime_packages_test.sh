@@ -26,7 +26,12 @@ for binary in "$@"; do
   # Where the loader finds each library for this binary's architecture.
   resolved=$(ldd "$binary")
   for library in $(objdump -p "$binary" | awk '/NEEDED/ {print $2}'); do
-    path=$(awk -v name="$library" '$1 == name && $2 == "=>" {print $3}' <<<"$resolved")
+    # "NAME => PATH (ADDRESS)", or "PATH (ADDRESS)" for the loader itself
+    # (which provides __tls_get_addr to position-independent code that keeps
+    # thread-local variables).
+    path=$(awk -v name="$library" '
+      $1 == name && $2 == "=>" {print $3}
+      $2 != "=>" && substr($1, length($1) - length(name)) == "/" name {print $1}' <<<"$resolved")
     if [[ -z $path ]]; then
       echo "$binary: the loader finds no $library" >&2
       failed=1

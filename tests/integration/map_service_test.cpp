@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "integration/loopback_server.h"
+#include "integration/raw_call.h"
 #include "integration/sensor_frames.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "service/planner_server.h"
@@ -137,6 +138,28 @@ TEST_F(MapServiceTest, BadFramesInAStreamAreRejectedOneByOne) {
   EXPECT_EQ(acks[1].message().rfind("depth.data", 0), 0u) << acks[1].message();
   EXPECT_EQ(acks[2].outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
   EXPECT_EQ(stats().frames_rejected(), 1u);
+}
+
+TEST_F(MapServiceTest, AStreamEndsAtAFrameThatCannotBeParsedKeepingTheFramesBefore) {
+  const auto frames = room_frames(3);
+  std::string unparsable = frames[1].SerializeAsString();
+  // A byte of the session id made a lone continuation byte.
+  unparsable[unparsable.find(session_id_)] = '\x80';
+  const auto result =
+      raw_call(*loopback_->channel, "/ipp.v1.PlannerService/StreamFrames",
+               {frames[0].SerializeAsString(), unparsable, frames[2].SerializeAsString()});
+  EXPECT_EQ(result.status.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(result.status.error_message(), "frame 2 of the stream: session_id: not valid UTF-8");
+  ASSERT_EQ(result.replies.size(), 1u);
+  ipp::v1::FrameAck ack;
+  ASSERT_TRUE(ack.ParseFromString(result.replies[0]));
+  EXPECT_EQ(ack.outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
+  EXPECT_EQ(stats().frames_integrated(), 1u);
+  // The session takes the rest in a stream of their own.
+  const auto acks = stream({frames[1], frames[2]});
+  EXPECT_EQ(acks[0].outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
+  EXPECT_EQ(acks[1].outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
+  EXPECT_EQ(stats().frames_integrated(), 3u);
 }
 
 TEST_F(MapServiceTest, FramesStreamedAfterTheirSessionWasDeletedAreRejected) {

@@ -1,6 +1,8 @@
 #!/usr/bin/python3
 """Interop: Debian's python3-grpcio, a second gRPC implementation, talks to
-ipp-server: standard health check, server reflection and CreateSession.
+ipp-server: standard health check, server reflection (the services and the
+files describing them) and CreateSession, also with bytes that are not a
+valid request.
 
 Health and reflection messages are encoded by hand (their wire format is
 tiny) so the test needs no generated code for them; the ipp.v1 messages come
@@ -63,18 +65,34 @@ def health_status(channel, service):
     return "UNKNOWN"
 
 
-def reflected_services(channel, method):
+def reflection_answers(channel, method, request_field, value, answer_field):
+    """Asks server reflection one question (a ServerReflectionRequest field)
+    and yields the answers (that field of each response)."""
     call = channel.stream_stream(method)
-    # ServerReflectionRequest.list_services is field 7.
-    responses = call(iter([string_field(7, "*")]), timeout=5)
-    names = []
-    for response in responses:
-        for number, _, value in fields(response):
-            if number == 6:  # list_services_response
-                for service_field, _, service in fields(value):
-                    if service_field == 1:
-                        names.extend(v.decode() for n, _, v in fields(service) if n == 1)
-    return names
+    for response in call(iter([string_field(request_field, value)]), timeout=5):
+        for number, _, answer in fields(response):
+            if number == answer_field:
+                yield answer
+
+
+def repeated_names(message, field):
+    """The name (field 1) of each message in a repeated field."""
+    return [v.decode() for n, _, item in fields(message) if n == field
+            for number, _, v in fields(item) if number == 1]
+
+
+def reflected_services(channel, method):
+    # list_services (field 7), answered in list_services_response (6).
+    return [name for answer in reflection_answers(channel, method, 7, "*", 6)
+            for name in repeated_names(answer, 1)]
+
+
+def reflected_files(channel, method, symbol):
+    """The names of the .proto files reflection sends for a symbol."""
+    # file_containing_symbol (field 4), answered in file_descriptor_response
+    # (4), which holds serialized FileDescriptorProtos.
+    return [name for answer in reflection_answers(channel, method, 4, symbol, 4)
+            for name in repeated_names(answer, 1)]
 
 
 def main():
@@ -105,6 +123,12 @@ def main():
             channel, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo")
         assert "ipp.v1.PlannerService" in services, services
         assert "grpc.health.v1.Health" in services, services
+        # What grpcurl needs to call the service without the .proto files.
+        files = reflected_files(
+            channel, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+            "ipp.v1.PlannerService")
+        assert "ipp/v1/planner_service.proto" in files, files
+        assert "ipp/v1/session.proto" in files, files
 
         request = session_pb2.CreateSessionRequest(vehicle_id="python-mav", preset="exploration")
         request.bounds.min_m.z = 0.0
@@ -124,6 +148,14 @@ def main():
         except grpc.RpcError as error:
             assert error.code() == grpc.StatusCode.INVALID_ARGUMENT, error
             assert error.details().startswith("vehicle_id"), error.details()
+        # A client free to send any bytes: a vehicle_id that is not UTF-8.
+        raw_create = channel.unary_unary("/ipp.v1.PlannerService/CreateSession")
+        try:
+            raw_create(b"\x0a\x02\xc3\x28", timeout=5)
+            raise AssertionError("a vehicle_id not UTF-8 was accepted")
+        except grpc.RpcError as error:
+            assert error.code() == grpc.StatusCode.INVALID_ARGUMENT, error
+            assert error.details() == "vehicle_id: not valid UTF-8", error.details()
         print("interop: health, reflection and CreateSession OK via python grpcio", grpc.__version__)
     finally:
         server.terminate()
