@@ -80,6 +80,7 @@ gtest_discover_tests(service_unit_tests PROPERTIES LABELS unit)
 # them too, where a memory error a bad request causes shows.
 add_executable(service_fuzz_tests
   integration/mutated_requests_test.cpp
+  integration/raw_call.cpp
   integration/sensor_frames.cpp
   support/message_mutator.cpp
 )
