@@ -70,6 +70,11 @@ add_subdirectory(client)
 
 # The mission files keep finding their worlds at ../worlds/ once installed.
 install(DIRECTORY missions worlds DESTINATION ${CMAKE_INSTALL_DATADIR}/ipp)
+# The contract, for clients that generate their stubs, and a client of it.
+install(DIRECTORY proto/ipp DESTINATION ${CMAKE_INSTALL_DATADIR}/ipp/proto
+        FILES_MATCHING PATTERN "*.proto")
+install(PROGRAMS examples/python/explore_room.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/ipp/examples/python)
 
 if(IPP_BUILD_TESTS)
   enable_testing()

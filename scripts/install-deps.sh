@@ -10,7 +10,7 @@ packages=(
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   libnanoflann-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libpng-dev libssl-dev openssl
-  python3-grpcio python3-protobuf python3-matplotlib
+  python3-grpcio python3-protobuf python3-matplotlib python3-numpy
 )
 
 missing=()

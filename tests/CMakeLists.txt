@@ -114,27 +114,34 @@ add_dependencies(service_integration_tests ipp-server ipp)
 gtest_discover_tests(service_integration_tests PROPERTIES LABELS integration)
 
 # Interop: a second gRPC implementation (Debian's python3-grpcio) talks to
-# ipp-server: health, reflection and CreateSession.
+# ipp-server: health, reflection and CreateSession; and the Python client
+# example explores a room through stubs generated from the contract.
+find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin REQUIRED)
 set(python_gen ${CMAKE_CURRENT_BINARY_DIR}/python_gen)
 file(MAKE_DIRECTORY ${python_gen})
-set(python_stubs)
-foreach(proto geometry config session)
-  list(APPEND python_stubs ${python_gen}/ipp/v1/${proto}_pb2.py)
+file(GLOB contract_protos CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/proto/ipp/v1/*.proto)
+set(python_stubs ${python_gen}/ipp/v1/planner_service_pb2_grpc.py)
+foreach(proto ${contract_protos})
+  get_filename_component(stem ${proto} NAME_WE)
+  list(APPEND python_stubs ${python_gen}/ipp/v1/${stem}_pb2.py)
 endforeach()
 add_custom_command(
   OUTPUT ${python_stubs}
   COMMAND protobuf::protoc --proto_path=${PROJECT_SOURCE_DIR}/proto --python_out=${python_gen}
-          ipp/v1/geometry.proto ipp/v1/config.proto ipp/v1/session.proto
-  DEPENDS ${PROJECT_SOURCE_DIR}/proto/ipp/v1/geometry.proto
-          ${PROJECT_SOURCE_DIR}/proto/ipp/v1/config.proto
-          ${PROJECT_SOURCE_DIR}/proto/ipp/v1/session.proto
-  COMMENT "protoc --python_out for the interop test"
+          --grpc_out=${python_gen} --plugin=protoc-gen-grpc=${GRPC_PYTHON_PLUGIN}
+          ${contract_protos}
+  DEPENDS ${contract_protos}
+  COMMENT "protoc --python_out, --grpc_out for the interop tests"
   VERBATIM)
 add_custom_target(interop_python_stubs ALL DEPENDS ${python_stubs})
 add_test(NAME interop.python_grpcio
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/python_client.py
           --server-binary $<TARGET_FILE:ipp-server> --stubs ${python_gen})
 set_tests_properties(interop.python_grpcio PROPERTIES LABELS integration TIMEOUT 60)
+add_test(NAME interop.python_example
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/python/explore_room.py
+          --server-binary $<TARGET_FILE:ipp-server> --stubs ${python_gen})
+set_tests_properties(interop.python_example PROPERTIES LABELS integration TIMEOUT 120)
 
 # Deployment: the agreement of the image, Compose and Kubernetes files with
 # each other and with the server; the image's packages against the libraries

@@ -2,7 +2,8 @@
 # Installs the build into a fresh prefix, as docker/Dockerfile does into
 # /opt/ipp, and uses it from there: the server checks the deployment's
 # settings, and a short mission runs from the installed mission file (which
-# must find its world) with the installed ipp-server beside the CLI.
+# must find its world) with the installed ipp-server beside the CLI, and the
+# Python example explores with stubs generated from the installed contract.
 # Usage: installed_tree_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1
@@ -24,4 +25,10 @@ assert summary["scene"] == f"{prefix}/share/ipp/worlds/maze.xml", summary["scene
 assert summary["failure"] is None, summary["failure"]
 assert abs(summary["sim_time_s"] - 4) < 0.01 and summary["frames_sent"] > 0, summary
 CHECK
-echo "installed tree: serves the deployment's settings and flies a mission from $prefix"
+stubs="$prefix/stubs"
+mkdir -p "$stubs"
+protoc -I"$prefix/share/ipp/proto" --python_out="$stubs" --grpc_out="$stubs" \
+  --plugin=protoc-gen-grpc=/usr/bin/grpc_python_plugin "$prefix"/share/ipp/proto/ipp/v1/*.proto
+/usr/bin/python3 "$prefix/share/ipp/examples/python/explore_room.py" --stubs "$stubs" \
+  --server-binary "$prefix/bin/ipp-server" --segments 2 >/dev/null
+echo "installed tree: serves the deployment's settings, flies a mission and a Python client from $prefix"
