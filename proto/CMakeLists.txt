@@ -53,8 +53,10 @@ target_include_directories(ipp_proto SYSTEM PUBLIC ${gen_dir})
 target_include_directories(ipp_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ipp_proto PUBLIC protobuf::libprotobuf gRPC::grpc++ Eigen3::Eigen)
 set_target_properties(ipp_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# planner_service.proto defines no message, so nothing would pull its
-# generated code out of the archive; without it the descriptor pool lacks
-# the service, which server reflection (grpcurl) describes from there.
+# Server reflection (grpcurl) describes services from the descriptor pool,
+# which holds a .proto only when its generated code is linked: nothing
+# would pull in planner_service.proto's, which defines no message, nor
+# health.proto's into a server whose health service is gRPC's own.
 target_link_options(ipp_proto INTERFACE
-  "LINKER:--undefined=descriptor_table_ipp_2fv1_2fplanner_5fservice_2eproto")
+  "LINKER:--undefined=descriptor_table_ipp_2fv1_2fplanner_5fservice_2eproto"
+  "LINKER:--undefined=descriptor_table_grpc_2fhealth_2fv1_2fhealth_2eproto")

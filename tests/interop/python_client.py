@@ -129,6 +129,10 @@ def main():
             "ipp.v1.PlannerService")
         assert "ipp/v1/planner_service.proto" in files, files
         assert "ipp/v1/session.proto" in files, files
+        files = reflected_files(
+            channel, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+            "grpc.health.v1.Health")
+        assert "grpc/health/v1/health.proto" in files, files
 
         request = session_pb2.CreateSessionRequest(vehicle_id="python-mav", preset="exploration")
         request.bounds.min_m.z = 0.0
