@@ -87,8 +87,6 @@ grpc::Status PlannerService::CreateSession(grpc::ServerContext* context,
     *description.mutable_target() = request->has_target() ? request->target() : request->bounds();
     *description.mutable_camera() =
         complete_camera(request->has_camera() ? &request->camera() : nullptr);
-    // The camera a request leaves out must fit the limits as a sent one must.
-    if (!request->has_camera()) validate_camera(description.camera(), limits_, "camera (default)");
     validate_session_scales(description.config(), description.camera(), limits_);
     validate_frame_reach(description);
     description.set_seed(request->seed());

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "camera_defaults.h"
 #include "config_conversion.h"
 #include "request_error.h"
 
@@ -183,7 +184,12 @@ void validate_create_session(const ipp::v1::CreateSessionRequest& request,
                       within_reach(request.target().max_m(), request.bounds(), 0.0),
                   "target", "must lie within bounds");
   }
-  if (request.has_camera()) validate_camera(request.camera(), limits, "camera");
+  // The camera a request leaves out must fit the limits as a sent one must.
+  if (request.has_camera()) {
+    validate_camera(request.camera(), limits, "camera");
+  } else {
+    validate_camera(default_camera(), limits, "camera (default)");
+  }
   require_field(ipp::v1::PlanningMode_IsValid(request.mode()), "mode",
                 "unknown value " + std::to_string(request.mode()));
   validate_finite_numbers(request, "");
