@@ -57,6 +57,7 @@ set_target_properties(ipp_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # which holds a .proto only when its generated code is linked: nothing
 # would pull in planner_service.proto's, which defines no message, nor
 # health.proto's into a server whose health service is gRPC's own.
+# (--require-defined fails the link should protobuf name the tables otherwise.)
 target_link_options(ipp_proto INTERFACE
-  "LINKER:--undefined=descriptor_table_ipp_2fv1_2fplanner_5fservice_2eproto"
-  "LINKER:--undefined=descriptor_table_grpc_2fhealth_2fv1_2fhealth_2eproto")
+  "LINKER:--require-defined=descriptor_table_ipp_2fv1_2fplanner_5fservice_2eproto"
+  "LINKER:--require-defined=descriptor_table_grpc_2fhealth_2fv1_2fhealth_2eproto")

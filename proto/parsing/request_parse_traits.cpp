@@ -1,5 +1,8 @@
 #include "parsing/request_parse_traits.h"
 
+#include <google/protobuf/message.h>
+#include <grpcpp/impl/codegen/proto_utils.h>
+#include <grpcpp/support/byte_buffer.h>
 #include <grpcpp/support/proto_buffer_reader.h>
 #include <grpcpp/support/proto_buffer_writer.h>
 
@@ -11,18 +14,18 @@
 namespace ipp::proto {
 namespace {
 
-thread_local std::optional<grpc::Status> unparsable_request;
+thread_local std::optional<grpc::Status> refused_frame;
 
 }  // namespace
 
-grpc::Status RequestParseTraits::Serialize(const google::protobuf::MessageLite& message,
-                                           grpc::ByteBuffer* buffer, bool* own_buffer) {
+grpc::Status ExplainingParseTraits::Serialize(const google::protobuf::MessageLite& message,
+                                              grpc::ByteBuffer* buffer, bool* own_buffer) {
   return grpc::GenericSerialize<grpc::ProtoBufferWriter, google::protobuf::MessageLite>(
       message, buffer, own_buffer);
 }
 
-grpc::Status RequestParseTraits::Deserialize(grpc::ByteBuffer* buffer,
-                                             google::protobuf::MessageLite* message) {
+grpc::Status ExplainingParseTraits::Deserialize(grpc::ByteBuffer* buffer,
+                                                google::protobuf::MessageLite* message) {
   if (buffer == nullptr) {
     return grpc::GenericDeserialize<grpc::ProtoBufferReader, google::protobuf::MessageLite>(
         buffer, message);
@@ -44,13 +47,18 @@ grpc::Status RequestParseTraits::Deserialize(grpc::ByteBuffer* buffer,
   }
   buffer->Clear();
   if (parsed) return grpc::Status::OK;
-  grpc::Status refusal(grpc::StatusCode::INVALID_ARGUMENT, problem);
-  unparsable_request = refusal;
-  return refusal;
+  return {grpc::StatusCode::INVALID_ARGUMENT, problem};
 }
 
-std::optional<grpc::Status> take_unparsable_request() {
-  return std::exchange(unparsable_request, std::nullopt);
+grpc::Status StreamFrameParseTraits::Deserialize(grpc::ByteBuffer* buffer,
+                                                 google::protobuf::MessageLite* message) {
+  grpc::Status status = ExplainingParseTraits::Deserialize(buffer, message);
+  if (!status.ok()) refused_frame = status;
+  return status;
+}
+
+std::optional<grpc::Status> take_refused_frame() {
+  return std::exchange(refused_frame, std::nullopt);
 }
 
 }  // namespace ipp::proto

@@ -24,48 +24,50 @@ class MessageWalk {
   }
 
   // The first problem among the fields of a message of `type` up to the
-  // input's current limit or, for a group, up to its end tag.
-  std::string walk(const Descriptor& type, const std::string& path, uint32_t end_tag = 0) {
+  // input's current limit. (Every ipp.v1 file is proto3: no groups, whose
+  // fields would end at a tag instead.)
+  std::string walk(const Descriptor& type, const std::string& path) {
     std::map<int, int> occurrences;
     while (true) {
+      const int field_start = input_.CurrentPosition();
       const uint32_t tag = input_.ReadTag();
-      if (tag == 0) {
-        // The end, unless a tag could not be read before it.
-        if (input_.BytesUntilLimit() == 0 && end_tag == 0) return {};
-        return broken(path);
-      }
-      if (tag == end_tag) return {};
-      const FieldDescriptor* field = type.FindFieldByNumber(WireFormatLite::GetTagFieldNumber(tag));
+      // The end, unless a tag could not be read before it.
+      if (tag == 0)
+        return input_.BytesUntilLimit() == 0 ? std::string() : broken(path, field_start);
+      const int number = WireFormatLite::GetTagFieldNumber(tag);
+      if (number == 0) return broken(path, field_start);
+      const FieldDescriptor* field = type.FindFieldByNumber(number);
       // Protobuf skips a field sent with another wire type than its own, as
       // an unknown one.
       if (field == nullptr || WireFormatLite::GetTagWireType(tag) !=
                                   WireFormatLite::WireTypeForFieldType(
                                       static_cast<WireFormatLite::FieldType>(field->type()))) {
-        if (!WireFormatLite::SkipField(&input_, tag)) return broken(path);
+        if (!WireFormatLite::SkipField(&input_, tag)) return broken(path, field_start);
         continue;
       }
       std::string field_path = (path.empty() ? "" : path + ".") + field->name();
       if (field->is_repeated()) {
-        field_path.append("[").append(std::to_string(occurrences[field->number()]++)).append("]");
+        field_path.append("[").append(std::to_string(occurrences[number]++)).append("]");
       }
-      const std::string problem = walk_field(*field, field_path, tag);
+      const std::string problem = walk_field(*field, field_path, tag, field_start);
       if (!problem.empty()) return problem;
     }
   }
 
-  std::string broken(const std::string& path) const {
-    return path + ": the protobuf encoding is broken or cut short at byte " +
-           std::to_string(input_.CurrentPosition()) + " of " + std::to_string(size_);
+ private:
+  std::string broken(const std::string& path, int field_start) const {
+    return path + ": the protobuf encoding is broken or cut short in the field at byte offset " +
+           std::to_string(field_start) + " of " + std::to_string(size_);
   }
 
- private:
-  std::string walk_field(const FieldDescriptor& field, const std::string& path, uint32_t tag) {
+  std::string walk_field(const FieldDescriptor& field, const std::string& path, uint32_t tag,
+                         int field_start) {
     switch (field.type()) {
       case FieldDescriptor::TYPE_STRING: {
         std::string text;
         uint32_t length = 0;
         if (!input_.ReadVarint32(&length) || !input_.ReadString(&text, static_cast<int>(length))) {
-          return broken(path);
+          return broken(path, field_start);
         }
         if (!google::protobuf::internal::IsStructurallyValidUTF8(text.data(),
                                                                  static_cast<int>(text.size()))) {
@@ -78,27 +80,17 @@ class MessageWalk {
         // A message longer than the bytes left would be cut at their end.
         if (!input_.ReadVarint32(&length) ||
             length > static_cast<uint32_t>(input_.BytesUntilLimit())) {
-          return broken(path);
+          return broken(path, field_start);
         }
         const auto [limit, depth_left] =
             input_.IncrementRecursionDepthAndPushLimit(static_cast<int>(length));
         if (depth_left < 0) return path + ": nested too deep";
         std::string problem = walk(*field.message_type(), path);
-        if (problem.empty() && !input_.DecrementRecursionDepthAndPopLimit(limit)) {
-          problem = broken(path);
-        }
-        return problem;
-      }
-      case FieldDescriptor::TYPE_GROUP: {
-        if (!input_.IncrementRecursionDepth()) return path + ": nested too deep";
-        std::string problem =
-            walk(*field.message_type(), path,
-                 WireFormatLite::MakeTag(field.number(), WireFormatLite::WIRETYPE_END_GROUP));
-        input_.DecrementRecursionDepth();
+        input_.DecrementRecursionDepthAndPopLimit(limit);
         return problem;
       }
       default:
-        return WireFormatLite::SkipField(&input_, tag) ? std::string() : broken(path);
+        return WireFormatLite::SkipField(&input_, tag) ? std::string() : broken(path, field_start);
     }
   }
 

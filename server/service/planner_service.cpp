@@ -155,7 +155,7 @@ grpc::Status PlannerService::StreamFrames(
   return serve(context, "StreamFrames", [&](const std::string& client) {
     ipp::v1::SensorFrame frame;
     // A refusal an earlier call on this thread left behind is not the stream's.
-    proto::take_unparsable_request();
+    proto::take_refused_frame();
     int64_t frames_read = 0;
     while (stream->Read(&frame)) {
       ++frames_read;
@@ -177,7 +177,7 @@ grpc::Status PlannerService::StreamFrames(
     // Read ends at a frame that cannot be parsed as at the end of the stream.
     // Unlike a frame refused on its own, such a frame ends the stream: it has
     // no sequence number to acknowledge it by.
-    if (const auto refusal = proto::take_unparsable_request()) {
+    if (const auto refusal = proto::take_refused_frame()) {
       throw RequestError(refusal->error_code(), "frame " + std::to_string(frames_read + 1) +
                                                     " of the stream: " + refusal->error_message());
     }

@@ -12,8 +12,9 @@ namespace {
 void log_to_spdlog(google::protobuf::LogLevel level, const char* file, int line,
                    const std::string& message) {
   using google::protobuf::LogLevel;
-  spdlog::level::level_enum spdlog_level = spdlog::level::warn;
+  spdlog::level::level_enum spdlog_level = spdlog::level::err;
   if (level == LogLevel::LOGLEVEL_INFO) spdlog_level = spdlog::level::info;
+  if (level == LogLevel::LOGLEVEL_WARNING) spdlog_level = spdlog::level::warn;
   if (level == LogLevel::LOGLEVEL_FATAL) spdlog_level = spdlog::level::critical;
   if (level != LogLevel::LOGLEVEL_FATAL && message.find("when parsing") != std::string::npos) {
     spdlog_level = spdlog::level::debug;

@@ -28,7 +28,7 @@ CHECK
 stubs="$prefix/stubs"
 mkdir -p "$stubs"
 protoc -I"$prefix/share/ipp/proto" --python_out="$stubs" --grpc_out="$stubs" \
-  --plugin=protoc-gen-grpc=/usr/bin/grpc_python_plugin "$prefix"/share/ipp/proto/ipp/v1/*.proto
+  --plugin=protoc-gen-grpc="$(command -v grpc_python_plugin)" "$prefix"/share/ipp/proto/ipp/v1/*.proto
 /usr/bin/python3 "$prefix/share/ipp/examples/python/explore_room.py" --stubs "$stubs" \
   --server-binary "$prefix/bin/ipp-server" --segments 2 >/dev/null
 echo "installed tree: serves the deployment's settings, flies a mission and a Python client from $prefix"

@@ -437,73 +437,88 @@ TEST_P(MutatedRequests, ReadsAndDeletionsChangeNothingTheyDoNotName) {
   }
 }
 
-// The bytes of a request broken as a client free to send any bytes might
-// break them: cut short, a byte changed, bytes put in, or a byte of the
-// session id made a lone UTF-8 continuation byte. Says which in `how`.
-std::string broken(std::string bytes, const std::string& session_id, std::mt19937_64& random,
-                   std::string& how) {
+// How a client free to send any bytes might break a request's.
+enum class Break { kCutShort, kByteChanged, kBytesPutIn, kSessionIdNotUtf8 };
+
+struct BrokenBytes {
+  std::string bytes;
+  Break how;
+  std::string said;  // which bytes, for a failure's message
+};
+
+// The bytes of a request naming `session_id`, broken at random.
+BrokenBytes broken(std::string bytes, const std::string& session_id, std::mt19937_64& random) {
   const auto at = [&](std::size_t size) {
     return static_cast<std::size_t>(random() % std::max<std::size_t>(size, 1));
   };
-  switch (random() % 4) {
-    case 0:
-      bytes.resize(at(bytes.size()));
-      how = "cut to " + std::to_string(bytes.size()) + " bytes";
+  const auto how = static_cast<Break>(random() % 4);
+  std::size_t where = 0;
+  switch (how) {
+    case Break::kCutShort:
+      where = at(bytes.size());
+      bytes.resize(where);
       break;
-    case 1: {
-      const std::size_t where = at(bytes.size());
+    case Break::kByteChanged:
+      where = at(bytes.size());
       bytes[where] = static_cast<char>(random());
-      how = "byte " + std::to_string(where) + " changed";
       break;
-    }
-    case 2: {
-      const std::size_t where = at(bytes.size() + 1);
+    case Break::kBytesPutIn:
+      where = at(bytes.size() + 1);
       bytes.insert(where, std::string(1 + random() % 4, static_cast<char>(random())));
-      how = "bytes put in at " + std::to_string(where);
       break;
-    }
-    default: {
-      const std::size_t where = bytes.find(session_id) + at(session_id.size());
+    case Break::kSessionIdNotUtf8: {
+      const std::size_t id = bytes.find(session_id);
+      EXPECT_NE(id, std::string::npos);
+      // A lone continuation byte among the id's ASCII ones.
+      where = id + at(session_id.size());
       bytes[where] = static_cast<char>(0x80 | (random() & 0x3F));
-      how = "session id not UTF-8";
       break;
     }
   }
-  return bytes;
+  const std::array<const char*, 4> names = {"cut short at", "changed at", "put in at",
+                                            "session id not UTF-8 at"};
+  return {std::move(bytes), how,
+          std::string(names[static_cast<int>(how)]) + " byte " + std::to_string(where)};
 }
 
 TEST_P(MutatedRequests, BrokenBytesAreAnsweredAsDocumented) {
   std::mt19937_64 random(seed_of(::testing::UnitTest::GetInstance()->current_test_info()->name()));
   for (int round = 0; round < rounds(); ++round) {
-    ipp::v1::GetSessionRequest get = naming_the_session<ipp::v1::GetSessionRequest>();
+    const auto get = naming_the_session<ipp::v1::GetSessionRequest>();
     auto query = naming_the_session<ipp::v1::QueryMapRequest>();
     query.add_points_m()->set_z(1.0);
+    const auto mesh = naming_the_session<ipp::v1::GetMeshRequest>();
     const ipp::v1::SensorFrame frame = next_frame();
     const ipp::v1::NextTrajectoryRequest plan_request = trajectory_request();
-    const std::array<std::pair<const char*, const Message*>, 4> targets = {{
+    const std::array<std::pair<const char*, const Message*>, 6> targets = {{
         {"GetSession", &get},
         {"QueryMap", &query},
+        {"GetMesh", &mesh},
         {"IntegrateFrame", &frame},
+        {"StreamFrames", &frame},
         {"NextTrajectory", &plan_request},
     }};
     const auto& [method, request] = targets[round % targets.size()];
-    std::string how;
-    const std::string bytes = broken(request->SerializeAsString(), session_id_, random, how);
-    SCOPED_TRACE(std::string(method) + ", " + how);
-    const auto result =
-        raw_call(*loopback_->channel, std::string("/ipp.v1.PlannerService/") + method, {bytes});
-    if (how == "session id not UTF-8") {
+    const bool stream = std::string(method) == "StreamFrames";
+    const BrokenBytes sent = broken(request->SerializeAsString(), session_id_, random);
+    SCOPED_TRACE(std::string(method) + ": " + sent.said);
+    const auto result = raw_call(*loopback_->channel,
+                                 std::string("/ipp.v1.PlannerService/") + method, {sent.bytes});
+    if (sent.how == Break::kSessionIdNotUtf8) {
       EXPECT_EQ(result.status.error_code(), StatusCode::INVALID_ARGUMENT);
-      EXPECT_EQ(result.status.error_message(), "session_id: not valid UTF-8");
+      EXPECT_EQ(
+          result.status.error_message(),
+          std::string(stream ? "frame 1 of the stream: " : "") + "session_id: not valid UTF-8");
     }
     // What bytes still encoding a request may change: a frame integrated,
     // a segment planned.
     bool changes = false;
-    if (result.status.ok() && request == &frame) {
-      ipp::v1::FrameAck ack;
-      ASSERT_EQ(result.replies.size(), 1u);
-      ASSERT_TRUE(ack.ParseFromString(result.replies[0]));
-      changes = ack.outcome() == ipp::v1::FRAME_OUTCOME_INTEGRATED;
+    if (request == &frame) {
+      for (const std::string& reply : result.replies) {
+        ipp::v1::FrameAck ack;
+        ASSERT_TRUE(ack.ParseFromString(reply));
+        changes = changes || ack.outcome() == ipp::v1::FRAME_OUTCOME_INTEGRATED;
+      }
     }
     if (request == &plan_request) changes = result.status.ok();
     check(result.status, *request, round, changes);

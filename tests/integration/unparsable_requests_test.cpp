@@ -42,8 +42,8 @@ TEST(UnparsableRequests, EveryMethodRefusesABrokenEncodingNamingTheMessage) {
     EXPECT_EQ(result.status.error_code(), StatusCode::INVALID_ARGUMENT) << method.name();
     EXPECT_EQ(result.status.error_message(),
               as_refused_by(method, method.input_type()->full_name() +
-                                        ": the protobuf encoding is broken or cut short at "
-                                        "byte 1 of 1"))
+                                        ": the protobuf encoding is broken or cut short in "
+                                        "the field at byte offset 0 of 1"))
         << method.name();
     EXPECT_TRUE(result.replies.empty()) << method.name();
   }

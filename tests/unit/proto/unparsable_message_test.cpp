@@ -51,24 +51,26 @@ TEST(UnparsableMessage, NamesWhereTheEncodingIsCutShort) {
   request.add_points_m()->set_x(1.0);
   request.add_points_m()->set_y(2.0);
   const std::string bytes = request.SerializeAsString();
-  // A third point whose coordinate is cut short within it.
-  const std::string short_coordinate = bytes + std::string("\x12\x03\x11\x00\x00", 5);
-  EXPECT_EQ(problem_of<ipp::v1::QueryMapRequest>(short_coordinate)
-                .rfind("points_m[2].y: the protobuf encoding is broken or cut short at byte ", 0),
-            0u)
-      << problem_of<ipp::v1::QueryMapRequest>(short_coordinate);
-  // The second point's length runs past the end.
-  const std::string cut = bytes.substr(0, bytes.size() - 3);
-  EXPECT_EQ(problem_of<ipp::v1::QueryMapRequest>(cut).rfind("points_m[1]: ", 0), 0u)
-      << problem_of<ipp::v1::QueryMapRequest>(cut);
+  ASSERT_EQ(bytes.size(), 25u);  // the id's 3 bytes, each point's 11
+  // A third point (from offset 25) whose coordinate (from 27) is cut short.
+  EXPECT_EQ(problem_of<ipp::v1::QueryMapRequest>(bytes + std::string("\x12\x03\x11\x00\x00", 5)),
+            "points_m[2].y: the protobuf encoding is broken or cut short in the field at byte "
+            "offset 27 of 30");
+  // The second point (from offset 14) is longer than the bytes left.
+  EXPECT_EQ(problem_of<ipp::v1::QueryMapRequest>(bytes.substr(0, 22)),
+            "points_m[1]: the protobuf encoding is broken or cut short in the field at byte "
+            "offset 14 of 22");
   // A tag and nothing after it.
   EXPECT_EQ(problem_of<ipp::v1::QueryMapRequest>(std::string("\x10", 1)),
-            "ipp.v1.QueryMapRequest: the protobuf encoding is broken or cut short at byte 1 of 1");
+            "ipp.v1.QueryMapRequest: the protobuf encoding is broken or cut short in the field at "
+            "byte offset 0 of 1");
 }
 
 TEST(UnparsableMessage, NamesBytesThatAreNoEncodingAtAll) {
-  // Field number 0, and an end-group tag outside any group.
-  for (const std::string& bytes : {std::string("\x00\x01", 2), std::string("\x0c", 1)}) {
+  // Field number 0 (as the end of a message, and with another wire type),
+  // and an end-group tag outside any group.
+  for (const std::string& bytes :
+       {std::string("\x00\x01", 2), std::string("\x02\x00", 2), std::string("\x0c", 1)}) {
     EXPECT_EQ(problem_of<ipp::v1::GetSessionRequest>(bytes).rfind(
                   "ipp.v1.GetSessionRequest: the protobuf encoding is broken", 0),
               0u)
