@@ -11,6 +11,8 @@ set(IPP_PROTO_FILES
   grpc/health/v1/health.proto
 )
 set(IPP_GRPC_PROTO_FILES ipp/v1/planner_service.proto grpc/health/v1/health.proto)
+# For the tests' Python stubs.
+set(IPP_PROTO_FILES ${IPP_PROTO_FILES} PARENT_SCOPE)
 
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${gen_dir})

@@ -31,9 +31,10 @@ class MessageWalk {
     while (true) {
       const int field_start = input_.CurrentPosition();
       const uint32_t tag = input_.ReadTag();
-      // The end, unless a tag could not be read before it.
-      if (tag == 0)
-        return input_.BytesUntilLimit() == 0 ? std::string() : broken(path, field_start);
+      if (tag == 0) {
+        // The end, unless a tag could not be read before it (or was cut short).
+        return input_.ConsumedEntireMessage() ? std::string() : broken(path, field_start);
+      }
       const int number = WireFormatLite::GetTagFieldNumber(tag);
       if (number == 0) return broken(path, field_start);
       const FieldDescriptor* field = type.FindFieldByNumber(number);

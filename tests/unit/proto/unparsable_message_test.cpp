@@ -60,7 +60,10 @@ TEST(UnparsableMessage, NamesWhereTheEncodingIsCutShort) {
   EXPECT_EQ(problem_of<ipp::v1::QueryMapRequest>(bytes.substr(0, 22)),
             "points_m[1]: the protobuf encoding is broken or cut short in the field at byte "
             "offset 14 of 22");
-  // A tag and nothing after it.
+  // A tag cut short, and a tag with nothing after it.
+  EXPECT_EQ(problem_of<ipp::v1::QueryMapRequest>(bytes + "\x80"),
+            "ipp.v1.QueryMapRequest: the protobuf encoding is broken or cut short in the field at "
+            "byte offset 25 of 26");
   EXPECT_EQ(problem_of<ipp::v1::QueryMapRequest>(std::string("\x10", 1)),
             "ipp.v1.QueryMapRequest: the protobuf encoding is broken or cut short in the field at "
             "byte offset 0 of 1");
