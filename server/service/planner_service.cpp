@@ -133,7 +133,7 @@ grpc::Status PlannerService::DeleteSession(grpc::ServerContext* context,
                                            ipp::v1::DeleteSessionResponse*) {
   return serve(context, "DeleteSession", [&](const std::string& client) {
     session_for(request->session_id(), client);
-    sessions_.remove(request->session_id());
+    const std::shared_ptr<Session> removed = sessions_.remove(request->session_id());
     spdlog::info("session {} deleted", request->session_id());
   });
 }

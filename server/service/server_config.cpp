@@ -179,6 +179,12 @@ void check_limits_agree(const ServerLimits& limits) {
   if (limits.file_chunk_bytes + kFileChunkEnvelopeBytes > limits.max_message_bytes) {
     fail_setting("limits.file_chunk_bytes", "chunks must fit in max_message_bytes");
   }
+  // Otherwise gRPC refuses the answer after the work is done, naming no limit.
+  if (uint64_t{limits.max_query_points} * kVoxelSampleBytes > limits.max_message_bytes) {
+    fail_setting("limits.max_query_points",
+                 "at up to " + std::to_string(kVoxelSampleBytes) +
+                     " bytes a sample, answers must fit in max_message_bytes");
+  }
 }
 
 ServerConfig load_server_config(const std::string& path, ServerConfig config) {

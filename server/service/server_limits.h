@@ -49,5 +49,8 @@ inline constexpr uint64_t kFrameEnvelopeBytes = 512;
 inline constexpr uint64_t kFileChunkEnvelopeBytes = 32;
 // Bytes of a FLOAT32_M pixel, the largest depth encoding.
 inline constexpr uint64_t kMaxDepthPixelBytes = 4;
+// The most a QueryMap answer's sample takes on the wire: a state, two
+// doubles and a flag with their tags, and the sample's own tag and length.
+inline constexpr uint64_t kVoxelSampleBytes = 24;
 
 }  // namespace ipp::service

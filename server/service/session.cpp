@@ -241,11 +241,12 @@ void Session::check_map_growth(const map::DepthFrame& frame,
 }
 
 ipp::v1::QueryMapResponse Session::query(const ipp::v1::QueryMapRequest& request) {
+  // Form first, as for every request.
+  validate_finite_numbers(request, "");
   require_within_limit(
       static_cast<uint64_t>(request.points_m_size()) <= limits_.max_query_points, "points_m",
       std::to_string(request.points_m_size()) + " points exceed the server limit of " +
           std::to_string(limits_.max_query_points));
-  validate_finite_numbers(request, "");
   ipp::v1::QueryMapResponse response;
   response.mutable_samples()->Reserve(request.points_m_size());
   std::lock_guard lock(map_mutex_);

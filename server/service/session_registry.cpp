@@ -82,12 +82,16 @@ std::vector<std::shared_ptr<Session>> SessionRegistry::list() const {
   return out;
 }
 
-void SessionRegistry::remove(const std::string& session_id) {
+std::shared_ptr<Session> SessionRegistry::remove(const std::string& session_id) {
   std::lock_guard lock(mutex_);
-  if (sessions_.erase(session_id) == 0) {
+  const auto it = sessions_.find(session_id);
+  if (it == sessions_.end()) {
     throw RequestError(grpc::StatusCode::NOT_FOUND,
                        fmt::format("session_id: no session '{}'", session_id));
   }
+  std::shared_ptr<Session> removed = std::move(it->second);
+  sessions_.erase(it);
+  return removed;
 }
 
 std::size_t SessionRegistry::size() const {

@@ -33,8 +33,11 @@ class SessionRegistry {
   // Throws RequestError(NOT_FOUND).
   std::shared_ptr<Session> get(const std::string& session_id) const;
   std::vector<std::shared_ptr<Session>> list() const;
-  // Throws RequestError(NOT_FOUND).
-  void remove(const std::string& session_id);
+  // Takes the session out and hands it to the caller, so that its end (its
+  // worker joined, its map freed) comes after the registry's lock is
+  // released rather than stalling every other session's calls. Throws
+  // RequestError(NOT_FOUND).
+  [[nodiscard]] std::shared_ptr<Session> remove(const std::string& session_id);
   std::size_t size() const;
 
  private:

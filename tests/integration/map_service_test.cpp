@@ -363,6 +363,12 @@ TEST_F(MapServiceTest, QueryMapLimitsAndValidation) {
   const auto status = stub_->QueryMap(&again, request, &response);
   EXPECT_EQ(status.error_code(), StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(status.error_message(), "points_m[0].y: must be finite");
+  // Form before limits: a point that is not finite among too many.
+  for (int i = 0; i < 1000; ++i) request.add_points_m();
+  grpc::ClientContext both;
+  const auto first = stub_->QueryMap(&both, request, &response);
+  EXPECT_EQ(first.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(first.error_message(), "points_m[0].y: must be finite");
 }
 
 TEST_F(MapServiceTest, MeshDownloadsAsAPlyNearTheSurfaces) {

@@ -247,6 +247,7 @@ TEST_F(PlannerRpcTest, ATreeTooLargeForOneMessageIsRefusedNamingTheLimit) {
   config.limits.max_trajectory_points = 160;
   config.limits.max_image_pixels = 60 * 60;
   config.limits.file_chunk_bytes = 8 * 1024;
+  config.limits.max_query_points = 500;
   config.limits.max_budget_expansions = 500;
   loopback_ = std::make_unique<LoopbackServer>(config);
   stub_ = loopback_->stub.get();

@@ -27,6 +27,7 @@ class PlannerServiceTest : public ::testing::Test {
     config.limits.max_trajectory_points = 10'000;
     config.limits.max_image_pixels = 640 * 480;
     config.limits.file_chunk_bytes = 512 * 1024;
+    config.limits.max_query_points = 50'000;
     config.limits.max_budget_cpu_ms = 1500.0;
     config.shutdown_deadline_s = 1.0;
     loopback_ = std::make_unique<testing::LoopbackServer>(config);

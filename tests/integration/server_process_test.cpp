@@ -223,9 +223,9 @@ TEST(ServerProcess, CheckConfigJudgesTheSettingsWithoutServing) {
   EXPECT_NE(layered.out.find("up to 5 sessions"), std::string::npos) << layered.out;
 
   // Limits are judged together once every file is read: the first file's
-  // smaller messages need the second's smaller frames.
+  // smaller messages need the second's smaller frames and queries.
   std::ofstream(path) << "limits: {max_message_bytes: 16777216}\n";
-  std::ofstream(over) << "limits: {max_image_pixels: 4000000}\n";
+  std::ofstream(over) << "limits: {max_image_pixels: 4000000, max_query_points: 500000}\n";
   const auto agreeing = run_command({kServer, "--check-config", "--config", path, "--config", over,
                                      "--listen", running.address()});
   EXPECT_EQ(agreeing.exit_code, 0) << agreeing.err;

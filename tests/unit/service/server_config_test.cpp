@@ -4,6 +4,9 @@
 
 #include <fstream>
 
+#include "ipp/v1/mapping.pb.h"
+#include "service/server_limits.h"
+
 namespace ipp::service {
 namespace {
 
@@ -100,6 +103,17 @@ TEST(ServerConfig, RejectsWithTheKeyNamed) {
       parse_server_config("limits: {max_image_pixels: 7000000}", smaller_messages).limits));
   EXPECT_EQ(error_of("limits: {file_chunk_bytes: 33554432}"),
             "server config: limits.file_chunk_bytes: chunks must fit in max_message_bytes");
+  EXPECT_EQ(error_of("limits: {max_query_points: 1500000}"),
+            "server config: limits.max_query_points: at up to 24 bytes a sample, answers must "
+            "fit in max_message_bytes");
+  EXPECT_EQ(error_of("limits: {max_query_points: 1398101}"), "");
+  ipp::v1::QueryMapResponse largest;
+  auto* sample = largest.add_samples();
+  sample->set_state(ipp::v1::VoxelState_MAX);
+  sample->set_distance_m(-1e300);
+  sample->set_weight(1e300);
+  sample->set_interpolated(true);
+  EXPECT_EQ(largest.ByteSizeLong(), kVoxelSampleBytes);
   EXPECT_NE(error_of("drain_period_s: -1").find("drain_period_s: must be"), std::string::npos);
   EXPECT_NE(error_of("log_level: loud").find("log_level: unknown level"), std::string::npos);
   EXPECT_NE(error_of("limits: [1]").find("limits: expected a mapping"), std::string::npos);

@@ -94,14 +94,30 @@ TEST(SessionRegistry, LimitIsResourceExhaustedAndFreedByRemove) {
   EXPECT_EQ(code_of([&] { registry.create(for_vehicle("c")); }),
             grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(registry.size(), 2u);
-  registry.remove(first->id());
+  const std::shared_ptr<Session> removed = registry.remove(first->id());
+  EXPECT_EQ(removed, first);
   EXPECT_EQ(code_of([&] { registry.create(for_vehicle("c")); }), grpc::StatusCode::OK);
+}
+
+TEST(SessionRegistry, ARemovedSessionEndsWithItsCallerNotUnderTheRegistry) {
+  SessionRegistry registry(with_max_sessions(2));
+  const std::string id = registry.create(for_vehicle("a")).session->id();
+  registry.create(for_vehicle("b"));
+  std::shared_ptr<Session> removed = registry.remove(id);
+  // The last owner is the caller: dropping it, the worker's join and the
+  // map's release happen outside the registry's lock.
+  EXPECT_EQ(removed.use_count(), 1);
+  const std::weak_ptr<Session> watched = removed;
+  removed.reset();
+  EXPECT_TRUE(watched.expired());
+  EXPECT_EQ(registry.size(), 1u);
+  EXPECT_EQ(code_of([&] { registry.get(id); }), grpc::StatusCode::NOT_FOUND);
 }
 
 TEST(SessionRegistry, UnknownIdsAreNotFound) {
   SessionRegistry registry(with_max_sessions(2));
   EXPECT_EQ(code_of([&] { registry.get("s-nope"); }), grpc::StatusCode::NOT_FOUND);
-  EXPECT_EQ(code_of([&] { registry.remove("s-nope"); }), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(code_of([&] { (void)registry.remove("s-nope"); }), grpc::StatusCode::NOT_FOUND);
 }
 
 }  // namespace
