@@ -15,6 +15,7 @@ target_link_libraries(ipp_map PUBLIC Eigen3::Eigen octomap OpenMP::OpenMP_CXX)
 
 # planning: the planner library on the map (no gRPC).
 add_library(ipp_planning STATIC
+  planning/budget_clock.cpp
   planning/farthest_point_directions.cpp
   planning/gains/gain.cpp
   planning/motion_model.cpp

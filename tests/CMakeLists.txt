@@ -21,6 +21,7 @@ gtest_discover_tests(map_unit_tests PROPERTIES LABELS unit)
 
 # Unit tests of the planning library.
 add_executable(planning_unit_tests
+  unit/planning/budget_clock_test.cpp
   unit/planning/clearance_rule_test.cpp
   unit/planning/farthest_point_directions_test.cpp
   unit/planning/motion_model_test.cpp

@@ -300,7 +300,8 @@ bool Planner::refresh_one_gain() {
   while (!stale_.empty()) {
     const NodeId id = stale_.back();
     stale_.pop_back();
-    if (!tree_.contains(id)) continue;
+    // Gone, or computed since (a recheck, a root's zero): nothing to refresh.
+    if (!tree_.contains(id) || !tree_.node(id).gain_stale) continue;
     evaluate_again(tree_.node(id));
     ++counters_["gain_refreshes"];
     return true;
@@ -405,11 +406,12 @@ void Planner::drop_infeasible() {
   }
 }
 
-bool Planner::reattach(NodeId id) {
+bool Planner::reattach(NodeId id, NodeId avoided) {
   const TreeNode& n = tree_.node(id);
   // Neither into its own subtree nor into another detached one.
-  const Excluded unreachable = [this, id](NodeId candidate) {
-    return tree_.is_ancestor(id, candidate) || !tree_.is_ancestor(tree_.root(), candidate);
+  const Excluded unreachable = [this, id, avoided](NodeId candidate) {
+    return tree_.is_ancestor(id, candidate) || !tree_.is_ancestor(tree_.root(), candidate) ||
+           (avoided != kNoNode && tree_.is_ancestor(avoided, candidate));
   };
   double cost = 0.0;
   const NodeId parent =
@@ -467,16 +469,16 @@ void Planner::update() {
   timings_.record("update", std::chrono::duration<double>(Clock::now() - start).count());
 }
 
-int Planner::expand(int count, std::chrono::nanoseconds time_limit) {
+int Planner::expand(int count, std::chrono::nanoseconds time_limit, BudgetClock clock) {
   if (tree_.empty()) return 0;
   map::ScopedStageTimer timer(timings_, "expansion");
-  const auto start = Clock::now();
-  const bool timed = time_limit < Clock::time_point::max() - start;
+  const BudgetStopwatch spent(clock);
+  const bool timed = time_limit != std::chrono::nanoseconds::max();
   measure_tree_extent();
   int added = 0;
   WorkShare share;
   for (int i = 0; i < count; ++i) {
-    if (timed && Clock::now() - start > time_limit) {
+    if (timed && spent.elapsed() > time_limit) {
       ++counters_["expansion_budgets_cut"];
       break;
     }
@@ -486,14 +488,14 @@ int Planner::expand(int count, std::chrono::nanoseconds time_limit) {
   return added;
 }
 
-int Planner::expand_for(std::chrono::nanoseconds budget) {
+int Planner::expand_for(std::chrono::nanoseconds budget, BudgetClock clock) {
   if (tree_.empty()) return 0;
   map::ScopedStageTimer timer(timings_, "expansion");
-  const auto deadline = Clock::now() + budget;
+  const BudgetStopwatch spent(clock);
   measure_tree_extent();
   int added = 0;
   WorkShare share;
-  while (Clock::now() < deadline && (!stale_.empty() || tree_.size() < config_.max_tree_nodes)) {
+  while (spent.elapsed() < budget && (!stale_.empty() || tree_.size() < config_.max_tree_nodes)) {
     added += work_once(share) ? 1 : 0;
   }
   update_values();
@@ -516,7 +518,12 @@ Segment Planner::next() {
     recheck_best_path();
     best = best_branch();
   }
+  const auto expansions = counters_.find("expansions");
+  const uint64_t added = expansions == counters_.end() ? 0 : expansions->second;
+  added_without_value_ += added - added_by_last_step_;
+  added_by_last_step_ = added;
   if (best == kNoNode || tree_.node(best).value <= kScoreEpsilon) return backtrack();
+  added_without_value_ = 0;
   const TreeNode& root = tree_.node(tree_.root());
   const TreeNode& chosen = tree_.node(best);
   segment.samples = motion_.sample(root.pose, chosen.pose, config_.trajectory_sample_period_s);
@@ -527,7 +534,7 @@ Segment Planner::next() {
   segment.node = best;
   flown_.push_back(root.pose);
   if (config_.persistent_tree) {
-    tree_.make_root(best);
+    hand_over_root(best);
   } else {
     const Pose4 pose = chosen.pose;
     tree_.reset(pose);
@@ -565,16 +572,40 @@ void Planner::move_root_to(const Pose4& pose) {
   const NodeId id =
       tree_.add(tree_.root(), pose, 0.0, edge_cost(tree_.node(tree_.root()).pose, pose));
   if (config_.persistent_tree) {
-    tree_.make_root(id);
+    hand_over_root(id);
   } else {
     tree_.reset(pose);
   }
 }
 
+void Planner::hand_over_root(NodeId id) {
+  const NodeId old_root = tree_.root();
+  tree_.make_root(id);
+  // Zero, whatever a refresh still pending would make of it: the vehicle
+  // flies from the pose it was sent to.
+  tree_.node(id).gain_stale = false;
+  if (old_root == id) return;
+  const std::vector<NodeId> branches = tree_.node(old_root).children;
+  for (const NodeId branch : branches) {
+    if (reattach(branch, old_root)) ++counters_["root_branches_rewired"];
+  }
+  if (tree_.node(old_root).children.empty()) {
+    tree_.remove_subtree(old_root);
+    return;
+  }
+  ++counters_["old_roots_kept"];
+  evaluate_again(tree_.node(old_root));
+}
+
+bool Planner::nothing_left_to_gain() const {
+  return added_without_value_ >= config_.min_nodes_to_finish ||
+         (flown_.empty() && tree_.size() >= config_.min_nodes_to_finish);
+}
+
 Segment Planner::backtrack() {
   Segment segment;
   const Pose4 here = tree_.node(tree_.root()).pose;
-  if (flown_.empty() && tree_.size() >= config_.min_nodes_to_finish) {
+  if (nothing_left_to_gain()) {
     segment.reason = SegmentReason::kFinished;
     segment.samples = motion_.sample(here, here, config_.trajectory_sample_period_s);
     segment.node = tree_.root();

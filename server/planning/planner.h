@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "budget_clock.h"
 #include "clearance_rule.h"
 #include "gains/gain.h"
 #include "map/distance_field.h"
@@ -64,11 +65,12 @@ class Planner {
   // stale gains, nearest the vehicle first, the others are expansions (up
   // to `sample_attempts` samples each; once the tree is full, refreshing
   // takes everything). Returns how many nodes were added. Stops early, and
-  // counts "expansion_budgets_cut", once `time_limit` has passed: a count
-  // that a lock-step run keeps to the unit, unless its units take far longer
-  // than planned.
-  int expand(int count, std::chrono::nanoseconds time_limit = std::chrono::nanoseconds::max());
-  int expand_for(std::chrono::nanoseconds budget);
+  // counts "expansion_budgets_cut", once `time_limit` has passed on `clock`:
+  // a count that a lock-step run keeps to the unit, unless its units take
+  // far longer than planned.
+  int expand(int count, std::chrono::nanoseconds time_limit = std::chrono::nanoseconds::max(),
+             BudgetClock clock = BudgetClock::kWall);
+  int expand_for(std::chrono::nanoseconds budget, BudgetClock clock = BudgetClock::kWall);
   std::size_t stale_gains() const { return stale_.size(); }
 
   // Hands out the next segment and moves the root to its end.
@@ -138,14 +140,24 @@ class Planner {
   void mark_gains_stale();
   void drop_infeasible();
   // Hangs a detached or badly linked node from its best parent in reach
-  // that the root reaches; false when there is none.
-  bool reattach(NodeId node);
+  // that the root reaches, not through `avoided` when given; false when
+  // there is none.
+  bool reattach(NodeId node, NodeId avoided = kNoNode);
   // Removes `node` and its subtree, or with rescue_orphans only the
   // descendants that no node the root reaches can carry.
   void remove_infeasible(NodeId node);
+  // Makes `node` the root, its gain, cost and value zero (paper §III-B).
+  // The old root's other branches are rewired to nodes the new root reaches
+  // without it; where one cannot be, the old root stays under the new root
+  // to carry it, a viewpoint of its own again.
+  void hand_over_root(NodeId node);
+  // Whether the tree that offers nothing may end the mission: a tree of
+  // min_nodes_to_finish viewpoints sampled since it last offered value, or
+  // as many nodes at the start of the flown path.
+  bool nothing_left_to_gain() const;
   Segment backtrack();
   Segment look_around();
-  // Adds `pose` under the root and makes it the root.
+  // Adds `pose` under the root and hands the root over to it.
   void move_root_to(const Pose4& pose);
 
   PlannerConfig config_;
@@ -161,6 +173,10 @@ class Planner {
   std::vector<Pose4> flown_;   // poses the vehicle left, for back-tracking
   std::vector<NodeId> stale_;  // farthest first, so the nearest pops first
   uint64_t updates_ = 0;       // of the map, each through update()
+  // Nodes added over the steps since the tree last offered value, and in
+  // all by the last step.
+  uint64_t added_without_value_ = 0;
+  uint64_t added_by_last_step_ = 0;
   // Every score and value is what update_values() would make of the tree:
   // rewiring may then score only what it moved. A refreshed gain leaves
   // scores behind until the next pass.

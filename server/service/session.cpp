@@ -366,14 +366,17 @@ ipp::v1::NextTrajectoryResponse Session::plan_next_locked(
   if (lock_step) {
     planner.update();
     map_changed_ = false;
+    // In the CPU time of this thread, which other work on the machine
+    // leaves as it is.
+    constexpr auto kCpu = planning::BudgetClock::kThreadCpu;
     if (budget.kind_case() == ipp::v1::PlanningBudget::kExpansions) {
       // Bounded in time as well: a unit's cost grows with the configuration.
       planner.expand(
           static_cast<int>(budget.expansions()),
-          std::chrono::microseconds(static_cast<int64_t>(limits_.max_budget_cpu_ms * 1e3)));
+          std::chrono::microseconds(static_cast<int64_t>(limits_.max_budget_cpu_ms * 1e3)), kCpu);
     } else {
       planner.expand_for(
-          std::chrono::microseconds(static_cast<int64_t>(budget.cpu_time_ms() * 1e3)));
+          std::chrono::microseconds(static_cast<int64_t>(budget.cpu_time_ms() * 1e3)), kCpu);
     }
   }
   const planning::Segment segment = planner.next();

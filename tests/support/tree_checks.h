@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <random>
-#include <set>
 #include <vector>
 
 #include "planning/planning_tree.h"
@@ -39,17 +38,29 @@ inline double brute_force_gn(const planning::PlanningTree& tree, planning::NodeI
   return best;
 }
 
-// A tree: every live node reached once from the root, links both ways.
+// A tree: every live node reached once from the root, links both ways. The
+// walk marks what it reached, so that a cycle fails rather than loops.
 inline void expect_valid_tree(const planning::PlanningTree& tree) {
-  const auto order = tree.breadth_first();
-  const std::set<planning::NodeId> unique(order.begin(), order.end());
-  EXPECT_EQ(unique.size(), order.size()) << "a node reached twice: a cycle";
-  EXPECT_EQ(order.size(), tree.size()) << "every node reachable from the root";
-  for (const planning::NodeId id : order) {
-    if (id == tree.root()) continue;
-    const auto& siblings = tree.node(tree.node(id).parent).children;
-    EXPECT_EQ(std::count(siblings.begin(), siblings.end(), id), 1);
+  ASSERT_FALSE(tree.empty());
+  EXPECT_EQ(tree.node(tree.root()).parent, planning::kNoNode);
+  std::vector<bool> reached(tree.slot_count(), false);
+  std::vector<planning::NodeId> frontier{tree.root()};
+  reached[planning::PlanningTree::slot(tree.root())] = true;
+  std::size_t count = 0;
+  while (!frontier.empty()) {
+    const planning::NodeId id = frontier.back();
+    frontier.pop_back();
+    ++count;
+    for (const planning::NodeId child : tree.node(id).children) {
+      ASSERT_TRUE(tree.contains(child)) << "a child removed: " << child;
+      ASSERT_FALSE(reached[planning::PlanningTree::slot(child)])
+          << "a node reached twice: a cycle, or two parents (" << child << ")";
+      reached[planning::PlanningTree::slot(child)] = true;
+      EXPECT_EQ(tree.node(child).parent, id) << "the child's parent link";
+      frontier.push_back(child);
+    }
   }
+  EXPECT_EQ(count, tree.size()) << "every node reachable from the root";
 }
 
 }  // namespace ipp::testing

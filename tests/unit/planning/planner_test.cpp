@@ -6,6 +6,8 @@
 #include <map>
 #include <memory>
 #include <numbers>
+#include <set>
+#include <string>
 
 #include "map/volumetric_map.h"
 #include "support/analytic_scene.h"
@@ -154,19 +156,93 @@ TEST(Planner, EdgeCostsStayThoseOfTheirPosesThroughRefreshesAndRootMoves) {
   }
 }
 
-TEST(Planner, RootMovesLoseNoNode) {
-  ClosedLoop loop(small_vehicle());
-  for (int step = 0; step < 4; ++step) {
-    loop.step(30);
-    const std::size_t before = loop.planner().tree().size();
-    // next() alone: the root moves to the chosen child, the old root hangs
-    // from it with its other branches.
-    loop.planner().next();
-    EXPECT_GE(loop.planner().tree().size(), before);
-    testing::expect_valid_tree(loop.planner().tree());
-  }
+uint64_t count_of(const Planner& planner, const std::string& counter) {
+  const auto it = planner.counters().find(counter);
+  return it == planner.counters().end() ? 0 : it->second;
 }
 
+TEST(Planner, ARootMoveRewiresTheOldRootsBranchesAndKeepsItOnlyToCarryTheRest) {
+  ClosedLoop loop(small_vehicle());
+  for (int step = 0; step < 8; ++step) {
+    loop.step(30);
+    Planner& planner = loop.planner();
+    const PlanningTree& tree = planner.tree();
+    const NodeId old_root = tree.root();
+    const std::vector<NodeId> before = tree.breadth_first();
+    // Besides the branch that becomes the root.
+    const std::size_t branches = tree.node(old_root).children.size() - 1;
+    const uint64_t rewired = count_of(planner, "root_branches_rewired");
+    const uint64_t kept = count_of(planner, "old_roots_kept");
+    if (planner.next().reason != SegmentReason::kNormal) continue;
+    for (const NodeId id : before) {
+      EXPECT_TRUE(id == old_root || tree.contains(id)) << "node " << id << " lost";
+    }
+    const uint64_t rewired_now = count_of(planner, "root_branches_rewired") - rewired;
+    if (tree.contains(old_root)) {
+      // Under the new root, with the branches nothing else could carry,
+      // and seen from again.
+      EXPECT_EQ(tree.node(old_root).parent, tree.root());
+      EXPECT_EQ(rewired_now + tree.node(old_root).children.size(), branches);
+      EXPECT_GT(tree.node(old_root).children.size(), 0u);
+      EXPECT_EQ(count_of(planner, "old_roots_kept"), kept + 1);
+    } else {
+      EXPECT_EQ(rewired_now, branches);
+      EXPECT_EQ(count_of(planner, "old_roots_kept"), kept);
+    }
+    testing::expect_valid_tree(tree);
+    for (const NodeId id : tree.breadth_first()) {
+      EXPECT_NEAR(tree.node(id).value, testing::brute_force_gn(tree, id), 1e-9);
+    }
+  }
+  EXPECT_GT(count_of(loop.planner(), "root_branches_rewired"), 0u);
+}
+
+TEST(Planner, TheRootKeepsThePoseItWasSentToThroughRefreshes) {
+  ClosedLoop loop(small_vehicle());
+  for (int step = 0; step < 3; ++step) loop.step(30);
+  Planner& planner = loop.planner();
+  // The gains near the vehicle go stale, the next root's among them, and
+  // the root moves before any is refreshed.
+  planner.update();
+  ASSERT_GT(planner.stale_gains(), 0u);
+  const Segment segment = planner.next();
+  ASSERT_EQ(segment.reason, SegmentReason::kNormal);
+  const uint64_t refreshes = count_of(planner, "gain_refreshes");
+  planner.expand(static_cast<int>(planner.stale_gains()) + 10);
+  EXPECT_GT(count_of(planner, "gain_refreshes"), refreshes);
+  const TreeNode& root = planner.tree().node(planner.tree().root());
+  EXPECT_EQ(root.gain, 0.0);
+  EXPECT_EQ(root.pose.position, segment.samples.back().position);
+  EXPECT_NEAR(yaw_difference(root.pose.yaw, segment.samples.back().yaw), 0.0, 1e-9);
+}
+
+TEST(Planner, AnUpdateRemovesOnlyNodesThatBecameInfeasibleAndWhatHungFromThem) {
+  ClosedLoop loop(small_vehicle());
+  for (int step = 0; step < 6; ++step) {
+    // The frames of the segment flown changed the map.
+    loop.step(30);
+    Planner& planner = loop.planner();
+    const PlanningTree& tree = planner.tree();
+    std::map<NodeId, std::pair<NodeId, Eigen::Vector3d>> before;
+    for (const NodeId id : tree.breadth_first()) {
+      before[id] = {tree.node(id).parent, tree.node(id).pose.position};
+    }
+    planner.update();
+    // Nodes are only removed here, so ids present are the same nodes.
+    std::set<NodeId> removed;
+    for (const NodeId id : tree.breadth_first()) ASSERT_TRUE(before.contains(id));
+    for (const auto& [id, link] : before) {
+      if (!tree.contains(id)) removed.insert(id);
+    }
+    for (const NodeId id : removed) {
+      const auto& [parent, position] = before.at(id);
+      const bool infeasible = !planner.segment_is_free(before.at(parent).second, position);
+      EXPECT_TRUE(infeasible || removed.contains(parent))
+          << "node " << id << " was feasible and so was its parent";
+    }
+    testing::expect_valid_tree(tree);
+  }
+}
 TEST(Planner, SameSeedSameRun) {
   std::vector<Eigen::Vector3d> first;
   std::vector<Eigen::Vector3d> second;
@@ -227,6 +303,34 @@ TEST(Planner, AYoungTreeWithoutGainLooksAroundInsteadOfFinishing) {
   EXPECT_NEAR(std::abs(yaw_difference(segment.samples.front().yaw, segment.samples.back().yaw)),
               2.0 * std::numbers::pi / 3.0, 1e-6);
   EXPECT_EQ(planner->counters().at("look_arounds"), 1u);
+}
+
+TEST(Planner, ABaselineFinishesOnceEnoughViewpointsOverItsStepsFoundNothing) {
+  // Its tree is one step's: never as large as min_nodes_to_finish.
+  PlannerConfig config = small_vehicle();
+  config.persistent_tree = false;
+  config.local_sampling = false;
+  config.rewiring = false;
+  config.min_nodes_to_finish = 50;
+  map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
+  const auto planner = planner_without_gain(config, map);
+  uint64_t added_before = 0;
+  int step = 0;
+  for (; step < 40; ++step) {
+    if (step > 0) planner->expand(20);
+    ASSERT_LT(planner->tree().size(), config.min_nodes_to_finish);
+    const uint64_t added = count_of(*planner, "expansions");
+    const Segment segment = planner->next();
+    if (segment.reason == SegmentReason::kFinished) {
+      EXPECT_GE(added, config.min_nodes_to_finish);
+      EXPECT_LT(added_before, config.min_nodes_to_finish);
+      break;
+    }
+    EXPECT_EQ(segment.reason, SegmentReason::kBacktracking);
+    added_before = added;
+  }
+  EXPECT_LT(step, 40) << "never finished";
+  EXPECT_GT(step, 1);
 }
 
 TEST(Planner, ALookAroundCostsWhatTheConfiguredCostCounts) {

@@ -1,0 +1,29 @@
+#include "planning/budget_clock.h"
+
+#include <gtest/gtest.h>
+
+#include <thread>
+
+namespace ipp::planning {
+namespace {
+
+using std::chrono::milliseconds;
+
+TEST(BudgetClock, ThreadCpuTimeStandsStillWhileTheThreadWaits) {
+  const BudgetStopwatch wall(BudgetClock::kWall);
+  const BudgetStopwatch cpu(BudgetClock::kThreadCpu);
+  std::this_thread::sleep_for(milliseconds(40));
+  EXPECT_GE(wall.elapsed(), milliseconds(40));
+  EXPECT_LT(cpu.elapsed(), milliseconds(20));
+}
+
+TEST(BudgetClock, ThreadCpuTimeRunsWhileTheThreadWorks) {
+  const BudgetStopwatch wall(BudgetClock::kWall);
+  const BudgetStopwatch cpu(BudgetClock::kThreadCpu);
+  volatile double sink = 0.0;
+  while (cpu.elapsed() < milliseconds(5)) sink = sink + 1.0;
+  EXPECT_GE(wall.elapsed(), cpu.elapsed());
+}
+
+}  // namespace
+}  // namespace ipp::planning
