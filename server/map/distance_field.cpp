@@ -183,13 +183,32 @@ void DistanceField::add_clearing_cylinder(const Eigen::Vector3d& centre, double 
   });
 }
 
+std::pair<BlockIndex, BlockIndex> DistanceField::clearing_blocks(
+    const Eigen::Vector3d& centre, const Eigen::Vector3d& half_extent) const {
+  return {VoxelGrid::block_of(grid_.voxel_of(centre - half_extent)),
+          VoxelGrid::block_of(grid_.voxel_of(centre + half_extent))};
+}
+
+std::size_t DistanceField::blocks_new_to_clearing(const Eigen::Vector3d& centre,
+                                                  const Eigen::Vector3d& half_extent) const {
+  const auto [first_block, last_block] = clearing_blocks(centre, half_extent);
+  std::size_t count = 0;
+  for (int z = first_block.z(); z <= last_block.z(); ++z) {
+    for (int y = first_block.y(); y <= last_block.y(); ++y) {
+      for (int x = first_block.x(); x <= last_block.x(); ++x) {
+        count += !blocks_.contains(BlockIndex(x, y, z));
+      }
+    }
+  }
+  return count;
+}
+
 void DistanceField::clear_inside(const Eigen::Vector3d& centre, const Eigen::Vector3d& half_extent,
                                  const std::function<bool(const Eigen::Vector3d&)>& inside) {
   tsdf_cache_valid_ = false;
   const VoxelIndex low = grid_.voxel_of(centre - half_extent);
   const VoxelIndex high = grid_.voxel_of(centre + half_extent);
-  const BlockIndex first_block = VoxelGrid::block_of(low);
-  const BlockIndex last_block = VoxelGrid::block_of(high);
+  const auto [first_block, last_block] = clearing_blocks(centre, half_extent);
   for (int z = first_block.z(); z <= last_block.z(); ++z) {
     for (int y = first_block.y(); y <= last_block.y(); ++y) {
       for (int x = first_block.x(); x <= last_block.x(); ++x) allocate({x, y, z});

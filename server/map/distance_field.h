@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "reusable_queue.h"
@@ -56,6 +57,11 @@ class DistanceField {
   // The same for an upright cylinder (the start: wide, but no deeper than
   // the vehicle is tall, so that an unseen floor stays an obstacle).
   void add_clearing_cylinder(const Eigen::Vector3d& centre, double radius_m, double half_height_m);
+
+  // How many blocks a clearing of the box centre +- half_extent (the
+  // sphere's or cylinder's bounds) would add to the field.
+  std::size_t blocks_new_to_clearing(const Eigen::Vector3d& centre,
+                                     const Eigen::Vector3d& half_extent) const;
 
   // Distance in metres, capped at max_distance_m; 0 inside obstacles.
   double distance(const Eigen::Vector3d& point) const;
@@ -125,6 +131,9 @@ class DistanceField {
   [[gnu::always_inline]] static Slot step(const Slot& from, const VoxelIndex& voxel, int direction);
   bool nearby_is_obstacle(const VoxelIndex& voxel);
   Block& allocate(const BlockIndex& index);
+  // The first and last block of a clearing's box.
+  std::pair<BlockIndex, BlockIndex> clearing_blocks(const Eigen::Vector3d& centre,
+                                                    const Eigen::Vector3d& half_extent) const;
   // Clears the voxels of the box centre +- half_extent whose centres are
   // `inside`.
   void clear_inside(const Eigen::Vector3d& centre, const Eigen::Vector3d& half_extent,

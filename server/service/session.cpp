@@ -178,23 +178,20 @@ ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& fr
     ack.set_message("sequence number already integrated");
     return ack;
   }
-  check_map_growth(depth_frame, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
+  const Eigen::Vector3d body(frame.body_pose().position_m().x(), frame.body_pose().position_m().y(),
+                             frame.body_pose().position_m().z());
+  check_map_growth(depth_frame, body, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
   check_occupancy_reach(frame);
   const auto start = std::chrono::steady_clock::now();
   // Unknown space where the vehicle's body has been counts as free, and at
   // the start around it at its own height: a forward camera never sees the
   // space right below and above itself, and the vehicle must leave the spot
   // it starts in.
-  const Eigen::Vector3d body(frame.body_pose().position_m().x(), frame.body_pose().position_m().y(),
-                             frame.body_pose().position_m().z());
-  const auto& planner = description_.config().planner();
+  const Eigen::Vector3d clearing = clearing_half_extent();
   if (latest_pose_) {
-    map_.distance_field().add_clearing_sphere(body, planner.collision_radius_m());
+    map_.distance_field().add_clearing_sphere(body, clearing.x());
   } else {
-    // Tall enough for the first nodes' clearance.
-    map_.distance_field().add_clearing_cylinder(
-        body, planner.clearing_radius_m(),
-        planner.collision_radius_m() + planner.node_clearance_margin_m());
+    map_.distance_field().add_clearing_cylinder(body, clearing.x(), clearing.z());
   }
   map_.integrate(depth_frame);
   sequences_.insert(frame.sequence_number());
@@ -218,7 +215,15 @@ void Session::check_occupancy_reach(const ipp::v1::SensorFrame& frame) const {
           " m of the origin along an axis, where the session's OctoMap ends for its rays");
 }
 
-void Session::check_map_growth(const map::DepthFrame& frame,
+Eigen::Vector3d Session::clearing_half_extent() const {
+  const auto& planner = description_.config().planner();
+  if (latest_pose_) return Eigen::Vector3d::Constant(planner.collision_radius_m());
+  // Tall enough for the first nodes' clearance.
+  return {planner.clearing_radius_m(), planner.clearing_radius_m(),
+          planner.collision_radius_m() + planner.node_clearance_margin_m()};
+}
+
+void Session::check_map_growth(const map::DepthFrame& frame, const Eigen::Vector3d& body,
                                const std::string& intrinsics_path) const {
   const double box_blocks = map_.view_box_blocks(frame);
   if (!(box_blocks <= limits_.max_frame_blocks)) {
@@ -237,6 +242,17 @@ void Session::check_map_growth(const map::DepthFrame& frame,
                            " blocks to a map of " + std::to_string(held) +
                            ", over the server limit of " + std::to_string(limits_.max_map_blocks) +
                            " (max_map_blocks)");
+  }
+  // Frames with nothing measured still clear space around the body: the
+  // distance field has its own blocks to keep within the limit.
+  const auto& field = map_.distance_field();
+  const std::size_t cleared = field.blocks_new_to_clearing(body, clearing_half_extent());
+  if (field.block_count() + cleared > limits_.max_map_blocks) {
+    throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                       "body_pose.position_m: clearing the space around the vehicle could add " +
+                           std::to_string(cleared) + " blocks to a distance field of " +
+                           std::to_string(field.block_count()) + ", over the server limit of " +
+                           std::to_string(limits_.max_map_blocks) + " (max_map_blocks)");
   }
 }
 

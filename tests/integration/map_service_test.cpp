@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -280,25 +281,35 @@ TEST_F(MapServiceTest, InvalidFramesAreRejectedAndLeaveTheMapUnchanged) {
   EXPECT_EQ(ack.outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
 }
 
+// A session of `server` for a vehicle with this camera, mapping the box
+// (-x, -y, -1) to (x, y, 4).
+std::string limited_session(LoopbackServer& server, const std::string& vehicle, double x, double y,
+                            const map::PinholeCamera& camera) {
+  ipp::v1::CreateSessionRequest request;
+  request.set_vehicle_id(vehicle);
+  *request.mutable_bounds() = make_box(-x, -y, -1, x, y, 4);
+  *request.mutable_camera() = camera_model(camera);
+  grpc::ClientContext context;
+  ipp::v1::Session session;
+  EXPECT_TRUE(server.stub->CreateSession(&context, request, &session).ok());
+  return session.session_id();
+}
+
+ipp::v1::SessionStats stats_of(LoopbackServer& server, const std::string& session_id) {
+  grpc::ClientContext context;
+  ipp::v1::GetStatsRequest request;
+  request.set_session_id(session_id);
+  ipp::v1::SessionStats response;
+  EXPECT_TRUE(server.stub->GetStats(&context, request, &response).ok());
+  return response;
+}
+
 TEST(MapServiceLimits, FramesThatWouldGrowTheMapPastItsLimitAreRefused) {
   service::ServerConfig config;
   config.limits.max_map_blocks = 150;
   LoopbackServer server(config);
-  ipp::v1::CreateSessionRequest request;
-  request.set_vehicle_id("small-map");
-  *request.mutable_bounds() = make_box(-6, -6, -1, 6, 6, 4);
-  *request.mutable_camera() = camera_model(test_camera());
-  grpc::ClientContext create_context;
-  ipp::v1::Session session;
-  ASSERT_TRUE(server.stub->CreateSession(&create_context, request, &session).ok());
-  const auto stats = [&] {
-    grpc::ClientContext context;
-    ipp::v1::GetStatsRequest stats_request;
-    stats_request.set_session_id(session.session_id());
-    ipp::v1::SessionStats response;
-    EXPECT_TRUE(server.stub->GetStats(&context, stats_request, &response).ok());
-    return response;
-  };
+  const std::string session_id = limited_session(server, "small-map", 6, 6, test_camera());
+  const auto stats = [&] { return stats_of(server, session_id); };
   const auto scene = room_scene();
   uint64_t sequence = 1;
   int refused = 0;
@@ -307,8 +318,7 @@ TEST(MapServiceLimits, FramesThatWouldGrowTheMapPastItsLimitAreRefused) {
     grpc::ClientContext context;
     ipp::v1::FrameAck ack;
     const auto status = server.stub->IntegrateFrame(
-        &context, sensor_frame(session.session_id(), sequence++, scene.render(test_camera(), pose)),
-        &ack);
+        &context, sensor_frame(session_id, sequence++, scene.render(test_camera(), pose)), &ack);
     const auto after = stats();
     EXPECT_LE(after.map_blocks(), 150u);
     if (status.ok()) continue;
@@ -322,6 +332,47 @@ TEST(MapServiceLimits, FramesThatWouldGrowTheMapPastItsLimitAreRefused) {
   }
   EXPECT_GT(refused, 0);
   EXPECT_LT(refused, 12);
+}
+
+TEST(MapServiceLimits, FramesThatMeasureNothingCannotGrowTheDistanceFieldPastTheLimit) {
+  // Each frame still clears the space around the body; moved on frame by
+  // frame, that alone would allocate distance-field blocks without end.
+  service::ServerConfig config;
+  config.limits.max_map_blocks = 60;
+  LoopbackServer server(config);
+  // A short range: the TSDF's own check counts the blocks a frame's view
+  // spans, whatever it measured.
+  map::PinholeCamera camera = test_camera(40, 30);
+  camera.max_range_m = 1.0;
+  const std::string session_id = limited_session(server, "blind", 40, 40, camera);
+  const auto field_blocks = [&] {
+    const auto stats = stats_of(server, session_id);
+    return std::pair(stats.counters().at("distance_field_blocks"), stats.frames_integrated());
+  };
+  const AnalyticScene nothing;
+  int refused = 0;
+  for (int i = 0; i < 36; ++i) {
+    const Eigen::Vector3d body(-35.0 + 2.0 * i, 0.0, 1.5);
+    map::DepthFrame frame = nothing.render(camera, look_at(body, body + Eigen::Vector3d::UnitX()));
+    std::fill(frame.depth_m.begin(), frame.depth_m.end(), 0.0f);  // no return at all
+    const auto before = field_blocks();
+    grpc::ClientContext context;
+    ipp::v1::FrameAck ack;
+    const auto status = server.stub->IntegrateFrame(
+        &context, sensor_frame(session_id, static_cast<uint64_t>(i + 1), frame), &ack);
+    const auto after = field_blocks();
+    EXPECT_LE(after.first, 60u);
+    if (status.ok()) continue;
+    ++refused;
+    EXPECT_EQ(status.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_EQ(status.error_message().rfind(
+                  "body_pose.position_m: clearing the space around the vehicle could add", 0),
+              0u)
+        << status.error_message();
+    EXPECT_EQ(after, before);
+  }
+  EXPECT_GT(refused, 0);
+  EXPECT_LT(refused, 36);
 }
 
 TEST_F(MapServiceTest, QueryMapClassifiesAndInterpolates) {

@@ -190,6 +190,27 @@ TEST(DistanceField, ClearingSphereFreesUnknownSpaceAroundTheStart) {
   EXPECT_EQ(field.distance(Eigen::Vector3d(2.0, 0, 1)), 0.0);
 }
 
+TEST(DistanceField, ACountOfTheBlocksAClearingWouldAddMatchesWhatItAdds) {
+  TsdfLayer tsdf(MapConfig{});
+  DistanceField field(tsdf, {.max_distance_m = 2.0, .unknown_is_obstacle = true});
+  for (const Eigen::Vector3d& centre :
+       {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0.9, 0.2, 1.0), Eigen::Vector3d(5, -3, 2)}) {
+    const std::size_t counted =
+        field.blocks_new_to_clearing(centre, Eigen::Vector3d::Constant(1.2));
+    const std::size_t before = field.block_count();
+    field.add_clearing_sphere(centre, 1.2);
+    EXPECT_EQ(field.block_count() - before, counted) << centre.transpose();
+    EXPECT_EQ(field.blocks_new_to_clearing(centre, Eigen::Vector3d::Constant(1.2)), 0u);
+  }
+  const Eigen::Vector3d start(-8, 8, 1.5);
+  const Eigen::Vector3d cylinder(2.0, 2.0, 1.2);
+  const std::size_t counted = field.blocks_new_to_clearing(start, cylinder);
+  EXPECT_GT(counted, 0u);
+  const std::size_t before = field.block_count();
+  field.add_clearing_cylinder(start, cylinder.x(), cylinder.z());
+  EXPECT_EQ(field.block_count() - before, counted);
+}
+
 TEST(DistanceField, ClearingCylinderIsWideButNoTallerThanAsked) {
   TsdfLayer tsdf(MapConfig{});
   DistanceField field(tsdf, {.max_distance_m = 2.0, .unknown_is_obstacle = true});
