@@ -8,6 +8,7 @@
 #include <numbers>
 #include <set>
 #include <string>
+#include <tuple>
 
 #include "map/volumetric_map.h"
 #include "support/analytic_scene.h"
@@ -244,14 +245,28 @@ TEST(Planner, AnUpdateRemovesOnlyNodesThatBecameInfeasibleAndWhatHungFromThem) {
   }
 }
 TEST(Planner, SameSeedSameRun) {
-  std::vector<Eigen::Vector3d> first;
-  std::vector<Eigen::Vector3d> second;
+  // Every node of the tree after every step: ids, links, poses and gains.
+  using Step = std::vector<std::tuple<NodeId, NodeId, Eigen::Vector3d, double, double>>;
+  std::vector<Step> first;
+  std::vector<Step> second;
   for (auto* run : {&first, &second}) {
     ClosedLoop loop(small_vehicle(), 42);
-    for (int step = 0; step < 5; ++step) run->push_back(loop.step(25).samples.back().position);
+    for (int step = 0; step < 5; ++step) {
+      loop.step(25);
+      const PlanningTree& tree = loop.planner().tree();
+      Step nodes;
+      for (const NodeId id : tree.breadth_first()) {
+        const TreeNode& n = tree.node(id);
+        nodes.emplace_back(id, n.parent, n.pose.position, n.pose.yaw, n.gain);
+      }
+      run->push_back(std::move(nodes));
+    }
   }
   ASSERT_EQ(first.size(), second.size());
-  for (std::size_t i = 0; i < first.size(); ++i) EXPECT_EQ(first[i], second[i]) << i;
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    EXPECT_GT(first[i].size(), 1u);
+    EXPECT_TRUE(first[i] == second[i]) << "step " << i;
+  }
 }
 
 TEST(Planner, BaselineDiscardsTheTreeEveryStep) {

@@ -17,10 +17,26 @@ TEST(PlanningTree, MakeRootKeepsEveryNodeAndReversesThePath) {
   std::mt19937 rng(1);
   for (int i = 0; i < 50; ++i) {
     const auto order = tree.breadth_first();
-    tree.make_root(order[rng() % order.size()]);
+    const NodeId next = order[rng() % order.size()];
+    // The path from the old root, with each edge's cost.
+    std::vector<NodeId> path;
+    std::vector<double> costs;
+    for (NodeId n = next; n != kNoNode; n = tree.node(n).parent) {
+      path.push_back(n);
+      costs.push_back(tree.node(n).cost);
+    }
+    tree.make_root(next);
     EXPECT_EQ(tree.size(), before);
     testing::expect_valid_tree(tree);
-    EXPECT_EQ(tree.node(tree.root()).gain, 0.0);
+    EXPECT_EQ(tree.root(), next);
+    EXPECT_EQ(tree.node(next).gain, 0.0);
+    EXPECT_EQ(tree.node(next).cost, 0.0);
+    // Each former ancestor now hangs from the node that was its child, over
+    // the edge it had to it.
+    for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+      EXPECT_EQ(tree.node(path[k + 1]).parent, path[k]);
+      EXPECT_EQ(tree.node(path[k + 1]).cost, costs[k]);
+    }
   }
 }
 

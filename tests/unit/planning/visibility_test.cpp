@@ -524,6 +524,16 @@ TEST(Gains, VoxelKindsCountAsTheirDefinitionsSay) {
   const map::VoxelIndex deep = layer.grid().voxel_of({2.85, 0.05, 0.05});
   EXPECT_EQ(reconstruction.voxel_gain(layer, deep, layer.voxel(deep), 2.8 * 2.8), 0.0)
       << "unknown voxels away from any surface do not count";
+  // The first unknown voxel behind the observed surface counts one.
+  map::VoxelIndex behind = surface;
+  while (layer.voxel(behind).state != map::VoxelState::kUnknown) behind.x() += 1;
+  ASSERT_EQ(layer.voxel(behind - map::VoxelIndex(1, 0, 0)).state, map::VoxelState::kOccupied);
+  EXPECT_EQ(reconstruction.voxel_gain(layer, behind, layer.voxel(behind), 2.3 * 2.3), 1.0);
+  // A surface seen so often that its impact factor is below eta_min counts
+  // nothing.
+  const map::VoxelSample settled{map::VoxelState::kOccupied, 0.0f, 100.0f};
+  ASSERT_LT(ReconstructionGain::impact_factor(settled.weight, 2.0 * 2.0), 0.01);
+  EXPECT_EQ(reconstruction.voxel_gain(layer, surface, settled, 2.0 * 2.0), 0.0);
   if (beside) {
     EXPECT_EQ(SurfaceFrontierGain().voxel_gain(layer, beside_surface, layer.voxel(beside_surface),
                                                2.3 * 2.3),
