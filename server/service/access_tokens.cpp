@@ -1,7 +1,11 @@
 #include "access_tokens.h"
 
+#include <openssl/evp.h>
+
 #include <algorithm>
+#include <array>
 #include <cctype>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -42,6 +46,22 @@ bool same_secret(std::string_view a, std::string_view b) {
   return difference == 0;
 }
 
+// The client of a token without a name: its own, under a name that stays the
+// same wherever the line moves in the file and tells nothing of the token.
+constexpr std::string_view kUnnamed = "unnamed ";
+std::string unnamed_client(std::string_view token) {
+  std::array<unsigned char, EVP_MAX_MD_SIZE> digest{};
+  unsigned int length = 0;
+  EVP_Digest(token.data(), token.size(), digest.data(), &length, EVP_sha256(), nullptr);
+  std::string name(kUnnamed);
+  for (int i = 0; i < 6; ++i) {
+    std::array<char, 3> hex{};
+    std::snprintf(hex.data(), hex.size(), "%02x", digest[i]);
+    name += hex.data();
+  }
+  return name;
+}
+
 std::string_view trimmed(std::string_view text) {
   const auto first = text.find_first_not_of(" \t\r");
   if (first == std::string_view::npos) return {};
@@ -72,8 +92,12 @@ AccessTokens AccessTokens::parse(const std::string& text, const std::string& ori
     }
     const std::string_view name =
         space == std::string_view::npos ? std::string_view{} : trimmed(content.substr(space));
+    if (name.starts_with(kUnnamed)) {
+      throw std::runtime_error(where + "names that start with '" + std::string(kUnnamed) +
+                               "' are those of tokens without a name");
+    }
     tokens.clients_.push_back(
-        {std::string(token), name.empty() ? "line " + std::to_string(number) : std::string(name)});
+        {std::string(token), name.empty() ? unnamed_client(token) : std::string(name)});
   }
   if (tokens.clients_.empty()) {
     throw std::runtime_error(origin + ": no tokens (without tokens_file every call is let in)");

@@ -9,7 +9,8 @@ namespace ipp::service {
 
 // The bearer tokens a server accepts, each naming the client it was given
 // to, from a file of lines "TOKEN [CLIENT NAME]" (and comment lines that
-// start with '#').
+// start with '#'). A token without a name is a client of its own, "unnamed "
+// and the first 12 hex digits of the token's SHA-256, which no line may name.
 // A call carries its token as the metadata "authorization: Bearer TOKEN".
 // With no tokens file every call is let through: a server on loopback, or
 // behind a proxy that authenticates for it.

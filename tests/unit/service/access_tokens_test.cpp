@@ -38,8 +38,26 @@ TEST(AccessTokens, ReadsTokensWithTheirClientsSkippingCommentsAndBlankLines) {
   EXPECT_EQ(tokens.size(), 3u);
   EXPECT_EQ(tokens.authenticate(std::string("Bearer ") + kGroundStation, "GetStats"),
             "ground station 1");
-  EXPECT_EQ(tokens.authenticate(std::string("Bearer ") + kDrone, "GetStats"), "line 4");
+  const std::string unnamed = tokens.authenticate(std::string("Bearer ") + kDrone, "GetStats");
+  EXPECT_EQ(unnamed.rfind("unnamed ", 0), 0u) << unnamed;
+  EXPECT_EQ(unnamed.size(), 8u + 12u);
+  EXPECT_EQ(unnamed.find(kDrone), std::string::npos) << "the name tells nothing of the token";
   EXPECT_EQ(tokens.authenticate(std::string("Bearer ") + kDrone + "x", "GetStats"), "drone #2");
+}
+
+TEST(AccessTokens, ATokenWithoutANameKeepsItsClientWhereverItsLineMoves) {
+  // Revoking the first token must not hand its sessions to the next one.
+  const std::string first = std::string(kGroundStation) + "\n" + kDrone + "\n";
+  const std::string revoked = std::string("# revoked\n") + kDrone + "\n";
+  const auto before = AccessTokens::parse(first, "tokens");
+  const auto after = AccessTokens::parse(revoked, "tokens");
+  const std::string drone = std::string("Bearer ") + kDrone;
+  EXPECT_EQ(before.authenticate(drone, "GetStats"), after.authenticate(drone, "GetStats"));
+  EXPECT_NE(before.authenticate(drone, "GetStats"),
+            before.authenticate(std::string("Bearer ") + kGroundStation, "GetStats"));
+  // Nor may a named line take an unnamed token's client.
+  EXPECT_EQ(parse_error(std::string(kDrone) + " unnamed 0123456789ab\n"),
+            "tokens:1: names that start with 'unnamed ' are those of tokens without a name");
 }
 
 TEST(AccessTokens, RefusesWeakRepeatedOrMissingTokensNamingTheLine) {
