@@ -406,12 +406,11 @@ void Planner::drop_infeasible() {
   }
 }
 
-bool Planner::reattach(NodeId id, NodeId avoided) {
+bool Planner::reattach(NodeId id) {
   const TreeNode& n = tree_.node(id);
   // Neither into its own subtree nor into another detached one.
-  const Excluded unreachable = [this, id, avoided](NodeId candidate) {
-    return tree_.is_ancestor(id, candidate) || !tree_.is_ancestor(tree_.root(), candidate) ||
-           (avoided != kNoNode && tree_.is_ancestor(avoided, candidate));
+  const Excluded unreachable = [this, id](NodeId candidate) {
+    return tree_.is_ancestor(id, candidate) || !tree_.is_ancestor(tree_.root(), candidate);
   };
   double cost = 0.0;
   const NodeId parent =
@@ -579,22 +578,10 @@ void Planner::move_root_to(const Pose4& pose) {
 }
 
 void Planner::hand_over_root(NodeId id) {
-  const NodeId old_root = tree_.root();
   tree_.make_root(id);
   // Zero, whatever a refresh still pending would make of it: the vehicle
   // flies from the pose it was sent to.
   tree_.node(id).gain_stale = false;
-  if (old_root == id) return;
-  const std::vector<NodeId> branches = tree_.node(old_root).children;
-  for (const NodeId branch : branches) {
-    if (reattach(branch, old_root)) ++counters_["root_branches_rewired"];
-  }
-  if (tree_.node(old_root).children.empty()) {
-    tree_.remove_subtree(old_root);
-    return;
-  }
-  ++counters_["old_roots_kept"];
-  evaluate_again(tree_.node(old_root));
 }
 
 bool Planner::nothing_left_to_gain() const {

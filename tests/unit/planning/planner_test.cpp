@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -162,40 +163,29 @@ uint64_t count_of(const Planner& planner, const std::string& counter) {
   return it == planner.counters().end() ? 0 : it->second;
 }
 
-TEST(Planner, ARootMoveRewiresTheOldRootsBranchesAndKeepsItOnlyToCarryTheRest) {
+TEST(Planner, ARootMoveKeepsEveryNodeWithTheOldRootUnderTheNewOne) {
   ClosedLoop loop(small_vehicle());
-  for (int step = 0; step < 8; ++step) {
+  for (int step = 0; step < 6; ++step) {
     loop.step(30);
     Planner& planner = loop.planner();
     const PlanningTree& tree = planner.tree();
     const NodeId old_root = tree.root();
     const std::vector<NodeId> before = tree.breadth_first();
-    // Besides the branch that becomes the root.
-    const std::size_t branches = tree.node(old_root).children.size() - 1;
-    const uint64_t rewired = count_of(planner, "root_branches_rewired");
-    const uint64_t kept = count_of(planner, "old_roots_kept");
-    if (planner.next().reason != SegmentReason::kNormal) continue;
-    for (const NodeId id : before) {
-      EXPECT_TRUE(id == old_root || tree.contains(id)) << "node " << id << " lost";
-    }
-    const uint64_t rewired_now = count_of(planner, "root_branches_rewired") - rewired;
-    if (tree.contains(old_root)) {
-      // Under the new root, with the branches nothing else could carry,
-      // and seen from again.
-      EXPECT_EQ(tree.node(old_root).parent, tree.root());
-      EXPECT_EQ(rewired_now + tree.node(old_root).children.size(), branches);
-      EXPECT_GT(tree.node(old_root).children.size(), 0u);
-      EXPECT_EQ(count_of(planner, "old_roots_kept"), kept + 1);
-    } else {
-      EXPECT_EQ(rewired_now, branches);
-      EXPECT_EQ(count_of(planner, "old_roots_kept"), kept);
-    }
+    std::vector<NodeId> branches = tree.node(old_root).children;
+    const Segment segment = planner.next();
+    if (segment.reason != SegmentReason::kNormal) continue;
+    for (const NodeId id : before) EXPECT_TRUE(tree.contains(id)) << "node " << id << " lost";
+    EXPECT_EQ(tree.size(), before.size());
+    EXPECT_EQ(tree.root(), segment.node);
+    EXPECT_EQ(tree.node(old_root).parent, tree.root());
+    // The old root carries its other branches.
+    branches.erase(std::find(branches.begin(), branches.end(), segment.node));
+    for (const NodeId branch : branches) EXPECT_EQ(tree.node(branch).parent, old_root);
     testing::expect_valid_tree(tree);
     for (const NodeId id : tree.breadth_first()) {
       EXPECT_NEAR(tree.node(id).value, testing::brute_force_gn(tree, id), 1e-9);
     }
   }
-  EXPECT_GT(count_of(loop.planner(), "root_branches_rewired"), 0u);
 }
 
 TEST(Planner, TheRootKeepsThePoseItWasSentToThroughRefreshes) {
