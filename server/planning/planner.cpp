@@ -517,12 +517,7 @@ Segment Planner::next() {
     recheck_best_path();
     best = best_branch();
   }
-  const auto expansions = counters_.find("expansions");
-  const uint64_t added = expansions == counters_.end() ? 0 : expansions->second;
-  added_without_value_ += added - added_by_last_step_;
-  added_by_last_step_ = added;
   if (best == kNoNode || tree_.node(best).value <= kScoreEpsilon) return backtrack();
-  added_without_value_ = 0;
   const TreeNode& root = tree_.node(tree_.root());
   const TreeNode& chosen = tree_.node(best);
   segment.samples = motion_.sample(root.pose, chosen.pose, config_.trajectory_sample_period_s);
@@ -584,15 +579,10 @@ void Planner::hand_over_root(NodeId id) {
   tree_.node(id).gain_stale = false;
 }
 
-bool Planner::nothing_left_to_gain() const {
-  return added_without_value_ >= config_.min_nodes_to_finish ||
-         (flown_.empty() && tree_.size() >= config_.min_nodes_to_finish);
-}
-
 Segment Planner::backtrack() {
   Segment segment;
   const Pose4 here = tree_.node(tree_.root()).pose;
-  if (nothing_left_to_gain()) {
+  if (flown_.empty() && tree_.size() >= config_.min_nodes_to_finish) {
     segment.reason = SegmentReason::kFinished;
     segment.samples = motion_.sample(here, here, config_.trajectory_sample_period_s);
     segment.node = tree_.root();

@@ -153,10 +153,6 @@ class Planner {
   // corner from 1440 s on (84.1 % explored at 30 minutes, against 100.0 %
   // this way; seeds 1 and 3: 99.9 and 100.0 %).
   void hand_over_root(NodeId node);
-  // Whether the tree that offers nothing may end the mission: a tree of
-  // min_nodes_to_finish viewpoints sampled since it last offered value, or
-  // as many nodes at the start of the flown path.
-  bool nothing_left_to_gain() const;
   Segment backtrack();
   Segment look_around();
   // Adds `pose` under the root and hands the root over to it.
@@ -175,10 +171,6 @@ class Planner {
   std::vector<Pose4> flown_;   // poses the vehicle left, for back-tracking
   std::vector<NodeId> stale_;  // farthest first, so the nearest pops first
   uint64_t updates_ = 0;       // of the map, each through update()
-  // Nodes added over the steps since the tree last offered value, and in
-  // all by the last step.
-  uint64_t added_without_value_ = 0;
-  uint64_t added_by_last_step_ = 0;
   // Every score and value is what update_values() would make of the tree:
   // rewiring may then score only what it moved. A refreshed gain leaves
   // scores behind until the next pass.

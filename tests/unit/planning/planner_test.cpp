@@ -310,34 +310,6 @@ TEST(Planner, AYoungTreeWithoutGainLooksAroundInsteadOfFinishing) {
   EXPECT_EQ(planner->counters().at("look_arounds"), 1u);
 }
 
-TEST(Planner, ABaselineFinishesOnceEnoughViewpointsOverItsStepsFoundNothing) {
-  // Its tree is one step's: never as large as min_nodes_to_finish.
-  PlannerConfig config = small_vehicle();
-  config.persistent_tree = false;
-  config.local_sampling = false;
-  config.rewiring = false;
-  config.min_nodes_to_finish = 50;
-  map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
-  const auto planner = planner_without_gain(config, map);
-  uint64_t added_before = 0;
-  int step = 0;
-  for (; step < 40; ++step) {
-    if (step > 0) planner->expand(20);
-    ASSERT_LT(planner->tree().size(), config.min_nodes_to_finish);
-    const uint64_t added = count_of(*planner, "expansions");
-    const Segment segment = planner->next();
-    if (segment.reason == SegmentReason::kFinished) {
-      EXPECT_GE(added, config.min_nodes_to_finish);
-      EXPECT_LT(added_before, config.min_nodes_to_finish);
-      break;
-    }
-    EXPECT_EQ(segment.reason, SegmentReason::kBacktracking);
-    added_before = added;
-  }
-  EXPECT_LT(step, 40) << "never finished";
-  EXPECT_GT(step, 1);
-}
-
 TEST(Planner, ALookAroundCostsWhatTheConfiguredCostCounts) {
   for (const CostKind cost : {CostKind::kExecutionTime, CostKind::kPathLength}) {
     PlannerConfig config = small_vehicle();
