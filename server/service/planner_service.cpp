@@ -58,7 +58,8 @@ grpc::Status PlannerService::serve(const grpc::ServerContext* context, const cha
 PlannerService::PlannerService(ServerLimits limits, SessionRegistry& sessions, AccessTokens tokens)
     : limits_(limits),
       sessions_(sessions),
-      tokens_(std::make_shared<const AccessTokens>(std::move(tokens))) {}
+      tokens_(std::make_shared<const AccessTokens>(std::move(tokens))),
+      exports_(limits.max_concurrent_exports, "exports", "limits.max_concurrent_exports") {}
 
 void PlannerService::replace_tokens(AccessTokens tokens) {
   tokens_.store(std::make_shared<const AccessTokens>(std::move(tokens)));
@@ -215,7 +216,9 @@ grpc::Status PlannerService::GetMesh(grpc::ServerContext* context,
   return serve(context, "GetMesh", [&](const std::string& client) {
     require_field(ipp::v1::MeshFormat_IsValid(request->format()), "format",
                   "unknown value " + std::to_string(request->format()));
-    write_chunks(session_for(request->session_id(), client)->mesh_ply(), *writer);
+    const auto session = session_for(request->session_id(), client);
+    const auto slot = exports_.acquire("GetMesh");
+    write_chunks(session->mesh_ply(), *writer);
   });
 }
 
@@ -225,8 +228,9 @@ grpc::Status PlannerService::GetOccupancyMap(grpc::ServerContext* context,
   return serve(context, "GetOccupancyMap", [&](const std::string& client) {
     require_field(ipp::v1::OccupancyFormat_IsValid(request->format()), "format",
                   "unknown value " + std::to_string(request->format()));
-    write_chunks(session_for(request->session_id(), client)->occupancy_map(request->format()),
-                 *writer);
+    const auto session = session_for(request->session_id(), client);
+    const auto slot = exports_.acquire("GetOccupancyMap");
+    write_chunks(session->occupancy_map(request->format()), *writer);
   });
 }
 

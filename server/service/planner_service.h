@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "access_tokens.h"
+#include "concurrency_limit.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "server_limits.h"
 #include "session_registry.h"
@@ -70,6 +71,7 @@ class PlannerService final : public ipp::v1::PlannerService::Service {
   SessionRegistry& sessions_;
   std::atomic<std::shared_ptr<const AccessTokens>> tokens_;
   std::atomic<bool> draining_{false};
+  ConcurrencyLimit exports_;
 };
 
 }  // namespace ipp::service

@@ -42,6 +42,10 @@ struct ServerLimits {
   double max_budget_cpu_ms = 60'000.0;
   // Size of the pieces GetMesh and GetOccupancyMap stream.
   uint32_t file_chunk_bytes = 1u << 20;
+  // GetMesh and GetOccupancyMap calls under way at once across the server,
+  // each holding its whole file until it is streamed; more are refused with
+  // UNAVAILABLE, to be retried.
+  uint32_t max_concurrent_exports = 4;
 };
 
 // What a SensorFrame holds besides its depth pixels, at most (with a session

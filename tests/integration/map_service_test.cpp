@@ -2,16 +2,20 @@
 #include <grpcpp/create_channel.h>
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <future>
 #include <sstream>
 
 #include "integration/loopback_server.h"
 #include "integration/raw_call.h"
 #include "integration/sensor_frames.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
+#include "planner_calls.h"
 #include "service/planner_server.h"
 #include "support/analytic_scene.h"
 
@@ -420,6 +424,76 @@ TEST_F(MapServiceTest, QueryMapLimitsAndValidation) {
   const auto first = stub_->QueryMap(&both, request, &response);
   EXPECT_EQ(first.error_code(), StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(first.error_message(), "points_m[0].y: must be finite");
+}
+
+TEST(MapServiceLimits, ExportsBeyondTheLimitAreRefusedWhileOneIsStreaming) {
+  service::ServerConfig config;
+  config.limits.max_concurrent_exports = 1;
+  config.limits.file_chunk_bytes = 4096;
+  LoopbackServer server(config);
+  const std::string session_id = limited_session(server, "exports", 6, 6, test_camera());
+  const auto scene = room_scene();
+  uint64_t sequence = 1;
+  for (const auto& pose : room_viewpoints(12)) {
+    grpc::ClientContext context;
+    ipp::v1::FrameAck ack;
+    ASSERT_TRUE(server.stub
+                    ->IntegrateFrame(
+                        &context,
+                        sensor_frame(session_id, sequence++, scene.render(test_camera(), pose)),
+                        &ack)
+                    .ok());
+  }
+  // A client that reads slowly: a small flow-control window that does not
+  // grow keeps the server's call writing, and holding its file, until the
+  // client has read nearly all of it.
+  grpc::ChannelArguments slow;
+  slow.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 16 * 1024);
+  slow.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
+  const auto slow_stub = ipp::v1::PlannerService::NewStub(grpc::CreateCustomChannel(
+      server.server->address(), grpc::InsecureChannelCredentials(), slow));
+  grpc::ClientContext streaming;
+  ipp::v1::GetMeshRequest mesh;
+  mesh.set_session_id(session_id);
+  auto reader = slow_stub->GetMesh(&streaming, mesh);
+  ipp::v1::FileChunk chunk;
+  ASSERT_TRUE(reader->Read(&chunk));
+  ASSERT_GT(chunk.total_bytes(), 50u * 16 * 1024) << "the mesh spans many windows";
+  const auto refused = [&] {
+    grpc::ClientContext context;
+    ipp::v1::GetOccupancyMapRequest request;
+    request.set_session_id(session_id);
+    request.set_format(ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_BT);
+    auto other = server.stub->GetOccupancyMap(&context, request);
+    ipp::v1::FileChunk first;
+    while (other->Read(&first)) {
+    }
+    return other->Finish();
+  };
+  const auto status = refused();
+  EXPECT_EQ(status.error_code(), StatusCode::UNAVAILABLE);
+  EXPECT_EQ(status.error_message(),
+            "GetOccupancyMap: exports under way already reach limits.max_concurrent_exports (1); "
+            "retry once one has ended");
+  // The CLI's download waits for the slot, as it waits out an outage.
+  client::ClientOptions options;
+  options.server = server.server->address();
+  options.reconnect_s = 20.0;
+  const auto path = (std::filesystem::temp_directory_path() /
+                     ("ipp-export-" + std::to_string(::getpid()) + ".ply"))
+                        .string();
+  auto waiting = std::async(std::launch::async, [&] {
+    return client::PlannerCalls(options).download_mesh(session_id, path);
+  });
+  EXPECT_EQ(waiting.wait_for(std::chrono::milliseconds(500)), std::future_status::timeout)
+      << "the download went through while the slot was held";
+  std::size_t received = chunk.data().size();
+  while (reader->Read(&chunk)) received += chunk.data().size();
+  EXPECT_TRUE(reader->Finish().ok());
+  EXPECT_EQ(received, chunk.total_bytes());
+  EXPECT_EQ(waiting.get(), chunk.total_bytes());
+  std::filesystem::remove(path);
+  EXPECT_TRUE(refused().ok()) << "the slot is free once the streams have ended";
 }
 
 TEST_F(MapServiceTest, MeshDownloadsAsAPlyNearTheSurfaces) {
