@@ -106,6 +106,7 @@ void LinkCutter::relay(std::stop_token stop) {
     if (cuts_done_ < cuts_asked_) {
       connections_cut_ += static_cast<int>(connections_.size() + stalled_.size());
       reset_all();
+      answers_lost_ = false;
       ++cuts_done_;
     }
     if (stalls_done_ < stalls_asked_) {

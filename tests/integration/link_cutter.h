@@ -30,9 +30,11 @@ class LinkCutter {
   void stall();
   // While down, new connections are reset as soon as they arrive.
   void set_down(bool down) { down_ = down; }
-  // While set, what the server sends is read and thrown away, as on a link
-  // that loses answers on their way; connections stay open.
-  void set_answers_lost(bool lost) { answers_lost_ = lost; }
+  // From now until the next cut, what the server sends is read and thrown
+  // away, as on a link that loses answers on their way; connections stay
+  // open. The cut ends it in the same step, so that the client's new
+  // connections are relayed whole, and no answer slips through before it.
+  void lose_answers_until_cut() { answers_lost_ = true; }
   // Connections reset by cut() so far.
   int connections_cut() const { return connections_cut_; }
 

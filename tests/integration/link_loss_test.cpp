@@ -217,13 +217,14 @@ TEST_F(LinkLossTest, ACreationWhoseAnswerIsLostIsAskedAgainAndGetsItsSession) {
     EXPECT_TRUE(server_.stub->ListSessions(&context, {}, &listed).ok());
     return listed.sessions_size();
   };
-  cutter_.set_answers_lost(true);
+  cutter_.lose_answers_until_cut();
   std::jthread cutter([&] {
     const auto give_up = std::chrono::steady_clock::now() + 10s;
     while (sessions_on_the_server() == 0 && std::chrono::steady_clock::now() < give_up) {
       std::this_thread::sleep_for(20ms);
     }
-    cutter_.set_answers_lost(false);
+    // The server may list the session before its answer is sent: the cut
+    // ends the losing, so that the answer cannot get through in between.
     cutter_.cut();
   });
   const auto session = calls.create_session(session_request());
