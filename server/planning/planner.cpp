@@ -555,7 +555,13 @@ Segment Planner::look_around() {
   segment.samples = motion_.sample(here, turned, config_.trajectory_sample_period_s);
   segment.reason = SegmentReason::kBacktracking;
   segment.cost = edge_cost(here, turned);
-  move_root_to(turned);
+  // The vehicle stays where it is: even a tree discarded at every step keeps
+  // what it grew here, so that look-arounds at the start can grow one of
+  // min_nodes_to_finish nodes to finish with (as NBVP expands in place until
+  // that many nodes have found no gain); discarded, a baseline with fewer
+  // expansions a step than that looked around until the mission's time ran
+  // out.
+  hand_over_root(tree_.add(tree_.root(), turned, 0.0, segment.cost));
   segment.node = tree_.root();
   ++counters_["look_arounds"];
   update_values();
