@@ -18,9 +18,15 @@ struct Corner {
   float distance;
 };
 
+// Where the surface crosses the edge between an inside and an outside
+// corner, computed from the inside one whichever comes first: the cells and
+// tetrahedra sharing the edge then agree on it to the bit, and so share the
+// vertex.
 Eigen::Vector3f crossing(const Corner& a, const Corner& b) {
-  const float t = a.distance / (a.distance - b.distance);
-  return a.position + t * (b.position - a.position);
+  const Corner& in = a.distance < 0.0f ? a : b;
+  const Corner& out = a.distance < 0.0f ? b : a;
+  const float t = in.distance / (in.distance - out.distance);
+  return in.position + t * (out.position - in.position);
 }
 
 // Emits the triangle, turned so that its normal points from `inside` to

@@ -59,6 +59,9 @@ OccupancyLayer OccupancyLayer::from_tsdf(const TsdfLayer& tsdf) {
     }
   }
   tree.updateInnerOccupancy();
+  // Lossless, and what OctoMap's own updates do: free space merges into
+  // large nodes, several times fewer than the TSDF's voxels.
+  tree.prune();
   return layer;
 }
 

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstring>
+#include <map>
+#include <utility>
 
 #include "map/ply_writer.h"
 #include "map/tsdf_integrator.h"
@@ -66,6 +69,53 @@ TEST(MeshLayer, OnlyChangedBlocksAreRemeshedAndResultsAreStable) {
   const auto before = mesh.assemble().vertices;
   EXPECT_EQ(mesh.update(), 0u) << "nothing changed";
   EXPECT_EQ(mesh.assemble().vertices, before);
+}
+
+// Edges (by their end points' exact positions, as the PLY writer merges
+// vertices) and the faces that share each.
+std::map<std::pair<std::array<float, 3>, std::array<float, 3>>, int> edge_uses(const Mesh& mesh) {
+  std::map<std::pair<std::array<float, 3>, std::array<float, 3>>, int> uses;
+  const auto key = [](const Eigen::Vector3f& v) {
+    return std::array<float, 3>{v.x(), v.y(), v.z()};
+  };
+  for (std::size_t i = 0; i < mesh.vertices.size(); i += 3) {
+    for (int e = 0; e < 3; ++e) {
+      auto a = key(mesh.vertices[i + e]);
+      auto b = key(mesh.vertices[i + (e + 1) % 3]);
+      if (b < a) std::swap(a, b);
+      ++uses[{a, b}];
+    }
+  }
+  return uses;
+}
+
+TEST(MeshLayer, NeighbouringTrianglesShareTheirVerticesExactly) {
+  // A wall seen at a slant: each edge of the mesh inside the part in view
+  // has a triangle on either side, which only crossings equal to the bit
+  // let the PLY writer, and viewers, join.
+  testing::AnalyticScene scene;
+  scene.add(testing::make_box({2.0, -5, -5}, {2.5, 5, 5}));
+  TsdfLayer tsdf(MapConfig{});
+  MeshLayer mesh(tsdf);
+  mesh.mark_changed(TsdfIntegrator()
+                        .integrate(scene.render(testing::test_camera(),
+                                                testing::look_at({0, 0, 0}, {1, 0.4, 0.3})),
+                                   tsdf)
+                        .updated_blocks);
+  mesh.update();
+  const Mesh result = mesh.assemble();
+  ASSERT_GT(result.triangle_count(), 1000u);
+  std::size_t open = 0;
+  std::size_t crowded = 0;
+  const auto uses = edge_uses(result);
+  for (const auto& [edge, count] : uses) {
+    open += count == 1;
+    crowded += count > 2;
+  }
+  EXPECT_EQ(crowded, 0u);
+  // The rim of the part in view, 476 of the 26758 edges; with crossings
+  // that depended on the order of their corners, 2682.
+  EXPECT_LT(open, uses.size() / 30);
 }
 
 TEST(PlyWriter, WritesAParseableBinaryFile) {

@@ -72,6 +72,9 @@ TEST(OccupancyLayer, ConvertsTheTsdfVoxelForVoxel) {
     }
   }
   EXPECT_GT(known, 5000);
+  octomap::OcTree pruned(layer.tree());
+  pruned.prune();
+  EXPECT_EQ(pruned.getNumLeafNodes(), layer.tree().getNumLeafNodes()) << "pruned already";
 }
 
 TEST(OccupancyLayer, SerialisesFilesOctomapReadsBack) {
