@@ -37,10 +37,17 @@ DepthCamera::DepthCamera(const MujocoWorld& world, const DepthImageSpec& spec)
   mjv_defaultCamera(&camera_);
   mjv_defaultOption(&options_);
   mjr_defaultContext(&render_context_);
-  mjv_makeScene(model, &scene_, 2000);
+  // Room for every geom: MuJoCo leaves out of the picture those past it.
+  mjv_makeScene(model, &scene_, model->ngeom + 100);
   mjr_makeContext(model, &render_context_, mjFONTSCALE_100);
   mjr_setBuffer(mjFB_OFFSCREEN, &render_context_);
-  options_.geomgroup[kVehicleGeomGroup] = 0;  // the MAV's own sphere
+  // Every group of geoms (MuJoCo shows only 0-2 by default: the collision
+  // geoms of many models are in 3) but the MAV's own sphere; no sites, which
+  // are markers, not surfaces.
+  for (int group = 0; group < mjNGROUP; ++group) {
+    options_.geomgroup[group] = group != kVehicleGeomGroup;
+    options_.sitegroup[group] = 0;
+  }
   camera_.type = mjCAMERA_FIXED;
   camera_.fixedcamid = world.camera_id();
   buffer_.resize(static_cast<std::size_t>(spec.width) * spec.height);

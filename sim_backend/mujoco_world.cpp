@@ -23,14 +23,18 @@ std::string read_text(const std::string& path) {
 
 // The user's MJCF with a second <worldbody> holding the MAV: MuJoCo merges
 // repeated sections, so the user's own stay untouched.
-std::string with_vehicle(const std::string& mjcf, const VehicleSpec& vehicle) {
+std::string with_vehicle(const std::string& mjcf, const std::string& path,
+                         const VehicleSpec& vehicle) {
   const auto end = mjcf.rfind("</mujoco>");
-  if (end == std::string::npos) throw std::runtime_error("world is not an MJCF file: no </mujoco>");
+  if (end == std::string::npos) {
+    throw std::runtime_error("world " + path + " is not an MJCF file: no </mujoco>");
+  }
   std::ostringstream body;
-  // euler="90 -90 0" turns MuJoCo's camera (looking along its -z, y up)
-  // to look along the body's x axis with z up.
+  // xyaxes turns MuJoCo's camera (looking along its -z, y up) to look along
+  // the body's x axis with z up; unlike euler angles, whatever the file's
+  // <compiler angle eulerseq>.
   body << "<worldbody><body name=\"" << kVehicleBody << "\"><freejoint/>"
-       << "<camera name=\"" << kCamera << "\" euler=\"90 -90 0\" fovy=\""
+       << "<camera name=\"" << kCamera << "\" xyaxes=\"0 -1 0 0 0 1\" fovy=\""
        << vehicle.vertical_fov_deg << "\"/>"
        << "<geom name=\"" << kVehicleGeom << "\" type=\"sphere\" size=\""
        << vehicle.collision_radius_m << "\" group=\"" << kVehicleGeomGroup
@@ -47,14 +51,16 @@ void install_mujoco_error_handler() {
 
 MujocoWorld::MujocoWorld(const std::string& mjcf_path, const VehicleSpec& vehicle) {
   install_mujoco_error_handler();
-  const std::string text = with_vehicle(read_text(mjcf_path), vehicle);
+  const std::string text = with_vehicle(read_text(mjcf_path), mjcf_path, vehicle);
   // The amended file goes through MuJoCo's virtual file system under the
   // world's own path, so that relative asset paths resolve as for the file.
   // (mjVFS is megabytes of fixed arrays: not for the stack.)
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
   if (mj_makeEmptyFileVFS(vfs.get(), mjcf_path.c_str(), static_cast<int>(text.size())) != 0) {
-    throw std::runtime_error("cannot stage world " + mjcf_path);
+    throw std::runtime_error("cannot stage world " + mjcf_path +
+                             " in MuJoCo's virtual file system (a path over " +
+                             std::to_string(mjMAXVFSNAME) + " characters?)");
   }
   const int slot = mj_findFileVFS(vfs.get(), mjcf_path.c_str());
   std::memcpy(vfs->filedata[slot], text.data(), text.size());
@@ -66,6 +72,28 @@ MujocoWorld::MujocoWorld(const std::string& mjcf_path, const VehicleSpec& vehicl
   camera_id_ = mj_name2id(model_, mjOBJ_CAMERA, kCamera);
   vehicle_body_ = mj_name2id(model_, mjOBJ_BODY, kVehicleBody);
   vehicle_geom_ = mj_name2id(model_, mjOBJ_GEOM, kVehicleGeom);
+  if (camera_id_ < 0 || vehicle_body_ < 0 || vehicle_geom_ < 0) {
+    throw std::runtime_error("world " + mjcf_path +
+                             ": the vehicle added before its last </mujoco> did not load (is "
+                             "that tag inside a comment?)");
+  }
+  for (int g = 0; g < model_->ngeom; ++g) {
+    if (g != vehicle_geom_ && model_->geom_group[g] == kVehicleGeomGroup) {
+      const char* name = mj_id2name(model_, mjOBJ_GEOM, g);
+      throw std::runtime_error("world " + mjcf_path + ": geom " +
+                               (name != nullptr ? std::string(name) : "#" + std::to_string(g)) +
+                               " is in group " + std::to_string(kVehicleGeomGroup) +
+                               ", which the simulator keeps for the vehicle (hidden from its "
+                               "camera); move it to groups 0-4");
+    }
+  }
+  // Every geom the camera sees is an obstacle, whatever its contact bits or
+  // the file's contact flag say: the world is never simulated, so they
+  // serve no other purpose here.
+  for (int g = 0; g < model_->ngeom; ++g) {
+    if (g != vehicle_geom_) model_->geom_conaffinity[g] |= 1;
+  }
+  model_->opt.disableflags &= ~mjDSBL_CONTACT;
   qpos_address_ = model_->jnt_qposadr[model_->body_jntadr[vehicle_body_]];
   mj_forward(model_, data_);
 }

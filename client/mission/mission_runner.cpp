@@ -38,6 +38,14 @@ using Clock = std::chrono::steady_clock;
 constexpr double kMinRange_m = 0.1;
 constexpr uint32_t kMaxBudget = 100000;  // the server's default limit
 
+// Opened before anything is flown: an output that cannot be written fails
+// the mission at once, not once its flight is over.
+std::ofstream open_output(const std::filesystem::path& path) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+  return out;
+}
+
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -123,8 +131,8 @@ class Mission {
         truth_(ground_truth(spec, world_)),
         link_(client_options(options, server)),
         follower_(sim::DynamicLimits{}, spec.start_position, spec.start_yaw_rad),
-        metrics_file_(std::filesystem::path(options.out_dir) / "metrics.csv"),
-        tree_file_(std::filesystem::path(options.out_dir) / "tree.csv") {
+        metrics_file_(open_output(std::filesystem::path(options.out_dir) / "metrics.csv")),
+        tree_file_(open_output(std::filesystem::path(options.out_dir) / "tree.csv")) {
     record_.spec = spec;
     record_.server = server;
     metrics_file_ << metrics_csv_header();

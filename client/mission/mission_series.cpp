@@ -78,7 +78,8 @@ constexpr Column kColumns[] = {
 };
 
 std::vector<std::string> run_arguments(const SeriesOptions& options, const Run& run) {
-  std::vector<std::string> argv = {own_executable(),
+  // This very program, even once a rebuild has replaced its file.
+  std::vector<std::string> argv = {"/proc/self/exe",
                                    "mission",
                                    "run",
                                    options.mission_path,

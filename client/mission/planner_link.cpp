@@ -113,6 +113,10 @@ std::vector<sim::MapSample> PlannerLink::query(const std::vector<Eigen::Vector3d
       p->set_z(points[i].z());
     }
     const auto response = calls_.query(request);
+    if (static_cast<std::size_t>(response.samples_size()) != end - begin) {
+      throw std::runtime_error("QueryMap answered " + std::to_string(response.samples_size()) +
+                               " samples for " + std::to_string(end - begin) + " points");
+    }
     for (const auto& s : response.samples()) {
       samples.push_back(
           {s.state() == ipp::v1::VOXEL_STATE_FREE || s.state() == ipp::v1::VOXEL_STATE_OCCUPIED,

@@ -8,11 +8,13 @@
 namespace ipp::sim {
 namespace {
 
-std::string write_world(const std::string& name, const std::string& worldbody) {
+// `before` goes ahead of the assets (<compiler>, <option>).
+std::string write_world(const std::string& name, const std::string& worldbody,
+                        const std::string& before = "") {
   const std::string path = ::testing::TempDir() + "/" + name;
   std::ofstream(path)
       << "<mujoco model=\"" << name << "\">\n"
-      << "<asset><mesh name=\"wedge\" vertex=\"0 0 0  1 0 0  0 1 0  0 0 1\"/></asset>\n"
+      << before << "<asset><mesh name=\"wedge\" vertex=\"0 0 0  1 0 0  0 1 0  0 0 1\"/></asset>\n"
       << "<worldbody>\n"
       << worldbody << "</worldbody>\n</mujoco>\n";
   return path;
@@ -92,6 +94,29 @@ TEST(DepthCamera, NothingInRangeIsInfinite) {
   EXPECT_NEAR(camera.focal_length_px(), 24.0 / std::tan(73.7 / 2 * M_PI / 180), 1e-9);
 }
 
+// The depth at the middle of the image, from the origin looking along x.
+float centre_depth(MujocoWorld& world) {
+  DepthCamera camera(world, {64, 48, 5.0});
+  world.set_vehicle_pose({0, 0, 1}, Eigen::Quaterniond::Identity());
+  return camera.render()[24 * 64 + 32];
+}
+
+TEST(DepthCamera, TheCameraLooksAlongTheBodyWhateverTheFilesAngleConventions) {
+  MujocoWorld world(
+      write_world("radian.xml", kBoxes, "<compiler angle=\"radian\" eulerseq=\"zyx\"/>\n"));
+  EXPECT_NEAR(centre_depth(world), 2.5, 0.01);  // the face of the box at x = 3
+  DepthCamera camera(world, {160, 120, 5.0});
+  int compared = 0;
+  EXPECT_GE(agreement(world, camera, {0.5, -0.5, 0.8}, -0.7, 1e-3, &compared), 0.99);
+}
+
+TEST(DepthCamera, GeomsOfEveryGroupButTheVehiclesAreSeenAndSitesAreNot) {
+  MujocoWorld world(write_world("groups.xml",
+                                "<geom type=\"box\" pos=\"3 0 1\" size=\"0.5 2 1\" group=\"3\"/>\n"
+                                "<site pos=\"1 0 1\" size=\"0.3\"/>\n"));
+  EXPECT_NEAR(centre_depth(world), 2.5, 0.01);
+}
+
 TEST(MujocoWorld, BadFilesAreReportedNotFatal) {
   EXPECT_THROW(MujocoWorld("/nonexistent/world.xml"), std::runtime_error);
   const std::string broken = ::testing::TempDir() + "/broken.xml";
@@ -100,6 +125,13 @@ TEST(MujocoWorld, BadFilesAreReportedNotFatal) {
   const std::string not_mjcf = ::testing::TempDir() + "/not_mjcf.xml";
   std::ofstream(not_mjcf) << "hello";
   EXPECT_THROW(MujocoWorld{not_mjcf}, std::runtime_error);
+  try {
+    MujocoWorld world(write_world(
+        "group5.xml", "<geom name=\"wall\" type=\"box\" size=\"1 1 1\" group=\"5\"/>\n"));
+    ADD_FAILURE() << "a geom in the vehicle's group loaded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("geom wall is in group 5"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
@@ -120,6 +152,22 @@ TEST(MujocoWorld, TheCollisionSphereTouchingAGeomIsACollision) {
   EXPECT_TRUE(world.in_collision());
   world.set_vehicle_pose({1.9, 0, 1.0}, Eigen::Quaterniond::Identity());  // 0.1 m clear
   EXPECT_FALSE(world.in_collision());
+}
+
+TEST(MujocoWorld, GeomsTheFileKeepsOutOfContactsAreObstaclesAllTheSame) {
+  MujocoWorld world(
+      write_world(
+          "no_contacts.xml",
+          "<geom type=\"box\" pos=\"3 0 1\" size=\"0.5 2 1\" contype=\"0\" conaffinity=\"0\"/>\n"
+          "<geom type=\"box\" pos=\"-3 0 1\" size=\"0.5 2 1\" contype=\"2\" conaffinity=\"2\"/>\n",
+          "<option><flag contact=\"disable\"/></option>\n"),
+      {.collision_radius_m = 0.5});
+  world.set_vehicle_pose({0, 0, 1}, Eigen::Quaterniond::Identity());
+  EXPECT_FALSE(world.in_collision());
+  world.set_vehicle_pose({2.1, 0, 1}, Eigen::Quaterniond::Identity());
+  EXPECT_TRUE(world.in_collision());
+  world.set_vehicle_pose({-2.1, 0, 1}, Eigen::Quaterniond::Identity());
+  EXPECT_TRUE(world.in_collision());
 }
 
 }  // namespace
