@@ -527,6 +527,7 @@ Segment Planner::next() {
   segment.value = chosen.value;
   segment.node = best;
   flown_.push_back(root.pose);
+  grown_at_start_ = 0;
   if (config_.persistent_tree) {
     hand_over_root(best);
   } else {
@@ -555,13 +556,7 @@ Segment Planner::look_around() {
   segment.samples = motion_.sample(here, turned, config_.trajectory_sample_period_s);
   segment.reason = SegmentReason::kBacktracking;
   segment.cost = edge_cost(here, turned);
-  // The vehicle stays where it is: even a tree discarded at every step keeps
-  // what it grew here, so that look-arounds at the start can grow one of
-  // min_nodes_to_finish nodes to finish with (as NBVP expands in place until
-  // that many nodes have found no gain); discarded, a baseline with fewer
-  // expansions a step than that looked around until the mission's time ran
-  // out.
-  hand_over_root(tree_.add(tree_.root(), turned, 0.0, segment.cost));
+  move_root_to(turned);
   segment.node = tree_.root();
   ++counters_["look_arounds"];
   update_values();
@@ -588,7 +583,16 @@ void Planner::hand_over_root(NodeId id) {
 Segment Planner::backtrack() {
   Segment segment;
   const Pose4 here = tree_.node(tree_.root()).pose;
-  if (flown_.empty() && tree_.size() >= config_.min_nodes_to_finish) {
+  if (flown_.empty()) {
+    // Nodes grown at the start without value: a persistent tree holds them
+    // all; a tree discarded at every step, only the last step's, so theirs
+    // add up over the look-arounds there (otherwise a baseline with fewer
+    // expansions a step than min_nodes_to_finish looked around until the
+    // mission's time ran out; counting them over the steps of back-tracking
+    // as well ended two of three city runs early, at 98.4 and 97.7 %).
+    grown_at_start_ = config_.persistent_tree ? tree_.size() : grown_at_start_ + tree_.size() - 1;
+  }
+  if (flown_.empty() && grown_at_start_ >= config_.min_nodes_to_finish) {
     segment.reason = SegmentReason::kFinished;
     segment.samples = motion_.sample(here, here, config_.trajectory_sample_period_s);
     segment.node = tree_.root();

@@ -168,7 +168,9 @@ class Planner {
   ViewpointEvaluator evaluator_;
   std::mt19937_64 rng_;
   PlanningTree tree_;
-  std::vector<Pose4> flown_;   // poses the vehicle left, for back-tracking
+  std::vector<Pose4> flown_;  // poses the vehicle left, for back-tracking
+  // Nodes grown without value since the vehicle was last at the start.
+  std::size_t grown_at_start_ = 0;
   std::vector<NodeId> stale_;  // farthest first, so the nearest pops first
   uint64_t updates_ = 0;       // of the map, each through update()
   // Every score and value is what update_values() would make of the tree:

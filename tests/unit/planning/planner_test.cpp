@@ -310,9 +310,9 @@ TEST(Planner, AYoungTreeWithoutGainLooksAroundInsteadOfFinishing) {
   EXPECT_EQ(planner->counters().at("look_arounds"), 1u);
 }
 
-TEST(Planner, ABaselineGrowsItsTreeOverLookAroundsAndFinishes) {
-  // Fewer expansions a step than min_nodes_to_finish: discarded at each
-  // look-around, the tree never grew big enough to finish with.
+TEST(Planner, ABaselineFinishesOnceItsTreesAtTheStartHaveGrownEnoughWithoutValue) {
+  // Fewer expansions a step than min_nodes_to_finish: no one tree, discarded
+  // at each look-around, grows big enough to finish with.
   PlannerConfig config = small_vehicle();
   config.persistent_tree = false;
   config.local_sampling = false;
@@ -321,18 +321,21 @@ TEST(Planner, ABaselineGrowsItsTreeOverLookAroundsAndFinishes) {
   map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
   const auto planner = planner_without_gain(config, map);
   std::vector<SegmentReason> reasons;
-  std::size_t last_size = 0;
+  std::size_t grown = 0;
   for (int step = 0; step < 10 && (reasons.empty() || reasons.back() != SegmentReason::kFinished);
        ++step) {
     if (step > 0) planner->expand(20);
-    EXPECT_GT(planner->tree().size(), last_size) << "step " << step;
-    last_size = planner->tree().size();
+    ASSERT_GT(planner->tree().size(), 1u);
+    ASSERT_LE(planner->tree().size(), 21u) << "a tree of one step's expansions";
+    grown += planner->tree().size() - 1;
     reasons.push_back(planner->next().reason);
-    testing::expect_valid_tree(planner->tree());
+    if (reasons.back() != SegmentReason::kFinished) {
+      EXPECT_EQ(reasons.back(), SegmentReason::kBacktracking);
+      EXPECT_LT(grown, 60u);
+    }
   }
   ASSERT_EQ(reasons.back(), SegmentReason::kFinished);
-  EXPECT_GE(planner->tree().size(), 60u);
-  EXPECT_GE(planner->counters().at("look_arounds"), 2u);
+  EXPECT_GE(grown, 60u);
   EXPECT_EQ(planner->counters().at("look_arounds"), reasons.size() - 1);
 }
 
