@@ -234,8 +234,9 @@ TEST(MissionRun, ALinkThatKeepsDroppingFliesTheSameMission) {
   ServerProcess server;
   const auto fly = [&](const std::string& name, const std::string& address) {
     const fs::path out = fresh_dir(name);
+    // Long enough for several drops on an idle machine (wall/sim near 0.1).
     const auto result = mission({"run", kMission, "--out", out.string(), "--quiet", "--duration-s",
-                                 "15", "--seed", "3", "--server", address});
+                                 "40", "--seed", "3", "--server", address});
     EXPECT_EQ(result.exit_code, 0) << result.out << result.err;
     return out;
   };
@@ -244,7 +245,7 @@ TEST(MissionRun, ALinkThatKeepsDroppingFliesTheSameMission) {
   std::atomic<bool> landed = false;
   std::jthread drops([&] {
     while (!landed) {
-      std::this_thread::sleep_for(700ms);
+      std::this_thread::sleep_for(400ms);
       cutter.cut();
     }
   });
