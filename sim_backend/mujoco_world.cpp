@@ -68,7 +68,19 @@ MujocoWorld::MujocoWorld(const std::string& mjcf_path, const VehicleSpec& vehicl
   model_ = mj_loadXML(mjcf_path.c_str(), vfs.get(), error, sizeof error);
   mj_deleteVFS(vfs.get());
   if (model_ == nullptr) throw std::runtime_error("cannot load world " + mjcf_path + ": " + error);
-  data_ = mj_makeData(model_);
+  // A constructor that throws runs no destructor.
+  try {
+    take_vehicle(mjcf_path);
+    data_ = mj_makeData(model_);
+    mj_forward(model_, data_);
+  } catch (...) {
+    if (data_) mj_deleteData(data_);
+    mj_deleteModel(model_);
+    throw;
+  }
+}
+
+void MujocoWorld::take_vehicle(const std::string& mjcf_path) {
   camera_id_ = mj_name2id(model_, mjOBJ_CAMERA, kCamera);
   vehicle_body_ = mj_name2id(model_, mjOBJ_BODY, kVehicleBody);
   vehicle_geom_ = mj_name2id(model_, mjOBJ_GEOM, kVehicleGeom);
@@ -80,11 +92,17 @@ MujocoWorld::MujocoWorld(const std::string& mjcf_path, const VehicleSpec& vehicl
   for (int g = 0; g < model_->ngeom; ++g) {
     if (g != vehicle_geom_ && model_->geom_group[g] == kVehicleGeomGroup) {
       const char* name = mj_id2name(model_, mjOBJ_GEOM, g);
-      throw std::runtime_error("world " + mjcf_path + ": geom " +
-                               (name != nullptr ? std::string(name) : "#" + std::to_string(g)) +
-                               " is in group " + std::to_string(kVehicleGeomGroup) +
-                               ", which the simulator keeps for the vehicle (hidden from its "
-                               "camera); move it to groups 0-4");
+      std::ostringstream message;
+      message << "world " << mjcf_path << ": geom ";
+      if (name != nullptr) {
+        message << name;
+      } else {
+        message << '#' << g;
+      }
+      message << " is in group " << kVehicleGeomGroup
+              << ", which the simulator keeps for the vehicle (hidden from its camera); move it "
+                 "to groups 0-4";
+      throw std::runtime_error(message.str());
     }
   }
   // Every geom the camera sees is an obstacle, whatever its contact bits or
@@ -95,7 +113,6 @@ MujocoWorld::MujocoWorld(const std::string& mjcf_path, const VehicleSpec& vehicl
   }
   model_->opt.disableflags &= ~mjDSBL_CONTACT;
   qpos_address_ = model_->jnt_qposadr[model_->body_jntadr[vehicle_body_]];
-  mj_forward(model_, data_);
 }
 
 MujocoWorld::~MujocoWorld() {

@@ -50,6 +50,10 @@ class MujocoWorld {
   std::optional<double> ray(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const;
 
  private:
+  // Finds the vehicle in the loaded model and makes the world's geoms its
+  // obstacles; throws for worlds it cannot fly in.
+  void take_vehicle(const std::string& mjcf_path);
+
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;
   int camera_id_ = -1;
