@@ -244,10 +244,13 @@ void Session::check_map_growth(const map::DepthFrame& frame, const Eigen::Vector
                            " (max_map_blocks)");
   }
   // Frames with nothing measured still clear space around the body: the
-  // distance field has its own blocks to keep within the limit.
+  // distance field has its own blocks to keep within the limit. Only those
+  // the clearing adds: the field's blocks also follow the TSDF's, held to
+  // the limit above, and a field past it that way would otherwise refuse
+  // every frame, even one that adds nothing.
   const auto& field = map_.distance_field();
   const std::size_t cleared = field.blocks_new_to_clearing(body, clearing_half_extent());
-  if (field.block_count() + cleared > limits_.max_map_blocks) {
+  if (cleared > 0 && field.block_count() + cleared > limits_.max_map_blocks) {
     throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
                        "body_pose.position_m: clearing the space around the vehicle could add " +
                            std::to_string(cleared) + " blocks to a distance field of " +

@@ -338,20 +338,36 @@ TEST(MapServiceLimits, FramesThatWouldGrowTheMapPastItsLimitAreRefused) {
   EXPECT_LT(refused, 12);
 }
 
+// A 40 x 40 m session on a server whose maps, and distance fields, hold 60
+// blocks, with a small camera of the given range.
+struct SixtyBlockSession {
+  static service::ServerConfig config() {
+    service::ServerConfig config;
+    config.limits.max_map_blocks = 60;
+    return config;
+  }
+  SixtyBlockSession(const std::string& vehicle, double range_m) : server(config()) {
+    camera.max_range_m = range_m;
+    session_id = limited_session(server, vehicle, 40, 40, camera);
+  }
+  uint64_t field_blocks() {
+    return stats_of(server, session_id).counters().at("distance_field_blocks");
+  }
+
+  LoopbackServer server;
+  map::PinholeCamera camera = test_camera(40, 30);
+  std::string session_id;
+};
+
 TEST(MapServiceLimits, FramesThatMeasureNothingCannotGrowTheDistanceFieldPastTheLimit) {
   // Each frame still clears the space around the body; moved on frame by
-  // frame, that alone would allocate distance-field blocks without end.
-  service::ServerConfig config;
-  config.limits.max_map_blocks = 60;
-  LoopbackServer server(config);
-  // A short range: the TSDF's own check counts the blocks a frame's view
+  // frame, that alone would allocate distance-field blocks without end. A
+  // short range: the TSDF's own check counts the blocks a frame's view
   // spans, whatever it measured.
-  map::PinholeCamera camera = test_camera(40, 30);
-  camera.max_range_m = 1.0;
-  const std::string session_id = limited_session(server, "blind", 40, 40, camera);
+  SixtyBlockSession limited("blind", 1.0);
+  auto& [server, camera, session_id] = limited;
   const auto field_blocks = [&] {
-    const auto stats = stats_of(server, session_id);
-    return std::pair(stats.counters().at("distance_field_blocks"), stats.frames_integrated());
+    return std::pair(limited.field_blocks(), stats_of(server, session_id).frames_integrated());
   };
   const AnalyticScene nothing;
   int refused = 0;
@@ -424,6 +440,41 @@ TEST_F(MapServiceTest, QueryMapLimitsAndValidation) {
   const auto first = stub_->QueryMap(&both, request, &response);
   EXPECT_EQ(first.error_code(), StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(first.error_message(), "points_m[0].y: must be finite");
+}
+
+TEST(MapServiceLimits, ADistanceFieldGrownPastTheLimitByTheMapStillTakesFramesThatClearNothingNew) {
+  // The field's blocks grow with the TSDF's (which has a limit of its own)
+  // as well as by clearing: past the limit that way, a frame clearing no new
+  // block is no reason to refuse.
+  SixtyBlockSession limited("full-field", 3.0);
+  auto& [server, camera, session_id] = limited;
+  const auto field_blocks = [&] { return limited.field_blocks(); };
+  testing::AnalyticScene wall;
+  wall.add(make_box({-40, 2.5, -1}, {40, 2.7, 4}));
+  uint64_t sequence = 1;
+  const auto send = [&](const Eigen::Vector3d& body, bool measured) {
+    map::DepthFrame frame = wall.render(camera, look_at(body, body + Eigen::Vector3d::UnitY()));
+    if (!measured) std::fill(frame.depth_m.begin(), frame.depth_m.end(), 0.0f);
+    grpc::ClientContext context;
+    ipp::v1::FrameAck ack;
+    return server.stub->IntegrateFrame(&context, sensor_frame(session_id, sequence++, frame), &ack);
+  };
+  // Clearing alone, along the wall, until the field is full.
+  Eigen::Vector3d last_cleared;
+  for (int i = 0; i < 36; ++i) {
+    const Eigen::Vector3d body(-35.0 + 2.0 * i, 0.0, 1.5);
+    if (!send(body, false).ok()) break;
+    last_cleared = body;
+  }
+  ASSERT_LE(field_blocks(), 60u);
+  // Where it cleared already: the wall's blocks join the field.
+  ASSERT_TRUE(send(last_cleared, true).ok());
+  ASSERT_GT(field_blocks(), 60u) << "the premise: the map took the field past the limit";
+  const auto again = send(last_cleared, true);
+  EXPECT_TRUE(again.ok()) << again.error_message();
+  EXPECT_EQ(send(last_cleared + Eigen::Vector3d(10, 0, 0), false).error_code(),
+            StatusCode::RESOURCE_EXHAUSTED)
+      << "clearing new blocks is still refused";
 }
 
 TEST(MapServiceLimits, ExportsBeyondTheLimitAreRefusedWhileOneIsStreaming) {
