@@ -36,7 +36,6 @@ using conversion::to_proto;
 using Clock = std::chrono::steady_clock;
 
 constexpr double kMinRange_m = 0.1;
-constexpr uint32_t kMaxBudget = 100000;  // the server's default limit
 
 // Opened before anything is flown: an output that cannot be written fails
 // the mission at once, not once its flight is over.
@@ -228,10 +227,11 @@ class Mission {
     }
   }
 
+  // Within the server's limit, which it would refuse a larger one for.
   std::optional<uint32_t> budget(double flown_s) const {
     if (spec_.real_time) return std::nullopt;
-    return static_cast<uint32_t>(
-        std::min<double>(kMaxBudget, std::round(spec_.expansions_per_s * flown_s)));
+    return static_cast<uint32_t>(std::min<double>(link_.session().max_budget_expansions(),
+                                                  std::round(spec_.expansions_per_s * flown_s)));
   }
 
   // Flies the current segment to its end (or the mission's); returns the

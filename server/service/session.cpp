@@ -152,6 +152,7 @@ ipp::v1::Session Session::describe() const {
   out.set_frames_integrated(frames_integrated_);
   out.set_tree_size(tree_size_);
   out.set_max_budget_cpu_ms(limits_.max_budget_cpu_ms);
+  out.set_max_budget_expansions(limits_.max_budget_expansions);
   return out;
 }
 

@@ -228,6 +228,21 @@ TEST(MissionRun, FliesAgainstARemoteServerAndCleansUp) {
   EXPECT_EQ(sessions.out.find("s-"), std::string::npos) << "the session was deleted";
 }
 
+TEST(MissionRun, KeepsItsBudgetsWithinTheServersLimit) {
+  // Two seconds of a segment at 30 expansions a second ask for more.
+  ServerProcess server("drain_period_s: 0\nlimits: {max_budget_expansions: 10}\n");
+  const fs::path out = fresh_dir("small_budget");
+  const auto result = mission({"run", kMission, "--out", out.string(), "--quiet", "--duration-s",
+                               "8", "--server", server.address()});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
+  EXPECT_TRUE(summary["failure"].is_null()) << summary["failure"];
+  int segments = 0;
+  for (const auto& [reason, count] : summary["segments"].items()) segments += count.get<int>();
+  EXPECT_GT(segments, 0);
+  EXPECT_LE(summary["planner_stats"]["counters"]["expansions"].get<int>(), 10 * segments);
+}
+
 // A radio link that keeps dropping: the mission rides the outages out and,
 // lock-step, flies exactly what it flies over a sound link.
 TEST(MissionRun, ALinkThatKeepsDroppingFliesTheSameMission) {

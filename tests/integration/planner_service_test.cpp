@@ -29,6 +29,7 @@ class PlannerServiceTest : public ::testing::Test {
     config.limits.file_chunk_bytes = 512 * 1024;
     config.limits.max_query_points = 50'000;
     config.limits.max_budget_cpu_ms = 1500.0;
+    config.limits.max_budget_expansions = 4321;
     config.shutdown_deadline_s = 1.0;
     loopback_ = std::make_unique<testing::LoopbackServer>(config);
     server_ = loopback_->server.get();
@@ -104,6 +105,7 @@ TEST_F(PlannerServiceTest, CreateGetListDelete) {
   EXPECT_EQ(created.camera().intrinsics().width_px(), 640u);
   EXPECT_TRUE(created.camera().has_body_to_camera());
   EXPECT_EQ(created.max_budget_cpu_ms(), 1500.0) << "the server's limit, for clients' deadlines";
+  EXPECT_EQ(created.max_budget_expansions(), 4321u) << "and for their budgets";
 
   grpc::ClientContext get_context;
   ipp::v1::GetSessionRequest get;
