@@ -36,6 +36,8 @@ using conversion::to_proto;
 using Clock = std::chrono::steady_clock;
 
 constexpr double kMinRange_m = 0.1;
+// The limit of a server that states none (one older than the field).
+constexpr uint32_t kDefaultBudgetLimit = 100000;
 
 // Opened before anything is flown: an output that cannot be written fails
 // the mission at once, not once its flight is over.
@@ -230,7 +232,8 @@ class Mission {
   // Within the server's limit, which it would refuse a larger one for.
   std::optional<uint32_t> budget(double flown_s) const {
     if (spec_.real_time) return std::nullopt;
-    return static_cast<uint32_t>(std::min<double>(link_.session().max_budget_expansions(),
+    const uint32_t stated = link_.session().max_budget_expansions();
+    return static_cast<uint32_t>(std::min<double>(stated > 0 ? stated : kDefaultBudgetLimit,
                                                   std::round(spec_.expansions_per_s * flown_s)));
   }
 
