@@ -25,12 +25,6 @@ constexpr std::array<const char*, 11> kMissionOutputs = {
     "summary.json", "metrics.csv",       "trajectory.csv",  "tree.csv",  "top_view.csv", "mesh.ply",
     "map.bt",       "surface_error.ply", "exploration.png", "error.png", "path.png"};
 
-std::ofstream open_output(const fs::path& path) {
-  std::ofstream out(path);
-  if (!out) throw CommandError("cannot write " + path.string());
-  return out;
-}
-
 void write_metrics(const MissionRecord& record, const fs::path& path) {
   auto out = open_output(path);
   out << metrics_csv_header();
@@ -172,6 +166,12 @@ std::string make_plots(const fs::path& out_dir) {
 }
 
 }  // namespace
+
+std::ofstream open_output(const std::filesystem::path& path) {
+  std::ofstream out(path);
+  if (!out) throw CommandError("cannot write " + path.string());
+  return out;
+}
 
 void remove_mission_outputs(const std::string& out_dir) {
   for (const char* name : kMissionOutputs) fs::remove(fs::path(out_dir) / name);

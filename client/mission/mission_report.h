@@ -1,5 +1,7 @@
 #pragma once
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,9 @@ std::string write_mission_report(const MissionRecord& record, const std::string&
 void remove_mission_outputs(const std::string& out_dir);
 // The files a mission writes that are in `out_dir`, in a fixed order.
 std::vector<std::string> mission_outputs_in(const std::string& out_dir);
+
+// `path` opened for writing; CommandError naming it when it cannot be.
+std::ofstream open_output(const std::filesystem::path& path);
 
 // metrics.csv, row by row: the runner appends each tick as it comes, so that
 // an interrupted mission keeps what it measured.

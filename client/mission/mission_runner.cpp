@@ -39,14 +39,6 @@ constexpr double kMinRange_m = 0.1;
 // The limit of a server that states none (one older than the field).
 constexpr uint32_t kDefaultBudgetLimit = 100000;
 
-// Opened before anything is flown: an output that cannot be written fails
-// the mission at once, not once its flight is over.
-std::ofstream open_output(const std::filesystem::path& path) {
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-  return out;
-}
-
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -132,6 +124,8 @@ class Mission {
         truth_(ground_truth(spec, world_)),
         link_(client_options(options, server)),
         follower_(sim::DynamicLimits{}, spec.start_position, spec.start_yaw_rad),
+        // Opened before anything is flown: an output that cannot be written
+        // fails the mission at once, not once its flight is over.
         metrics_file_(open_output(std::filesystem::path(options.out_dir) / "metrics.csv")),
         tree_file_(open_output(std::filesystem::path(options.out_dir) / "tree.csv")) {
     record_.spec = spec;
