@@ -62,6 +62,12 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
   require_field(coarsening <= kMaxCoarsening, "config.map.distance_field_voxel_size_m",
                 "must be below " + std::to_string(kMaxCoarsening + 1) +
                     " x map.voxel_size_m (the field rounds down to whole map voxels)");
+  // Weights saturate at max_weight: at or below the epsilon, every voxel
+  // would stay unknown however often it was seen.
+  require_field(map.max_weight() > map.unknown_weight_epsilon(), "config.map.max_weight",
+                "must be above unknown_weight_epsilon (" +
+                    format_number(map.unknown_weight_epsilon()) +
+                    "), or no voxel would ever count as observed");
   const double field_voxel = std::max(1.0, coarsening) * voxel;
   const double field_reach = map::DistanceField::kMaxVoxels * field_voxel;
   require_field(

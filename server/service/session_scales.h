@@ -10,13 +10,12 @@ namespace ipp::service {
 map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config);
 
 // Checks what a session's fields imply together, each valid on its own: the
+// weight a voxel can reach against the one that counts as observed, the
 // distance field's reach and coarsening, the camera's range in map voxels
 // (which sizes the planner's view and each frame's rays) and the map blocks
-// one frame may reach, the work of one
-// tree expansion, the tree's kept neighbourhoods and the points of one
-// trajectory segment. Throws RequestError naming the field to change:
-// RESOURCE_EXHAUSTED over one of the server's limits, INVALID_ARGUMENT over
-// a fixed bound.
+// one frame may reach, the work of one tree expansion, the tree's kept
+// neighbourhoods and the points of one trajectory segment. Throws RequestError naming the field to
+// change: RESOURCE_EXHAUSTED over one of the server's limits, INVALID_ARGUMENT over a fixed bound.
 void validate_session_scales(const ipp::v1::SessionConfig& config,
                              const ipp::v1::CameraModel& camera, const ServerLimits& limits);
 

@@ -48,6 +48,11 @@ TEST(SessionScales, EachOutgrownScaleNamesTheFieldToChange) {
   const std::vector<Case> cases = {
       {"config.map.distance_field_voxel_size_m",
        [](Session& s) { s.config.mutable_map()->set_distance_field_voxel_size_m(1.7); }},
+      {"config.map.max_weight",
+       [](Session& s) {
+         s.config.mutable_map()->set_max_weight(0.001);
+         s.config.mutable_map()->set_unknown_weight_epsilon(0.01);
+       }},
       {"config.planner.collision_radius_m",
        [](Session& s) { s.config.mutable_planner()->set_collision_radius_m(12.3); }},
       {"config.planner.collision_radius_m",
