@@ -5,8 +5,8 @@
 namespace ipp::client {
 namespace {
 
-// Points per QueryMap call: well inside the server's default limits on
-// points and message size.
+// Points per QueryMap call at most: well inside the server's default limits
+// on points and message size.
 constexpr std::size_t kQueryBatch = 100000;
 
 }  // namespace
@@ -102,8 +102,11 @@ ipp::v1::NextTrajectoryResponse PlannerLink::next_trajectory(std::optional<uint3
 std::vector<sim::MapSample> PlannerLink::query(const std::vector<Eigen::Vector3d>& points) {
   std::vector<sim::MapSample> samples;
   samples.reserve(points.size());
-  for (std::size_t begin = 0; begin < points.size(); begin += kQueryBatch) {
-    const std::size_t end = std::min(points.size(), begin + kQueryBatch);
+  // A server that states no limit (one older than the field) has the default.
+  const std::size_t stated = session_.max_query_points();
+  const std::size_t batch = stated > 0 ? std::min(stated, kQueryBatch) : kQueryBatch;
+  for (std::size_t begin = 0; begin < points.size(); begin += batch) {
+    const std::size_t end = std::min(points.size(), begin + batch);
     ipp::v1::QueryMapRequest request;
     request.set_session_id(session_.session_id());
     for (std::size_t i = begin; i < end; ++i) {

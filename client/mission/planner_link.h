@@ -43,7 +43,8 @@ class PlannerLink {
 
   // Lock-step with an expansion budget, real-time without one.
   ipp::v1::NextTrajectoryResponse next_trajectory(std::optional<uint32_t> expansions);
-  // The map at `points`, in batches the server accepts.
+  // The map at `points`, in calls of at most the points the server states
+  // it takes.
   std::vector<sim::MapSample> query(const std::vector<Eigen::Vector3d>& points);
   ipp::v1::SessionStats stats();
   ipp::v1::GetTreeResponse tree();

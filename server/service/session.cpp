@@ -153,6 +153,7 @@ ipp::v1::Session Session::describe() const {
   out.set_tree_size(tree_size_);
   out.set_max_budget_cpu_ms(limits_.max_budget_cpu_ms);
   out.set_max_budget_expansions(limits_.max_budget_expansions);
+  out.set_max_query_points(limits_.max_query_points);
   return out;
 }
 

@@ -228,9 +228,11 @@ TEST(MissionRun, FliesAgainstARemoteServerAndCleansUp) {
   EXPECT_EQ(sessions.out.find("s-"), std::string::npos) << "the session was deleted";
 }
 
-TEST(MissionRun, KeepsItsBudgetsWithinTheServersLimit) {
-  // Two seconds of a segment at 30 expansions a second ask for more.
-  ServerProcess server("drain_period_s: 0\nlimits: {max_budget_expansions: 10}\n");
+TEST(MissionRun, KeepsItsBudgetsAndQueriesWithinTheServersLimits) {
+  // Two seconds of a segment at 30 expansions a second ask for more, and
+  // the ground truth has far more points than one query may hold.
+  ServerProcess server(
+      "drain_period_s: 0\nlimits: {max_budget_expansions: 10, max_query_points: 2000}\n");
   const fs::path out = fresh_dir("small_budget");
   const auto result = mission({"run", kMission, "--out", out.string(), "--quiet", "--duration-s",
                                "8", "--server", server.address()});

@@ -106,6 +106,7 @@ TEST_F(PlannerServiceTest, CreateGetListDelete) {
   EXPECT_TRUE(created.camera().has_body_to_camera());
   EXPECT_EQ(created.max_budget_cpu_ms(), 1500.0) << "the server's limit, for clients' deadlines";
   EXPECT_EQ(created.max_budget_expansions(), 4321u) << "and for their budgets";
+  EXPECT_EQ(created.max_query_points(), 50'000u) << "and for their queries";
 
   grpc::ClientContext get_context;
   ipp::v1::GetSessionRequest get;
