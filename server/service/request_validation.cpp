@@ -176,6 +176,10 @@ void validate_create_session(const ipp::v1::CreateSessionRequest& request,
                              const ServerLimits& limits) {
   validate_printable_name(request.vehicle_id(), "vehicle_id");
   if (!request.request_id().empty()) validate_printable_name(request.request_id(), "request_id");
+  require_within_limit(
+      request.config_yaml().size() <= limits.max_config_yaml_bytes, "config_yaml",
+      std::to_string(request.config_yaml().size()) + " bytes, over the server limit of " +
+          std::to_string(limits.max_config_yaml_bytes) + " (max_config_yaml_bytes)");
   require_field(request.has_bounds(), "bounds", "required");
   validate_box(request.bounds(), limits.max_map_extent_m, "bounds");
   if (request.has_target()) {

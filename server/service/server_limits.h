@@ -46,6 +46,10 @@ struct ServerLimits {
   // each holding its whole file until it is streamed; more are refused with
   // UNAVAILABLE, to be retried.
   uint32_t max_concurrent_exports = 4;
+  // Bytes of a CreateSession's config_yaml: parsed whole before any of it is
+  // checked, a large document would take memory and time for nothing (the
+  // longest configuration is a few KB).
+  uint32_t max_config_yaml_bytes = 64u << 10;
 };
 
 // What a SensorFrame holds besides its depth pixels, at most (with a session

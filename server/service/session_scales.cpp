@@ -25,6 +25,9 @@ constexpr int kMaxCoarsening = 16;
 // Distance checks along one edge; an expansion checks an edge for each
 // sample it draws, each parent it considers and each rewiring it tries.
 constexpr double kMaxChecksPerEdge = 100'000.0;
+// Distance checks of one expansion at most, so that one expansion (which
+// holds the session's map) stays well under a second.
+constexpr double kMaxChecksPerExpansion = 1e7;
 // Node ids the planning tree keeps as its nodes' neighbourhoods: up to
 // max_parent_candidates for each of max_tree_nodes.
 constexpr double kMaxKeptNeighbours = 5e7;
@@ -93,10 +96,17 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
                            fmt::format("{:.3g}", box_blocks) +
                            " map blocks, over the server limit of " +
                            std::to_string(limits.max_frame_blocks) + " (max_frame_blocks)");
-  require_field(planner.max_edge_length_m() / planner.collision_check_step_m() <= kMaxChecksPerEdge,
-                "config.planner.collision_check_step_m",
+  const double checks_per_edge = planner.max_edge_length_m() / planner.collision_check_step_m();
+  require_field(checks_per_edge <= kMaxChecksPerEdge, "config.planner.collision_check_step_m",
                 "must be at least max_edge_length_m / " +
                     std::to_string(static_cast<int>(kMaxChecksPerEdge)));
+  require_field(
+      (planner.sample_attempts() + 2.0 * planner.max_parent_candidates()) * checks_per_edge <=
+          kMaxChecksPerExpansion,
+      "config.planner.sample_attempts",
+      "plus twice max_parent_candidates, times the checks along an edge "
+      "(max_edge_length_m / collision_check_step_m), must be at most " +
+          fmt::format("{:g}", kMaxChecksPerExpansion) + " (the distance checks of one expansion)");
   require_field(static_cast<double>(planner.max_tree_nodes()) * planner.max_parent_candidates() <=
                     kMaxKeptNeighbours,
                 "config.planner.max_tree_nodes",

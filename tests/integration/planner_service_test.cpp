@@ -30,6 +30,8 @@ class PlannerServiceTest : public ::testing::Test {
     config.limits.max_query_points = 50'000;
     config.limits.max_budget_cpu_ms = 1500.0;
     config.limits.max_budget_expansions = 4321;
+    // Above the overlong values echoed below.
+    config.limits.max_config_yaml_bytes = 100'000;
     config.shutdown_deadline_s = 1.0;
     loopback_ = std::make_unique<testing::LoopbackServer>(config);
     server_ = loopback_->server.get();
@@ -173,6 +175,9 @@ TEST_F(PlannerServiceTest, EveryInvalidRequestClassIsRejectedAndChangesNothing) 
   expect_create_rejected([](auto& r) { r.set_config_yaml("planner: {gian: x}"); }, kInvalid,
                          "config_yaml.planner.gian");
   expect_create_rejected([](auto& r) { r.set_config_yaml("planner: ["); }, kInvalid, "config_yaml");
+  // Blank, so valid YAML, but not read at all.
+  expect_create_rejected([](auto& r) { r.set_config_yaml(std::string(100'001, ' ')); },
+                         StatusCode::RESOURCE_EXHAUSTED, "config_yaml");
   expect_create_rejected(
       [](auto& r) { r.mutable_config()->mutable_planner()->set_collision_radius_m(-1); }, kInvalid,
       "config.planner.collision_radius_m");

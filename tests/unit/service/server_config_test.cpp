@@ -47,6 +47,7 @@ limits:
   max_sequence_intervals: 40
   file_chunk_bytes: 4096
   max_concurrent_exports: 2
+  max_config_yaml_bytes: 1000
   max_budget_expansions: 70
   max_budget_cpu_ms: 800
 auth: {tokens_file: /etc/ipp/tokens}
@@ -70,6 +71,7 @@ tls: {cert_file: server.crt, key_file: server.key, reload_interval_s: 300}
   EXPECT_EQ(config.limits.max_sequence_intervals, 40u);
   EXPECT_EQ(config.limits.file_chunk_bytes, 4096u);
   EXPECT_EQ(config.limits.max_concurrent_exports, 2u);
+  EXPECT_EQ(config.limits.max_config_yaml_bytes, 1000u);
   EXPECT_EQ(config.limits.max_budget_expansions, 70u);
   EXPECT_DOUBLE_EQ(config.limits.max_budget_cpu_ms, 800.0);
   EXPECT_EQ(config.tokens_file, "/etc/ipp/tokens");

@@ -76,6 +76,9 @@ TEST(SessionScales, EachOutgrownScaleNamesTheFieldToChange) {
        [](Session& s) {
          s.camera.mutable_intrinsics()->set_fx_px(s.camera.intrinsics().cx_px() / 11.4);
        }},
+      // 30 distance checks an edge, for each of a million samples.
+      {"config.planner.sample_attempts",
+       [](Session& s) { s.config.mutable_planner()->set_sample_attempts(1'000'000); }},
       {"config.planner.max_tree_nodes",
        [](Session& s) {
          s.config.mutable_planner()->set_max_tree_nodes(1'000'000);
