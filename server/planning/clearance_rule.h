@@ -15,11 +15,13 @@ class ClearanceRule {
   ClearanceRule(double radius_m, double tolerance_m) : radius_(radius_m), tolerance_(tolerance_m) {}
 
   bool admits(double distance_m) {
+    // Whatever the radius, even none.
+    if (distance_m <= 0.0) return false;
     if (distance_m >= radius_) {
       floor_ = radius_;
       return true;
     }
-    if (distance_m <= 0.0 || distance_m < floor_ - tolerance_ || floor_ >= radius_) return false;
+    if (distance_m < floor_ - tolerance_ || floor_ >= radius_) return false;
     floor_ = std::max(floor_, distance_m);
     return true;
   }

@@ -40,7 +40,9 @@ bool Planner::inside_bounds(const Eigen::Vector3d& p) const {
 }
 
 bool Planner::point_is_free(const Eigen::Vector3d& p) const {
-  return inside_bounds(p) && distance_field_.distance(p) >= config_.collision_radius_m;
+  // Never in an obstacle, even with no collision radius.
+  const double distance = distance_field_.distance(p);
+  return inside_bounds(p) && distance > 0.0 && distance >= config_.collision_radius_m;
 }
 
 ClearanceRule Planner::clearance_rule() const {
@@ -49,12 +51,14 @@ ClearanceRule Planner::clearance_rule() const {
 
 bool Planner::segment_is_free(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const {
   // Sphere tracing: a point at distance d leaves d - floor to the next point
-  // that could break the rule, less a voxel for the field's discretisation;
-  // never more than the check step apart otherwise.
+  // that could break the rule, less a voxel's diagonal: the field holds the
+  // distances of voxel centres, and the two points' centres may lie up to
+  // half a diagonal from each point. Never more than the check step apart
+  // otherwise.
   const double length = (to - from).norm();
   const Eigen::Vector3d direction =
       length > 0 ? Eigen::Vector3d((to - from) / length) : Eigen::Vector3d::Zero();
-  const double slack = tsdf_.grid().voxel_size();
+  const double slack = std::sqrt(3.0) * distance_field_.grid().voxel_size();
   ClearanceRule rule = clearance_rule();
   double s = 0.0;
   for (;;) {

@@ -36,6 +36,9 @@ TEST(ClearanceRule, NoPathEntersAnObstacle) {
   ClearanceRule rule(kRadius, kTolerance);
   EXPECT_FALSE(rule.admits(0.0));
   EXPECT_FALSE(rule.admits(-0.3));
+  ClearanceRule point_vehicle(0.0, kTolerance);
+  EXPECT_FALSE(point_vehicle.admits(0.0));
+  EXPECT_TRUE(point_vehicle.admits(0.1));
 }
 
 }  // namespace

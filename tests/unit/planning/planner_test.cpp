@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <numbers>
+#include <random>
 #include <set>
 #include <string>
 #include <tuple>
@@ -519,8 +520,9 @@ class ClearedSpaceTree {
  public:
   inline static const Eigen::Vector3d kStart{0, 0, 3};
 
-  explicit ClearedSpaceTree(const PlannerConfig& config)
-      : map_(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true}),
+  explicit ClearedSpaceTree(const PlannerConfig& config, double field_voxel_m = 0.1)
+      : map_(map::MapConfig{},
+             {.max_distance_m = 1.0, .unknown_is_obstacle = true, .voxel_size_m = field_voxel_m}),
         planner_(config, map_.tsdf(), map_.distance_field(), space(), 9) {
     map_.distance_field().add_clearing_sphere(kStart, 6.0);
     planner_.start({kStart, 0.0});
@@ -674,6 +676,56 @@ TEST(Planner, NodesKeepAMarginWhereTheyAreMadeAndStayWhileTheRadiusHolds) {
     EXPECT_TRUE(clearance < 0.4 || !segment_free) << node.position.transpose();
   }
   EXPECT_GT(kept_within_margin, 0u) << "nodes closer than the margin stay while the radius holds";
+}
+
+TEST(Planner, ASegmentFoundFreeKeepsTheRadiusAtEveryPointOfIt) {
+  // Sphere tracing steps by the distance left over the radius, less what
+  // the field's voxel-centre distances can be off by: with steps too long,
+  // voxels within the radius were passed (at 0.3 m field voxels, 0.30 m
+  // from an obstacle). A check step far below the voxel leaves no other
+  // way to pass them.
+  PlannerConfig config = small_vehicle();
+  config.collision_check_step_m = 0.002;
+  ClearedSpaceTree grown(config, /*field_voxel_m=*/0.3);
+  grown.strike_at({1.5, 0.0, 3.0}, 0.6, /*update=*/false);
+  const Planner& planner = grown.planner();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> around(-2.5, 2.5);
+  int free_segments = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const Eigen::Vector3d from(1.5 + around(rng), around(rng), 3.0 + 0.4 * around(rng));
+    const Eigen::Vector3d to(1.5 + around(rng), around(rng), 3.0 + 0.4 * around(rng));
+    if (grown.clearance(from) < config.collision_radius_m) continue;
+    if (!planner.segment_is_free(from, to)) continue;
+    ++free_segments;
+    const double length = (to - from).norm();
+    for (double s = 0.0; s <= length; s += 0.001) {
+      const Eigen::Vector3d p = from + (to - from) * (s / length);
+      ASSERT_GE(grown.clearance(p), config.collision_radius_m)
+          << "from " << from.transpose() << " to " << to.transpose() << " at " << s;
+    }
+  }
+  EXPECT_GT(free_segments, 1000);
+}
+
+TEST(Planner, APointVehicleStillKeepsOutOfObstacles) {
+  PlannerConfig config = small_vehicle();
+  config.collision_radius_m = 0.0;
+  config.local_sampling = false;
+  ClearedSpaceTree grown(config);
+  grown.strike();
+  Planner& planner = grown.planner();
+  planner.expand(300);
+  const PlanningTree& tree = planner.tree();
+  std::size_t checked = 0;
+  for (const NodeId id : tree.breadth_first()) {
+    const TreeNode& node = tree.node(id);
+    if (id == tree.root()) continue;
+    ++checked;
+    EXPECT_GT(grown.clearance(node.pose.position), 0.0) << node.pose.position.transpose();
+    EXPECT_TRUE(planner.segment_is_free(tree.node(node.parent).pose.position, node.pose.position));
+  }
+  EXPECT_GT(checked, 300u);
 }
 
 }  // namespace
