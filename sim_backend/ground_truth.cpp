@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "random_vector.h"
+
 namespace ipp::sim {
 namespace {
 
@@ -93,7 +95,7 @@ class SurfaceSampler {
   }
   Eigen::Vector3d direction() {
     std::normal_distribution<double> n;
-    return Eigen::Vector3d(n(rng_), n(rng_), n(rng_)).normalized();
+    return random_vector(n, rng_).normalized();
   }
 
   const Region& target() const { return target_; }
@@ -284,7 +286,7 @@ GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target,
   for (double x = target.min.x(); x < target.max.x(); x += step) {
     for (double y = target.min.y(); y < target.max.y(); y += step) {
       for (double z = target.min.z(); z < target.max.z(); z += step) {
-        const Eigen::Vector3d p(x + jitter(rng), y + jitter(rng), z + jitter(rng));
+        const Eigen::Vector3d p = Eigen::Vector3d(x, y, z) + random_vector(jitter, rng);
         if (target.contains(p) && !inside_any_geom(world, p)) truth.free_points.push_back(p);
       }
     }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "random_vector.h"
+
 namespace ipp::sim {
 
 void DepthNoise::apply(std::vector<float>& depth) {
@@ -17,8 +19,7 @@ void DepthNoise::apply(std::vector<float>& depth) {
 Eigen::Isometry3d PoseNoise::apply(const Eigen::Isometry3d& truth) {
   std::normal_distribution<double> standard;
   // Position: a step, then back onto the sphere where it left it.
-  position_ += limits_.step_fraction * limits_.position_m *
-               Eigen::Vector3d(standard(rng_), standard(rng_), standard(rng_));
+  position_ += limits_.step_fraction * limits_.position_m * random_vector(standard, rng_);
   if (position_.norm() > limits_.position_m) position_ *= limits_.position_m / position_.norm();
   const Eigen::Vector3d angle_limits(limits_.roll_pitch_rad, limits_.roll_pitch_rad,
                                      limits_.yaw_rad);

@@ -71,6 +71,18 @@ bool Planner::segment_is_free(const Eigen::Vector3d& from, const Eigen::Vector3d
   }
 }
 
+template <typename Distribution>
+Eigen::Vector3d Planner::random_vector(Distribution& distribution) {
+  // In a fixed order, z first: the order in which a constructor's arguments
+  // are evaluated is the compiler's choice, so the same seed could grow
+  // another tree built elsewhere. z first is GCC's, which the figures so far
+  // were measured with.
+  const double z = distribution(rng_);
+  const double y = distribution(rng_);
+  const double x = distribution(rng_);
+  return {x, y, z};
+}
+
 Eigen::Vector3d Planner::sample_point() {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const Eigen::Vector3d vehicle = tree_.node(tree_.root()).pose.position;
@@ -79,8 +91,7 @@ Eigen::Vector3d Planner::sample_point() {
           config_.local_sampling_count) {
     ++counters_["local_samples"];
     std::normal_distribution<double> normal;
-    const Eigen::Vector3d direction =
-        Eigen::Vector3d(normal(rng_), normal(rng_), normal(rng_)).normalized();
+    const Eigen::Vector3d direction = random_vector(normal).normalized();
     return vehicle + direction * config_.local_sampling_radius_m * std::cbrt(unit(rng_));
   }
   ++counters_["global_samples"];
@@ -91,7 +102,7 @@ Eigen::Vector3d Planner::sample_point() {
     low = low.cwiseMax(tree_min_ - margin);
     high = high.cwiseMin(tree_max_ + margin);
   }
-  return low + (high - low).cwiseProduct(Eigen::Vector3d(unit(rng_), unit(rng_), unit(rng_)));
+  return low + (high - low).cwiseProduct(random_vector(unit));
 }
 
 void Planner::measure_tree_extent() {

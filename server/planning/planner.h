@@ -120,6 +120,9 @@ class Planner {
   // One unit of planning work; returns whether a node was added.
   bool work_once(WorkShare& share);
   Eigen::Vector3d sample_point();
+  // Three draws from the planner's generator.
+  template <typename Distribution>
+  Eigen::Vector3d random_vector(Distribution& distribution);
   // The box around the tree's nodes that bounds global samples when
   // global_sampling_margin_m is set: measured when a budget starts, grown
   // with every node it adds.
