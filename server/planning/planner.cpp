@@ -598,6 +598,12 @@ void Planner::hand_over_root(NodeId id) {
 Segment Planner::backtrack() {
   Segment segment;
   const Pose4 here = tree_.node(tree_.root()).pose;
+  // Back the way the vehicle came, unless the map has closed it since: then
+  // to the pose before.
+  while (!flown_.empty() && !segment_is_free(here.position, flown_.back().position)) {
+    flown_.pop_back();
+    ++counters_["backtracks_closed"];
+  }
   if (flown_.empty()) {
     // Nodes grown at the start without value: a persistent tree holds them
     // all; a tree discarded at every step, only the last step's, so theirs

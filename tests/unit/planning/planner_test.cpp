@@ -728,5 +728,31 @@ TEST(Planner, APointVehicleStillKeepsOutOfObstacles) {
   EXPECT_GT(checked, 300u);
 }
 
+TEST(Planner, BackTrackingNeverFliesAWayBackTheMapHasClosedSince) {
+  PlannerConfig config = small_vehicle();
+  config.persistent_tree = false;
+  config.local_sampling = false;
+  ClearedSpaceTree grown(config);
+  Planner& planner = grown.planner();
+  const Segment out = planner.next();
+  ASSERT_EQ(out.reason, SegmentReason::kNormal);
+  const Eigen::Vector3d from = out.samples.front().position;
+  const Eigen::Vector3d to = out.samples.back().position;
+  // Just behind the pose it flew from: that pose is now within the radius.
+  grown.strike_at(from - 0.3 * (to - from).normalized(), 0.1, /*update=*/false);
+  ASSERT_LT(grown.clearance(from), config.collision_radius_m);
+  ASSERT_GE(grown.clearance(to), config.collision_radius_m);
+  ASSERT_FALSE(planner.segment_is_free(to, from));
+
+  // The discarded tree offers nothing: back-tracking.
+  const Segment back = planner.next();
+  EXPECT_EQ(back.reason, SegmentReason::kBacktracking);
+  for (const auto& sample : back.samples) {
+    EXPECT_GE(grown.clearance(sample.position), config.collision_radius_m)
+        << sample.position.transpose();
+  }
+  EXPECT_EQ(planner.counters().at("backtracks_closed"), 1u);
+}
+
 }  // namespace
 }  // namespace ipp::planning
