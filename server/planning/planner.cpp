@@ -483,7 +483,14 @@ void Planner::update() {
   timings_.record("update", std::chrono::duration<double>(Clock::now() - start).count());
 }
 
-int Planner::expand(int count, std::chrono::nanoseconds time_limit, BudgetClock clock) {
+bool Planner::given_up(const Abandoned& abandoned) {
+  if (!abandoned || !abandoned()) return false;
+  ++counters_["expansion_budgets_abandoned"];
+  return true;
+}
+
+int Planner::expand(int count, std::chrono::nanoseconds time_limit, BudgetClock clock,
+                    const Abandoned& abandoned) {
   if (tree_.empty()) return 0;
   map::ScopedStageTimer timer(timings_, "expansion");
   const BudgetStopwatch spent(clock);
@@ -496,20 +503,23 @@ int Planner::expand(int count, std::chrono::nanoseconds time_limit, BudgetClock 
       ++counters_["expansion_budgets_cut"];
       break;
     }
+    if (given_up(abandoned)) break;
     added += work_once(share) ? 1 : 0;
   }
   if (count > 0) update_values();
   return added;
 }
 
-int Planner::expand_for(std::chrono::nanoseconds budget, BudgetClock clock) {
+int Planner::expand_for(std::chrono::nanoseconds budget, BudgetClock clock,
+                        const Abandoned& abandoned) {
   if (tree_.empty()) return 0;
   map::ScopedStageTimer timer(timings_, "expansion");
   const BudgetStopwatch spent(clock);
   measure_tree_extent();
   int added = 0;
   WorkShare share;
-  while (spent.elapsed() < budget && (!stale_.empty() || tree_.size() < config_.max_tree_nodes)) {
+  while (spent.elapsed() < budget && (!stale_.empty() || tree_.size() < config_.max_tree_nodes) &&
+         !given_up(abandoned)) {
     added += work_once(share) ? 1 : 0;
   }
   update_values();

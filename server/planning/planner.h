@@ -67,10 +67,14 @@ class Planner {
   // takes everything). Returns how many nodes were added. Stops early, and
   // counts "expansion_budgets_cut", once `time_limit` has passed on `clock`:
   // a count that a lock-step run keeps to the unit, unless its units take
-  // far longer than planned.
+  // far longer than planned. Either stops early too, and counts
+  // "expansion_budgets_abandoned", once `abandoned` (asked between units)
+  // says that whoever asked for the budget no longer waits for it.
+  using Abandoned = std::function<bool()>;
   int expand(int count, std::chrono::nanoseconds time_limit = std::chrono::nanoseconds::max(),
-             BudgetClock clock = BudgetClock::kWall);
-  int expand_for(std::chrono::nanoseconds budget, BudgetClock clock = BudgetClock::kWall);
+             BudgetClock clock = BudgetClock::kWall, const Abandoned& abandoned = {});
+  int expand_for(std::chrono::nanoseconds budget, BudgetClock clock = BudgetClock::kWall,
+                 const Abandoned& abandoned = {});
   std::size_t stale_gains() const { return stale_.size(); }
 
   // Hands out the next segment and moves the root to its end.
@@ -119,6 +123,8 @@ class Planner {
   };
   // One unit of planning work; returns whether a node was added.
   bool work_once(WorkShare& share);
+  // Whether `abandoned` says so, counted.
+  bool given_up(const Abandoned& abandoned);
   Eigen::Vector3d sample_point();
   // Three draws from the planner's generator.
   template <typename Distribution>

@@ -190,7 +190,13 @@ grpc::Status PlannerService::NextTrajectory(grpc::ServerContext* context,
                                             ipp::v1::NextTrajectoryResponse* response) {
   return serve(context, "NextTrajectory", [&](const std::string& client) {
     reject_while_draining("NextTrajectory");
-    *response = session_for(request->session_id(), client)->next_trajectory(*request);
+    // Only a server shutting down gives up a budget under way: a call cut
+    // off by the link plans on, so that the client asking again gets the
+    // answer it lost rather than another plan.
+    *response =
+        session_for(request->session_id(), client)->next_trajectory(*request, [this, context] {
+          return draining_ && context->IsCancelled();
+        });
   });
 }
 

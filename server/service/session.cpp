@@ -331,7 +331,7 @@ ipp::v1::SessionStats Session::stats() {
 }
 
 ipp::v1::NextTrajectoryResponse Session::next_trajectory(
-    const ipp::v1::NextTrajectoryRequest& request) {
+    const ipp::v1::NextTrajectoryRequest& request, const planning::Planner::Abandoned& abandoned) {
   const bool lock_step = description_.mode() == ipp::v1::PLANNING_MODE_LOCK_STEP;
   const auto& budget = request.budget();
   if (lock_step) {
@@ -364,7 +364,7 @@ ipp::v1::NextTrajectoryResponse Session::next_trajectory(
     ++answers_repeated_;
     return last_answer_;
   }
-  auto answer = plan_next_locked(request, lock_step);
+  auto answer = plan_next_locked(request, abandoned, lock_step);
   if (number != 0) {
     last_request_number_ = number;
     last_answer_ = answer;
@@ -373,7 +373,8 @@ ipp::v1::NextTrajectoryResponse Session::next_trajectory(
 }
 
 ipp::v1::NextTrajectoryResponse Session::plan_next_locked(
-    const ipp::v1::NextTrajectoryRequest& request, bool lock_step) {
+    const ipp::v1::NextTrajectoryRequest& request, const planning::Planner::Abandoned& abandoned,
+    bool lock_step) {
   const auto& budget = request.budget();
   if (!latest_pose_) {
     throw RequestError(grpc::StatusCode::FAILED_PRECONDITION,
@@ -394,10 +395,18 @@ ipp::v1::NextTrajectoryResponse Session::plan_next_locked(
       // Bounded in time as well: a unit's cost grows with the configuration.
       planner.expand(
           static_cast<int>(budget.expansions()),
-          std::chrono::microseconds(static_cast<int64_t>(limits_.max_budget_cpu_ms * 1e3)), kCpu);
+          std::chrono::microseconds(static_cast<int64_t>(limits_.max_budget_cpu_ms * 1e3)), kCpu,
+          abandoned);
     } else {
       planner.expand_for(
-          std::chrono::microseconds(static_cast<int64_t>(budget.cpu_time_ms() * 1e3)), kCpu);
+          std::chrono::microseconds(static_cast<int64_t>(budget.cpu_time_ms() * 1e3)), kCpu,
+          abandoned);
+    }
+    // Nobody waits for the segment: the root stays where it is.
+    if (abandoned && abandoned()) {
+      throw RequestError(grpc::StatusCode::CANCELLED,
+                         "the server shut down while the budget was spent; no segment was "
+                         "handed out");
     }
   }
   const planning::Segment segment = planner.next();

@@ -52,8 +52,12 @@ class Session {
   // The next segment: lock-step requests carry the planning budget spent
   // first; real-time ones answer from the tree as it is. FAILED_PRECONDITION
   // before the first frame. A request repeating the number of the last one
-  // answered gets its answer again.
-  ipp::v1::NextTrajectoryResponse next_trajectory(const ipp::v1::NextTrajectoryRequest& request);
+  // answered gets its answer again. A lock-step budget stops unfinished once
+  // `abandoned` (the server's shutdown gave up on the call), and the request
+  // fails with CANCELLED, handing out no segment.
+  ipp::v1::NextTrajectoryResponse next_trajectory(
+      const ipp::v1::NextTrajectoryRequest& request,
+      const planning::Planner::Abandoned& abandoned = {});
   // Every node of the tree; RESOURCE_EXHAUSTED when they could not fit one
   // message (at up to kMaxTreeNodeBytes each).
   ipp::v1::GetTreeResponse tree();
@@ -84,6 +88,7 @@ class Session {
   planning::Planner& planner_locked();
   // next_trajectory() once validated and not a repeat; map_mutex_ held.
   ipp::v1::NextTrajectoryResponse plan_next_locked(const ipp::v1::NextTrajectoryRequest& request,
+                                                   const planning::Planner::Abandoned& abandoned,
                                                    bool lock_step);
   void grow_tree_in_background(std::stop_token stop);
 

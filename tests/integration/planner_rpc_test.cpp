@@ -163,6 +163,30 @@ TEST_F(PlannerRpcTest, ABudgetOfExpansionsStopsAtTheServersTimeLimit) {
   EXPECT_EQ(counters.count("expansions"), 0u) << "no expansion began";
 }
 
+TEST_F(PlannerRpcTest, AShutdownGivesUpABudgetUnderWayAtItsDeadline) {
+  service::ServerConfig config;
+  config.drain_period_s = 0.0;
+  config.shutdown_deadline_s = 0.2;
+  loopback_ = std::make_unique<LoopbackServer>(config);
+  stub_ = loopback_->stub.get();
+  const auto session = create("late", ipp::v1::PLANNING_MODE_LOCK_STEP);
+  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  std::jthread planning([&] {
+    ipp::v1::NextTrajectoryRequest request;
+    request.set_session_id(session);
+    request.mutable_budget()->set_cpu_time_ms(20'000.0);
+    grpc::ClientContext context;
+    ipp::v1::NextTrajectoryResponse response;
+    EXPECT_FALSE(stub_->NextTrajectory(&context, request, &response).ok());
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto start = std::chrono::steady_clock::now();
+  loopback_->server->shutdown();
+  // Not the 20 s of the budget (at least that in wall time): a shutdown
+  // that waited for it held a stopping pod past its grace period.
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+}
+
 TEST_F(PlannerRpcTest, LockStepSegmentsExploreTheRoom) {
   const auto session = create("explorer", ipp::v1::PLANNING_MODE_LOCK_STEP);
   sense(session, {-1.0, -2.5, 1.5}, 0.0);
