@@ -13,6 +13,7 @@
 #include "request_validation.h"
 #include "session_config.h"
 #include "session_scales.h"
+#include "stall_watchdog.h"
 
 namespace ipp::service {
 namespace {
@@ -222,9 +223,12 @@ grpc::Status PlannerService::GetMesh(grpc::ServerContext* context,
   return serve(context, "GetMesh", [&](const std::string& client) {
     require_field(ipp::v1::MeshFormat_IsValid(request->format()), "format",
                   "unknown value " + std::to_string(request->format()));
-    const auto session = session_for(request->session_id(), client);
+    auto session = session_for(request->session_id(), client);
     const auto slot = exports_.acquire("GetMesh");
-    write_chunks(session->mesh_ply(), *writer);
+    const std::string bytes = session->mesh_ply();
+    // Streaming needs only the bytes: a session deleted meanwhile goes now.
+    session.reset();
+    write_chunks(bytes, *context, *writer);
   });
 }
 
@@ -234,9 +238,11 @@ grpc::Status PlannerService::GetOccupancyMap(grpc::ServerContext* context,
   return serve(context, "GetOccupancyMap", [&](const std::string& client) {
     require_field(ipp::v1::OccupancyFormat_IsValid(request->format()), "format",
                   "unknown value " + std::to_string(request->format()));
-    const auto session = session_for(request->session_id(), client);
+    auto session = session_for(request->session_id(), client);
     const auto slot = exports_.acquire("GetOccupancyMap");
-    write_chunks(session->occupancy_map(request->format()), *writer);
+    const std::string bytes = session->occupancy_map(request->format());
+    session.reset();
+    write_chunks(bytes, *context, *writer);
   });
 }
 
@@ -259,15 +265,24 @@ std::shared_ptr<Session> PlannerService::session_for(const std::string& session_
   return session;
 }
 
-void PlannerService::write_chunks(const std::string& bytes,
+void PlannerService::write_chunks(const std::string& bytes, grpc::ServerContext& context,
                                   grpc::ServerWriter<ipp::v1::FileChunk>& writer) const {
   const std::size_t chunk = limits_.file_chunk_bytes;
+  StallWatchdog watchdog(context, std::chrono::duration<double>(limits_.export_stall_s));
   ipp::v1::FileChunk message;
   message.set_total_bytes(bytes.size());
   for (std::size_t offset = 0; offset < bytes.size() || offset == 0; offset += chunk) {
     message.set_offset(offset);
     message.set_data(bytes.substr(offset, chunk));
-    if (!writer.Write(message)) return;  // the client went away
+    if (!writer.Write(message)) {
+      // The client went away, or read nothing for too long.
+      if (watchdog.fired()) {
+        spdlog::warn("an export was cancelled: its client read nothing for {} s (export_stall_s)",
+                     limits_.export_stall_s);
+      }
+      return;
+    }
+    watchdog.progressed();
     if (bytes.empty()) break;
   }
 }

@@ -117,6 +117,7 @@ ServerConfig parse_server_config(const std::string& yaml_text, ServerConfig conf
       {"max_sequence_intervals", positive_count(limits.max_sequence_intervals)},
       {"file_chunk_bytes", positive_count(limits.file_chunk_bytes)},
       {"max_concurrent_exports", positive_count(limits.max_concurrent_exports)},
+      {"export_stall_s", positive_seconds(limits.export_stall_s)},
       {"max_config_yaml_bytes", positive_count(limits.max_config_yaml_bytes)},
       {"max_budget_expansions", positive_count(limits.max_budget_expansions)},
       {"max_budget_cpu_ms", positive_length(limits.max_budget_cpu_ms)},

@@ -46,6 +46,9 @@ struct ServerLimits {
   // each holding its whole file until it is streamed; more are refused with
   // UNAVAILABLE, to be retried.
   uint32_t max_concurrent_exports = 4;
+  // Seconds an export's stream may wait for its client to read on before
+  // the call is cancelled (and its slot and file freed).
+  double export_stall_s = 60.0;
   // Bytes of a CreateSession's config_yaml: parsed whole before any of it is
   // checked, a large document would take memory and time for nothing (the
   // longest configuration is a few KB).

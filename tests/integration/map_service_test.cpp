@@ -477,32 +477,60 @@ TEST(MapServiceLimits, ADistanceFieldGrownPastTheLimitByTheMapStillTakesFramesTh
       << "clearing new blocks is still refused";
 }
 
-TEST(MapServiceLimits, ExportsBeyondTheLimitAreRefusedWhileOneIsStreaming) {
-  service::ServerConfig config;
-  config.limits.max_concurrent_exports = 1;
-  config.limits.file_chunk_bytes = 4096;
-  LoopbackServer server(config);
-  const std::string session_id = limited_session(server, "exports", 6, 6, test_camera());
-  const auto scene = room_scene();
-  uint64_t sequence = 1;
-  for (const auto& pose : room_viewpoints(12)) {
-    grpc::ClientContext context;
-    ipp::v1::FrameAck ack;
-    ASSERT_TRUE(server.stub
-                    ->IntegrateFrame(
-                        &context,
-                        sensor_frame(session_id, sequence++, scene.render(test_camera(), pose)),
-                        &ack)
-                    .ok());
+// A server holding one export at a time, in small chunks, with a session of
+// the room mapped from twelve viewpoints; and a stub that reads slowly: a
+// small flow-control window that does not grow keeps the server's export
+// writing, and holding its file, until the client has read nearly all of it.
+struct OneExportAtATime {
+  explicit OneExportAtATime(double stall_s = 60.0) : server(config(stall_s)) {
+    session_id = limited_session(server, "exports", 6, 6, test_camera());
+    const auto scene = room_scene();
+    uint64_t sequence = 1;
+    for (const auto& pose : room_viewpoints(12)) {
+      grpc::ClientContext context;
+      ipp::v1::FrameAck ack;
+      EXPECT_TRUE(server.stub
+                      ->IntegrateFrame(
+                          &context,
+                          sensor_frame(session_id, sequence++, scene.render(test_camera(), pose)),
+                          &ack)
+                      .ok());
+    }
+    grpc::ChannelArguments slow;
+    slow.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 16 * 1024);
+    slow.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
+    slow_stub = ipp::v1::PlannerService::NewStub(grpc::CreateCustomChannel(
+        server.server->address(), grpc::InsecureChannelCredentials(), slow));
   }
-  // A client that reads slowly: a small flow-control window that does not
-  // grow keeps the server's call writing, and holding its file, until the
-  // client has read nearly all of it.
-  grpc::ChannelArguments slow;
-  slow.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 16 * 1024);
-  slow.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
-  const auto slow_stub = ipp::v1::PlannerService::NewStub(grpc::CreateCustomChannel(
-      server.server->address(), grpc::InsecureChannelCredentials(), slow));
+  static service::ServerConfig config(double stall_s) {
+    service::ServerConfig config;
+    config.limits.max_concurrent_exports = 1;
+    config.limits.file_chunk_bytes = 4096;
+    config.limits.export_stall_s = stall_s;
+    return config;
+  }
+  // The CLI's download of the mesh, which waits for a slot as it waits out
+  // an outage; the bytes it wrote.
+  std::size_t download_mesh() const {
+    client::ClientOptions options;
+    options.server = server.server->address();
+    options.reconnect_s = 20.0;
+    const auto path = (std::filesystem::temp_directory_path() /
+                       ("ipp-export-" + std::to_string(::getpid()) + ".ply"))
+                          .string();
+    const std::size_t bytes = client::PlannerCalls(options).download_mesh(session_id, path);
+    std::filesystem::remove(path);
+    return bytes;
+  }
+
+  LoopbackServer server;
+  std::string session_id;
+  std::unique_ptr<ipp::v1::PlannerService::Stub> slow_stub;
+};
+
+TEST(MapServiceLimits, ExportsBeyondTheLimitAreRefusedWhileOneIsStreaming) {
+  const OneExportAtATime exports;
+  const auto& [server, session_id, slow_stub] = exports;
   grpc::ClientContext streaming;
   ipp::v1::GetMeshRequest mesh;
   mesh.set_session_id(session_id);
@@ -526,16 +554,8 @@ TEST(MapServiceLimits, ExportsBeyondTheLimitAreRefusedWhileOneIsStreaming) {
   EXPECT_EQ(status.error_message(),
             "GetOccupancyMap: exports under way already reach limits.max_concurrent_exports (1); "
             "retry once one has ended");
-  // The CLI's download waits for the slot, as it waits out an outage.
-  client::ClientOptions options;
-  options.server = server.server->address();
-  options.reconnect_s = 20.0;
-  const auto path = (std::filesystem::temp_directory_path() /
-                     ("ipp-export-" + std::to_string(::getpid()) + ".ply"))
-                        .string();
-  auto waiting = std::async(std::launch::async, [&] {
-    return client::PlannerCalls(options).download_mesh(session_id, path);
-  });
+  // The CLI's download waits for the slot.
+  auto waiting = std::async(std::launch::async, [&] { return exports.download_mesh(); });
   EXPECT_EQ(waiting.wait_for(std::chrono::milliseconds(500)), std::future_status::timeout)
       << "the download went through while the slot was held";
   std::size_t received = chunk.data().size();
@@ -543,8 +563,23 @@ TEST(MapServiceLimits, ExportsBeyondTheLimitAreRefusedWhileOneIsStreaming) {
   EXPECT_TRUE(reader->Finish().ok());
   EXPECT_EQ(received, chunk.total_bytes());
   EXPECT_EQ(waiting.get(), chunk.total_bytes());
-  std::filesystem::remove(path);
   EXPECT_TRUE(refused().ok()) << "the slot is free once the streams have ended";
+}
+
+TEST(MapServiceLimits, AnExportWhoseClientStopsReadingIsCancelledAndFreesItsSlot) {
+  const OneExportAtATime exports(/*stall_s=*/0.3);
+  grpc::ClientContext streaming;
+  ipp::v1::GetMeshRequest mesh;
+  mesh.set_session_id(exports.session_id);
+  auto reader = exports.slow_stub->GetMesh(&streaming, mesh);
+  ipp::v1::FileChunk chunk;
+  ASSERT_TRUE(reader->Read(&chunk));
+  // Reading no more: the export is cancelled, and the next one goes through.
+  EXPECT_EQ(exports.download_mesh(), chunk.total_bytes());
+  std::size_t received = chunk.data().size();
+  while (reader->Read(&chunk)) received += chunk.data().size();
+  EXPECT_LT(received, chunk.total_bytes());
+  EXPECT_EQ(reader->Finish().error_code(), StatusCode::CANCELLED);
 }
 
 TEST_F(MapServiceTest, MeshDownloadsAsAPlyNearTheSurfaces) {
