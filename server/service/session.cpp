@@ -174,16 +174,18 @@ ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& fr
   ipp::v1::FrameAck ack;
   ack.set_sequence_number(frame.sequence_number());
   std::lock_guard lock(map_mutex_);
+  const Eigen::Vector3d body(frame.body_pose().position_m().x(), frame.body_pose().position_m().y(),
+                             frame.body_pose().position_m().z());
+  check_map_growth(depth_frame, body, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
+  check_occupancy_reach(frame);
+  // After the checks: a frame that could not be integrated is refused
+  // whatever its number.
   if (sequences_.contains(frame.sequence_number())) {
     ++frames_duplicate_;
     ack.set_outcome(ipp::v1::FRAME_OUTCOME_DUPLICATE);
     ack.set_message("sequence number already integrated");
     return ack;
   }
-  const Eigen::Vector3d body(frame.body_pose().position_m().x(), frame.body_pose().position_m().y(),
-                             frame.body_pose().position_m().z());
-  check_map_growth(depth_frame, body, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
-  check_occupancy_reach(frame);
   const auto start = std::chrono::steady_clock::now();
   // Unknown space where the vehicle's body has been counts as free, and at
   // the start around it at its own height: a forward camera never sees the

@@ -217,6 +217,9 @@ TEST_F(MapServiceTest, SessionsAndFramesStayWithinTheOctomapsReach) {
   EXPECT_EQ(far.error_code(), StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(far.error_message().rfind("body_pose.position_m: lies beyond 3266.7 m", 0), 0u)
       << far.error_message();
+  // Invalid is invalid, even under a number integrated already.
+  frame.set_sequence_number(1);
+  EXPECT_EQ(integrate(frame, &ack).error_code(), StatusCode::INVALID_ARGUMENT);
 }
 
 TEST_F(MapServiceTest, InvalidFramesAreRejectedAndLeaveTheMapUnchanged) {
