@@ -2,6 +2,7 @@
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/resource_quota.h>
 #include <grpcpp/server_builder.h>
 #include <spdlog/spdlog.h>
 
@@ -80,6 +81,11 @@ void PlannerServer::start() {
   // holds a server thread) rather than wait on a dead connection.
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 30000);
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 10000);
+  // So that no number of calls, or of streams left open, starts threads
+  // without bound.
+  grpc::ResourceQuota quota("ipp-server");
+  quota.SetMaxThreads(static_cast<int>(config_.limits.max_server_threads));
+  builder.SetResourceQuota(quota);
   builder.RegisterService(&service_);
   server_ = builder.BuildAndStart();
   if (!server_ || port_ == 0) {

@@ -104,6 +104,7 @@ ServerConfig parse_server_config(const std::string& yaml_text, ServerConfig conf
   auto& limits = config.limits;
   const std::map<std::string, Reader> limit_readers = {
       {"max_sessions", positive_count(limits.max_sessions)},
+      {"max_server_threads", positive_count(limits.max_server_threads)},
       {"max_message_bytes", positive_count(limits.max_message_bytes)},
       {"max_image_pixels", positive_count(limits.max_image_pixels)},
       {"max_query_points", positive_count(limits.max_query_points)},

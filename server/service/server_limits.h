@@ -8,6 +8,10 @@ namespace ipp::service {
 // in the server's YAML (`limits:`).
 struct ServerLimits {
   uint32_t max_sessions = 16;
+  // Threads serving calls at once: each call in progress takes one (the
+  // synchronous API), a frame stream for as long as it is open; beyond,
+  // gRPC refuses calls with RESOURCE_EXHAUSTED.
+  uint32_t max_server_threads = 256;
   uint32_t max_message_bytes = 32u << 20;
   // 3840 x 2160: as FLOAT32_M, the largest depth encoding, such a frame
   // fits in max_message_bytes.

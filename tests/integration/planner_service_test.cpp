@@ -2,8 +2,11 @@
 #include <grpcpp/create_channel.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <functional>
+#include <thread>
+#include <vector>
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "integration/loopback_server.h"
@@ -369,6 +372,44 @@ TEST(PlannerServerStart, SettingsBuiltInCodeAreHeldToTheLimitsToo) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("limits.max_image_pixels"), std::string::npos) << e.what();
   }
+}
+
+TEST(ServerThreads, CallsBeyondTheThreadLimitAreRefusedUntilStreamsEnd) {
+  ServerConfig config;
+  config.limits.max_server_threads = 8;
+  testing::LoopbackServer server(config);
+  const auto sessions_listed = [&] {
+    grpc::ClientContext context;
+    ipp::v1::ListSessionsResponse response;
+    return server.stub->ListSessions(&context, {}, &response).error_code();
+  };
+  ASSERT_EQ(sessions_listed(), StatusCode::OK);
+  // Frame streams left open and silent: each holds a server thread.
+  struct Open {
+    grpc::ClientContext context;
+    std::unique_ptr<grpc::ClientReaderWriter<ipp::v1::SensorFrame, ipp::v1::FrameAck>> stream;
+  };
+  std::vector<std::unique_ptr<Open>> streams;
+  for (int i = 0; i < 16; ++i) {
+    streams.push_back(std::make_unique<Open>());
+    streams.back()->stream = server.stub->StreamFrames(&streams.back()->context);
+  }
+  StatusCode refused = StatusCode::OK;
+  for (int attempt = 0; attempt < 100 && refused == StatusCode::OK; ++attempt) {
+    refused = sessions_listed();
+    if (refused == StatusCode::OK) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(refused, StatusCode::RESOURCE_EXHAUSTED);
+  for (auto& open : streams) {
+    open->stream->WritesDone();
+    open->stream->Finish();
+  }
+  StatusCode after = StatusCode::UNKNOWN;
+  for (int attempt = 0; attempt < 100 && after != StatusCode::OK; ++attempt) {
+    after = sessions_listed();
+    if (after != StatusCode::OK) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(after, StatusCode::OK) << "the threads are free once the streams have ended";
 }
 
 }  // namespace
