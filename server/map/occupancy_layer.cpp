@@ -36,8 +36,23 @@ void OccupancyLayer::integrate(const DepthFrame& frame) {
   }
   const octomap::point3d sensor(static_cast<float>(origin.x()), static_cast<float>(origin.y()),
                                 static_cast<float>(origin.z()));
-  tree_.insertPointCloud(hits, sensor, -1.0, false, true);
-  if (misses.size() > 0) tree_.insertPointCloud(misses, sensor, camera.max_range_m, false, true);
+  // One update for both, as OctoMap's own insertion makes of one scan: a
+  // voxel a ray ends in is occupied, whatever other rays pass through it
+  // (in two insertions, the misses beside an object's outline took from
+  // its edge voxels).
+  octomap::KeySet free_cells;
+  octomap::KeySet occupied_cells;
+  tree_.computeDiscreteUpdate(hits, sensor, free_cells, occupied_cells, -1.0);
+  if (misses.size() > 0) {
+    octomap::KeySet passed;
+    octomap::KeySet none;
+    tree_.computeDiscreteUpdate(misses, sensor, passed, none, camera.max_range_m);
+    for (const auto& key : passed) {
+      if (occupied_cells.count(key) == 0) free_cells.insert(key);
+    }
+  }
+  for (const auto& key : free_cells) tree_.updateNode(key, false);
+  for (const auto& key : occupied_cells) tree_.updateNode(key, true);
 }
 
 OccupancyLayer OccupancyLayer::from_tsdf(const TsdfLayer& tsdf) {

@@ -47,6 +47,38 @@ TEST(OccupancyLayer, AgreesWithTheTsdfOnTheSameFrames) {
   EXPECT_GE(static_cast<double>(agree) / both_known, 0.95);
 }
 
+TEST(OccupancyLayer, AVoxelHitInAFrameIsOccupiedByItsHitWhateverPassesThroughIt) {
+  // A box against nothing: rays beside its outline pass out of range through
+  // the corners of voxels that rays on it end in. OctoMap lets a scan's hit
+  // win over its misses in a voxel; a frame must keep that rule.
+  testing::AnalyticScene scene;
+  scene.add(testing::make_box({2.03, -0.57, 0.93}, {2.43, 0.63, 2.13}));
+  OccupancyLayer octomap(0.1);
+  const auto camera = testing::test_camera();
+  const Eigen::Vector3d position(0.0, 0.1, 1.5);
+  const auto frame = scene.render(camera, testing::look_at(position, {2.0, 0.13, 1.47}));
+  octomap.integrate(frame);
+  const auto& tree = octomap.tree();
+  const float hit = tree.getProbHitLog();
+  int hit_voxels = 0;
+  for (int v = 0; v < camera.height; ++v) {
+    for (int u = 0; u < camera.width; ++u) {
+      const float depth = frame.depth_m[static_cast<std::size_t>(v) * camera.width + u];
+      if (!(depth >= camera.min_range_m && depth <= camera.max_range_m)) continue;
+      const Eigen::Vector3d ray((u + 0.5 - camera.cx) / camera.fx,
+                                (v + 0.5 - camera.cy) / camera.fy, 1.0);
+      const Eigen::Vector3d p = frame.world_from_camera * (ray * depth);
+      // As the layer inserts it.
+      const auto* node = tree.search(octomap::point3d(
+          static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())));
+      ASSERT_NE(node, nullptr);
+      ASSERT_FLOAT_EQ(node->getLogOdds(), hit) << p.transpose();
+      ++hit_voxels;
+    }
+  }
+  EXPECT_GT(hit_voxels, 1000);
+}
+
 TEST(OccupancyLayer, ConvertsTheTsdfVoxelForVoxel) {
   const auto scene = testing::room_scene();
   MapConfig config;
