@@ -98,7 +98,8 @@ grpc::Status PlannerService::CreateSession(grpc::ServerContext* context,
     description.set_created_unix_s(unix_now_s());
     description.set_client(client);
     description.set_request_id(request->request_id());
-    const auto [session, repeated] = sessions_.create(std::move(description));
+    // A session ended to make room goes at the end of the call.
+    const auto [session, repeated, ended] = sessions_.create(std::move(description));
     *response = session->describe();
     spdlog::info("session {} {} for vehicle '{}' (preset {}){}", session->id(),
                  repeated ? "answered again" : "created", session->vehicle_id(), response->preset(),

@@ -104,6 +104,7 @@ ServerConfig parse_server_config(const std::string& yaml_text, ServerConfig conf
   auto& limits = config.limits;
   const std::map<std::string, Reader> limit_readers = {
       {"max_sessions", positive_count(limits.max_sessions)},
+      {"session_idle_expiry_s", positive_seconds(limits.session_idle_expiry_s)},
       {"max_server_threads", positive_count(limits.max_server_threads)},
       {"max_message_bytes", positive_count(limits.max_message_bytes)},
       {"max_image_pixels", positive_count(limits.max_image_pixels)},
@@ -118,7 +119,8 @@ ServerConfig parse_server_config(const std::string& yaml_text, ServerConfig conf
       {"max_sequence_intervals", positive_count(limits.max_sequence_intervals)},
       {"file_chunk_bytes", positive_count(limits.file_chunk_bytes)},
       {"max_concurrent_exports", positive_count(limits.max_concurrent_exports)},
-      {"export_stall_s", positive_seconds(limits.export_stall_s)},
+      // Not 0, which would cancel every export at once.
+      {"export_stall_s", positive_length(limits.export_stall_s)},
       {"max_config_yaml_bytes", positive_count(limits.max_config_yaml_bytes)},
       {"max_budget_expansions", positive_count(limits.max_budget_expansions)},
       {"max_budget_cpu_ms", positive_length(limits.max_budget_cpu_ms)},

@@ -8,6 +8,9 @@ namespace ipp::service {
 // in the server's YAML (`limits:`).
 struct ServerLimits {
   uint32_t max_sessions = 16;
+  // At max_sessions, a new session takes the place of the one idle longest
+  // if no call has reached that one for this long (0: never).
+  double session_idle_expiry_s = 1800.0;
   // Threads serving calls at once: each call in progress takes one (the
   // synchronous API), a frame stream for as long as it is open; beyond,
   // gRPC refuses calls with RESOURCE_EXHAUSTED.

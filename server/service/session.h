@@ -1,6 +1,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -37,6 +38,13 @@ class Session {
   const ipp::v1::Session& creation() const { return description_; }
   ipp::v1::Session describe() const;
 
+  // A call for the session began (SessionRegistry::get); idle_for() is the
+  // time since the latest, or since the session was created.
+  void touch() { last_call_ticks_ = now_ticks(); }
+  std::chrono::steady_clock::duration idle_for() const {
+    return std::chrono::steady_clock::duration(now_ticks() - last_call_ticks_);
+  }
+
   // Validates and integrates a frame; a frame whose sequence number was
   // integrated before is acknowledged as a duplicate and ignored. Throws
   // RequestError for invalid frames (nothing changes) and RESOURCE_EXHAUSTED
@@ -64,10 +72,13 @@ class Session {
   static constexpr uint64_t kMaxTreeNodeBytes = 96;
 
  private:
+  static int64_t now_ticks() { return std::chrono::steady_clock::now().time_since_epoch().count(); }
+
   const std::string id_;
   const std::string vehicle_id_;
   const ipp::v1::Session description_;
   const ServerLimits limits_;
+  std::atomic<int64_t> last_call_ticks_{now_ticks()};
 
   // integrate() but for the counting of rejected frames: whatever throws
   // RequestError here is one.

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <google/protobuf/util/message_differencer.h>
+#include <spdlog/spdlog.h>
 
 #include "request_error.h"
 
@@ -51,17 +52,22 @@ SessionRegistry::Creation SessionRegistry::create(ipp::v1::Session description) 
           grpc::StatusCode::ALREADY_EXISTS,
           fmt::format("request_id: '{}' created session {} from another request", request_id, id));
     }
-    return {session, true};
+    return {session, true, nullptr};
   }
+  std::shared_ptr<Session> ended;
   if (sessions_.size() >= limits_.max_sessions) {
-    throw RequestError(
-        grpc::StatusCode::RESOURCE_EXHAUSTED,
-        fmt::format("the server holds its limit of {} sessions", limits_.max_sessions));
+    ended = take_idle_longest();
+    if (!ended) {
+      throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                         fmt::format("the server holds its limit of {} sessions, none idle for "
+                                     "over {} s (limits.session_idle_expiry_s)",
+                                     limits_.max_sessions, limits_.session_idle_expiry_s));
+    }
   }
   description.set_session_id(new_id());
   auto session = std::make_shared<Session>(std::move(description), limits_);
   sessions_.emplace(session->id(), session);
-  return {session, false};
+  return {session, false, std::move(ended)};
 }
 
 std::shared_ptr<Session> SessionRegistry::get(const std::string& session_id) const {
@@ -71,7 +77,23 @@ std::shared_ptr<Session> SessionRegistry::get(const std::string& session_id) con
     throw RequestError(grpc::StatusCode::NOT_FOUND,
                        fmt::format("session_id: no session '{}'", session_id));
   }
+  it->second->touch();
   return it->second;
+}
+
+std::shared_ptr<Session> SessionRegistry::take_idle_longest() {
+  if (limits_.session_idle_expiry_s <= 0.0 || sessions_.empty()) return nullptr;
+  auto idlest = sessions_.begin();
+  for (auto it = sessions_.begin(); it != sessions_.end(); ++it) {
+    if (it->second->idle_for() > idlest->second->idle_for()) idlest = it;
+  }
+  const std::chrono::duration<double> idle = idlest->second->idle_for();
+  if (idle.count() <= limits_.session_idle_expiry_s) return nullptr;
+  spdlog::warn("session {} of vehicle '{}' ended after {:.0f} s idle, to make room for a new one",
+               idlest->first, idlest->second->vehicle_id(), idle.count());
+  std::shared_ptr<Session> taken = std::move(idlest->second);
+  sessions_.erase(idlest);
+  return taken;
 }
 
 std::vector<std::shared_ptr<Session>> SessionRegistry::list() const {

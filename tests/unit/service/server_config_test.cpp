@@ -47,6 +47,7 @@ limits:
   max_sequence_intervals: 40
   file_chunk_bytes: 4096
   max_concurrent_exports: 2
+  session_idle_expiry_s: 0
   max_server_threads: 64
   export_stall_s: 2.5
   max_config_yaml_bytes: 1000
@@ -73,6 +74,7 @@ tls: {cert_file: server.crt, key_file: server.key, reload_interval_s: 300}
   EXPECT_EQ(config.limits.max_sequence_intervals, 40u);
   EXPECT_EQ(config.limits.file_chunk_bytes, 4096u);
   EXPECT_EQ(config.limits.max_concurrent_exports, 2u);
+  EXPECT_DOUBLE_EQ(config.limits.session_idle_expiry_s, 0.0);
   EXPECT_EQ(config.limits.max_server_threads, 64u);
   EXPECT_DOUBLE_EQ(config.limits.export_stall_s, 2.5);
   EXPECT_EQ(config.limits.max_config_yaml_bytes, 1000u);

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <set>
+#include <thread>
 
 #include "service/request_error.h"
 
@@ -97,6 +99,36 @@ TEST(SessionRegistry, LimitIsResourceExhaustedAndFreedByRemove) {
   const std::shared_ptr<Session> removed = registry.remove(first->id());
   EXPECT_EQ(removed, first);
   EXPECT_EQ(code_of([&] { registry.create(for_vehicle("c")); }), grpc::StatusCode::OK);
+}
+
+TEST(SessionRegistry, AtTheLimitTheSessionIdleLongestPastTheExpiryMakesRoom) {
+  ServerLimits limits = with_max_sessions(2);
+  limits.session_idle_expiry_s = 1.0;
+  SessionRegistry registry(limits);
+  const std::string a = registry.create(for_vehicle("a")).session->id();
+  const std::string b = registry.create(for_vehicle("b")).session->id();
+  EXPECT_EQ(code_of([&] { registry.create(for_vehicle("c")); }),
+            grpc::StatusCode::RESOURCE_EXHAUSTED)
+      << "none idle long enough yet";
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  registry.get(b);  // a call for b
+  auto creation = registry.create(for_vehicle("c"));
+  ASSERT_NE(creation.ended, nullptr);
+  EXPECT_EQ(creation.ended->id(), a);
+  EXPECT_EQ(creation.ended.use_count(), 1) << "it ends with the caller, not under the registry";
+  EXPECT_EQ(code_of([&] { registry.get(a); }), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(code_of([&] { registry.get(b); }), grpc::StatusCode::OK);
+  EXPECT_EQ(registry.size(), 2u);
+}
+
+TEST(SessionRegistry, WithoutAnExpiryNoSessionMakesRoom) {
+  ServerLimits limits = with_max_sessions(1);
+  limits.session_idle_expiry_s = 0.0;
+  SessionRegistry registry(limits);
+  registry.create(for_vehicle("a"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(code_of([&] { registry.create(for_vehicle("b")); }),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
 }
 
 TEST(SessionRegistry, ARemovedSessionEndsWithItsCallerNotUnderTheRegistry) {
