@@ -49,6 +49,9 @@ struct PlannerConfig {
   // many per segment (0: never): update() refreshes gains only within
   // update_radius_m of the vehicle.
   uint32_t best_path_rechecks = 0;
+  // The exponential value's discount by the cost from the root rather than
+  // the node's own (proto field 33).
+  bool exponential_accumulated_cost = false;
 };
 
 }  // namespace ipp::planning

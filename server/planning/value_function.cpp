@@ -15,7 +15,8 @@ ValueFunction::PathScore ValueFunction::extend(const TreeNode& parent, double ga
       out.score = parent.score + gain - alpha_ * cost;
       break;
     case ValueKind::kExponential:
-      out.score = parent.score + gain * std::exp(-lambda_ * cost);
+      out.score =
+          parent.score + gain * std::exp(-lambda_ * (accumulated_discount_ ? out.cost_sum : cost));
       break;
     case ValueKind::kGlobalNormalization:
       out.score = out.cost_sum > 0.0 ? out.gain_sum / out.cost_sum : 0.0;

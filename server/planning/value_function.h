@@ -8,14 +8,18 @@
 namespace ipp::planning {
 
 // How gains and costs along a path make a node's score (paper §V-B):
-// linear v(parent) + g - alpha c, exponential v(parent) + g exp(-lambda c),
-// or global normalisation sum(g) / sum(c) along the root path. A node's value
+// linear v(parent) + g - alpha c, exponential v(parent) + g exp(-lambda c)
+// (c the node's cost, or the sum of costs along the root path), or global
+// normalisation sum(g) / sum(c) along the root path. A node's value
 // is the best score in its subtree, which for global normalisation is
 // exactly v_GN.
 class ValueFunction {
  public:
   explicit ValueFunction(const PlannerConfig& config)
-      : kind_(config.value), alpha_(config.linear_alpha), lambda_(config.exponential_lambda) {}
+      : kind_(config.value),
+        alpha_(config.linear_alpha),
+        lambda_(config.exponential_lambda),
+        accumulated_discount_(config.exponential_accumulated_cost) {}
 
   struct PathScore {
     double gain_sum = 0.0;
@@ -46,6 +50,7 @@ class ValueFunction {
   ValueKind kind_;
   double alpha_;
   double lambda_;
+  bool accumulated_discount_;
 };
 
 }  // namespace ipp::planning

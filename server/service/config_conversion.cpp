@@ -95,6 +95,7 @@ const std::vector<Binding<planning::PlannerConfig>>& planner_bindings() {
       {"refresh_share", &C::refresh_share, {0.0, 1.0}},
       {"global_sampling_margin_m", &C::global_sampling_margin_m, {0.0, kMaxLength}},
       {"best_path_rechecks", &C::best_path_rechecks, {0, 1'000'000}},
+      {"exponential_accumulated_cost", &C::exponential_accumulated_cost, {}},
   };
   return bindings;
 }

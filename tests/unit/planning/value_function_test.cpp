@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <random>
+#include <utility>
 #include <vector>
 
 namespace ipp::planning {
@@ -38,16 +39,22 @@ TEST(ValueFunction, LinearAndExponentialAccumulateAlongThePath) {
   ValueFunction(exponential).update(tree);
   EXPECT_DOUBLE_EQ(tree.node(b).score, 10.0 * std::exp(-1.0) + 4.0 * std::exp(-0.5));
   EXPECT_DOUBLE_EQ(tree.node(root).value, tree.node(b).score);
+  // Discounted by the cost from the root: 2, then 2 + 1.
+  exponential.exponential_accumulated_cost = true;
+  ValueFunction(exponential).update(tree);
+  EXPECT_DOUBLE_EQ(tree.node(b).score, 10.0 * std::exp(-1.0) + 4.0 * std::exp(-1.5));
 }
 
 // Rewiring's case: a new node joins, and nodes elsewhere in the tree (with
 // their subtrees) move under it. Scoring only what moved must leave every
 // node exactly as a pass over the whole tree does.
 TEST(ValueFunction, ScoringWhatMovedMatchesAWholePassExactly) {
-  for (const ValueKind kind :
-       {ValueKind::kGlobalNormalization, ValueKind::kLinear, ValueKind::kExponential}) {
+  for (const auto& [kind, accumulated] :
+       {std::pair(ValueKind::kGlobalNormalization, false), std::pair(ValueKind::kLinear, false),
+        std::pair(ValueKind::kExponential, false), std::pair(ValueKind::kExponential, true)}) {
     PlannerConfig config;
     config.value = kind;
+    config.exponential_accumulated_cost = accumulated;
     const ValueFunction values(config);
     PlanningTree tree;
     testing::fill_random(tree, 5, 400);
