@@ -173,19 +173,21 @@ ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& fr
   const auto depth_frame = to_depth_frame(frame, description_.camera());
   ipp::v1::FrameAck ack;
   ack.set_sequence_number(frame.sequence_number());
-  std::lock_guard lock(map_mutex_);
-  const Eigen::Vector3d body(frame.body_pose().position_m().x(), frame.body_pose().position_m().y(),
-                             frame.body_pose().position_m().z());
-  check_map_growth(depth_frame, body, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
+  // What the frame alone makes invalid, whatever its number; what the map
+  // has come to hold only counts for frames not integrated yet (a frame
+  // sent again after a link loss is a duplicate, however full the map).
+  check_view(depth_frame, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
   check_occupancy_reach(frame);
-  // After the checks: a frame that could not be integrated is refused
-  // whatever its number.
+  std::lock_guard lock(map_mutex_);
   if (sequences_.contains(frame.sequence_number())) {
     ++frames_duplicate_;
     ack.set_outcome(ipp::v1::FRAME_OUTCOME_DUPLICATE);
     ack.set_message("sequence number already integrated");
     return ack;
   }
+  const Eigen::Vector3d body(frame.body_pose().position_m().x(), frame.body_pose().position_m().y(),
+                             frame.body_pose().position_m().z());
+  check_map_growth(depth_frame, body);
   const auto start = std::chrono::steady_clock::now();
   // Unknown space where the vehicle's body has been counts as free, and at
   // the start around it at its own height: a forward camera never sees the
@@ -227,8 +229,7 @@ Eigen::Vector3d Session::clearing_half_extent() const {
           planner.collision_radius_m() + planner.node_clearance_margin_m()};
 }
 
-void Session::check_map_growth(const map::DepthFrame& frame, const Eigen::Vector3d& body,
-                               const std::string& intrinsics_path) const {
+void Session::check_view(const map::DepthFrame& frame, const std::string& intrinsics_path) const {
   const double box_blocks = map_.view_box_blocks(frame);
   if (!(box_blocks <= limits_.max_frame_blocks)) {
     throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -238,6 +239,9 @@ void Session::check_map_growth(const map::DepthFrame& frame, const Eigen::Vector
                            " (max_frame_blocks); a longer focal length or a shorter "
                            "camera.max_range_m narrows it");
   }
+}
+
+void Session::check_map_growth(const map::DepthFrame& frame, const Eigen::Vector3d& body) const {
   const std::size_t held = map_.tsdf().block_count();
   const std::size_t added = map_.blocks_new_to(frame);
   if (held + added > limits_.max_map_blocks) {

@@ -84,10 +84,12 @@ class Session {
   // RequestError here is one.
   ipp::v1::FrameAck validate_and_integrate(const ipp::v1::SensorFrame& frame);
   // Throws RESOURCE_EXHAUSTED where the frame's view spans more map blocks
-  // than the limit (naming `intrinsics_path`), or it could grow the map, or
-  // the clearing around `body` the distance field, beyond max_map_blocks.
-  void check_map_growth(const map::DepthFrame& frame, const Eigen::Vector3d& body,
-                        const std::string& intrinsics_path) const;
+  // than the limit (naming `intrinsics_path`).
+  void check_view(const map::DepthFrame& frame, const std::string& intrinsics_path) const;
+  // Throws RESOURCE_EXHAUSTED where the frame could grow the map, or the
+  // clearing around `body` the distance field, beyond max_map_blocks;
+  // map_mutex_ held.
+  void check_map_growth(const map::DepthFrame& frame, const Eigen::Vector3d& body) const;
   // The box around the body that a frame clears in the distance field: a
   // sphere of the collision radius, or at the first frame a cylinder of the
   // clearing radius (half its width and height).

@@ -320,15 +320,19 @@ TEST(MapServiceLimits, FramesThatWouldGrowTheMapPastItsLimitAreRefused) {
   const auto scene = room_scene();
   uint64_t sequence = 1;
   int refused = 0;
+  std::vector<ipp::v1::SensorFrame> integrated;
   for (const auto& pose : room_viewpoints(12)) {
     const auto before = stats();
     grpc::ClientContext context;
     ipp::v1::FrameAck ack;
-    const auto status = server.stub->IntegrateFrame(
-        &context, sensor_frame(session_id, sequence++, scene.render(test_camera(), pose)), &ack);
+    auto frame = sensor_frame(session_id, sequence++, scene.render(test_camera(), pose));
+    const auto status = server.stub->IntegrateFrame(&context, frame, &ack);
     const auto after = stats();
     EXPECT_LE(after.map_blocks(), 150u);
-    if (status.ok()) continue;
+    if (status.ok()) {
+      integrated.push_back(std::move(frame));
+      continue;
+    }
     ++refused;
     EXPECT_EQ(status.error_code(), StatusCode::RESOURCE_EXHAUSTED);
     EXPECT_EQ(status.error_message().rfind("depth: the frame could add up to", 0), 0u)
@@ -339,6 +343,14 @@ TEST(MapServiceLimits, FramesThatWouldGrowTheMapPastItsLimitAreRefused) {
   }
   EXPECT_GT(refused, 0);
   EXPECT_LT(refused, 12);
+  // Sent again, as after a link loss: duplicates, however full the map.
+  for (const auto& frame : integrated) {
+    grpc::ClientContext context;
+    ipp::v1::FrameAck ack;
+    const auto status = server.stub->IntegrateFrame(&context, frame, &ack);
+    EXPECT_TRUE(status.ok()) << frame.sequence_number() << ": " << status.error_message();
+    EXPECT_EQ(ack.outcome(), ipp::v1::FRAME_OUTCOME_DUPLICATE);
+  }
 }
 
 // A 40 x 40 m session on a server whose maps, and distance fields, hold 60
