@@ -125,7 +125,10 @@ void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
       s.patch(
           4 * hx * hy, f,
           [&]() -> Eigen::Vector3d {
-            return Eigen::Vector3d(cx + s.uniform(-hx, hx), cy + s.uniform(-hy, hy), 0.0);
+            // y first, as random_vector draws.
+            const double y = cy + s.uniform(-hy, hy);
+            const double x = cx + s.uniform(-hx, hx);
+            return {x, y, 0.0};
           },
           [](const Eigen::Vector3d&) { return Eigen::Vector3d::UnitZ(); }, out);
       break;
