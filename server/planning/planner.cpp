@@ -609,11 +609,14 @@ Segment Planner::backtrack() {
   Segment segment;
   const Pose4 here = tree_.node(tree_.root()).pose;
   // Back the way the vehicle came, unless the map has closed it since: then
-  // to the pose before.
-  while (!flown_.empty() && !segment_is_free(here.position, flown_.back().position)) {
-    flown_.pop_back();
-    ++counters_["backtracks_closed"];
-  }
+  // to the latest pose it flew from whose way is open, passing over those
+  // after it. With every way closed, it looks around and keeps them all:
+  // having flown none back, it is not where it started.
+  std::size_t open = flown_.size();
+  while (open > 0 && !segment_is_free(here.position, flown_[open - 1].position)) --open;
+  if (open < flown_.size()) ++counters_["backtracks_closed"];
+  if (open == 0 && !flown_.empty()) return look_around();
+  flown_.resize(open);
   if (flown_.empty()) {
     // Nodes grown at the start without value: a persistent tree holds them
     // all; a tree discarded at every step, only the last step's, so theirs
