@@ -185,11 +185,26 @@ void check_limits_agree(const ServerLimits& limits) {
   if (limits.file_chunk_bytes + kFileChunkEnvelopeBytes > limits.max_message_bytes) {
     fail_setting("limits.file_chunk_bytes", "chunks must fit in max_message_bytes");
   }
-  // Otherwise gRPC refuses the answer after the work is done, naming no limit.
+  // Otherwise gRPC refuses the answer after the work is done, or a request
+  // of as many points, naming no limit.
   if (uint64_t{limits.max_query_points} * kVoxelSampleBytes > limits.max_message_bytes) {
     fail_setting("limits.max_query_points",
                  "at up to " + std::to_string(kVoxelSampleBytes) +
                      " bytes a sample, answers must fit in max_message_bytes");
+  }
+  if (uint64_t{limits.max_query_points} * kQueryPointBytes + kQueryEnvelopeBytes >
+      limits.max_message_bytes) {
+    fail_setting("limits.max_query_points",
+                 "at up to " + std::to_string(kQueryPointBytes) +
+                     " bytes a point, requests must fit in max_message_bytes");
+  }
+  // gRPC keeps a thread waiting for new calls, and refuses calls (with a
+  // message of its own) when it can start no other: each session's vehicle
+  // holds a frame stream open and makes one call at a time.
+  if (uint64_t{limits.max_server_threads} < 2 * uint64_t{limits.max_sessions} + 2) {
+    fail_setting("limits.max_server_threads",
+                 "must be at least 2 x max_sessions + 2 (a frame stream and a call for each "
+                 "session, and gRPC's own)");
   }
 }
 

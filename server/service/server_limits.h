@@ -8,12 +8,14 @@ namespace ipp::service {
 // in the server's YAML (`limits:`).
 struct ServerLimits {
   uint32_t max_sessions = 16;
-  // At max_sessions, a new session takes the place of the one idle longest
-  // if no call has reached that one for this long (0: never).
+  // A session no call has reached for this long makes way for a new one of
+  // its vehicle, and at max_sessions for anyone's (the one idle longest);
+  // 0: never.
   double session_idle_expiry_s = 1800.0;
-  // Threads serving calls at once: each call in progress takes one (the
-  // synchronous API), a frame stream for as long as it is open; beyond,
-  // gRPC refuses calls with RESOURCE_EXHAUSTED.
+  // Threads serving calls: each call in progress takes one (the synchronous
+  // API), a frame stream for as long as it is open, and gRPC keeps one
+  // waiting for new calls, so that one fewer calls are served at once;
+  // beyond, gRPC refuses calls with RESOURCE_EXHAUSTED.
   uint32_t max_server_threads = 256;
   uint32_t max_message_bytes = 32u << 20;
   // 3840 x 2160: as FLOAT32_M, the largest depth encoding, such a frame
@@ -53,8 +55,10 @@ struct ServerLimits {
   // each holding its whole file until it is streamed; more are refused with
   // UNAVAILABLE, to be retried.
   uint32_t max_concurrent_exports = 4;
-  // Seconds an export's stream may wait for its client to read on before
-  // the call is cancelled (and its slot and file freed).
+  // Seconds one chunk of an export (file_chunk_bytes) may take to get through
+  // to its client before the call is cancelled (and its slot and file
+  // freed): a client that stops reading holds them no longer. Over a slow
+  // link, smaller chunks get through in time.
   double export_stall_s = 60.0;
   // Bytes of a CreateSession's config_yaml: parsed whole before any of it is
   // checked, a large document would take memory and time for nothing (the
@@ -72,5 +76,10 @@ inline constexpr uint64_t kMaxDepthPixelBytes = 4;
 // The most a QueryMap answer's sample takes on the wire: a state, two
 // doubles and a flag with their tags, and the sample's own tag and length.
 inline constexpr uint64_t kVoxelSampleBytes = 24;
+// The most a QueryMap request's point takes (three doubles with their tags,
+// and the point's own tag and length), and the request besides its points
+// (with a session id as long as the server accepts).
+inline constexpr uint64_t kQueryPointBytes = 29;
+inline constexpr uint64_t kQueryEnvelopeBytes = 160;
 
 }  // namespace ipp::service

@@ -35,7 +35,9 @@ std::string SessionRegistry::new_id() {
 
 SessionRegistry::Creation SessionRegistry::create(ipp::v1::Session description) {
   std::lock_guard lock(mutex_);
-  for (const auto& [id, session] : sessions_) {
+  std::shared_ptr<Session> ended;
+  for (auto it = sessions_.begin(); it != sessions_.end(); ++it) {
+    const auto& [id, session] = *it;
     // Per client, so that the refusal tells nothing of other clients' fleets.
     if (session->vehicle_id() != description.vehicle_id() ||
         session->client() != description.client()) {
@@ -43,6 +45,12 @@ SessionRegistry::Creation SessionRegistry::create(ipp::v1::Session description) 
     }
     const std::string& request_id = description.request_id();
     if (request_id.empty() || request_id != session->creation().request_id()) {
+      // The vehicle's client crashed, or lost its link for good, and asks
+      // again: the old session makes way.
+      if (idle_past_expiry(*session)) {
+        ended = take(it, "for a new one of the same vehicle");
+        break;
+      }
       throw RequestError(grpc::StatusCode::ALREADY_EXISTS,
                          fmt::format("vehicle_id: vehicle '{}' already has session {}",
                                      description.vehicle_id(), id));
@@ -54,8 +62,7 @@ SessionRegistry::Creation SessionRegistry::create(ipp::v1::Session description) 
     }
     return {session, true, nullptr};
   }
-  std::shared_ptr<Session> ended;
-  if (sessions_.size() >= limits_.max_sessions) {
+  if (!ended && sessions_.size() >= limits_.max_sessions) {
     ended = take_idle_longest();
     if (!ended) {
       throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -81,19 +88,28 @@ std::shared_ptr<Session> SessionRegistry::get(const std::string& session_id) con
   return it->second;
 }
 
+bool SessionRegistry::idle_past_expiry(const Session& session) const {
+  return limits_.session_idle_expiry_s > 0.0 &&
+         std::chrono::duration<double>(session.idle_for()).count() > limits_.session_idle_expiry_s;
+}
+
+std::shared_ptr<Session> SessionRegistry::take(Sessions::iterator it, const char* why) {
+  spdlog::warn("session {} of vehicle '{}' ended after {:.0f} s idle, to make room {}", it->first,
+               it->second->vehicle_id(),
+               std::chrono::duration<double>(it->second->idle_for()).count(), why);
+  std::shared_ptr<Session> taken = std::move(it->second);
+  sessions_.erase(it);
+  return taken;
+}
+
 std::shared_ptr<Session> SessionRegistry::take_idle_longest() {
-  if (limits_.session_idle_expiry_s <= 0.0 || sessions_.empty()) return nullptr;
+  if (sessions_.empty()) return nullptr;
   auto idlest = sessions_.begin();
   for (auto it = sessions_.begin(); it != sessions_.end(); ++it) {
     if (it->second->idle_for() > idlest->second->idle_for()) idlest = it;
   }
-  const std::chrono::duration<double> idle = idlest->second->idle_for();
-  if (idle.count() <= limits_.session_idle_expiry_s) return nullptr;
-  spdlog::warn("session {} of vehicle '{}' ended after {:.0f} s idle, to make room for a new one",
-               idlest->first, idlest->second->vehicle_id(), idle.count());
-  std::shared_ptr<Session> taken = std::move(idlest->second);
-  sessions_.erase(idlest);
-  return taken;
+  if (!idle_past_expiry(*idlest->second)) return nullptr;
+  return take(idlest, "for a new one");
 }
 
 std::vector<std::shared_ptr<Session>> SessionRegistry::list() const {

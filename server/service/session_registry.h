@@ -29,12 +29,13 @@ class SessionRegistry {
   };
   // Assigns the session id. A description whose request_id the client's
   // vehicle's session was created with, and otherwise equal to what it was
-  // created with, gets that session back. At the session limit, the session
-  // idle longest makes room if it has been idle for over
-  // limits.session_idle_expiry_s (a client that crashed or lost its link for
-  // good would otherwise hold it for ever). Throws RequestError:
-  // ALREADY_EXISTS when the client's vehicle has a session otherwise,
-  // RESOURCE_EXHAUSTED at the session limit with none idle that long.
+  // created with, gets that session back. A session idle for over
+  // limits.session_idle_expiry_s (its client crashed, or lost its link for
+  // good, and would otherwise hold it for ever) makes way for a new one of
+  // its vehicle, and at the session limit the one idle longest for anyone's.
+  // Throws RequestError: ALREADY_EXISTS when the client's vehicle has a
+  // session otherwise, RESOURCE_EXHAUSTED at the session limit with none
+  // idle that long.
   Creation create(ipp::v1::Session description);
   // For a call to the session, which counts as its latest activity. Throws
   // RequestError(NOT_FOUND).
@@ -48,14 +49,19 @@ class SessionRegistry {
   std::size_t size() const;
 
  private:
+  using Sessions = std::map<std::string, std::shared_ptr<Session>>;
+
   std::string new_id();
-  // Out of the registry, the session idle longest if it has been idle for
-  // over the expiry; null otherwise. With the lock held.
+  bool idle_past_expiry(const Session& session) const;
+  // Out of the registry, logged with `why`; with the lock held, as below.
+  std::shared_ptr<Session> take(Sessions::iterator it, const char* why);
+  // The session idle longest if it has been idle past the expiry; null
+  // otherwise.
   std::shared_ptr<Session> take_idle_longest();
 
   const ServerLimits limits_;
   mutable std::mutex mutex_;
-  std::map<std::string, std::shared_ptr<Session>> sessions_;
+  Sessions sessions_;
   std::mt19937_64 id_generator_;
 };
 

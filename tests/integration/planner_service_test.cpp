@@ -376,6 +376,7 @@ TEST(PlannerServerStart, SettingsBuiltInCodeAreHeldToTheLimitsToo) {
 
 TEST(ServerThreads, CallsBeyondTheThreadLimitAreRefusedUntilStreamsEnd) {
   ServerConfig config;
+  config.limits.max_sessions = 3;
   config.limits.max_server_threads = 8;
   testing::LoopbackServer server(config);
   const auto sessions_listed = [&] {

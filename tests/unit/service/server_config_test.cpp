@@ -99,6 +99,11 @@ TEST(ServerConfig, RejectsWithTheKeyNamed) {
   EXPECT_EQ(error_of("limits: {max_map_extent_m: 1e7}"),
             "server config: limits.max_map_extent_m: must be a number in (0, 1e6]");
   EXPECT_EQ(error_of("limits: {[a]: 1}"), "server config: limits: keys must be names");
+  EXPECT_EQ(error_of("limits: {max_sessions: 10, max_server_threads: 21}"),
+            "server config: limits.max_server_threads: must be at least 2 x max_sessions + 2 (a "
+            "frame stream and a call for each session, and gRPC's own)");
+  EXPECT_NE(error_of("limits: {export_stall_s: 0}").find("limits.export_stall_s: must be"),
+            std::string::npos);
   EXPECT_NE(error_of("limits: {max_message_bytes: 1000000}")
                 .find("limits.max_trajectory_points: at up to 100 bytes a point"),
             std::string::npos);
@@ -116,7 +121,19 @@ TEST(ServerConfig, RejectsWithTheKeyNamed) {
   EXPECT_EQ(error_of("limits: {max_query_points: 1500000}"),
             "server config: limits.max_query_points: at up to 24 bytes a sample, answers must "
             "fit in max_message_bytes");
-  EXPECT_EQ(error_of("limits: {max_query_points: 1398101}"), "");
+  // Answers fit, requests of as many points not.
+  EXPECT_EQ(error_of("limits: {max_query_points: 1157044}"),
+            "server config: limits.max_query_points: at up to 29 bytes a point, requests must "
+            "fit in max_message_bytes");
+  EXPECT_EQ(error_of("limits: {max_query_points: 1157043}"), "");
+  ipp::v1::QueryMapRequest asked;
+  asked.set_session_id(std::string(128, 's'));
+  auto* point = asked.add_points_m();
+  point->set_x(-1e300);
+  point->set_y(1e300);
+  point->set_z(-1e300);
+  EXPECT_LE(asked.ByteSizeLong(), kQueryPointBytes + kQueryEnvelopeBytes);
+  EXPECT_EQ(point->ByteSizeLong() + 2, kQueryPointBytes);
   ipp::v1::QueryMapResponse largest;
   auto* sample = largest.add_samples();
   sample->set_state(ipp::v1::VoxelState_MAX);

@@ -121,6 +121,21 @@ TEST(SessionRegistry, AtTheLimitTheSessionIdleLongestPastTheExpiryMakesRoom) {
   EXPECT_EQ(registry.size(), 2u);
 }
 
+TEST(SessionRegistry, AVehiclesSessionIdlePastTheExpiryMakesWayForItsNewOne) {
+  ServerLimits limits = with_max_sessions(4);
+  limits.session_idle_expiry_s = 1.0;
+  SessionRegistry registry(limits);
+  const std::string old = registry.create(for_vehicle("a")).session->id();
+  EXPECT_EQ(code_of([&] { registry.create(for_vehicle("a")); }), grpc::StatusCode::ALREADY_EXISTS);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  // Its client crashed and starts again.
+  auto creation = registry.create(for_vehicle("a"));
+  ASSERT_NE(creation.ended, nullptr);
+  EXPECT_EQ(creation.ended->id(), old);
+  EXPECT_NE(creation.session->id(), old);
+  EXPECT_EQ(registry.size(), 1u);
+}
+
 TEST(SessionRegistry, WithoutAnExpiryNoSessionMakesRoom) {
   ServerLimits limits = with_max_sessions(1);
   limits.session_idle_expiry_s = 0.0;
@@ -129,6 +144,7 @@ TEST(SessionRegistry, WithoutAnExpiryNoSessionMakesRoom) {
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_EQ(code_of([&] { registry.create(for_vehicle("b")); }),
             grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(code_of([&] { registry.create(for_vehicle("a")); }), grpc::StatusCode::ALREADY_EXISTS);
 }
 
 TEST(SessionRegistry, ARemovedSessionEndsWithItsCallerNotUnderTheRegistry) {
