@@ -276,10 +276,12 @@ void PlannerService::write_chunks(const std::string& bytes, grpc::ServerContext&
     message.set_offset(offset);
     message.set_data(bytes.substr(offset, chunk));
     if (!writer.Write(message)) {
-      // The client went away, or read nothing for too long.
+      // The client went away, or a chunk took too long to get through.
       if (watchdog.fired()) {
-        spdlog::warn("an export was cancelled: its client read nothing for {} s (export_stall_s)",
-                     limits_.export_stall_s);
+        spdlog::warn(
+            "an export was cancelled: a chunk of {} bytes took over {} s to reach its "
+            "client (export_stall_s)",
+            chunk, limits_.export_stall_s);
       }
       return;
     }

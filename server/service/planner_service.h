@@ -65,8 +65,8 @@ class PlannerService final : public ipp::v1::PlannerService::Service {
   // PERMISSION_DENIED for sessions another client created.
   std::shared_ptr<Session> session_for(const std::string& session_id,
                                        const std::string& client) const;
-  // Cancels the call once the client has read nothing for
-  // limits.export_stall_s.
+  // Cancels the call once a chunk has taken over limits.export_stall_s to
+  // get through to the client.
   void write_chunks(const std::string& bytes, grpc::ServerContext& context,
                     grpc::ServerWriter<ipp::v1::FileChunk>& writer) const;
 
