@@ -37,8 +37,16 @@ class VoxelGrid {
   double voxel_size() const { return voxel_size_; }
   double block_size() const { return voxel_size_ * kBlockSide; }
 
+  // Floors by truncating and stepping down below zero: std::floor is a long
+  // instruction sequence without SSE4.1, and ray casting asks this per ray.
   VoxelIndex voxel_of(const Eigen::Vector3d& point) const {
-    return (point * inverse_voxel_size_).array().floor().cast<int>();
+    const Eigen::Vector3d scaled = point * inverse_voxel_size_;
+    VoxelIndex voxel;
+    for (int axis = 0; axis < 3; ++axis) {
+      const int truncated = static_cast<int>(scaled[axis]);
+      voxel[axis] = truncated - static_cast<int>(scaled[axis] < truncated);
+    }
+    return voxel;
   }
   Eigen::Vector3d centre_of(const VoxelIndex& voxel) const {
     return (voxel.cast<double>().array() + 0.5).matrix() * voxel_size_;

@@ -57,6 +57,21 @@ constexpr double kSurfaceStepVoxels = 1.0;
 // at the full range (see the constructor).
 constexpr double kSpacingAtRange = 0.674;
 
+// Distances along a ray in the walk, in fixed point of 2^-40 m: the axis of
+// the nearest voxel boundary is then picked by integer compares and masks,
+// with no branch (iterative rays start anywhere, which leaves a branch
+// predictor no pattern of axes to learn) and a short chain of dependent
+// instructions per step.
+constexpr double kFixedPerMetre = 1099511627776.0;
+// Farther than any ray goes: never the nearest boundary, and a far boundary
+// plus a far step still fits.
+constexpr int64_t kFixedFar = int64_t{1} << 61;
+int64_t to_fixed(double metres) {
+  return metres < static_cast<double>(kFixedFar) / kFixedPerMetre
+             ? static_cast<int64_t>(metres * kFixedPerMetre)
+             : kFixedFar;
+}
+
 }  // namespace
 
 // The blocks of the cube a cast's rays stay in, each looked up in the
@@ -227,9 +242,7 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
     for (int axis = 0; axis < 3; ++axis) {
       const double d = ray.direction[axis];
       ray.step[axis] = d > 0 ? 1 : (d < 0 ? -1 : 0);
-      // Finite along an axis the ray does not move along: the walk adds it
-      // times zero there.
-      ray.t_delta[axis] = d != 0 ? voxel / std::abs(d) : std::numeric_limits<double>::max();
+      ray.t_delta[axis] = d != 0 ? to_fixed(voxel / std::abs(d)) : kFixedFar;
     }
     double azimuth = std::atan2(ray.direction.y(), ray.direction.x());
     if (azimuth < 0.0) azimuth += 2.0 * std::numbers::pi;
@@ -257,8 +270,8 @@ VisibilityCaster::VisibilityCaster(const map::TsdfLayer& tsdf, const ViewConfig&
       return angle_to_border > 0.0 && horizontal > 0.0 ? lateral_reach / horizontal
                                                        : std::numeric_limits<double>::infinity();
     };
-    ray.whole_section_from_m = clear_of(near_border);
-    ray.one_border_from_m = clear_of(far_border);
+    ray.whole_section_from = to_fixed(clear_of(near_border));
+    ray.one_border_from = to_fixed(clear_of(far_border));
     // A ray added at spacing rho lies in a gap between the rays before it
     // about sqrt(2) rho wide (as the centre of a square of rays), or, within
     // half its spacing of the upper or lower border of the field of view,
@@ -344,13 +357,14 @@ template <CastMode kMode>
   std::array<Axis, 3> axes;
   std::array<Move, 3> moves;
   StepAllowance allowance;
-  Eigen::Vector3d t_max;
+  // Where the ray crosses the next boundary along each axis.
+  std::array<int64_t, 3> t_next;
   int outside_axes = 0;
   for (int axis = 0; axis < 3; ++axis) {
     const int step = ray.step[axis];
     const double boundary = (first[axis] + (step > 0 ? 1 : 0)) * voxel;
-    t_max[axis] = step != 0 ? start_m + (boundary - start[axis]) / ray.direction[axis]
-                            : std::numeric_limits<double>::infinity();
+    t_next[axis] =
+        step != 0 ? to_fixed(start_m + (boundary - start[axis]) / ray.direction[axis]) : kFixedFar;
     const bool below = first[axis] < target_first_[axis];
     const bool above = first[axis] > target_last_[axis];
     // Outside the box and moving away from it: the ray cannot come back.
@@ -374,11 +388,12 @@ template <CastMode kMode>
   if (found.size() < found_count + max_ray_steps_) found.resize(2 * (found_count + max_ray_steps_));
   VisibleVoxel* const slots = found.data();
   std::size_t count = found_count;
-  double t = start_m;
-  if (t > config_.range_m) return config_.range_m;
-  double tx = t_max.x();
-  double ty = t_max.y();
-  double tz = t_max.z();
+  if (start_m > config_.range_m) return config_.range_m;
+  // Where the ray entered the voxel it is in.
+  int64_t t = to_fixed(start_m);
+  const int64_t range = to_fixed(config_.range_m);
+  auto [tx, ty, tz] = t_next;
+  bool reached_range = false;
   int steps = 0;
   while (true) {
     ++steps;
@@ -391,9 +406,9 @@ template <CastMode kMode>
       slot.sample.state = sample.state;
       slot.sample.distance_m = sample.distance_m;
       slot.sample.weight = sample.weight;
-      slot.section = t >= ray.whole_section_from_m ? ray.section
-                     : t >= ray.one_border_from_m  ? section_beside(ray, slot.index, origin)
-                                                   : section_of(slot.index, origin);
+      slot.section = t >= ray.whole_section_from ? ray.section
+                     : t >= ray.one_border_from  ? section_beside(ray, slot.index, origin)
+                                                 : section_of(slot.index, origin);
     };
     // Free voxels are passed through unreported: no gain counts them.
     if (sample.state != map::VoxelState::kFree) {
@@ -411,20 +426,21 @@ template <CastMode kMode>
       }
     }
     if (sample.state == map::VoxelState::kOccupied) break;
-    // The axis of the nearest boundary, without branches: which one it is
-    // changes unpredictably along most rays.
-    const bool y_before_x = ty < tx;
-    const double t_xy = y_before_x ? ty : tx;
-    const bool z_first = tz < t_xy;
-    const int axis = z_first ? 2 : static_cast<int>(y_before_x);
-    t = z_first ? tz : t_xy;
-    if (t > config_.range_m) {
-      t = config_.range_m;
+    // The axis of the nearest boundary as masks, all ones for it.
+    const int64_t y_before_x = -static_cast<int64_t>(ty < tx);
+    const int64_t t_xy = std::min(ty, tx);
+    const int64_t z_first = -static_cast<int64_t>(tz < t_xy);
+    const int64_t y_first = y_before_x & ~z_first;
+    const int64_t x_first = ~(z_first | y_first);
+    t = std::min(tz, t_xy);
+    if (t > range) {
+      reached_range = true;
       break;
     }
-    tx += static_cast<double>(axis == 0) * ray.t_delta.x();
-    ty += static_cast<double>(axis == 1) * ray.t_delta.y();
-    tz += static_cast<double>(axis == 2) * ray.t_delta.z();
+    tx += ray.t_delta[0] & x_first;
+    ty += ray.t_delta[1] & y_first;
+    tz += ray.t_delta[2] & z_first;
+    const int axis = static_cast<int>((y_first & 1) | (z_first & 2));
     const Move& move = moves[axis];
     bit += static_cast<std::size_t>(move.bit);
     allowance.take(move.unit);
@@ -451,7 +467,7 @@ template <CastMode kMode>
   cursor = here;
   found_count = count;
   voxel_steps += steps;
-  return t;
+  return reached_range ? config_.range_m : static_cast<double>(t) / kFixedPerMetre;
 }
 
 void VisibilityCaster::cast_iterative(const Eigen::Vector3d& viewpoint, Visited& visited,

@@ -82,7 +82,7 @@ class VisibilityCaster {
   class StepAllowance;
   struct Ray;
   // The yaw section of the azimuth of a voxel's centre, and of a voxel a ray
-  // enters from its one_border_from_m on.
+  // enters from its one_border_from on.
   int section_of(const map::VoxelIndex& voxel, const Eigen::Vector3d& origin) const;
   int section_beside(const Ray& ray, const map::VoxelIndex& voxel,
                      const Eigen::Vector3d& origin) const;
@@ -115,19 +115,20 @@ class VisibilityCaster {
   // What a ray's walk needs that does not depend on the viewpoint.
   struct Ray {
     Eigen::Vector3d direction;  // unit
-    Eigen::Vector3d t_delta;    // ray length per voxel along each axis
-    Eigen::Vector3i step;       // voxel index step along each axis
+    // Ray length per voxel along each axis, in fixed point (see walk).
+    std::array<int64_t, 3> t_delta;
+    Eigen::Vector3i step;  // voxel index step along each axis
     // The yaw section of the ray's azimuth, the one across its nearer
     // border and the normal of that border pointing into the ray's section.
-    // From whole_section_from_m on, the centre of every voxel the ray enters
-    // lies in the ray's section; from one_border_from_m on, in it or in the
+    // From whole_section_from on, the centre of every voxel the ray enters
+    // lies in the ray's section; from one_border_from on, in it or in the
     // one across, which the side of the border tells apart: azimuths are
-    // computed only before.
+    // computed only before. Both in fixed point.
     int section;
     int section_across;
     Eigen::Vector2d border_normal;
-    double whole_section_from_m;
-    double one_border_from_m;
+    int64_t whole_section_from;
+    int64_t one_border_from;
     // Where iterative casting starts the ray, and the rays before it that
     // surround it (-1 past the last).
     double start_m;
