@@ -34,13 +34,13 @@ class TsdfBlock {
   float weight(int i) const { return weight_[i]; }
   uint8_t evidence(int i) const { return evidence_[i]; }
   VoxelState state(int i) const {
-    return static_cast<VoxelState>((state_[i / kStatesPerByte] >> state_shift(i)) & kStateMask);
+    return static_cast<VoxelState>((state_[byte_of(i)] >> state_shift(i)) & kStateMask);
   }
 
   void set(int i, float distance_m, float weight) {
     distance_[i] = quantise(distance_m);
     weight_[i] = weight;
-    uint8_t& states = state_[i / kStatesPerByte];
+    uint8_t& states = state_[byte_of(i)];
     states = static_cast<uint8_t>(
         (states & ~(kStateMask << state_shift(i))) |
         (static_cast<int>(classifier_(distance(i), weight)) << state_shift(i)));
@@ -56,7 +56,10 @@ class TsdfBlock {
   static constexpr int kStatesPerByte = 4;
   static constexpr int kStateMask = 3;
 
-  static int state_shift(int i) { return 2 * (i % kStatesPerByte); }
+  // Unsigned, as indices are: signed division and remainder cost a ray
+  // casting step several instructions more.
+  static unsigned byte_of(int i) { return static_cast<unsigned>(i) / kStatesPerByte; }
+  static unsigned state_shift(int i) { return 2 * (static_cast<unsigned>(i) % kStatesPerByte); }
 
   int16_t quantise(float distance_m) const {
     const float q = std::nearbyint(distance_m * to_quant_);
