@@ -63,13 +63,16 @@ constexpr double kSpacingAtRange = 0.674;
 // predictor no pattern of axes to learn) and a short chain of dependent
 // instructions per step.
 constexpr double kFixedPerMetre = 1099511627776.0;
-// Farther than any ray goes: never the nearest boundary, and a far boundary
-// plus a far step still fits.
+// 2^21 m, farther than any ray goes (the server caps the range at
+// limits.max_camera_range_m, 100 m by default): never the nearest boundary,
+// and a far boundary plus a far step still fits.
 constexpr int64_t kFixedFar = int64_t{1} << 61;
+// Distances along a ray are not negative: where rounding puts the next
+// boundary a hair behind the start, it is taken as at the start.
 int64_t to_fixed(double metres) {
-  return metres < static_cast<double>(kFixedFar) / kFixedPerMetre
-             ? static_cast<int64_t>(metres * kFixedPerMetre)
-             : kFixedFar;
+  constexpr double kFarMetres = static_cast<double>(kFixedFar) / kFixedPerMetre;
+  const double ahead = std::max(metres, 0.0);
+  return ahead < kFarMetres ? static_cast<int64_t>(ahead * kFixedPerMetre) : kFixedFar;
 }
 
 }  // namespace

@@ -115,7 +115,8 @@ class VisibilityCaster {
   // What a ray's walk needs that does not depend on the viewpoint.
   struct Ray {
     Eigen::Vector3d direction;  // unit
-    // Ray length per voxel along each axis, in fixed point (see walk).
+    // Ray length per voxel along each axis, in fixed point (to_fixed in
+    // visibility.cpp).
     std::array<int64_t, 3> t_delta;
     Eigen::Vector3i step;  // voxel index step along each axis
     // The yaw section of the ray's azimuth, the one across its nearer
@@ -123,10 +124,11 @@ class VisibilityCaster {
     // From whole_section_from on, the centre of every voxel the ray enters
     // lies in the ray's section; from one_border_from on, in it or in the
     // one across, which the side of the border tells apart: azimuths are
-    // computed only before. Both in fixed point.
+    // computed only before.
     int section;
     int section_across;
     Eigen::Vector2d border_normal;
+    // In fixed point.
     int64_t whole_section_from;
     int64_t one_border_from;
     // Where iterative casting starts the ray, and the rays before it that
