@@ -44,8 +44,10 @@ endforeach()
 # parsing/: how the server parses requests (see request_parse_traits.h).
 set(parsing_sources parsing/buffer_bytes.cpp parsing/request_parse_traits.cpp
                     parsing/unparsable_message.cpp)
-add_library(ipp_proto STATIC ${gen_sources} ${parsing_sources})
-set_source_files_properties(${parsing_sources} PROPERTIES COMPILE_OPTIONS "${IPP_WARNINGS}")
+# calls/: what server and client calls both need beyond gRPC's own.
+set(calls_sources calls/stall_watchdog.cpp)
+add_library(ipp_proto STATIC ${gen_sources} ${parsing_sources} ${calls_sources})
+set_source_files_properties(${parsing_sources} ${calls_sources} PROPERTIES COMPILE_OPTIONS "${IPP_WARNINGS}")
 # Every file that sees the generated code sees the request traits first, as
 # the one definition rule asks of a specialisation.
 target_compile_options(ipp_proto PUBLIC

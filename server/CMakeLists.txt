@@ -56,7 +56,6 @@ add_library(ipp_service STATIC
   service/session_config.cpp
   service/session_scales.cpp
   service/session_registry.cpp
-  service/stall_watchdog.cpp
   service/yaml_message.cpp
   ${embedded_presets_source}
 )

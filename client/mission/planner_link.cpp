@@ -1,6 +1,10 @@
 #include "planner_link.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+
+#include "calls/stall_watchdog.h"
 
 namespace ipp::client {
 namespace {
@@ -30,17 +34,36 @@ const ipp::v1::Session& PlannerLink::create_session(const ipp::v1::CreateSession
 void PlannerLink::resume_stream() {
   stream_context_ = make_stream_context(calls_.options());
   stream_ = calls_.stub().StreamFrames(stream_context_.get());
+  const auto watchdog = stream_watchdog();
   for (const auto& frame : unacknowledged_) {
-    if (!stream_->Write(frame)) fail_stream();
+    if (!stream_->Write(frame)) fail_stream(*watchdog);
+    watchdog->progressed();
   }
 }
 
-void PlannerLink::fail_stream() {
-  check_status(end_stream(), "StreamFrames");
+std::unique_ptr<proto::StallWatchdog> PlannerLink::stream_watchdog() {
+  return std::make_unique<proto::StallWatchdog>(
+      [context = stream_context_.get()] { context->TryCancel(); },
+      std::chrono::duration<double>(calls_.options().timeout_s));
+}
+
+void PlannerLink::fail_stream(const proto::StallWatchdog& watchdog) {
+  const grpc::Status status = end_stream();
+  if (watchdog.fired()) {
+    throw RpcError("StreamFrames",
+                   grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                                fmt::format("the server took no frame and acknowledged none for "
+                                            "{} s (--timeout-s); {} frames unacknowledged",
+                                            calls_.options().timeout_s, unacknowledged_.size())));
+  }
+  check_status(status, "StreamFrames");
   throw CommandError("StreamFrames: the server closed the frame stream");
 }
 
 grpc::Status PlannerLink::end_stream() {
+  // A server that stops answering must not hold the end of the stream
+  // either (a close waits for the acks on their way).
+  const auto watchdog = stream_watchdog();
   stream_->WritesDone();
   ipp::v1::FrameAck ack;
   // Acks still on their way count. A refused frame stays unacknowledged:
@@ -48,6 +71,7 @@ grpc::Status PlannerLink::end_stream() {
   // refused it has passed).
   bool refused = false;
   while (stream_->Read(&ack)) {
+    watchdog->progressed();
     refused = refused || ack.outcome() == ipp::v1::FRAME_OUTCOME_REJECTED;
     if (!refused && !unacknowledged_.empty()) unacknowledged_.pop_front();
   }
@@ -62,18 +86,21 @@ void PlannerLink::send_frame(ipp::v1::SensorFrame frame) {
   calls_.recovery().run([&] {
     if (!stream_) {
       resume_stream();
-    } else if (!stream_->Write(unacknowledged_.back())) {
-      fail_stream();
+      return;
     }
+    const auto watchdog = stream_watchdog();
+    if (!stream_->Write(unacknowledged_.back())) fail_stream(*watchdog);
   });
 }
 
 void PlannerLink::wait_for_acks() {
   calls_.recovery().run([&] {
     if (!stream_) resume_stream();
+    const auto watchdog = stream_watchdog();
     ipp::v1::FrameAck ack;
     while (!unacknowledged_.empty()) {
-      if (!stream_->Read(&ack)) fail_stream();
+      if (!stream_->Read(&ack)) fail_stream(*watchdog);
+      watchdog->progressed();
       // One ack per frame, in order.
       unacknowledged_.pop_front();
       if (ack.outcome() == ipp::v1::FRAME_OUTCOME_REJECTED) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "calls/stall_watchdog.h"
 #include "connection.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "planner_calls.h"
@@ -23,7 +24,10 @@ namespace ipp::client {
 // ridden out (see LinkRecovery): frames are kept until acknowledged and sent
 // again on a new stream (the server ignores the ones it integrated already),
 // each NextTrajectory carries a number that lets the server recognise it
-// asked again, and the other calls are PlannerCalls'.
+// asked again, and the other calls are PlannerCalls'. A server that stays
+// connected but takes no frame, or acknowledges none, for options.timeout_s
+// fails the frame stream with DEADLINE_EXCEEDED (not ridden out: the link
+// is up).
 class PlannerLink {
  public:
   explicit PlannerLink(const ClientOptions& options);
@@ -56,8 +60,11 @@ class PlannerLink {
  private:
   // Opens a frame stream and sends it every frame not acknowledged yet.
   void resume_stream();
+  // Cancels the frame stream once it has made no progress for the timeout;
+  // one per blocking stretch, since the stream idles between them.
+  std::unique_ptr<proto::StallWatchdog> stream_watchdog();
   // Ends a stream that failed and throws why.
-  [[noreturn]] void fail_stream();
+  [[noreturn]] void fail_stream(const proto::StallWatchdog& watchdog);
   grpc::Status end_stream();
 
   PlannerCalls calls_;

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string_view>
 
+#include "calls/stall_watchdog.h"
 #include "camera_defaults.h"
 #include "parsing/request_parse_traits.h"
 #include "presets.h"
@@ -13,7 +14,6 @@
 #include "request_validation.h"
 #include "session_config.h"
 #include "session_scales.h"
-#include "stall_watchdog.h"
 
 namespace ipp::service {
 namespace {
@@ -269,7 +269,8 @@ std::shared_ptr<Session> PlannerService::session_for(const std::string& session_
 void PlannerService::write_chunks(const std::string& bytes, grpc::ServerContext& context,
                                   grpc::ServerWriter<ipp::v1::FileChunk>& writer) const {
   const std::size_t chunk = limits_.file_chunk_bytes;
-  StallWatchdog watchdog(context, std::chrono::duration<double>(limits_.export_stall_s));
+  proto::StallWatchdog watchdog([&context] { context.TryCancel(); },
+                                std::chrono::duration<double>(limits_.export_stall_s));
   ipp::v1::FileChunk message;
   message.set_total_bytes(bytes.size());
   for (std::size_t offset = 0; offset < bytes.size() || offset == 0; offset += chunk) {

@@ -1,6 +1,8 @@
 // A mission's link to the server dropping, and the CLI's: PlannerLink and
 // the ipp commands against the real server through a relay whose
 // connections are reset, as a radio link drops them.
+#include <grpcpp/security/server_credentials.h>
+#include <grpcpp/server_builder.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -248,6 +250,91 @@ TEST_F(LinkLossTest, ASessionIsCreatedOverALinkThatIsDownAtFirst) {
   link.send_frame(frame(0.0));
   link.wait_for_acks();
   EXPECT_EQ(link.stats().frames_integrated(), 1u);
+}
+
+// A server that stays connected but takes frames and never acknowledges
+// them, or takes none at all: a process that hangs, not a link that drops.
+class StalledPlanner final : public ipp::v1::PlannerService::Service {
+ public:
+  explicit StalledPlanner(bool reads_frames) : reads_frames_(reads_frames) {}
+
+  grpc::Status CreateSession(grpc::ServerContext*, const ipp::v1::CreateSessionRequest*,
+                             ipp::v1::Session* session) override {
+    session->set_session_id("stalled");
+    return grpc::Status::OK;
+  }
+  grpc::Status DeleteSession(grpc::ServerContext*, const ipp::v1::DeleteSessionRequest*,
+                             ipp::v1::DeleteSessionResponse*) override {
+    return grpc::Status::OK;
+  }
+  grpc::Status StreamFrames(
+      grpc::ServerContext* context,
+      grpc::ServerReaderWriter<ipp::v1::FrameAck, ipp::v1::SensorFrame>* stream) override {
+    ipp::v1::SensorFrame frame;
+    if (reads_frames_) {
+      while (stream->Read(&frame)) ++frames_read_;
+    } else {
+      while (!context->IsCancelled()) std::this_thread::sleep_for(10ms);
+    }
+    return grpc::Status::OK;
+  }
+  int frames_read() const { return frames_read_; }
+
+ private:
+  const bool reads_frames_;
+  std::atomic<int> frames_read_ = 0;
+};
+
+TEST(StalledServerTest, FramesNotTakenOrNotAcknowledgedFailTheStreamAfterTheTimeout) {
+  const AnalyticScene scene = room_scene();
+  for (const bool reads_frames : {true, false}) {
+    SCOPED_TRACE(reads_frames ? "frames read, never acknowledged" : "frames never read");
+    StalledPlanner service(reads_frames);
+    grpc::ServerBuilder builder;
+    int port = 0;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+    builder.RegisterService(&service);
+    const auto server = builder.BuildAndStart();
+    ASSERT_NE(port, 0);
+    client::ClientOptions options;
+    options.server = "127.0.0.1:" + std::to_string(port);
+    options.timeout_s = 1.0;
+    options.reconnect_s = 20.0;
+    client::PlannerLink link(options);
+    link.create_session({});
+    // Without a watchdog the wait would never end: shut the server down
+    // after half a minute so that the test fails rather than hangs.
+    std::jthread guard([&](std::stop_token stop) {
+      const auto give_up = std::chrono::steady_clock::now() + 30s;
+      while (!stop.stop_requested() && std::chrono::steady_clock::now() < give_up) {
+        std::this_thread::sleep_for(50ms);
+      }
+      if (!stop.stop_requested()) server->Shutdown(std::chrono::system_clock::now());
+    });
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      // Enough frames to fill the stream's flow-control window when none is
+      // read.
+      for (uint64_t i = 1; i <= 4; ++i) {
+        link.send_frame(
+            sensor_frame("", i, scene.render(test_camera(), look_at({0, 0, 1.5}, {1, 0, 1.5}))));
+      }
+      link.wait_for_acks();
+      FAIL() << "no frame was acknowledged";
+    } catch (const client::RpcError& error) {
+      EXPECT_EQ(error.code(), grpc::StatusCode::DEADLINE_EXCEEDED) << error.what();
+      EXPECT_NE(std::string(error.what()).find("for 1 s (--timeout-s)"), std::string::npos)
+          << error.what();
+    }
+    const auto waited = std::chrono::steady_clock::now() - start;
+    EXPECT_GE(waited, 900ms);
+    EXPECT_LT(waited, 10s) << "the stall is not ridden out as an outage";
+    EXPECT_EQ(link.recoveries(), 0);
+    if (reads_frames) {
+      EXPECT_EQ(service.frames_read(), 4);
+    }
+    guard.request_stop();
+  }
 }
 
 }  // namespace

@@ -1,26 +1,26 @@
 #pragma once
 
-#include <grpcpp/server_context.h>
-
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <mutex>
 #include <thread>
 
-namespace ipp::service {
+namespace ipp::proto {
 
-// Cancels a server-streaming call whose writes make no progress for
-// `limit`: a synchronous Write to a client that stopped reading blocks for
-// as long as the client keeps its connection (keepalive pings are answered
-// by its transport), holding whatever the call holds.
+// Cancels a streaming call that makes no progress for `limit`: a
+// synchronous Write or Read blocks for as long as the other side keeps its
+// connection (keepalive pings are answered by its transport) but stops
+// reading or answering, and a long-lived stream has no deadline of its own.
+// `cancel` is the call context's TryCancel.
 class StallWatchdog {
  public:
-  StallWatchdog(grpc::ServerContext& context, std::chrono::duration<double> limit);
+  StallWatchdog(std::function<void()> cancel, std::chrono::duration<double> limit);
   ~StallWatchdog();
   StallWatchdog(const StallWatchdog&) = delete;
   StallWatchdog& operator=(const StallWatchdog&) = delete;
 
-  // A write went through: the stall is counted from now.
+  // A write or read went through: the stall is counted from now.
   void progressed();
   // Whether it cancelled the call.
   bool fired() const;
@@ -30,7 +30,7 @@ class StallWatchdog {
 
   void watch(std::stop_token stop);
 
-  grpc::ServerContext& context_;
+  const std::function<void()> cancel_;
   const Clock::duration limit_;
   mutable std::mutex mutex_;
   std::condition_variable_any woken_;
@@ -40,4 +40,4 @@ class StallWatchdog {
   std::jthread thread_;
 };
 
-}  // namespace ipp::service
+}  // namespace ipp::proto

@@ -1,9 +1,11 @@
 #include "stall_watchdog.h"
 
-namespace ipp::service {
+#include <utility>
 
-StallWatchdog::StallWatchdog(grpc::ServerContext& context, std::chrono::duration<double> limit)
-    : context_(context),
+namespace ipp::proto {
+
+StallWatchdog::StallWatchdog(std::function<void()> cancel, std::chrono::duration<double> limit)
+    : cancel_(std::move(cancel)),
       limit_(std::chrono::duration_cast<Clock::duration>(limit)),
       last_progress_(Clock::now()),
       thread_([this](std::stop_token stop) { watch(stop); }) {}
@@ -29,7 +31,7 @@ void StallWatchdog::watch(std::stop_token stop) {
     const auto due = last_progress_ + limit_;
     if (Clock::now() >= due) {
       fired_ = true;
-      context_.TryCancel();
+      cancel_();
       return;
     }
     // Woken by the stop only; progress moves the next due time along.
@@ -37,4 +39,4 @@ void StallWatchdog::watch(std::stop_token stop) {
   }
 }
 
-}  // namespace ipp::service
+}  // namespace ipp::proto
