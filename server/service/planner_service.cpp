@@ -224,12 +224,9 @@ grpc::Status PlannerService::GetMesh(grpc::ServerContext* context,
   return serve(context, "GetMesh", [&](const std::string& client) {
     require_field(ipp::v1::MeshFormat_IsValid(request->format()), "format",
                   "unknown value " + std::to_string(request->format()));
-    auto session = session_for(request->session_id(), client);
-    const auto slot = exports_.acquire("GetMesh");
-    const std::string bytes = session->mesh_ply();
-    // Streaming needs only the bytes: a session deleted meanwhile goes now.
-    session.reset();
-    write_chunks(bytes, *context, *writer);
+    stream_export(
+        "GetMesh", session_for(request->session_id(), client),
+        [](Session& session) { return session.mesh_ply(); }, *context, *writer);
   });
 }
 
@@ -239,11 +236,10 @@ grpc::Status PlannerService::GetOccupancyMap(grpc::ServerContext* context,
   return serve(context, "GetOccupancyMap", [&](const std::string& client) {
     require_field(ipp::v1::OccupancyFormat_IsValid(request->format()), "format",
                   "unknown value " + std::to_string(request->format()));
-    auto session = session_for(request->session_id(), client);
-    const auto slot = exports_.acquire("GetOccupancyMap");
-    const std::string bytes = session->occupancy_map(request->format());
-    session.reset();
-    write_chunks(bytes, *context, *writer);
+    stream_export(
+        "GetOccupancyMap", session_for(request->session_id(), client),
+        [request](Session& session) { return session.occupancy_map(request->format()); }, *context,
+        *writer);
   });
 }
 
@@ -264,6 +260,17 @@ std::shared_ptr<Session> PlannerService::session_for(const std::string& session_
                        "session_id: " + session_id + " belongs to another client");
   }
   return session;
+}
+
+void PlannerService::stream_export(const char* rpc, std::shared_ptr<Session> session,
+                                   const std::function<std::string(Session&)>& make_file,
+                                   grpc::ServerContext& context,
+                                   grpc::ServerWriter<ipp::v1::FileChunk>& writer) {
+  const auto slot = exports_.acquire(rpc);
+  const std::string bytes = make_file(*session);
+  // Streaming needs only the bytes: a session deleted meanwhile goes now.
+  session.reset();
+  write_chunks(bytes, context, writer);
 }
 
 void PlannerService::write_chunks(const std::string& bytes, grpc::ServerContext& context,
