@@ -1,5 +1,6 @@
 # map: the TSDF map library (no gRPC).
 add_library(ipp_map STATIC
+  map/change_history.cpp
   map/depth_frame.cpp
   map/distance_field.cpp
   map/mesh_layer.cpp

@@ -155,6 +155,32 @@ void DistanceField::update(const std::vector<BlockIndex>& new_blocks,
     reconsider(voxel);
   }
   propagate();
+  record_change(new_blocks, state_changes);
+}
+
+void DistanceField::record_change(const std::vector<BlockIndex>& new_blocks,
+                                  const std::vector<VoxelIndex>& state_changes) {
+  // A new block's unknown voxels may be obstacles the wavefronts had not
+  // seen.
+  Eigen::AlignedBox3d changed;
+  const double tsdf_voxel = tsdf_.grid().voxel_size();
+  for (const auto& block : new_blocks) {
+    const VoxelIndex first = VoxelGrid::first_voxel_of(block);
+    changed.extend(first.cast<double>() * tsdf_voxel);
+    changed.extend((first + VoxelIndex::Constant(kBlockSide)).cast<double>() * tsdf_voxel);
+  }
+  for (const auto& voxel : state_changes) {
+    changed.extend(voxel.cast<double>() * tsdf_voxel);
+    changed.extend((voxel + VoxelIndex::Ones()).cast<double>() * tsdf_voxel);
+  }
+  if (!changed.isEmpty()) {
+    // A point reads its field voxel's distance, to obstacles field voxels
+    // wide.
+    const Eigen::Vector3d reach =
+        Eigen::Vector3d::Constant(config_.max_distance_m + 2.0 * grid_.voxel_size());
+    changed = Eigen::AlignedBox3d(changed.min() - reach, changed.max() + reach);
+  }
+  changes_.record(changed);
 }
 
 void DistanceField::allocate_covering(const BlockIndex& tsdf_block) {

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "change_history.h"
 #include "reusable_queue.h"
 #include "tsdf_layer.h"
 
@@ -50,6 +51,11 @@ class DistanceField {
   // whose state changed).
   void update(const std::vector<BlockIndex>& new_blocks,
               const std::vector<VoxelIndex>& state_changes);
+  // Per update, the box holding every point whose distance it may have
+  // changed: the voxels whose state changed, widened by max_distance_m and
+  // the field's voxels. Clearings are not updates: they only make space
+  // free.
+  const ChangeHistory& changes() const { return changes_; }
 
   // Unknown voxels inside the sphere count as free from now on (space the
   // vehicle has been in).
@@ -153,6 +159,8 @@ class DistanceField {
   void allocate_covering(const BlockIndex& tsdf_block);
   // The field voxel that holds a TSDF voxel.
   VoxelIndex covering(const VoxelIndex& tsdf_voxel) const;
+  void record_change(const std::vector<BlockIndex>& new_blocks,
+                     const std::vector<VoxelIndex>& state_changes);
 
   const TsdfLayer& tsdf_;
   DistanceFieldConfig config_;
@@ -170,6 +178,7 @@ class DistanceField {
   BlockIndex cached_tsdf_index_ = BlockIndex::Zero();
   const TsdfBlock* cached_tsdf_block_ = nullptr;
   bool tsdf_cache_valid_ = false;
+  ChangeHistory changes_;
 };
 
 }  // namespace ipp::map

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 namespace ipp::planning {
 namespace {
@@ -31,6 +32,7 @@ Planner::Planner(const PlannerConfig& config, const map::TsdfLayer& tsdf,
 
 void Planner::start(const Pose4& pose) {
   tree_.reset(pose);
+  changes_checked_ = distance_field_.changes().latest();
   update_values();
 }
 
@@ -401,18 +403,29 @@ bool Planner::work_once(WorkShare& share) {
 }
 
 void Planner::drop_infeasible() {
-  // Only near the vehicle can the newest frames have changed the map.
-  const Eigen::Vector3d vehicle = tree_.node(tree_.root()).pose.position;
-  const double radius = config_.update_radius_m + config_.max_edge_length_m;
-  for (const NodeId id :
-       tree_.index().within(vehicle, radius, std::numeric_limits<std::size_t>::max())) {
+  // Too many changes back to tell where: every segment.
+  const std::optional<Eigen::AlignedBox3d> changed =
+      distance_field_.changes().since(changes_checked_);
+  changes_checked_ = distance_field_.changes().latest();
+  if (changed && changed->isEmpty()) return;
+  const std::vector<NodeId> candidates =
+      changed ? tree_.index().within(changed->center(),
+                                     changed->diagonal().norm() / 2.0 + config_.max_edge_length_m,
+                                     std::numeric_limits<std::size_t>::max())
+              : tree_.breadth_first();
+  for (const NodeId id : candidates) {
     if (id == tree_.root() || !tree_.contains(id)) continue;
     TreeNode& n = tree_.node(id);
+    const Eigen::Vector3d& from = tree_.node(n.parent).pose.position;
+    if (changed && !changed->intersects(Eigen::AlignedBox3d(from.cwiseMin(n.pose.position),
+                                                            from.cwiseMax(n.pose.position)))) {
+      continue;
+    }
     if (!point_is_free(n.pose.position)) {
       remove_infeasible(id);
       continue;
     }
-    if (segment_is_free(tree_.node(n.parent).pose.position, n.pose.position)) continue;
+    if (segment_is_free(from, n.pose.position)) continue;
     if (reattach(id)) {
       ++counters_["infeasible_rewired"];
     } else {

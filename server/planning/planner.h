@@ -147,6 +147,9 @@ class Planner {
   void rewire_towards(NodeId node);
   void rewire_all();
   void mark_gains_stale();
+  // Checks again the segments that pass where the map changed since the
+  // last check, however far from the vehicle (a frame changes it out to
+  // its range and the distance field's reach beyond).
   void drop_infeasible();
   // Hangs a detached or badly linked node from its best parent in reach
   // that the root reaches; false when there is none.
@@ -182,6 +185,8 @@ class Planner {
   std::size_t grown_at_start_ = 0;
   std::vector<NodeId> stale_;  // farthest first, so the nearest pops first
   uint64_t updates_ = 0;       // of the map, each through update()
+  // The distance field's change the segments were last checked against.
+  uint64_t changes_checked_ = 0;
   // Every score and value is what update_values() would make of the tree:
   // rewiring may then score only what it moved. A refreshed gain leaves
   // scores behind until the next pass.

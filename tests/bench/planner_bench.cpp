@@ -191,6 +191,8 @@ int main(int argc, char** argv) {
   // Update step on trees of growing size.
   std::printf("%-8s %12s %12s %14s\n", "nodes", "grow_s", "update_ms", "expansions/s");
   double update_5k = 0.0;
+  // The views the room was not mapped from.
+  std::size_t next_unseen_pose = 1;
   for (const int size : {1000, 5000, 20000}) {
     if (size > largest) break;
     ipp::planning::PlannerConfig config;
@@ -209,7 +211,9 @@ int main(int argc, char** argv) {
         added += planner.expand(kBudget);
       }
     });
-    planner.next();  // a root move, then the update that follows it
+    planner.next();  // a root move, then a frame, and the update that takes both in
+    map.integrate(scene.render(ipp::testing::test_camera(640, 480), poses[next_unseen_pose]));
+    next_unseen_pose = (next_unseen_pose + 2) % poses.size();
     const double update_s = seconds([&] { planner.update(); });
     if (size == 5000) update_5k = 1e3 * update_s;
     std::printf("%-8zu %12.2f %12.2f %14.0f   ", planner.tree().size(), grow_s, 1e3 * update_s,

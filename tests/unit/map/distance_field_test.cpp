@@ -137,6 +137,62 @@ INSTANTIATE_TEST_SUITE_P(
              (std::get<1>(info.param) == 0.1 ? "AtTsdfVoxels" : "OverTwoTsdfVoxels");
     });
 
+TEST(DistanceField, EachUpdateRecordsABoxHoldingEveryDistanceItChanged) {
+  for (const bool unknown_is_obstacle : {true, false}) {
+    RandomWorld world(3);
+    TsdfLayer tsdf(MapConfig{});
+    DistanceField field(
+        tsdf,
+        {.max_distance_m = 0.8, .unknown_is_obstacle = unknown_is_obstacle, .voxel_size_m = 0.1});
+    // Every field voxel of the world, free space around it included.
+    std::vector<VoxelIndex> voxels;
+    for (int z = -15; z < 15; ++z) {
+      for (int y = -40; y < 40; ++y) {
+        for (int x = -40; x < 40; ++x) voxels.emplace_back(x, y, z);
+      }
+    }
+    TsdfIntegrator integrator;
+    std::size_t changed_outside = 0;
+    std::size_t changed_inside = 0;
+    for (const auto& pose : world.poses) {
+      std::vector<double> before;
+      for (const auto& voxel : voxels) before.push_back(field.distance(voxel));
+      const uint64_t seen = field.changes().latest();
+      const auto result = integrator.integrate(world.scene.render(test_camera(80, 60), pose), tsdf);
+      field.update(result.new_blocks, result.state_changes);
+      ASSERT_EQ(field.changes().latest(), seen + 1);
+      const auto changed = field.changes().since(seen);
+      ASSERT_TRUE(changed.has_value());
+      for (std::size_t i = 0; i < voxels.size(); ++i) {
+        if (field.distance(voxels[i]) == before[i]) continue;
+        const bool inside = changed->contains(field.grid().centre_of(voxels[i]));
+        changed_inside += inside;
+        changed_outside += !inside;
+      }
+    }
+    EXPECT_EQ(changed_outside, 0u);
+    EXPECT_GT(changed_inside, 1000u) << "the frames changed the field";
+  }
+}
+
+TEST(ChangeHistory, UpdatesSinceOneSeenAddUpUntilTheyAreNoLongerKept) {
+  ChangeHistory history;
+  EXPECT_EQ(history.latest(), 0u);
+  EXPECT_TRUE(history.since(0)->isEmpty());
+  history.record(Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 1, 1)));
+  history.record(Eigen::AlignedBox3d());  // an update that changed nothing
+  history.record(Eigen::AlignedBox3d(Eigen::Vector3d(2, 0, 0), Eigen::Vector3d(3, 1, 1)));
+  EXPECT_EQ(history.latest(), 3u);
+  EXPECT_TRUE(history.since(3)->isEmpty());
+  EXPECT_TRUE(history.since(1)->isApprox(
+      Eigen::AlignedBox3d(Eigen::Vector3d(2, 0, 0), Eigen::Vector3d(3, 1, 1))));
+  EXPECT_TRUE(history.since(0)->isApprox(
+      Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(3, 1, 1))));
+  for (std::size_t i = 0; i < ChangeHistory::kKept; ++i) history.record(Eigen::AlignedBox3d());
+  EXPECT_FALSE(history.since(0).has_value()) << "the first boxes are gone";
+  EXPECT_TRUE(history.since(3)->isEmpty());
+}
+
 TEST(DistanceField, CoarserFieldStaysWithinAVoxelDiagonalOfTheFullResolutionOne) {
   RandomWorld world(4);
   MapConfig config;

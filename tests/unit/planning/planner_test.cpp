@@ -642,6 +642,33 @@ TEST(Planner, WithoutRescueAnInfeasibleNodeTakesItsSubtree) {
             strike_tree(true).infeasible + strike_tree(true).lost_feasible);
 }
 
+TEST(Planner, AnUpdateLeavesNoInfeasibleSegmentHoweverFarFromTheVehicle) {
+  PlannerConfig config = small_vehicle();
+  config.local_sampling = false;
+  ClearedSpaceTree grown(config);
+  Planner& planner = grown.planner();
+  const PlanningTree& tree = planner.tree();
+  const Eigen::Vector3d vehicle = tree.node(tree.root()).pose.position;
+  // Among the tree's far nodes, farther than the update radius and a
+  // segment from the vehicle: a frame's changes reach as far as its range.
+  const Eigen::Vector3d far_centre(3.5, 3.5, 4.5);
+  ASSERT_GT((far_centre - vehicle).norm() - 0.5, config.update_radius_m + config.max_edge_length_m);
+  const auto struck_segments = [&] {
+    std::size_t struck = 0;
+    for (const NodeId id : tree.breadth_first()) {
+      if (id == tree.root()) continue;
+      const TreeNode& node = tree.node(id);
+      struck += !planner.segment_is_free(tree.node(node.parent).pose.position, node.pose.position);
+    }
+    return struck;
+  };
+  grown.strike_at(far_centre, 0.5, /*update=*/false);
+  ASSERT_GT(struck_segments(), 0u) << "the obstacle struck the tree";
+  planner.update();
+  EXPECT_EQ(struck_segments(), 0u);
+  testing::expect_valid_tree(tree);
+}
+
 TEST(Planner, NodesKeepAMarginWhereTheyAreMadeAndStayWhileTheRadiusHolds) {
   PlannerConfig config = small_vehicle();
   config.local_sampling = false;
