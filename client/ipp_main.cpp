@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
   app.add_flag("--json", options.json, "Print JSON for scripts");
   app.add_option("--timeout-s", options.timeout_s,
                  "Deadline of each call (a lock-step NextTrajectory gets the server's time "
-                 "limit on planning budgets more, as its session says)")
+                 "limit on planning budgets more, as its session says), and of a mission's "
+                 "frame stream between two frames taken or acknowledged (at least 45 s)")
       ->capture_default_str()
       ->check(ipp::client::number_in(0.001, 1e6));
   // The options of the link to --server, which a mission without one leaves

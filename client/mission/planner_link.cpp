@@ -13,6 +13,11 @@ namespace {
 // on points and message size.
 constexpr std::size_t kQueryBatch = 100000;
 
+// A stream stalls no sooner than keepalive may take to find a silent link,
+// which is an outage to ride out, not a hung server (the bound of
+// ALinkThatGoesSilentIsNoticedAndRiddenOut).
+constexpr double kKeepaliveNotices_s = 3.0 * (kKeepaliveTime_ms + kKeepaliveTimeout_ms) / 1000.0;
+
 }  // namespace
 
 PlannerLink::PlannerLink(const ClientOptions& options) : calls_(options) {}
@@ -33,30 +38,39 @@ const ipp::v1::Session& PlannerLink::create_session(const ipp::v1::CreateSession
 
 void PlannerLink::resume_stream() {
   stream_context_ = make_stream_context(calls_.options());
+  stream_stalled_ = false;
   stream_ = calls_.stub().StreamFrames(stream_context_.get());
   const auto watchdog = stream_watchdog();
   for (const auto& frame : unacknowledged_) {
-    if (!stream_->Write(frame)) fail_stream(*watchdog);
+    if (!stream_->Write(frame)) fail_stream();
     watchdog->progressed();
   }
 }
 
-std::unique_ptr<proto::StallWatchdog> PlannerLink::stream_watchdog() {
-  return std::make_unique<proto::StallWatchdog>(
-      [context = stream_context_.get()] { context->TryCancel(); },
-      std::chrono::duration<double>(calls_.options().timeout_s));
+double PlannerLink::stream_stall_s() const {
+  return std::max(calls_.options().timeout_s, kKeepaliveNotices_s);
 }
 
-void PlannerLink::fail_stream(const proto::StallWatchdog& watchdog) {
-  const grpc::Status status = end_stream();
-  if (watchdog.fired()) {
-    throw RpcError("StreamFrames",
-                   grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
-                                fmt::format("the server took no frame and acknowledged none for "
-                                            "{} s (--timeout-s); {} frames unacknowledged",
-                                            calls_.options().timeout_s, unacknowledged_.size())));
-  }
-  check_status(status, "StreamFrames");
+std::unique_ptr<proto::StallWatchdog> PlannerLink::stream_watchdog() {
+  return std::make_unique<proto::StallWatchdog>(
+      [this, context = stream_context_.get()] {
+        stream_stalled_ = true;
+        context->TryCancel();
+      },
+      std::chrono::duration<double>(stream_stall_s()));
+}
+
+grpc::Status PlannerLink::as_stall(const grpc::Status& status) const {
+  if (status.ok() || !stream_stalled_) return status;
+  return {grpc::StatusCode::DEADLINE_EXCEEDED,
+          fmt::format("the server took no frame and acknowledged none for {} s (--timeout-s, or "
+                      "the {} s keepalive may take to find a silent link if longer); {} frames "
+                      "unacknowledged",
+                      stream_stall_s(), kKeepaliveNotices_s, unacknowledged_.size())};
+}
+
+void PlannerLink::fail_stream() {
+  check_status(as_stall(end_stream()), "StreamFrames");
   throw CommandError("StreamFrames: the server closed the frame stream");
 }
 
@@ -89,7 +103,7 @@ void PlannerLink::send_frame(ipp::v1::SensorFrame frame) {
       return;
     }
     const auto watchdog = stream_watchdog();
-    if (!stream_->Write(unacknowledged_.back())) fail_stream(*watchdog);
+    if (!stream_->Write(unacknowledged_.back())) fail_stream();
   });
 }
 
@@ -99,7 +113,7 @@ void PlannerLink::wait_for_acks() {
     const auto watchdog = stream_watchdog();
     ipp::v1::FrameAck ack;
     while (!unacknowledged_.empty()) {
-      if (!stream_->Read(&ack)) fail_stream(*watchdog);
+      if (!stream_->Read(&ack)) fail_stream();
       watchdog->progressed();
       // One ack per frame, in order.
       unacknowledged_.pop_front();
@@ -176,7 +190,7 @@ void PlannerLink::close() {
   if (stream_) {
     const auto status = end_stream();
     // With every frame acknowledged, how the stream ends loses nothing.
-    if (!unacknowledged_.empty()) check_status(status, "StreamFrames");
+    if (!unacknowledged_.empty()) check_status(as_stall(status), "StreamFrames");
   }
   if (session_.session_id().empty()) return;
   const std::string id = session_.session_id();

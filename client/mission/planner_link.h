@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
 #include <deque>
 #include <memory>
 #include <optional>
@@ -26,8 +27,8 @@ namespace ipp::client {
 // each NextTrajectory carries a number that lets the server recognise it
 // asked again, and the other calls are PlannerCalls'. A server that stays
 // connected but takes no frame, or acknowledges none, for options.timeout_s
-// fails the frame stream with DEADLINE_EXCEEDED (not ridden out: the link
-// is up).
+// (and no less than keepalive takes to find a silent link) fails the frame
+// stream with DEADLINE_EXCEEDED (not ridden out: the link is up).
 class PlannerLink {
  public:
   explicit PlannerLink(const ClientOptions& options);
@@ -60,16 +61,22 @@ class PlannerLink {
  private:
   // Opens a frame stream and sends it every frame not acknowledged yet.
   void resume_stream();
-  // Cancels the frame stream once it has made no progress for the timeout;
-  // one per blocking stretch, since the stream idles between them.
+  // Cancels the frame stream once it has made no progress for
+  // stream_stall_s(); one per blocking stretch, since the stream idles
+  // between them.
   std::unique_ptr<proto::StallWatchdog> stream_watchdog();
+  double stream_stall_s() const;
+  // A stream's status, DEADLINE_EXCEEDED saying so if a watchdog ended it.
+  grpc::Status as_stall(const grpc::Status& status) const;
   // Ends a stream that failed and throws why.
-  [[noreturn]] void fail_stream(const proto::StallWatchdog& watchdog);
+  [[noreturn]] void fail_stream();
   grpc::Status end_stream();
 
   PlannerCalls calls_;
   ipp::v1::Session session_;
   std::unique_ptr<grpc::ClientContext> stream_context_;
+  // Set by a watchdog that cancelled the stream.
+  std::atomic<bool> stream_stalled_ = false;
   std::unique_ptr<grpc::ClientReaderWriter<ipp::v1::SensorFrame, ipp::v1::FrameAck>> stream_;
   // Sent and not acknowledged, oldest first.
   std::deque<ipp::v1::SensorFrame> unacknowledged_;

@@ -173,14 +173,16 @@ void DistanceField::record_change(const std::vector<BlockIndex>& new_blocks,
     changed.extend(voxel.cast<double>() * tsdf_voxel);
     changed.extend((voxel + VoxelIndex::Ones()).cast<double>() * tsdf_voxel);
   }
-  if (!changed.isEmpty()) {
-    // A point reads its field voxel's distance, to obstacles field voxels
-    // wide.
-    const Eigen::Vector3d reach =
-        Eigen::Vector3d::Constant(config_.max_distance_m + 2.0 * grid_.voxel_size());
-    changed = Eigen::AlignedBox3d(changed.min() - reach, changed.max() + reach);
-  }
-  changes_.record(changed);
+  changes_.record(with_reach(changed));
+}
+
+Eigen::AlignedBox3d DistanceField::with_reach(const Eigen::AlignedBox3d& changed) const {
+  if (changed.isEmpty()) return changed;
+  // A point reads its field voxel's distance, to obstacles field voxels
+  // wide.
+  const Eigen::Vector3d reach =
+      Eigen::Vector3d::Constant(config_.max_distance_m + 2.0 * grid_.voxel_size());
+  return {changed.min() - reach, changed.max() + reach};
 }
 
 void DistanceField::allocate_covering(const BlockIndex& tsdf_block) {
@@ -253,6 +255,9 @@ void DistanceField::clear_inside(const Eigen::Vector3d& centre, const Eigen::Vec
     }
   }
   propagate();
+  // Freer space can fail a segment too: one leaving a root inside the
+  // collision radius may not lose clearance it has gained (ClearanceRule).
+  changes_.record(with_reach({centre - half_extent, centre + half_extent}));
 }
 
 void DistanceField::propagate() {

@@ -51,10 +51,10 @@ class DistanceField {
   // whose state changed).
   void update(const std::vector<BlockIndex>& new_blocks,
               const std::vector<VoxelIndex>& state_changes);
-  // Per update, the box holding every point whose distance it may have
-  // changed: the voxels whose state changed, widened by max_distance_m and
-  // the field's voxels. Clearings are not updates: they only make space
-  // free.
+  // Per update or clearing, the box holding every point whose distance it
+  // may have changed: the voxels whose state changed, the blocks new to the
+  // TSDF, or the clearing's bounds, widened by max_distance_m and the
+  // field's voxels.
   const ChangeHistory& changes() const { return changes_; }
 
   // Unknown voxels inside the sphere count as free from now on (space the
@@ -161,6 +161,8 @@ class DistanceField {
   VoxelIndex covering(const VoxelIndex& tsdf_voxel) const;
   void record_change(const std::vector<BlockIndex>& new_blocks,
                      const std::vector<VoxelIndex>& state_changes);
+  // `changed` widened by how far from a voxel its change moves distances.
+  Eigen::AlignedBox3d with_reach(const Eigen::AlignedBox3d& changed) const;
 
   const TsdfLayer& tsdf_;
   DistanceFieldConfig config_;

@@ -296,8 +296,8 @@ void Planner::rewire_all() {
 }
 
 void Planner::mark_gains_stale() {
-  // Gains change only where the map did: near the vehicle, and not once
-  // they are zero (paper §IV-C).
+  // Near the vehicle, as the paper refreshes them, though the map changes
+  // farther out; and not once they are zero (paper §IV-C).
   const Eigen::Vector3d vehicle = tree_.node(tree_.root()).pose.position;
   for (const NodeId id : tree_.index().within(vehicle, config_.update_radius_m,
                                               std::numeric_limits<std::size_t>::max())) {
@@ -421,6 +421,7 @@ void Planner::drop_infeasible() {
                                                             from.cwiseMax(n.pose.position)))) {
       continue;
     }
+    ++counters_["segments_rechecked"];
     if (!point_is_free(n.pose.position)) {
       remove_infeasible(id);
       continue;

@@ -147,9 +147,9 @@ class Planner {
   void rewire_towards(NodeId node);
   void rewire_all();
   void mark_gains_stale();
-  // Checks again the segments that pass where the map changed since the
-  // last check, however far from the vehicle (a frame changes it out to
-  // its range and the distance field's reach beyond).
+  // Checks again the segments whose bounds meet the box around what the map
+  // changed since the last check (the distance field's changes), however
+  // far from the vehicle: a frame changes it out to its range.
   void drop_infeasible();
   // Hangs a detached or badly linked node from its best parent in reach
   // that the root reaches; false when there is none.

@@ -285,56 +285,76 @@ class StalledPlanner final : public ipp::v1::PlannerService::Service {
   std::atomic<int> frames_read_ = 0;
 };
 
-TEST(StalledServerTest, FramesNotTakenOrNotAcknowledgedFailTheStreamAfterTheTimeout) {
+// A stall is never called before keepalive may have found a silent link
+// (which is an outage to ride out): with --timeout-s at 1 s, after
+// kKeepaliveNotices_s.
+void expect_stall_fails_the_stream(bool reads_frames) {
+  SCOPED_TRACE(reads_frames ? "frames read, never acknowledged" : "frames never read");
+  constexpr auto kKeepaliveNotices =
+      3 * std::chrono::milliseconds(client::kKeepaliveTime_ms + client::kKeepaliveTimeout_ms);
+  StalledPlanner service(reads_frames);
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+  // The client's keepalive pings, welcome as ipp-server welcomes them.
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 5000);
+  builder.RegisterService(&service);
+  const auto server = builder.BuildAndStart();
+  ASSERT_NE(port, 0);
+  client::ClientOptions options;
+  options.server = "127.0.0.1:" + std::to_string(port);
+  options.timeout_s = 1.0;
+  options.reconnect_s = 20.0;
+  client::PlannerLink link(options);
+  link.create_session({});
+  // Without a watchdog the wait would never end: shut the server down after
+  // two minutes so that the test fails rather than hangs.
+  std::jthread guard([&](std::stop_token stop) {
+    const auto give_up = std::chrono::steady_clock::now() + 120s;
+    while (!stop.stop_requested() && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(50ms);
+    }
+    if (!stop.stop_requested()) server->Shutdown(std::chrono::system_clock::now());
+  });
   const AnalyticScene scene = room_scene();
-  for (const bool reads_frames : {true, false}) {
-    SCOPED_TRACE(reads_frames ? "frames read, never acknowledged" : "frames never read");
-    StalledPlanner service(reads_frames);
-    grpc::ServerBuilder builder;
-    int port = 0;
-    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
-    builder.RegisterService(&service);
-    const auto server = builder.BuildAndStart();
-    ASSERT_NE(port, 0);
-    client::ClientOptions options;
-    options.server = "127.0.0.1:" + std::to_string(port);
-    options.timeout_s = 1.0;
-    options.reconnect_s = 20.0;
-    client::PlannerLink link(options);
-    link.create_session({});
-    // Without a watchdog the wait would never end: shut the server down
-    // after half a minute so that the test fails rather than hangs.
-    std::jthread guard([&](std::stop_token stop) {
-      const auto give_up = std::chrono::steady_clock::now() + 30s;
-      while (!stop.stop_requested() && std::chrono::steady_clock::now() < give_up) {
-        std::this_thread::sleep_for(50ms);
-      }
-      if (!stop.stop_requested()) server->Shutdown(std::chrono::system_clock::now());
-    });
-    const auto start = std::chrono::steady_clock::now();
-    try {
-      // Enough frames to fill the stream's flow-control window when none is
-      // read.
-      for (uint64_t i = 1; i <= 4; ++i) {
-        link.send_frame(
-            sensor_frame("", i, scene.render(test_camera(), look_at({0, 0, 1.5}, {1, 0, 1.5}))));
-      }
-      link.wait_for_acks();
-      FAIL() << "no frame was acknowledged";
-    } catch (const client::RpcError& error) {
-      EXPECT_EQ(error.code(), grpc::StatusCode::DEADLINE_EXCEEDED) << error.what();
-      EXPECT_NE(std::string(error.what()).find("for 1 s (--timeout-s)"), std::string::npos)
-          << error.what();
+  const auto frame =
+      sensor_frame("", 0, scene.render(test_camera(640, 480), look_at({0, 0, 1.5}, {1, 0, 1.5})));
+  const auto start = std::chrono::steady_clock::now();
+  constexpr uint64_t kFrames = 16;
+  uint64_t sent = 0;
+  try {
+    // Frames of 1.2 MB: a server that reads none leaves the stream's
+    // flow-control window full, and a write blocks.
+    for (uint64_t i = 1; i <= kFrames; ++i) {
+      auto numbered = frame;
+      numbered.set_sequence_number(i);
+      link.send_frame(std::move(numbered));
+      ++sent;
     }
-    const auto waited = std::chrono::steady_clock::now() - start;
-    EXPECT_GE(waited, 900ms);
-    EXPECT_LT(waited, 10s) << "the stall is not ridden out as an outage";
-    EXPECT_EQ(link.recoveries(), 0);
-    if (reads_frames) {
-      EXPECT_EQ(service.frames_read(), 4);
-    }
-    guard.request_stop();
+    link.wait_for_acks();
+    ADD_FAILURE() << "no frame was acknowledged";
+  } catch (const client::RpcError& error) {
+    EXPECT_EQ(error.code(), grpc::StatusCode::DEADLINE_EXCEEDED) << error.what();
+    EXPECT_NE(std::string(error.what()).find("(--timeout-s, or the 45 s keepalive"),
+              std::string::npos)
+        << error.what();
   }
+  const auto waited = std::chrono::steady_clock::now() - start;
+  EXPECT_GE(waited, kKeepaliveNotices - 1s);
+  EXPECT_LT(waited, kKeepaliveNotices + 30s) << "the stall is not ridden out as an outage";
+  EXPECT_EQ(link.recoveries(), 0);
+  if (reads_frames) {
+    EXPECT_EQ(service.frames_read(), static_cast<int>(kFrames));
+  } else {
+    EXPECT_LT(sent, kFrames) << "a write blocked";
+  }
+  guard.request_stop();
+}
+
+TEST(StalledServerTest, FramesNotTakenOrNotAcknowledgedFailTheStream) {
+  // Side by side: each waits for the stall.
+  std::jthread unread([] { expect_stall_fails_the_stream(false); });
+  expect_stall_fails_the_stream(true);
 }
 
 }  // namespace

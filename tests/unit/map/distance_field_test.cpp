@@ -138,37 +138,59 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(DistanceField, EachUpdateRecordsABoxHoldingEveryDistanceItChanged) {
-  for (const bool unknown_is_obstacle : {true, false}) {
+  // Unknown space an obstacle or not; field voxels of the TSDF's size, or
+  // twice it.
+  for (const auto& [unknown_is_obstacle, field_voxel_m] :
+       {std::pair(true, 0.1), std::pair(false, 0.1), std::pair(true, 0.2)}) {
+    SCOPED_TRACE(std::string(unknown_is_obstacle ? "unknown is obstacle" : "occupied only") +
+                 ", field voxel " + std::to_string(field_voxel_m));
     RandomWorld world(3);
     TsdfLayer tsdf(MapConfig{});
-    DistanceField field(
-        tsdf,
-        {.max_distance_m = 0.8, .unknown_is_obstacle = unknown_is_obstacle, .voxel_size_m = 0.1});
-    // Every field voxel of the world, free space around it included.
+    DistanceField field(tsdf, {.max_distance_m = 0.8,
+                               .unknown_is_obstacle = unknown_is_obstacle,
+                               .voxel_size_m = field_voxel_m});
+    // Every field voxel within 6 m of the world's centre, well past what
+    // the frames see.
+    const int side = static_cast<int>(std::lround(6.0 / field_voxel_m));
     std::vector<VoxelIndex> voxels;
-    for (int z = -15; z < 15; ++z) {
-      for (int y = -40; y < 40; ++y) {
-        for (int x = -40; x < 40; ++x) voxels.emplace_back(x, y, z);
+    for (int z = -side / 2; z < side / 2; ++z) {
+      for (int y = -side; y < side; ++y) {
+        for (int x = -side; x < side; ++x) voxels.emplace_back(x, y, z);
       }
     }
-    TsdfIntegrator integrator;
+    const auto record_distances = [&] {
+      std::vector<double> distances;
+      for (const auto& voxel : voxels) distances.push_back(field.distance(voxel));
+      return distances;
+    };
+    const double half = field.grid().voxel_size() / 2.0;
     std::size_t changed_outside = 0;
     std::size_t changed_inside = 0;
-    for (const auto& pose : world.poses) {
-      std::vector<double> before;
-      for (const auto& voxel : voxels) before.push_back(field.distance(voxel));
-      const uint64_t seen = field.changes().latest();
-      const auto result = integrator.integrate(world.scene.render(test_camera(80, 60), pose), tsdf);
-      field.update(result.new_blocks, result.state_changes);
+    const auto count_changes = [&](const std::vector<double>& before, uint64_t seen) {
       ASSERT_EQ(field.changes().latest(), seen + 1);
       const auto changed = field.changes().since(seen);
       ASSERT_TRUE(changed.has_value());
       for (std::size_t i = 0; i < voxels.size(); ++i) {
         if (field.distance(voxels[i]) == before[i]) continue;
-        const bool inside = changed->contains(field.grid().centre_of(voxels[i]));
+        // Any point of the voxel reads its distance.
+        const Eigen::Vector3d centre = field.grid().centre_of(voxels[i]);
+        const bool inside = changed->contains(centre - Eigen::Vector3d::Constant(half)) &&
+                            changed->contains(centre + Eigen::Vector3d::Constant(half));
         changed_inside += inside;
         changed_outside += !inside;
       }
+    };
+    TsdfIntegrator integrator;
+    for (const auto& pose : world.poses) {
+      const auto before = record_distances();
+      const uint64_t seen = field.changes().latest();
+      const auto result = integrator.integrate(world.scene.render(test_camera(80, 60), pose), tsdf);
+      field.update(result.new_blocks, result.state_changes);
+      count_changes(before, seen);
+      // And a clearing where the vehicle is.
+      const auto before_clearing = record_distances();
+      field.add_clearing_sphere(pose.translation(), 0.7);
+      count_changes(before_clearing, seen + 1);
     }
     EXPECT_EQ(changed_outside, 0u);
     EXPECT_GT(changed_inside, 1000u) << "the frames changed the field";

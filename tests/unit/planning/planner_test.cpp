@@ -662,10 +662,16 @@ TEST(Planner, AnUpdateLeavesNoInfeasibleSegmentHoweverFarFromTheVehicle) {
     }
     return struck;
   };
+  const auto rechecked = [&] { return count_of(planner, "segments_rechecked"); };
+  planner.update();
+  const uint64_t before = rechecked();
+  planner.update();
+  EXPECT_EQ(rechecked(), before) << "nothing changed, nothing to check";
   grown.strike_at(far_centre, 0.5, /*update=*/false);
   ASSERT_GT(struck_segments(), 0u) << "the obstacle struck the tree";
   planner.update();
   EXPECT_EQ(struck_segments(), 0u);
+  EXPECT_GT(rechecked(), before);
   testing::expect_valid_tree(tree);
 }
 
