@@ -15,6 +15,10 @@ inline constexpr const char* kDefaultServer = "127.0.0.1:50051";
 // Pings while calls are under way, and how long an answer may take.
 inline constexpr int kKeepaliveTime_ms = 10000;
 inline constexpr int kKeepaliveTimeout_ms = 5000;
+// How long keepalive may take to find a silent link: three rounds of ping
+// and answer. A stream's stall limit is never below it, as a silent link is
+// an outage to ride out rather than a hung server.
+inline constexpr int kKeepaliveNotices_ms = 3 * (kKeepaliveTime_ms + kKeepaliveTimeout_ms);
 
 // How the CLI reaches a secured server (ipp-server's tls and auth settings).
 struct ClientCredentials {

@@ -1,4 +1,5 @@
 // ipp: the command-line client of ipp-server.
+#include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
 #include <cstdlib>
@@ -27,9 +28,11 @@ int main(int argc, char** argv) {
                  "mission without one starts its own local server)");
   app.add_flag("--json", options.json, "Print JSON for scripts");
   app.add_option("--timeout-s", options.timeout_s,
-                 "Deadline of each call (a lock-step NextTrajectory gets the server's time "
-                 "limit on planning budgets more, as its session says), and of a mission's "
-                 "frame stream between two frames taken or acknowledged (at least 45 s)")
+                 fmt::format("Deadline of each call (a lock-step NextTrajectory gets the server's "
+                             "time limit on planning budgets more, as its session says), and of a "
+                             "mission's frame stream between two frames taken or acknowledged (at "
+                             "least {} s)",
+                             ipp::client::kKeepaliveNotices_ms / 1000))
       ->capture_default_str()
       ->check(ipp::client::number_in(0.001, 1e6));
   // The options of the link to --server, which a mission without one leaves

@@ -13,11 +13,6 @@ namespace {
 // on points and message size.
 constexpr std::size_t kQueryBatch = 100000;
 
-// A stream stalls no sooner than keepalive may take to find a silent link,
-// which is an outage to ride out, not a hung server (the bound of
-// ALinkThatGoesSilentIsNoticedAndRiddenOut).
-constexpr double kKeepaliveNotices_s = 3.0 * (kKeepaliveTime_ms + kKeepaliveTimeout_ms) / 1000.0;
-
 }  // namespace
 
 PlannerLink::PlannerLink(const ClientOptions& options) : calls_(options) {}
@@ -48,7 +43,7 @@ void PlannerLink::resume_stream() {
 }
 
 double PlannerLink::stream_stall_s() const {
-  return std::max(calls_.options().timeout_s, kKeepaliveNotices_s);
+  return std::max(calls_.options().timeout_s, kKeepaliveNotices_ms / 1000.0);
 }
 
 std::unique_ptr<proto::StallWatchdog> PlannerLink::stream_watchdog() {
@@ -62,11 +57,15 @@ std::unique_ptr<proto::StallWatchdog> PlannerLink::stream_watchdog() {
 
 grpc::Status PlannerLink::as_stall(const grpc::Status& status) const {
   if (status.ok() || !stream_stalled_) return status;
+  const bool floored = stream_stall_s() > calls_.options().timeout_s;
   return {grpc::StatusCode::DEADLINE_EXCEEDED,
-          fmt::format("the server took no frame and acknowledged none for {} s (--timeout-s, or "
-                      "the {} s keepalive may take to find a silent link if longer); {} frames "
+          fmt::format("the server took no frame and acknowledged none for {} s ({}); {} frames "
                       "unacknowledged",
-                      stream_stall_s(), kKeepaliveNotices_s, unacknowledged_.size())};
+                      stream_stall_s(),
+                      floored ? "what keepalive may take to find a silent link, more than "
+                                "--timeout-s"
+                              : "--timeout-s",
+                      unacknowledged_.size())};
 }
 
 void PlannerLink::fail_stream() {

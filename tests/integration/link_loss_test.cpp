@@ -134,8 +134,7 @@ TEST_F(LinkLossTest, ALinkThatGoesSilentIsNoticedAndRiddenOut) {
   acknowledged = true;
   const auto waited = std::chrono::steady_clock::now() - start;
   watchdog.request_stop();
-  EXPECT_LT(waited, std::chrono::milliseconds(
-                        3 * (client::kKeepaliveTime_ms + client::kKeepaliveTimeout_ms)));
+  EXPECT_LT(waited, std::chrono::milliseconds(client::kKeepaliveNotices_ms));
   EXPECT_EQ(link->stats().frames_integrated(), 2u);
   EXPECT_EQ(link->recoveries(), 1);
 }
@@ -287,11 +286,10 @@ class StalledPlanner final : public ipp::v1::PlannerService::Service {
 
 // A stall is never called before keepalive may have found a silent link
 // (which is an outage to ride out): with --timeout-s at 1 s, after
-// kKeepaliveNotices_s.
+// kKeepaliveNotices_ms.
 void expect_stall_fails_the_stream(bool reads_frames) {
   SCOPED_TRACE(reads_frames ? "frames read, never acknowledged" : "frames never read");
-  constexpr auto kKeepaliveNotices =
-      3 * std::chrono::milliseconds(client::kKeepaliveTime_ms + client::kKeepaliveTimeout_ms);
+  constexpr auto kKeepaliveNotices = std::chrono::milliseconds(client::kKeepaliveNotices_ms);
   StalledPlanner service(reads_frames);
   grpc::ServerBuilder builder;
   int port = 0;
@@ -335,8 +333,11 @@ void expect_stall_fails_the_stream(bool reads_frames) {
     ADD_FAILURE() << "no frame was acknowledged";
   } catch (const client::RpcError& error) {
     EXPECT_EQ(error.code(), grpc::StatusCode::DEADLINE_EXCEEDED) << error.what();
-    EXPECT_NE(std::string(error.what()).find("(--timeout-s, or the 45 s keepalive"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(error.what())
+            .find(
+                "for 45 s (what keepalive may take to find a silent link, more than --timeout-s)"),
+        std::string::npos)
         << error.what();
   }
   const auto waited = std::chrono::steady_clock::now() - start;
