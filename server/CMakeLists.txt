@@ -4,6 +4,7 @@ add_library(ipp_map STATIC
   map/depth_frame.cpp
   map/distance_field.cpp
   map/mesh_layer.cpp
+  map/obstacle_snapshot.cpp
   map/occupancy_layer.cpp
   map/ply_writer.cpp
   map/tsdf_integrator.cpp

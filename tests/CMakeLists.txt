@@ -11,6 +11,7 @@ target_link_libraries(ipp_test_support PUBLIC ipp_map)
 add_executable(map_unit_tests
   unit/map/distance_field_test.cpp
   unit/map/mesh_layer_test.cpp
+  unit/map/obstacle_snapshot_test.cpp
   unit/map/occupancy_layer_test.cpp
   unit/map/reusable_queue_test.cpp
   unit/map/tsdf_integrator_test.cpp

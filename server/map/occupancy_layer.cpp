@@ -55,18 +55,18 @@ void OccupancyLayer::integrate(const DepthFrame& frame) {
   for (const auto& key : occupied_cells) tree_.updateNode(key, true);
 }
 
-OccupancyLayer OccupancyLayer::from_tsdf(const TsdfLayer& tsdf) {
-  OccupancyLayer layer(tsdf.grid().voxel_size());
+OccupancyLayer OccupancyLayer::from_obstacles(const ObstacleSnapshot& obstacles) {
+  const VoxelGrid& grid = obstacles.grid();
+  OccupancyLayer layer(grid.voxel_size());
   auto& tree = layer.tree_;
   const float occupied = tree.getClampingThresMaxLog();
   const float free = tree.getClampingThresMinLog();
-  for (const auto& index : tsdf.block_indices()) {
-    const VoxelIndex first = VoxelGrid::first_voxel_of(index);
+  for (std::size_t block = 0; block < obstacles.block_count(); ++block) {
+    const VoxelIndex first = VoxelGrid::first_voxel_of(obstacles.block_index(block));
     for (int i = 0; i < kBlockVoxels; ++i) {
-      const VoxelIndex voxel = first + VoxelGrid::local_of(i);
-      const auto state = tsdf.obstacle_state(voxel);
+      const auto state = obstacles.state(block, i);
       if (state == VoxelState::kUnknown) continue;
-      const Eigen::Vector3d c = tsdf.grid().centre_of(voxel);
+      const Eigen::Vector3d c = grid.centre_of(first + VoxelGrid::local_of(i));
       // Lazy: inner nodes are updated once, at the end.
       tree.setNodeValue(octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()),
                                          static_cast<float>(c.z())),

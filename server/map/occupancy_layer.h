@@ -5,7 +5,7 @@
 #include <string>
 
 #include "depth_frame.h"
-#include "tsdf_layer.h"
+#include "obstacle_snapshot.h"
 
 namespace ipp::map {
 
@@ -23,10 +23,10 @@ class OccupancyLayer {
 
   explicit OccupancyLayer(double resolution_m) : tree_(resolution_m) {}
 
-  // The TSDF's observed voxels as a tree at the voxel size (occupied and free
+  // A TSDF's observed voxels as a tree at the voxel size (occupied and free
   // at OctoMap's clamping bounds, unknown left out): an export for maps that
   // keep no OctoMap layer of their own.
-  static OccupancyLayer from_tsdf(const TsdfLayer& tsdf);
+  static OccupancyLayer from_obstacles(const ObstacleSnapshot& obstacles);
 
   void integrate(const DepthFrame& frame);
 

@@ -8,10 +8,12 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "config_conversion.h"
 #include "conversion/vector_conversion.h"
 #include "frame_conversion.h"
+#include "map/obstacle_snapshot.h"
 #include "map/ply_writer.h"
 #include "planning_space.h"
 #include "request_error.h"
@@ -296,20 +298,29 @@ ipp::v1::QueryMapResponse Session::query(const ipp::v1::QueryMapRequest& request
   return response;
 }
 
+// Exports hold the map only while they read it (the mesh: re-meshing what
+// changed and copying it out; the OctoMap: the obstacle states), not while
+// they build and write their files, so that frames do not wait for those.
 std::string Session::mesh_ply() {
-  std::lock_guard lock(map_mutex_);
-  return map::to_binary_ply(map_.mesh());
+  map::Mesh mesh;
+  {
+    std::lock_guard lock(map_mutex_);
+    mesh = map_.mesh();
+  }
+  return map::to_binary_ply(mesh);
 }
 
 std::string Session::occupancy_map(ipp::v1::OccupancyFormat format) {
-  std::lock_guard lock(map_mutex_);
   const auto file_format = format == ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_OT
                                ? map::OctomapFormat::kFull
                                : map::OctomapFormat::kBinary;
-  if (map_.occupancy() == nullptr) {
-    return map::OccupancyLayer::from_tsdf(map_.tsdf()).serialise(file_format);
+  std::optional<map::ObstacleSnapshot> obstacles;
+  {
+    std::lock_guard lock(map_mutex_);
+    if (map_.occupancy() != nullptr) return map_.occupancy()->serialise(file_format);
+    obstacles.emplace(map_.tsdf());
   }
-  return map_.occupancy()->serialise(file_format);
+  return map::OccupancyLayer::from_obstacles(*obstacles).serialise(file_format);
 }
 
 ipp::v1::SessionStats Session::stats() {

@@ -87,7 +87,7 @@ TEST(OccupancyLayer, ConvertsTheTsdfVoxelForVoxel) {
   for (const auto& pose : testing::room_viewpoints(4)) {
     integrator.integrate(scene.render(testing::test_camera(), pose), tsdf);
   }
-  const auto layer = OccupancyLayer::from_tsdf(tsdf);
+  const auto layer = OccupancyLayer::from_obstacles(ObstacleSnapshot(tsdf));
   int known = 0;
   for (const auto& index : tsdf.block_indices()) {
     const VoxelIndex first = VoxelGrid::first_voxel_of(index);
