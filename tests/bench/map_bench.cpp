@@ -1,10 +1,12 @@
 // ipp-bench-map: per-frame cost of each map stage on the same synthetic
 // 640 x 480 frames, with OctoMap's discretized insertion of those frames as
-// the baseline measured in the same run.
+// the baseline measured in the same run; then what an OctoMap export of the
+// map holds it for (copying the voxel states) against the whole export.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -36,6 +38,10 @@ struct Result {
   double octomap_ms = 0;
   double bytes_per_voxel = 0;
   std::size_t blocks = 0;
+  // An OctoMap export of the final map: copying its obstacle states out, and
+  // building and writing the .bt from the copy.
+  double export_copy_ms = 0;
+  double export_build_ms = 0;
 };
 
 Result run(double voxel_size, double field_voxel_size,
@@ -66,6 +72,12 @@ Result run(double voxel_size, double field_voxel_size,
   out.blocks = tsdf.block_count();
   out.bytes_per_voxel =
       static_cast<double>(tsdf.bytes()) / (tsdf.block_count() * ipp::map::kBlockVoxels);
+  std::optional<ipp::map::ObstacleSnapshot> obstacles;
+  out.export_copy_ms = milliseconds([&] { obstacles.emplace(tsdf); });
+  out.export_build_ms = milliseconds([&] {
+    ipp::map::OccupancyLayer::from_obstacles(*obstacles)
+        .serialise(ipp::map::OctomapFormat::kBinary);
+  });
   return out;
 }
 
@@ -85,13 +97,22 @@ int main() {
   // The service's default field voxel (0.10 m) at both map resolutions, then
   // a field as fine as the 0.05 m map for comparison.
   double ratio_at_10cm = 0.0;
+  std::vector<std::pair<double, Result>> exports;
   for (const auto& [voxel, field_voxel] : {std::pair{0.10, 0.10}, {0.05, 0.10}, {0.05, 0.05}}) {
     const Result r = run(voxel, field_voxel, frames);
     const double ratio = r.tsdf_ms / r.octomap_ms;
     if (voxel == 0.10) ratio_at_10cm = ratio;
+    if (voxel == field_voxel) exports.emplace_back(voxel, r);
     std::printf("%-8.2f %9.2f %10.2f %12.2f %10.2f %12.2f %12.3f %8zu %10.2f\n", voxel, field_voxel,
                 r.tsdf_ms, r.distance_field_ms, r.mesh_ms, r.octomap_ms, ratio, r.blocks,
                 r.bytes_per_voxel);
+  }
+  std::printf("\nOctoMap export of the final map: the map is held while its states are copied\n");
+  std::printf("%-8s %8s %10s %10s %12s\n", "voxel_m", "blocks", "copy_ms", "build_ms",
+              "build/copy");
+  for (const auto& [voxel, r] : exports) {
+    std::printf("%-8.2f %8zu %10.2f %10.2f %11.0fx\n", voxel, r.blocks, r.export_copy_ms,
+                r.export_build_ms, r.export_build_ms / r.export_copy_ms);
   }
   std::printf("tsdf_over_octomap=%.3f\n", ratio_at_10cm);
   return 0;
