@@ -24,7 +24,14 @@ std::size_t save_stream(Reader& reader, const std::string& path, const std::stri
       out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
       size += chunk.data().size();
     }
-    check_status(reader.Finish(), rpc);
+    const grpc::Status status = reader.Finish();
+    if (status.error_code() == grpc::StatusCode::CANCELLED) {
+      // This client never cancels a download: the server did.
+      throw RpcError(RpcError(rpc, status),
+                     " (the server cancels an export when a piece of it takes longer than its "
+                     "limits.export_stall_s to get through: the link was too slow or stalled)");
+    }
+    check_status(status, rpc);
     out.close();
     if (!out) throw CommandError("writing " + partial + " failed");
     std::filesystem::rename(partial, path);

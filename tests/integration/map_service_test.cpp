@@ -10,7 +10,10 @@
 #include <filesystem>
 #include <future>
 #include <sstream>
+#include <thread>
+#include <utility>
 
+#include "file_download.h"
 #include "integration/loopback_server.h"
 #include "integration/raw_call.h"
 #include "integration/sensor_frames.h"
@@ -538,6 +541,14 @@ struct OneExportAtATime {
     return bytes;
   }
 
+  // A mesh export over the channel of small windows.
+  std::unique_ptr<grpc::ClientReader<ipp::v1::FileChunk>> slow_mesh(
+      grpc::ClientContext& context) const {
+    ipp::v1::GetMeshRequest mesh;
+    mesh.set_session_id(session_id);
+    return slow_stub->GetMesh(&context, mesh);
+  }
+
   LoopbackServer server;
   std::string session_id;
   std::unique_ptr<ipp::v1::PlannerService::Stub> slow_stub;
@@ -547,9 +558,7 @@ TEST(MapServiceLimits, ExportsBeyondTheLimitAreRefusedWhileOneIsStreaming) {
   const OneExportAtATime exports;
   const auto& [server, session_id, slow_stub] = exports;
   grpc::ClientContext streaming;
-  ipp::v1::GetMeshRequest mesh;
-  mesh.set_session_id(session_id);
-  auto reader = slow_stub->GetMesh(&streaming, mesh);
+  auto reader = exports.slow_mesh(streaming);
   ipp::v1::FileChunk chunk;
   ASSERT_TRUE(reader->Read(&chunk));
   ASSERT_GT(chunk.total_bytes(), 50u * 16 * 1024) << "the mesh spans many windows";
@@ -584,9 +593,7 @@ TEST(MapServiceLimits, ExportsBeyondTheLimitAreRefusedWhileOneIsStreaming) {
 TEST(MapServiceLimits, AnExportWhoseClientStopsReadingIsCancelledAndFreesItsSlot) {
   const OneExportAtATime exports(/*stall_s=*/0.3);
   grpc::ClientContext streaming;
-  ipp::v1::GetMeshRequest mesh;
-  mesh.set_session_id(exports.session_id);
-  auto reader = exports.slow_stub->GetMesh(&streaming, mesh);
+  auto reader = exports.slow_mesh(streaming);
   ipp::v1::FileChunk chunk;
   ASSERT_TRUE(reader->Read(&chunk));
   // Reading no more: the export is cancelled, and the next one goes through.
@@ -595,6 +602,37 @@ TEST(MapServiceLimits, AnExportWhoseClientStopsReadingIsCancelledAndFreesItsSlot
   while (reader->Read(&chunk)) received += chunk.data().size();
   EXPECT_LT(received, chunk.total_bytes());
   EXPECT_EQ(reader->Finish().error_code(), StatusCode::CANCELLED);
+}
+
+// Reads as the CLI's download does, after a pause before the first piece.
+struct LateReader {
+  grpc::ClientReader<ipp::v1::FileChunk>& reader;
+  std::chrono::milliseconds pause;
+  bool Read(ipp::v1::FileChunk* chunk) {
+    std::this_thread::sleep_for(std::exchange(pause, std::chrono::milliseconds(0)));
+    return reader.Read(chunk);
+  }
+  grpc::Status Finish() { return reader.Finish(); }
+};
+
+TEST(MapServiceLimits, ADownloadTheServerCancelledForStallingSaysWhyAndLeavesNoFile) {
+  const OneExportAtATime exports(/*stall_s=*/0.3);
+  grpc::ClientContext streaming;
+  auto reader = exports.slow_mesh(streaming);
+  LateReader late{*reader, std::chrono::milliseconds(1500)};
+  const auto path = (std::filesystem::temp_directory_path() /
+                     ("ipp-stalled-" + std::to_string(::getpid()) + ".ply"))
+                        .string();
+  try {
+    client::save_stream(late, path, "GetMesh");
+    FAIL() << "a download stalled past export_stall_s went through";
+  } catch (const client::RpcError& error) {
+    EXPECT_EQ(error.code(), StatusCode::CANCELLED);
+    EXPECT_NE(std::string(error.what()).find("limits.export_stall_s"), std::string::npos)
+        << error.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
+  EXPECT_FALSE(std::filesystem::exists(path + ".part"));
 }
 
 TEST_F(MapServiceTest, MeshDownloadsAsAPlyNearTheSurfaces) {
