@@ -15,9 +15,25 @@
 
 namespace ipp::client {
 
+namespace {
+
+// What gRPC's own refusals, which name no setting, come from on ipp-server.
+std::string setting_behind(const grpc::Status& status) {
+  // gRPC's synchronous server answers so while every thread it may start is
+  // serving a call.
+  if (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+      status.error_message() == "Server Threadpool Exhausted") {
+    return " (the server is serving as many calls at once as its limits.max_server_threads "
+           "allows, open frame streams included; retry once some have ended)";
+  }
+  return "";
+}
+
+}  // namespace
+
 RpcError::RpcError(const std::string& rpc, const grpc::Status& status)
     : CommandError(rpc + " failed (" + status_code_name(status.error_code()) +
-                   "): " + status.error_message()),
+                   "): " + status.error_message() + setting_behind(status)),
       code_(status.error_code()) {}
 
 RpcError::RpcError(const RpcError& error, const std::string& addition)

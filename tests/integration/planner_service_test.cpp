@@ -11,6 +11,7 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "integration/loopback_server.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
+#include "planner_calls.h"
 #include "service/planner_server.h"
 #include "service/request_error.h"
 
@@ -401,6 +402,18 @@ TEST(ServerThreads, CallsBeyondTheThreadLimitAreRefusedUntilStreamsEnd) {
     if (refused == StatusCode::OK) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   EXPECT_EQ(refused, StatusCode::RESOURCE_EXHAUSTED);
+  // gRPC's refusal names no setting; the CLI says which.
+  client::ClientOptions options;
+  options.server = server.server->address();
+  options.reconnect_s = 0.0;
+  try {
+    client::PlannerCalls(options).list_sessions("");
+    ADD_FAILURE() << "the CLI's call went through beyond the thread limit";
+  } catch (const client::RpcError& error) {
+    EXPECT_EQ(error.code(), StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_NE(std::string(error.what()).find("limits.max_server_threads"), std::string::npos)
+        << error.what();
+  }
   for (auto& open : streams) {
     open->stream->WritesDone();
     open->stream->Finish();
