@@ -34,12 +34,17 @@ Reader positive_seconds(double& target) {
 }
 
 // Below 2^31: gRPC takes some of the counts as int.
-Reader positive_count(uint32_t& target) {
-  return [&target](const YAML::Node& node, const std::string& key) {
+Reader count_from(int64_t least, uint32_t& target) {
+  return [least, &target](const YAML::Node& node, const std::string& key) {
     const auto value = read_scalar<int64_t>(node, key);
-    if (value <= 0 || value > INT32_MAX) fail_setting(key, "must be a whole number in [1, 2^31)");
+    if (value < least || value > INT32_MAX) {
+      fail_setting(key, "must be a whole number in [" + std::to_string(least) + ", 2^31)");
+    }
     target = static_cast<uint32_t>(value);
   };
+}
+Reader positive_count(uint32_t& target) {
+  return count_from(1, target);
 }
 
 // Lengths at most kMaxLength metres keep voxel indices far from overflowing;
@@ -104,6 +109,7 @@ ServerConfig parse_server_config(const std::string& yaml_text, ServerConfig conf
   auto& limits = config.limits;
   const std::map<std::string, Reader> limit_readers = {
       {"max_sessions", positive_count(limits.max_sessions)},
+      {"max_sessions_per_client", count_from(0, limits.max_sessions_per_client)},
       {"session_idle_expiry_s", positive_seconds(limits.session_idle_expiry_s)},
       {"max_server_threads", positive_count(limits.max_server_threads)},
       {"max_message_bytes", positive_count(limits.max_message_bytes)},
@@ -197,6 +203,10 @@ void check_limits_agree(const ServerLimits& limits) {
     fail_setting("limits.max_query_points",
                  "at up to " + std::to_string(kQueryPointBytes) +
                      " bytes a point, requests must fit in max_message_bytes");
+  }
+  if (limits.max_sessions_per_client > limits.max_sessions) {
+    fail_setting("limits.max_sessions_per_client",
+                 "must be at most max_sessions (" + std::to_string(limits.max_sessions) + ")");
   }
   // gRPC keeps a thread waiting for new calls, and refuses calls (with a
   // message of its own) when it can start no other: each session's vehicle

@@ -8,6 +8,10 @@ namespace ipp::service {
 // in the server's YAML (`limits:`).
 struct ServerLimits {
   uint32_t max_sessions = 16;
+  // Of those, the most one client (a name of auth.tokens_file; all clients
+  // without tokens are one) may hold, so that one ground station cannot
+  // take every session from the others; 0: max_sessions.
+  uint32_t max_sessions_per_client = 0;
   // A session no call has reached for this long makes way for a new one of
   // its vehicle, and at max_sessions for anyone's (the one idle longest);
   // 0: never.

@@ -4,6 +4,8 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 #include "request_error.h"
 
 namespace ipp::service {
@@ -62,6 +64,20 @@ SessionRegistry::Creation SessionRegistry::create(ipp::v1::Session description) 
     }
     return {session, true, nullptr};
   }
+  const auto held = static_cast<std::size_t>(std::count_if(
+      sessions_.begin(), sessions_.end(),
+      [&](const auto& entry) { return entry.second->client() == description.client(); }));
+  if (!ended && limits_.max_sessions_per_client > 0 && held >= limits_.max_sessions_per_client) {
+    ended = take_idle_longest(&description.client());
+    if (!ended) {
+      throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                         fmt::format("client '{}' holds its share of {} sessions "
+                                     "(limits.max_sessions_per_client), none idle for over {} s "
+                                     "(limits.session_idle_expiry_s)",
+                                     description.client(), limits_.max_sessions_per_client,
+                                     limits_.session_idle_expiry_s));
+    }
+  }
   if (!ended && sessions_.size() >= limits_.max_sessions) {
     ended = take_idle_longest();
     if (!ended) {
@@ -102,14 +118,16 @@ std::shared_ptr<Session> SessionRegistry::take(Sessions::iterator it, const char
   return taken;
 }
 
-std::shared_ptr<Session> SessionRegistry::take_idle_longest() {
-  if (sessions_.empty()) return nullptr;
-  auto idlest = sessions_.begin();
+std::shared_ptr<Session> SessionRegistry::take_idle_longest(const std::string* client) {
+  auto idlest = sessions_.end();
   for (auto it = sessions_.begin(); it != sessions_.end(); ++it) {
-    if (it->second->idle_for() > idlest->second->idle_for()) idlest = it;
+    if (client != nullptr && it->second->client() != *client) continue;
+    if (idlest == sessions_.end() || it->second->idle_for() > idlest->second->idle_for()) {
+      idlest = it;
+    }
   }
-  if (!idle_past_expiry(*idlest->second)) return nullptr;
-  return take(idlest, "for a new one");
+  if (idlest == sessions_.end() || !idle_past_expiry(*idlest->second)) return nullptr;
+  return take(idlest, client != nullptr ? "for a new one of the same client" : "for a new one");
 }
 
 std::vector<std::shared_ptr<Session>> SessionRegistry::list() const {

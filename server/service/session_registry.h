@@ -32,10 +32,11 @@ class SessionRegistry {
   // created with, gets that session back. A session idle for over
   // limits.session_idle_expiry_s (its client crashed, or lost its link for
   // good, and would otherwise hold it for ever) makes way for a new one of
-  // its vehicle, and at the session limit the one idle longest for anyone's.
+  // its vehicle, at the client's share of sessions the client's one idle
+  // longest, and at the session limit the one idle longest for anyone's.
   // Throws RequestError: ALREADY_EXISTS when the client's vehicle has a
-  // session otherwise, RESOURCE_EXHAUSTED at the session limit with none
-  // idle that long.
+  // session otherwise, RESOURCE_EXHAUSTED at the client's share or the
+  // session limit with none idle that long.
   Creation create(ipp::v1::Session description);
   // For a call to the session, which counts as its latest activity. Throws
   // RequestError(NOT_FOUND).
@@ -55,9 +56,9 @@ class SessionRegistry {
   bool idle_past_expiry(const Session& session) const;
   // Out of the registry, logged with `why`; with the lock held, as below.
   std::shared_ptr<Session> take(Sessions::iterator it, const char* why);
-  // The session idle longest if it has been idle past the expiry; null
-  // otherwise.
-  std::shared_ptr<Session> take_idle_longest();
+  // The session idle longest (of `client` only, when given) if it has been
+  // idle past the expiry; null otherwise.
+  std::shared_ptr<Session> take_idle_longest(const std::string* client = nullptr);
 
   const ServerLimits limits_;
   mutable std::mutex mutex_;

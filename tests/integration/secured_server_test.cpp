@@ -526,6 +526,31 @@ TEST_F(TokensRequired, AClientReachesOnlyTheSessionsItsTokensCreated) {
   EXPECT_TRUE(stub.DeleteSession(as(kAlphaRenewed).get(), remove, &removed).ok());
 }
 
+TEST_F(TokensRequired, AClientsShareOfSessionsCountsAllItsTokensAndNoOtherClients) {
+  service::ServerConfig shared = config();
+  shared.limits.max_sessions = 4;
+  shared.limits.max_sessions_per_client = 1;
+  LoopbackServer server(shared);
+  const auto create = [&](const char* token, const std::string& vehicle) {
+    ipp::v1::CreateSessionRequest request;
+    request.set_vehicle_id(vehicle);
+    *request.mutable_bounds() = make_box(-5, -5, 0, 5, 5, 3);
+    ipp::v1::Session created;
+    return server.stub->CreateSession(as(token).get(), request, &created);
+  };
+  ASSERT_TRUE(create(kAlpha, "alpha-1").ok());
+  const grpc::Status refused = create(kAlphaRenewed, "alpha-2");
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(refused.error_message().find("client 'alpha' holds its share of 1 sessions "
+                                         "(limits.max_sessions_per_client)"),
+            std::string::npos)
+      << refused.error_message();
+  EXPECT_TRUE(create(kBeta, "beta-1").ok());
+  ipp::v1::ListSessionsResponse alpha_sees;
+  ASSERT_TRUE(server.stub->ListSessions(as(kAlpha).get(), {}, &alpha_sees).ok());
+  EXPECT_EQ(alpha_sees.sessions_size(), 1);
+}
+
 TEST_F(TokensRequired, ReloadedTokensDecideTheNextCallsAndABadFileChangesNothing) {
   ipp::v1::ListSessionsResponse listed;
   std::ofstream(tokens_file()) << kBeta << " beta\n";

@@ -23,6 +23,7 @@ TEST(ServerConfig, DefaultsWhenEmpty) {
   const auto config = parse_server_config("");
   EXPECT_EQ(config.listen, "127.0.0.1:50051");
   EXPECT_EQ(config.limits.max_sessions, 16u);
+  EXPECT_EQ(config.limits.max_sessions_per_client, 0u) << "no share: max_sessions";
   EXPECT_EQ(config.limits.max_message_bytes, 32u << 20);
 }
 
@@ -34,6 +35,7 @@ drain_period_s: 0.5
 shutdown_deadline_s: 3
 limits:
   max_sessions: 2
+  max_sessions_per_client: 1
   max_message_bytes: 1048576
   max_image_pixels: 1000
   max_query_points: 10
@@ -61,6 +63,7 @@ tls: {cert_file: server.crt, key_file: server.key, reload_interval_s: 300}
   EXPECT_DOUBLE_EQ(config.drain_period_s, 0.5);
   EXPECT_DOUBLE_EQ(config.shutdown_deadline_s, 3.0);
   EXPECT_EQ(config.limits.max_sessions, 2u);
+  EXPECT_EQ(config.limits.max_sessions_per_client, 1u);
   EXPECT_EQ(config.limits.max_message_bytes, 1048576u);
   EXPECT_EQ(config.limits.max_image_pixels, 1000u);
   EXPECT_EQ(config.limits.max_query_points, 10u);
@@ -99,6 +102,11 @@ TEST(ServerConfig, RejectsWithTheKeyNamed) {
   EXPECT_EQ(error_of("limits: {max_map_extent_m: 1e7}"),
             "server config: limits.max_map_extent_m: must be a number in (0, 1e6]");
   EXPECT_EQ(error_of("limits: {[a]: 1}"), "server config: limits: keys must be names");
+  EXPECT_EQ(error_of("limits: {max_sessions_per_client: -1}"),
+            "server config: limits.max_sessions_per_client: must be a whole number in [0, 2^31)");
+  EXPECT_EQ(error_of("limits: {max_sessions: 4, max_sessions_per_client: 5}"),
+            "server config: limits.max_sessions_per_client: must be at most max_sessions (4)");
+  EXPECT_EQ(error_of("limits: {max_sessions: 4, max_sessions_per_client: 4}"), "");
   EXPECT_EQ(error_of("limits: {max_sessions: 10, max_server_threads: 21}"),
             "server config: limits.max_server_threads: must be at least 2 x max_sessions + 2 (a "
             "frame stream and a call for each session, and gRPC's own)");

@@ -121,6 +121,64 @@ TEST(SessionRegistry, AtTheLimitTheSessionIdleLongestPastTheExpiryMakesRoom) {
   EXPECT_EQ(registry.size(), 2u);
 }
 
+ipp::v1::Session of_client(const std::string& client, const std::string& vehicle) {
+  ipp::v1::Session description = for_vehicle(vehicle);
+  description.set_client(client);
+  return description;
+}
+
+TEST(SessionRegistry, AClientBeyondItsShareIsRefusedWhileOthersAreNot) {
+  ServerLimits limits = with_max_sessions(4);
+  limits.max_sessions_per_client = 2;
+  SessionRegistry registry(limits);
+  registry.create(of_client("station-1", "a"));
+  ipp::v1::Session second = of_client("station-1", "b");
+  second.set_request_id("create-b");
+  const auto created = registry.create(second).session;
+  try {
+    registry.create(of_client("station-1", "c"));
+    FAIL() << "a third session for a share of two";
+  } catch (const RequestError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_EQ(std::string(e.what()),
+              "client 'station-1' holds its share of 2 sessions "
+              "(limits.max_sessions_per_client), none idle for over 1800 s "
+              "(limits.session_idle_expiry_s)");
+  }
+  EXPECT_EQ(registry.size(), 2u) << "the refusal changed nothing";
+  // A repeated request at the share gets its session back.
+  EXPECT_EQ(registry.create(second).session, created);
+  registry.create(of_client("station-2", "a"));
+  registry.create(of_client("station-2", "b"));
+  EXPECT_EQ(code_of([&] { registry.create(of_client("station-2", "c")); }),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(registry.size(), 4u);
+}
+
+TEST(SessionRegistry, AtItsShareAClientsOwnSessionIdlePastTheExpiryMakesRoom) {
+  ServerLimits limits = with_max_sessions(8);
+  limits.max_sessions_per_client = 2;
+  limits.session_idle_expiry_s = 1.0;
+  SessionRegistry registry(limits);
+  const std::string others = registry.create(of_client("station-2", "a")).session->id();
+  const std::string a = registry.create(of_client("station-1", "a")).session->id();
+  const std::string b = registry.create(of_client("station-1", "b")).session->id();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  registry.get(b);
+  auto creation = registry.create(of_client("station-1", "c"));
+  ASSERT_NE(creation.ended, nullptr);
+  EXPECT_EQ(creation.ended->id(), a) << "its own idle session, not the other client's idler one";
+  EXPECT_EQ(code_of([&] { registry.get(others); }), grpc::StatusCode::OK);
+  EXPECT_EQ(registry.size(), 3u);
+}
+
+TEST(SessionRegistry, WithoutAShareOneClientMayHoldEverySession) {
+  SessionRegistry registry(with_max_sessions(3));
+  for (const char* vehicle : {"a", "b", "c"}) registry.create(of_client("station-1", vehicle));
+  EXPECT_EQ(code_of([&] { registry.create(of_client("station-2", "a")); }),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
+}
+
 TEST(SessionRegistry, AVehiclesSessionIdlePastTheExpiryMakesWayForItsNewOne) {
   ServerLimits limits = with_max_sessions(4);
   limits.session_idle_expiry_s = 1.0;
