@@ -10,7 +10,7 @@ namespace ipp::map {
 // The obstacle state (TsdfLayer::obstacle_state) of every voxel of a TSDF's
 // blocks, copied out at once, two bits a voxel: an export builds its OctoMap
 // from the copy while the map goes on integrating frames, rather than holding
-// the map for the whole conversion (several times the copy's time).
+// the map for the whole conversion (tens of times the copy's time).
 class ObstacleSnapshot {
  public:
   explicit ObstacleSnapshot(const TsdfLayer& tsdf);
