@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
+#include <memory>
 
 namespace ipp::map {
 namespace {
@@ -90,26 +92,66 @@ void MeshLayer::mark_changed(const std::vector<BlockIndex>& blocks) {
   }
 }
 
-std::size_t MeshLayer::update() {
+std::vector<BlockIndex> MeshLayer::take_marked() {
   std::vector<BlockIndex> blocks(dirty_.begin(), dirty_.end());
   dirty_.clear();
-  std::vector<Mesh> results(blocks.size());
+  return blocks;
+}
+
+std::vector<Mesh> MeshLayer::mesh_blocks(const TsdfLayer& tsdf,
+                                         const std::vector<BlockIndex>& blocks) {
+  std::vector<Mesh> meshes(blocks.size());
 #pragma omp parallel for schedule(dynamic, 2)
-  for (std::size_t i = 0; i < blocks.size(); ++i) mesh_block(blocks[i], results[i]);
+  for (std::size_t i = 0; i < blocks.size(); ++i) mesh_block(tsdf, blocks[i], meshes[i]);
+  return meshes;
+}
+
+void MeshLayer::store(const std::vector<BlockIndex>& blocks, std::vector<Mesh>& meshes) {
   for (std::size_t i = 0; i < blocks.size(); ++i) {
-    if (results[i].vertices.empty()) {
+    if (meshes[i].vertices.empty()) {
       meshes_.erase(blocks[i]);
     } else {
-      meshes_[blocks[i]] = std::move(results[i]);
+      meshes_[blocks[i]] = std::move(meshes[i]);
     }
   }
+}
+
+std::size_t MeshLayer::update() {
+  const std::vector<BlockIndex> blocks = take_marked();
+  std::vector<Mesh> meshes = mesh_blocks(tsdf_, blocks);
+  store(blocks, meshes);
   return blocks.size();
 }
 
-void MeshLayer::mesh_block(const BlockIndex& index, Mesh& out) const {
-  if (tsdf_.block(index) == nullptr) return;
+MeshJob MeshLayer::take_job() {
+  MeshJob job{take_marked(), TsdfLayer(tsdf_.config()), {}, 0.0};
+  // A block's cells reach into its upper neighbours.
+  for (const BlockIndex& block : job.blocks) {
+    for (int corner = 0; corner < 8; ++corner) {
+      const BlockIndex read = block + BlockIndex(corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
+      const TsdfBlock* source = tsdf_.block(read);
+      if (source != nullptr && job.tsdf.block(read) == nullptr) {
+        job.tsdf.insert(read, std::make_unique<TsdfBlock>(*source));
+      }
+    }
+  }
+  return job;
+}
+
+void MeshLayer::run(MeshJob& job) {
+  const auto start = std::chrono::steady_clock::now();
+  job.meshes = mesh_blocks(job.tsdf, job.blocks);
+  job.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void MeshLayer::store(MeshJob&& job) {
+  store(job.blocks, job.meshes);
+}
+
+void MeshLayer::mesh_block(const TsdfLayer& tsdf, const BlockIndex& index, Mesh& out) {
+  if (tsdf.block(index) == nullptr) return;
   const VoxelIndex first = VoxelGrid::first_voxel_of(index);
-  const auto& grid = tsdf_.grid();
+  const auto& grid = tsdf.grid();
   const float max_jump = static_cast<float>(2.0 * std::sqrt(3.0) * grid.voxel_size());
   std::array<Corner, 8> corners;
   for (int linear = 0; linear < kBlockVoxels; ++linear) {
@@ -119,7 +161,7 @@ void MeshLayer::mesh_block(const BlockIndex& index, Mesh& out) const {
     bool negative = false;
     for (int c = 0; c < 8 && observed; ++c) {
       const VoxelIndex voxel = base + VoxelIndex(c & 1, (c >> 1) & 1, (c >> 2) & 1);
-      const VoxelSample sample = tsdf_.voxel(voxel);
+      const VoxelSample sample = tsdf.voxel(voxel);
       observed = sample.state != VoxelState::kUnknown;
       corners[c] = {grid.centre_of(voxel).cast<float>(), sample.distance_m};
       (sample.distance_m < 0.0f ? negative : positive) = true;

@@ -17,6 +17,16 @@ struct Mesh {
   std::size_t triangle_count() const { return vertices.size() / 3; }
 };
 
+// Blocks to re-mesh with a copy of the TSDF blocks their cells read, so that
+// they can be meshed while the map goes on integrating frames.
+struct MeshJob {
+  std::vector<BlockIndex> blocks;
+  TsdfLayer tsdf;
+  // One per block, once run; and how long that took.
+  std::vector<Mesh> meshes;
+  double seconds = 0.0;
+};
+
 // Iso-surface of the TSDF, extracted per block and refreshed only where the
 // TSDF changed. Cells are the cubes between eight observed voxel centres, each
 // split into six tetrahedra around its main diagonal (marching tetrahedra, the
@@ -31,12 +41,23 @@ class MeshLayer {
   void mark_changed(const std::vector<BlockIndex>& blocks);
   // Re-meshes the marked blocks; returns how many.
   std::size_t update();
+  // The same in three steps, of which only the first and the last need the
+  // TSDF as it is: the marked blocks, unmarked, with what they read copied;
+  // their meshing, from the copy; its results stored (blocks marked again
+  // meanwhile stay marked).
+  MeshJob take_job();
+  static void run(MeshJob& job);
+  void store(MeshJob&& job);
   // The whole mesh (call update() first for the newest).
   Mesh assemble() const;
   std::size_t triangle_count() const;
 
  private:
-  void mesh_block(const BlockIndex& index, Mesh& out) const;
+  std::vector<BlockIndex> take_marked();
+  static std::vector<Mesh> mesh_blocks(const TsdfLayer& tsdf,
+                                       const std::vector<BlockIndex>& blocks);
+  static void mesh_block(const TsdfLayer& tsdf, const BlockIndex& index, Mesh& out);
+  void store(const std::vector<BlockIndex>& blocks, std::vector<Mesh>& meshes);
 
   const TsdfLayer& tsdf_;
   std::unordered_set<BlockIndex, IndexHash> dirty_;

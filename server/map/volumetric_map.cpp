@@ -28,11 +28,13 @@ IntegrationResult VolumetricMap::integrate(const DepthFrame& frame) {
   return result;
 }
 
-Mesh VolumetricMap::mesh() {
-  {
-    ScopedStageTimer timer(timings_, "mesh_update");
-    mesh_.update();
-  }
+MeshJob VolumetricMap::take_mesh_job() {
+  return mesh_.take_job();
+}
+
+Mesh VolumetricMap::finish_mesh(MeshJob&& job) {
+  timings_.record("mesh_update", job.seconds);
+  mesh_.store(std::move(job));
   return mesh_.assemble();
 }
 

@@ -44,8 +44,11 @@ class VolumetricMap {
   DistanceField& distance_field() { return distance_field_; }
   const OccupancyLayer* occupancy() const { return occupancy_.get(); }
 
-  // The mesh after re-meshing what changed since the last call.
-  Mesh mesh();
+  // The mesh after re-meshing what changed since the last one, in three
+  // steps so that the map need not be held while the blocks are meshed:
+  // take_mesh_job(), MeshLayer::run(job) and finish_mesh(job).
+  MeshJob take_mesh_job();
+  Mesh finish_mesh(MeshJob&& job);
   MapStatistics statistics() const;
   const StageTimings& timings() const { return timings_; }
 

@@ -298,14 +298,22 @@ ipp::v1::QueryMapResponse Session::query(const ipp::v1::QueryMapRequest& request
   return response;
 }
 
-// Exports hold the map only while they read it (the mesh: re-meshing what
-// changed and copying it out; the OctoMap: the obstacle states), not while
-// they build and write their files, so that frames do not wait for those.
+// Exports hold the map only while they copy out of it (the mesh: the blocks
+// that changed, then the mesh; the OctoMap: the obstacle states), not while
+// they mesh, build or write their files, so that frames do not wait for those.
 std::string Session::mesh_ply() {
+  // One mesh export at a time: another would assemble the mesh before this
+  // one stored the blocks it took.
+  std::lock_guard meshing(mesh_mutex_);
+  map::MeshJob job = [this] {
+    std::lock_guard lock(map_mutex_);
+    return map_.take_mesh_job();
+  }();
+  map::MeshLayer::run(job);
   map::Mesh mesh;
   {
     std::lock_guard lock(map_mutex_);
-    mesh = map_.mesh();
+    mesh = map_.finish_mesh(std::move(job));
   }
   return map::to_binary_ply(mesh);
 }

@@ -106,6 +106,9 @@ class Session {
   void grow_tree_in_background(std::stop_token stop);
 
   std::mutex map_mutex_;
+  // Held by a mesh export throughout, map_mutex_ only in its first and last
+  // steps (mesh_ply).
+  std::mutex mesh_mutex_;
   map::VolumetricMap map_;
   SequenceTracker sequences_;
   std::optional<planning::Pose4> latest_pose_;

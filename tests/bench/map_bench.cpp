@@ -1,7 +1,7 @@
 // ipp-bench-map: per-frame cost of each map stage on the same synthetic
 // 640 x 480 frames, with OctoMap's discretized insertion of those frames as
-// the baseline measured in the same run; then what an OctoMap export of the
-// map holds it for (copying the voxel states) against the whole export.
+// the baseline measured in the same run; then what exports of the map hold
+// it for (copying out of it) against the rest of their work.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -13,6 +13,7 @@
 #include "map/distance_field.h"
 #include "map/mesh_layer.h"
 #include "map/occupancy_layer.h"
+#include "map/ply_writer.h"
 #include "map/tsdf_integrator.h"
 #include "support/analytic_scene.h"
 
@@ -38,10 +39,14 @@ struct Result {
   double octomap_ms = 0;
   double bytes_per_voxel = 0;
   std::size_t blocks = 0;
-  // An OctoMap export of the final map: copying its obstacle states out, and
-  // building and writing the .bt from the copy.
-  double export_copy_ms = 0;
-  double export_build_ms = 0;
+  // Exports of the whole final map: the time they hold it (copying out of
+  // it) and the rest. OctoMap: the obstacle states copied, then the .bt
+  // built and written; mesh: the blocks copied and the meshes stored and
+  // assembled, then the blocks meshed and the PLY written.
+  double octomap_held_ms = 0;
+  double octomap_rest_ms = 0;
+  double mesh_held_ms = 0;
+  double mesh_rest_ms = 0;
 };
 
 Result run(double voxel_size, double field_voxel_size,
@@ -73,11 +78,23 @@ Result run(double voxel_size, double field_voxel_size,
   out.bytes_per_voxel =
       static_cast<double>(tsdf.bytes()) / (tsdf.block_count() * ipp::map::kBlockVoxels);
   std::optional<ipp::map::ObstacleSnapshot> obstacles;
-  out.export_copy_ms = milliseconds([&] { obstacles.emplace(tsdf); });
-  out.export_build_ms = milliseconds([&] {
+  out.octomap_held_ms = milliseconds([&] { obstacles.emplace(tsdf); });
+  out.octomap_rest_ms = milliseconds([&] {
     ipp::map::OccupancyLayer::from_obstacles(*obstacles)
         .serialise(ipp::map::OctomapFormat::kBinary);
   });
+  ipp::map::MeshLayer exported(tsdf);
+  exported.mark_changed(tsdf.block_indices());
+  std::optional<ipp::map::MeshJob> job;
+  const double taken_ms = milliseconds([&] { job.emplace(exported.take_job()); });
+  const double meshed_ms = milliseconds([&] { ipp::map::MeshLayer::run(*job); });
+  ipp::map::Mesh whole;
+  const double stored_ms = milliseconds([&] {
+    exported.store(std::move(*job));
+    whole = exported.assemble();
+  });
+  out.mesh_held_ms = taken_ms + stored_ms;
+  out.mesh_rest_ms = meshed_ms + milliseconds([&] { ipp::map::to_binary_ply(whole); });
   return out;
 }
 
@@ -107,12 +124,13 @@ int main() {
                 r.tsdf_ms, r.distance_field_ms, r.mesh_ms, r.octomap_ms, ratio, r.blocks,
                 r.bytes_per_voxel);
   }
-  std::printf("\nOctoMap export of the final map: the map is held while its states are copied\n");
-  std::printf("%-8s %8s %10s %10s %12s\n", "voxel_m", "blocks", "copy_ms", "build_ms",
-              "build/copy");
+  std::printf("\nexports of the whole final map: the time they hold it and the rest\n");
+  std::printf("%-8s %8s %12s %12s %10s %12s %12s %10s\n", "voxel_m", "blocks", "octo_held_ms",
+              "octo_rest_ms", "rest/held", "mesh_held_ms", "mesh_rest_ms", "rest/held");
   for (const auto& [voxel, r] : exports) {
-    std::printf("%-8.2f %8zu %10.2f %10.2f %11.0fx\n", voxel, r.blocks, r.export_copy_ms,
-                r.export_build_ms, r.export_build_ms / r.export_copy_ms);
+    std::printf("%-8.2f %8zu %12.2f %12.2f %9.0fx %12.2f %12.2f %9.1fx\n", voxel, r.blocks,
+                r.octomap_held_ms, r.octomap_rest_ms, r.octomap_rest_ms / r.octomap_held_ms,
+                r.mesh_held_ms, r.mesh_rest_ms, r.mesh_rest_ms / r.mesh_held_ms);
   }
   std::printf("tsdf_over_octomap=%.3f\n", ratio_at_10cm);
   return 0;

@@ -71,6 +71,43 @@ TEST(MeshLayer, OnlyChangedBlocksAreRemeshedAndResultsAreStable) {
   EXPECT_EQ(mesh.assemble().vertices, before);
 }
 
+// As exports mesh: the job taken, frames integrated meanwhile, the job run
+// and stored.
+TEST(MeshLayer, AJobMeshesTheMapAsItWasTakenAndLeavesLaterChangesMarked) {
+  const auto scene = testing::room_scene();
+  const auto poses = testing::room_viewpoints(8);
+  TsdfLayer live(MapConfig{});
+  TsdfLayer as_taken(MapConfig{});
+  MeshLayer mesh(live);
+  MeshLayer reference(as_taken);
+  TsdfIntegrator integrator;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto frame = scene.render(testing::test_camera(), poses[i]);
+    mesh.mark_changed(integrator.integrate(frame, live).updated_blocks);
+    reference.mark_changed(integrator.integrate(frame, as_taken).updated_blocks);
+  }
+  MeshJob job = mesh.take_job();
+  ASSERT_FALSE(job.blocks.empty());
+  for (std::size_t i = 4; i < poses.size(); ++i) {
+    mesh.mark_changed(
+        integrator.integrate(scene.render(testing::test_camera(), poses[i]), live).updated_blocks);
+  }
+  MeshLayer::run(job);
+  ASSERT_EQ(job.meshes.size(), job.blocks.size());
+  mesh.store(std::move(job));
+  reference.update();
+  const auto taken = mesh.assemble().vertices;
+  EXPECT_GT(taken.size(), 3000u);
+  EXPECT_EQ(taken, reference.assemble().vertices) << "the map as it was when the job was taken";
+
+  EXPECT_GT(mesh.update(), 0u) << "the blocks the later frames changed are still marked";
+  MeshLayer fresh(live);
+  fresh.mark_changed(live.block_indices());
+  fresh.update();
+  EXPECT_EQ(mesh.assemble().vertices, fresh.assemble().vertices);
+  EXPECT_NE(mesh.assemble().vertices, taken);
+}
+
 // Edges (by their end points' exact positions, as the PLY writer merges
 // vertices) and the faces that share each.
 std::map<std::pair<std::array<float, 3>, std::array<float, 3>>, int> edge_uses(const Mesh& mesh) {
