@@ -48,6 +48,10 @@ std::shared_ptr<grpc::ChannelCredentials> channel_credentials(
   if (!credentials.tls_ca_file.empty()) {
     ssl.pem_root_certs = read_text_file(credentials.tls_ca_file);
   }
+  if (!credentials.tls_cert_file.empty()) {
+    ssl.pem_cert_chain = read_text_file(credentials.tls_cert_file);
+    ssl.pem_private_key = read_text_file(credentials.tls_key_file);
+  }
   return grpc::SslCredentials(ssl);
 }
 

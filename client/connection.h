@@ -23,19 +23,26 @@ inline constexpr int kKeepaliveNotices_ms = 3 * (kKeepaliveTime_ms + kKeepaliveT
 // How the CLI reaches a secured server (ipp-server's tls and auth settings).
 struct ClientCredentials {
   // TLS, trusting the certificates of tls_ca_file, or the system's when
-  // that is empty; a tls_ca_file or tls_server_name means TLS.
+  // that is empty; a tls_ca_file, tls_server_name or tls_cert_file means TLS.
   bool tls = false;
   std::string tls_ca_file;
   // The name the server's certificate must carry when it is not the host
   // dialled (an address, or a name that a tunnel or proxy forwards).
   std::string tls_server_name;
+  // The certificate (PEM, its chain) and key the CLI shows a server that
+  // asks clients for one (tls.client_ca_file); both or neither, and either
+  // means TLS.
+  std::string tls_cert_file;
+  std::string tls_key_file;
   // Sent with every call as "authorization: Bearer TOKEN"; empty: none.
   std::string token;
   // The file the token was read from (--token-file), for missions a series
   // starts.
   std::string token_file;
 
-  bool uses_tls() const { return tls || !tls_ca_file.empty() || !tls_server_name.empty(); }
+  bool uses_tls() const {
+    return tls || !tls_ca_file.empty() || !tls_server_name.empty() || !tls_cert_file.empty();
+  }
 };
 
 // Throws CommandError naming `origin` unless `token` can be sent: one word

@@ -58,6 +58,18 @@ int main(int argc, char** argv) {
       app.add_option("--tls-server-name", credentials.tls_server_name,
                      "Reach the server over TLS, checking that its certificate names this host "
                      "rather than the one --server dials (an address, a tunnel)"));
+  const auto client_certificate =
+      app.add_option("--tls-cert", credentials.tls_cert_file,
+                     "Reach the server over TLS, showing it this certificate (PEM, with its chain) "
+                     "when it asks clients for one (its tls.client_ca_file); needs --tls-key")
+          ->check(CLI::ExistingFile);
+  const auto client_key = app.add_option("--tls-key", credentials.tls_key_file,
+                                         "The private key of --tls-cert (PEM, no passphrase)")
+                              ->check(CLI::ExistingFile);
+  client_certificate->needs(client_key);
+  client_key->needs(client_certificate);
+  link_options.push_back(client_certificate);
+  link_options.push_back(client_key);
   link_options.push_back(
       app.add_option("--token-file", credentials.token_file,
                      "Send the token in this file (its first line that is not a # comment) with "

@@ -109,6 +109,10 @@ std::vector<std::string> run_arguments(const SeriesOptions& options, const Run& 
   if (!credentials.tls_server_name.empty()) {
     argv.insert(argv.end(), {"--tls-server-name", credentials.tls_server_name});
   }
+  if (!credentials.tls_cert_file.empty()) {
+    argv.insert(argv.end(),
+                {"--tls-cert", credentials.tls_cert_file, "--tls-key", credentials.tls_key_file});
+  }
   if (!credentials.token_file.empty()) {
     argv.insert(argv.end(), {"--token-file", credentials.token_file});
   }

@@ -1,5 +1,6 @@
 #include "planner_server.h"
 
+#include <fmt/format.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <grpcpp/resource_quota.h>
@@ -108,7 +109,13 @@ void PlannerServer::start() {
 std::string PlannerServer::security() const {
   return (credentials_.valid_until.empty()
               ? std::string("plaintext")
-              : "TLS (certificate valid until " + credentials_.valid_until + ")") +
+              : "TLS (certificate valid until " + credentials_.valid_until +
+                    (credentials_.client_authorities > 0
+                         ? fmt::format("; client certificates required, signed by one of {} "
+                                       "authorities",
+                                       credentials_.client_authorities)
+                         : std::string()) +
+                    ")") +
          ", " + (service_.tokens_required() ? "bearer tokens required" : "no tokens required");
 }
 

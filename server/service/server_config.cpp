@@ -158,6 +158,7 @@ ServerConfig parse_server_config(const std::string& yaml_text, ServerConfig conf
          read_mapping(node, key,
                       {{"cert_file", file_path(config.tls_cert_file)},
                        {"key_file", file_path(config.tls_key_file)},
+                       {"client_ca_file", file_path(config.tls_client_ca_file)},
                        {"reload_interval_s", positive_count(config.tls_reload_interval_s)}});
          for (const auto& [file, name] : {std::pair(&config.tls_cert_file, "cert_file"),
                                           std::pair(&config.tls_key_file, "key_file")}) {

@@ -16,7 +16,8 @@ namespace ipp::service {
 //   limits: {max_sessions: 16, max_message_bytes: 33554432, ...}
 //   auth: {tokens_file: /etc/ipp/tokens}   # AccessTokens; none: every call let in
 //   tls: {cert_file: server.crt, key_file: server.key,   # PEM; none: plaintext
-//         reload_interval_s: 60}   # how often the two are read again
+//         client_ca_file: clients.crt,  # optional: clients need a certificate it signed
+//         reload_interval_s: 60}   # how often the files are read again
 struct ServerConfig {
   std::string listen = "127.0.0.1:50051";
   std::string log_level = "info";
@@ -27,6 +28,9 @@ struct ServerConfig {
   // Both or neither.
   std::string tls_cert_file;
   std::string tls_key_file;
+  // With TLS: clients must present a certificate one of these signed
+  // (mutual TLS); empty: clients need none.
+  std::string tls_client_ca_file;
   // A renewed certificate is served without a restart (which would lose
   // every session) once this long has passed.
   uint32_t tls_reload_interval_s = 60;

@@ -101,4 +101,27 @@ std::string check_tls_pair(const std::string& cert_file, const std::string& key_
   return text_of(not_after);
 }
 
+int check_client_authorities(const std::string& ca_file) {
+  const std::string pem = read_pem(ca_file, "tls.client_ca_file", "CERTIFICATE");
+  const Bio bio = memory_of(pem);
+  int count = 0;
+  ERR_clear_error();
+  while (true) {
+    const Certificate certificate(PEM_read_bio_X509(bio.get(), nullptr, no_passphrase, nullptr));
+    if (!certificate) break;
+    ++count;
+  }
+  // The loop ends at the end of the file (no PEM start line left) or at a
+  // certificate that does not parse.
+  const unsigned long error = ERR_peek_last_error();
+  const bool at_end =
+      ERR_GET_LIB(error) == ERR_LIB_PEM && ERR_GET_REASON(error) == PEM_R_NO_START_LINE;
+  if (count == 0 || (error != 0 && !at_end)) {
+    fail_setting("tls.client_ca_file",
+                 ca_file + " holds a certificate that does not parse" + openssl_reason());
+  }
+  ERR_clear_error();
+  return count;
+}
+
 }  // namespace ipp::service

@@ -11,4 +11,8 @@ namespace ipp::service {
 // GMT"; throws std::runtime_error naming the setting at fault.
 std::string check_tls_pair(const std::string& cert_file, const std::string& key_file);
 
+// Checks that tls.client_ca_file holds certificates gRPC can verify clients
+// by: readable PEM whose every certificate parses. Returns how many.
+int check_client_authorities(const std::string& ca_file);
+
 }  // namespace ipp::service

@@ -51,10 +51,14 @@ class SecuredServer : public ::testing::Test {
     ASSERT_EQ(made.exit_code, 0) << made.err;
   }
   // The server reads its certificate and key again every second.
+  // With `client_ca`, clients need a certificate it signed.
   std::string settings(const std::string& tokens, const std::string& key,
-                       const std::string& cert = "cert.pem") const {
+                       const std::string& cert = "cert.pem",
+                       const std::string& client_ca = "") const {
     return "drain_period_s: 0\nauth: {tokens_file: " + tokens +
-           "}\ntls: {cert_file: " + path(cert) + ", key_file: " + key + ", reload_interval_s: 1}\n";
+           "}\ntls: {cert_file: " + path(cert) + ", key_file: " + key +
+           (client_ca.empty() ? "" : ", client_ca_file: " + client_ca) +
+           ", reload_interval_s: 1}\n";
   }
   // ipp-server --check-config on the settings with these tokens, key and
   // certificate.
@@ -249,6 +253,64 @@ TEST_F(SecuredServer, APlaintextClientIsNotAnswered) {
   EXPECT_NE(plaintext.err.find("UNAVAILABLE"), std::string::npos) << plaintext.err;
   // On loopback, plaintext stays on the machine: no warning.
   EXPECT_EQ(plaintext.err.find("warning: the token"), std::string::npos) << plaintext.err;
+}
+
+TEST_F(SecuredServer, WithClientAuthoritiesOnlyClientsWithACertificateTheySignedAreServed) {
+  make_certificate("client_key.pem", "client_cert.pem");
+  make_certificate("stranger_key.pem", "stranger_cert.pem");
+  const std::string with_authority =
+      settings(path("tokens"), path("key.pem"), "cert.pem", path("client_cert.pem"));
+  const ServerProcess mutual(with_authority);
+  const auto cli_as = [&](std::vector<std::string> identity, std::vector<std::string> command) {
+    std::vector<std::string> args = {
+        kCli,           "--server",           mutual.address(), "--tls-ca", path("cert.pem"),
+        "--token-file", path("client_token"), "--reconnect-s",  "0"};
+    args.insert(args.end(), identity.begin(), identity.end());
+    args.insert(args.end(), command.begin(), command.end());
+    return run_command(args, 180s);
+  };
+  const auto list_as = [&](std::vector<std::string> identity) {
+    return cli_as(std::move(identity), {"session", "list"});
+  };
+  const auto trusted =
+      list_as({"--tls-cert", path("client_cert.pem"), "--tls-key", path("client_key.pem")});
+  EXPECT_EQ(trusted.exit_code, 0) << trusted.err;
+  EXPECT_NE(trusted.out.find("no sessions"), std::string::npos) << trusted.out;
+  const auto anonymous = list_as({});
+  EXPECT_EQ(anonymous.exit_code, 1);
+  EXPECT_NE(anonymous.err.find("UNAVAILABLE"), std::string::npos) << anonymous.err;
+  const auto stranger =
+      list_as({"--tls-cert", path("stranger_cert.pem"), "--tls-key", path("stranger_key.pem")});
+  EXPECT_EQ(stranger.exit_code, 1);
+  EXPECT_NE(stranger.err.find("UNAVAILABLE"), std::string::npos) << stranger.err;
+  // A series passes the certificate on to its runs.
+  const auto series =
+      cli_as({"--tls-cert", path("client_cert.pem"), "--tls-key", path("client_key.pem")},
+             {"mission", "series", std::string(IPP_SOURCE_DIR) + "/missions/maze-exploration.yaml",
+              "--seeds", "1", "--duration-s", "3", "--out", path("mutual_series")});
+  EXPECT_EQ(series.exit_code, 0) << series.out << series.err;
+  EXPECT_TRUE(std::filesystem::exists(path("mutual_series/exploration/seed-1/summary.json")))
+      << text_of(path("mutual_series/exploration/seed-1/mission.log"));
+  // A certificate without its key is a usage error, before any call.
+  const auto half = list_as({"--tls-cert", path("client_cert.pem")});
+  EXPECT_NE(half.exit_code, 0);
+  EXPECT_NE(half.err.find("--tls-key"), std::string::npos) << half.err;
+
+  std::ofstream(path("mutual.yaml")) << with_authority;
+  const auto checked = run_command({kServer, "--check-config", "--config", path("mutual.yaml")});
+  EXPECT_EQ(checked.exit_code, 0) << checked.err;
+  EXPECT_NE(checked.out.find("client certificates required, signed by one of 1 authorities"),
+            std::string::npos)
+      << checked.out;
+  std::ofstream(path("no_authority.yaml"))
+      << settings(path("tokens"), path("key.pem"), "cert.pem", path("client_key.pem"));
+  const auto refused =
+      run_command({kServer, "--check-config", "--config", path("no_authority.yaml")});
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.err.find("tls.client_ca_file: " + path("client_key.pem") +
+                             " holds no PEM CERTIFICATE"),
+            std::string::npos)
+      << refused.err;
 }
 
 TEST_F(SecuredServer, AMissionFliesOverTlsWithItsToken) {
