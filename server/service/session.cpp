@@ -299,8 +299,9 @@ ipp::v1::QueryMapResponse Session::query(const ipp::v1::QueryMapRequest& request
 }
 
 // Exports hold the map only while they copy out of it (the mesh: the blocks
-// that changed, then the mesh; the OctoMap: the obstacle states), not while
-// they mesh, build or write their files, so that frames do not wait for those.
+// that changed, then the mesh; an OctoMap converted from the TSDF: the
+// obstacle states), not while they mesh, build or write their files, so that
+// frames do not wait for those. An OctoMap layer is written out held.
 std::string Session::mesh_ply() {
   // One mesh export at a time: another would assemble the mesh before this
   // one stored the blocks it took.
