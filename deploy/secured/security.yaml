@@ -10,4 +10,7 @@ auth:
 tls:
   cert_file: /etc/ipp-secrets/tls.crt
   key_file: /etc/ipp-secrets/tls.key
+  # Mutual TLS: clients (ipp --tls-cert FILE --tls-key FILE) need a
+  # certificate one of these authorities signed; add the file to the Secret.
+  # client_ca_file: /etc/ipp-secrets/clients.crt
   reload_interval_s: 60
