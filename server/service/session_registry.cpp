@@ -64,10 +64,8 @@ SessionRegistry::Creation SessionRegistry::create(ipp::v1::Session description) 
     }
     return {session, true, nullptr};
   }
-  const auto held = static_cast<std::size_t>(std::count_if(
-      sessions_.begin(), sessions_.end(),
-      [&](const auto& entry) { return entry.second->client() == description.client(); }));
-  if (!ended && limits_.max_sessions_per_client > 0 && held >= limits_.max_sessions_per_client) {
+  if (!ended && limits_.max_sessions_per_client > 0 &&
+      held_by(description.client()) >= limits_.max_sessions_per_client) {
     ended = take_idle_longest(&description.client());
     if (!ended) {
       throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -116,6 +114,12 @@ std::shared_ptr<Session> SessionRegistry::take(Sessions::iterator it, const char
   std::shared_ptr<Session> taken = std::move(it->second);
   sessions_.erase(it);
   return taken;
+}
+
+std::size_t SessionRegistry::held_by(const std::string& client) const {
+  return static_cast<std::size_t>(
+      std::count_if(sessions_.begin(), sessions_.end(),
+                    [&](const auto& entry) { return entry.second->client() == client; }));
 }
 
 std::shared_ptr<Session> SessionRegistry::take_idle_longest(const std::string* client) {

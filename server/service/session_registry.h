@@ -54,6 +54,8 @@ class SessionRegistry {
 
   std::string new_id();
   bool idle_past_expiry(const Session& session) const;
+  // The sessions `client` holds; with the lock held, as below.
+  std::size_t held_by(const std::string& client) const;
   // Out of the registry, logged with `why`; with the lock held, as below.
   std::shared_ptr<Session> take(Sessions::iterator it, const char* why);
   // The session idle longest (of `client` only, when given) if it has been
