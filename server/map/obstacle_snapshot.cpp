@@ -11,7 +11,7 @@ ObstacleSnapshot::ObstacleSnapshot(const TsdfLayer& tsdf)
   for (std::size_t b = 0; b < blocks_.size(); ++b) {
     const TsdfBlock& block = *tsdf.block(blocks_[b]);
     for (int linear = 0; linear < kBlockVoxels; ++linear) {
-      const std::size_t bit = 2 * (b * kBlockVoxels + static_cast<std::size_t>(linear));
+      const std::size_t bit = bit_of(b, linear);
       bits_[bit / 64] |= static_cast<uint64_t>(tsdf.obstacle_state_in(block, linear)) << (bit % 64);
     }
   }

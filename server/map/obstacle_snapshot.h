@@ -19,11 +19,15 @@ class ObstacleSnapshot {
   std::size_t block_count() const { return blocks_.size(); }
   BlockIndex block_index(std::size_t block) const { return blocks_[block]; }
   VoxelState state(std::size_t block, int linear) const {
-    const std::size_t bit = 2 * (block * kBlockVoxels + static_cast<std::size_t>(linear));
+    const std::size_t bit = bit_of(block, linear);
     return static_cast<VoxelState>((bits_[bit / 64] >> (bit % 64)) & 3u);
   }
 
  private:
+  static std::size_t bit_of(std::size_t block, int linear) {
+    return 2 * (block * kBlockVoxels + static_cast<std::size_t>(linear));
+  }
+
   VoxelGrid grid_;
   std::vector<BlockIndex> blocks_;
   std::vector<uint64_t> bits_;
