@@ -1,14 +1,12 @@
 #pragma once
 
-#include <algorithm>
-
 #include "gain.h"
 
 namespace ipp::planning {
 
-// Voxel confidence (after Song & Jo): unknown voxels count one, surface voxels
-// whose weight is still below the threshold count the share of confidence they
-// lack, 1 - w / threshold.
+// Voxel confidence (after Song & Jo, as the paper compares it in §VII-B):
+// unknown voxels and surface voxels whose weight is still below the threshold
+// count one each.
 class VoxelConfidenceGain final : public Gain {
  public:
   explicit VoxelConfidenceGain(double weight_threshold) : threshold_(weight_threshold) {}
@@ -17,7 +15,7 @@ class VoxelConfidenceGain final : public Gain {
                     double) const override {
     if (sample.state == map::VoxelState::kUnknown) return 1.0;
     if (sample.state != map::VoxelState::kOccupied) return 0.0;
-    return std::max(0.0, 1.0 - sample.weight / threshold_);
+    return sample.weight < threshold_ ? 1.0 : 0.0;
   }
 
  private:

@@ -426,6 +426,81 @@ TEST(Gains, UnknownVolumeCountsHandCountedVoxels) {
   EXPECT_LT(std::abs(most.yaw), 0.8);
 }
 
+// Sets a voxel as if integrated: the state follows from the distance and
+// weight (VoxelClassifier).
+void set_voxel(map::TsdfLayer& layer, const map::VoxelIndex& voxel, float distance_m,
+               float weight) {
+  const map::BlockIndex block = map::VoxelGrid::block_of(voxel);
+  if (layer.block(block) == nullptr) {
+    layer.insert(block, std::make_unique<map::TsdfBlock>(layer.truncation_m(), layer.classifier()));
+  }
+  layer.block(block)->set(map::VoxelGrid::linear_in_block(voxel), distance_m, weight);
+}
+
+TEST(Gains, EachGainCountsTheHandCountedVoxelsOfASyntheticWall) {
+  // A wall of 10 x 10 surface voxels 2 m ahead (x index 20), the lower half
+  // by y seen little (weight 0.2), the upper half well (0.8). Free space
+  // lines its back (x index 21) and its rim, so that only its front can
+  // border unknown space; in front (x index 19) the half below z = 0 is
+  // free, the half above unknown. The target is the three layers: the
+  // viewpoint sees the front layer and the wall, the wall hides its back.
+  map::TsdfLayer layer(map::MapConfig{});
+  constexpr float kFree = 0.5f;
+  int low_weight = 0;
+  for (int y = -6; y <= 5; ++y) {
+    for (int z = -6; z <= 5; ++z) {
+      const bool wall = y >= -5 && y <= 4 && z >= -5 && z <= 4;
+      set_voxel(layer, {21, y, z}, kFree, 1.0f);
+      if (!wall) {
+        set_voxel(layer, {20, y, z}, kFree, 1.0f);
+        continue;
+      }
+      set_voxel(layer, {20, y, z}, 0.0f, y < 0 ? 0.2f : 0.8f);
+      low_weight += y < 0;
+      if (z < 0) set_voxel(layer, {19, y, z}, kFree, 1.0f);
+    }
+  }
+  ASSERT_EQ(low_weight, 50);
+  ViewConfig view;
+  view.subsampling = 1.0;
+  view.target_min = {1.9, -0.5, -0.5};
+  view.target_max = {2.2, 0.5, 0.5};
+  const Eigen::Vector3d viewpoint(0.05, 0.05, 0.05);
+  // By hand: 50 unknown voxels in front (z >= 0), each beside the wall; 100
+  // wall voxels, 50 of them below the confidence threshold and the 50 with
+  // z >= 0 bordering the unknown ones.
+  double reconstruction_expected = 50.0;
+  const ReconstructionGain reconstruction(0.01);
+  for (int y = -5; y <= 4; ++y) {
+    for (int z = -5; z <= 4; ++z) {
+      const map::VoxelIndex wall(20, y, z);
+      reconstruction_expected += reconstruction.voxel_gain(
+          layer, wall, layer.voxel(wall), (layer.grid().centre_of(wall) - viewpoint).squaredNorm());
+    }
+  }
+  const UnknownVolumeGain unknown;
+  const SurfaceFrontierGain frontiers;
+  const VoxelConfidenceGain confidence(0.4);
+  const std::vector<std::pair<const Gain*, double>> expected = {
+      {&unknown, 50.0},
+      {&frontiers, 50.0},
+      {&confidence, 100.0},
+      {&reconstruction, reconstruction_expected}};
+  const double fov = 90.0 * 3.14159265 / 180.0;
+  for (const auto& [gain, count] : expected) {
+    ViewpointEvaluator dense(layer, *gain, view, fov, CastMode::kDense);
+    ViewpointEvaluator iterative(layer, *gain, view, fov, CastMode::kIterative);
+    const auto all = dense.evaluate(viewpoint, 0.0);
+    const auto most = iterative.evaluate(viewpoint, 0.0);
+    EXPECT_NEAR(all.gain, count, 1e-9);
+    // A wall met head-on is where iterative casting loses most: the rays
+    // around a ray that has yet to start may all stop on the wall when it
+    // would have hit a voxel between theirs (3 of the 150 here).
+    EXPECT_GE(most.gain, 0.97 * count);
+    EXPECT_LE(most.gain, count + 1e-9) << "no voxel counted twice";
+  }
+}
+
 TEST(Gains, AViewJustTakenLeavesNothingToGainAtItsYaw) {
   // A closed 8 x 8 x 4 m room, so that every ray of the camera ends on a
   // surface within range.
@@ -509,8 +584,10 @@ TEST(Gains, VoxelKindsCountAsTheirDefinitionsSay) {
 
   const double w = layer.voxel(surface).weight;
   const VoxelConfidenceGain confidence(0.4);
-  EXPECT_NEAR(confidence.voxel_gain(layer, surface, layer.voxel(surface), 2.0 * 2.0), 1.0 - w / 0.4,
-              1e-6);
+  EXPECT_EQ(confidence.voxel_gain(layer, surface, layer.voxel(surface), 2.0 * 2.0), 1.0)
+      << "weight " << w << " is below the threshold";
+  const map::VoxelSample confident{map::VoxelState::kOccupied, 0.0f, 0.4f};
+  EXPECT_EQ(confidence.voxel_gain(layer, surface, confident, 2.0 * 2.0), 0.0);
   EXPECT_EQ(confidence.voxel_gain(layer, unknown, layer.voxel(unknown), 2.5 * 2.5), 1.0);
 
   const ReconstructionGain reconstruction(0.01);
