@@ -770,10 +770,17 @@ TEST(Planner, APointVehicleStillKeepsOutOfObstacles) {
   EXPECT_GT(checked, 300u);
 }
 
-TEST(Planner, BackTrackingNeverFliesAWayBackTheMapHasClosedSince) {
+// A tree discarded after every step, grown by global sampling alone: with
+// no expansion after a step, the next one backs off.
+PlannerConfig discarding_small_vehicle() {
   PlannerConfig config = small_vehicle();
   config.persistent_tree = false;
   config.local_sampling = false;
+  return config;
+}
+
+TEST(Planner, BackTrackingNeverFliesAWayBackTheMapHasClosedSince) {
+  const PlannerConfig config = discarding_small_vehicle();
   ClearedSpaceTree grown(config);
   Planner& planner = grown.planner();
   const Segment out = planner.next();
@@ -794,6 +801,63 @@ TEST(Planner, BackTrackingNeverFliesAWayBackTheMapHasClosedSince) {
         << sample.position.transpose();
   }
   EXPECT_EQ(planner.counters().at("backtracks_closed"), 1u);
+}
+
+TEST(Planner, AWayBackOverAClosedPoseIsFlownAnEdgeAtATime) {
+  const PlannerConfig config = discarding_small_vehicle();
+  ClearedSpaceTree grown(config);
+  Planner& planner = grown.planner();
+  // Flown until the last two segments bend enough that a small sphere can
+  // close the pose between them and leave the way past it open, and the
+  // way back to the pose before is longer than an edge.
+  std::vector<Eigen::Vector3d> poses{ClearedSpaceTree::kStart};
+  Eigen::Vector3d beside;
+  const auto bends_enough = [&] {
+    if (poses.size() < 3) return false;
+    const Eigen::Vector3d& before = poses[poses.size() - 3];
+    const Eigen::Vector3d& between = poses[poses.size() - 2];
+    const Eigen::Vector3d& here = poses.back();
+    const Eigen::Vector3d way = (before - here).normalized();
+    const Eigen::Vector3d foot = here + way * way.dot(between - here);
+    if ((before - here).norm() <= config.max_edge_length_m + 0.1) return false;
+    if ((between - foot).norm() < 0.35) return false;
+    beside = between + 0.3 * (between - foot).normalized();
+    return true;
+  };
+  for (int step = 0; step < 20 && !bends_enough(); ++step) {
+    if (step > 0) planner.expand(300);
+    const Segment out = planner.next();
+    ASSERT_EQ(out.reason, SegmentReason::kNormal);
+    poses.push_back(out.samples.back().position);
+  }
+  ASSERT_TRUE(bends_enough()) << "no bend found in 20 segments";
+  const Eigen::Vector3d before = poses[poses.size() - 3];
+  const Eigen::Vector3d between = poses[poses.size() - 2];
+  const Eigen::Vector3d here = poses.back();
+  grown.strike_at(beside, 0.1, /*update=*/false);
+  ASSERT_LT(grown.clearance(between), config.collision_radius_m);
+  ASSERT_FALSE(planner.segment_is_free(here, between));
+  ASSERT_TRUE(planner.segment_is_free(here, before));
+
+  const Eigen::Vector3d way = (before - here).normalized();
+  const Segment first = planner.next();
+  ASSERT_EQ(first.reason, SegmentReason::kBacktracking);
+  EXPECT_NEAR((first.samples.back().position - here).norm(), config.max_edge_length_m, 1e-6)
+      << "one edge of the way, not all of it";
+  EXPECT_LT((first.samples.back().position - (here + way * config.max_edge_length_m)).norm(), 1e-6);
+  const Segment second = planner.next();
+  ASSERT_EQ(second.reason, SegmentReason::kBacktracking);
+  EXPECT_LT((second.samples.back().position - before).norm(), 1e-6)
+      << "then the rest of the way, to the pose before the closed one";
+  for (const Segment* segment : {&first, &second}) {
+    for (const auto& sample : segment->samples) {
+      const Eigen::Vector3d off = sample.position - here;
+      EXPECT_LT((off - way * way.dot(off)).norm(), 1e-6) << "along the open way";
+      EXPECT_GE(grown.clearance(sample.position), config.collision_radius_m);
+    }
+  }
+  EXPECT_EQ(planner.counters().at("backtracks_closed"), 1u);
+  EXPECT_EQ(planner.counters().at("backtracks"), 2u);
 }
 
 }  // namespace
