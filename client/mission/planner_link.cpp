@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <iostream>
 
 #include "calls/stall_watchdog.h"
 
@@ -73,6 +74,20 @@ void PlannerLink::fail_stream() {
   throw CommandError("StreamFrames: the server closed the frame stream");
 }
 
+void PlannerLink::reopen_or_fail() {
+  const grpc::Status status = as_stall(end_stream());
+  if (status.error_code() != grpc::StatusCode::CANCELLED || reopened_since_ack_) {
+    check_status(status, "StreamFrames");
+    throw CommandError("StreamFrames: the server closed the frame stream");
+  }
+  std::cerr << fmt::format(
+      "warning: the server cancelled the frame stream (idle longer than its "
+      "limits.frame_stream_idle_s?); opening a new one for {} unacknowledged frames\n",
+      unacknowledged_.size());
+  reopened_since_ack_ = true;
+  resume_stream();
+}
+
 grpc::Status PlannerLink::end_stream() {
   // A server that stops answering must not hold the end of the stream
   // either (a close waits for the acks on their way).
@@ -86,7 +101,10 @@ grpc::Status PlannerLink::end_stream() {
   while (stream_->Read(&ack)) {
     watchdog->progressed();
     refused = refused || ack.outcome() == ipp::v1::FRAME_OUTCOME_REJECTED;
-    if (!refused && !unacknowledged_.empty()) unacknowledged_.pop_front();
+    if (!refused && !unacknowledged_.empty()) {
+      unacknowledged_.pop_front();
+      reopened_since_ack_ = false;
+    }
   }
   const auto status = stream_->Finish();
   stream_.reset();
@@ -101,21 +119,31 @@ void PlannerLink::send_frame(ipp::v1::SensorFrame frame) {
       resume_stream();
       return;
     }
-    const auto watchdog = stream_watchdog();
-    if (!stream_->Write(unacknowledged_.back())) fail_stream();
+    auto watchdog = stream_watchdog();
+    if (!stream_->Write(unacknowledged_.back())) {
+      // Before the stream it watches goes.
+      watchdog.reset();
+      reopen_or_fail();
+    }
   });
 }
 
 void PlannerLink::wait_for_acks() {
   calls_.recovery().run([&] {
     if (!stream_) resume_stream();
-    const auto watchdog = stream_watchdog();
+    auto watchdog = stream_watchdog();
     ipp::v1::FrameAck ack;
     while (!unacknowledged_.empty()) {
-      if (!stream_->Read(&ack)) fail_stream();
+      if (!stream_->Read(&ack)) {
+        watchdog.reset();
+        reopen_or_fail();
+        watchdog = stream_watchdog();
+        continue;
+      }
       watchdog->progressed();
       // One ack per frame, in order.
       unacknowledged_.pop_front();
+      reopened_since_ack_ = false;
       if (ack.outcome() == ipp::v1::FRAME_OUTCOME_REJECTED) {
         throw CommandError("StreamFrames: frame " + std::to_string(ack.sequence_number()) +
                            " rejected: " + ack.message());

@@ -28,7 +28,9 @@ namespace ipp::client {
 // asked again, and the other calls are PlannerCalls'. A server that stays
 // connected but takes no frame, or acknowledges none, for options.timeout_s
 // (and no less than keepalive takes to find a silent link) fails the frame
-// stream with DEADLINE_EXCEEDED (not ridden out: the link is up).
+// stream with DEADLINE_EXCEEDED (not ridden out: the link is up). A stream
+// the server cancels (one silent too long for it, while the vehicle waited
+// for a long plan, say) is replaced by a new one.
 class PlannerLink {
  public:
   explicit PlannerLink(const ClientOptions& options);
@@ -70,6 +72,10 @@ class PlannerLink {
   grpc::Status as_stall(const grpc::Status& status) const;
   // Ends a stream that failed and throws why.
   [[noreturn]] void fail_stream();
+  // Ends a stream that failed; one the server cancelled (as it does one
+  // silent for its limits.frame_stream_idle_s) is replaced by a new stream,
+  // once until a frame is acknowledged again, else throws why.
+  void reopen_or_fail();
   grpc::Status end_stream();
 
   PlannerCalls calls_;
@@ -77,6 +83,8 @@ class PlannerLink {
   std::unique_ptr<grpc::ClientContext> stream_context_;
   // Set by a watchdog that cancelled the stream.
   std::atomic<bool> stream_stalled_ = false;
+  // A stream the server cancelled was replaced, and no ack came since.
+  bool reopened_since_ack_ = false;
   std::unique_ptr<grpc::ClientReaderWriter<ipp::v1::SensorFrame, ipp::v1::FrameAck>> stream_;
   // Sent and not acknowledged, oldest first.
   std::deque<ipp::v1::SensorFrame> unacknowledged_;

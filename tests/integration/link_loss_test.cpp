@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <thread>
@@ -28,6 +29,18 @@ namespace {
 
 using namespace std::chrono_literals;
 
+ipp::v1::CreateSessionRequest session_request() {
+  ipp::v1::CreateSessionRequest request;
+  request.set_vehicle_id("radio");
+  request.set_preset("exploration");
+  request.set_config_yaml("planner: {collision_radius_m: 0.4, clearing_radius_m: 1.0}");
+  *request.mutable_bounds() = make_box(-5, -5, 0, 5, 5, 3);
+  *request.mutable_camera() = camera_model(test_camera());
+  request.set_seed(3);
+  request.set_mode(ipp::v1::PLANNING_MODE_LOCK_STEP);
+  return request;
+}
+
 class LinkLossTest : public ::testing::Test {
  protected:
   client::ClientOptions options(double reconnect_s) const {
@@ -36,18 +49,6 @@ class LinkLossTest : public ::testing::Test {
     options.reconnect_s = reconnect_s;
     options.timeout_s = 20.0;
     return options;
-  }
-
-  static ipp::v1::CreateSessionRequest session_request() {
-    ipp::v1::CreateSessionRequest request;
-    request.set_vehicle_id("radio");
-    request.set_preset("exploration");
-    request.set_config_yaml("planner: {collision_radius_m: 0.4, clearing_radius_m: 1.0}");
-    *request.mutable_bounds() = make_box(-5, -5, 0, 5, 5, 3);
-    *request.mutable_camera() = camera_model(test_camera());
-    request.set_seed(3);
-    request.set_mode(ipp::v1::PLANNING_MODE_LOCK_STEP);
-    return request;
   }
 
   // A link whose session has integrated a first frame.
@@ -248,6 +249,38 @@ TEST_F(LinkLossTest, ASessionIsCreatedOverALinkThatIsDownAtFirst) {
   link.send_frame(frame(0.0));
   link.wait_for_acks();
   EXPECT_EQ(link.stats().frames_integrated(), 1u);
+}
+
+TEST(IdleFrameStreamTest, AStreamTheServerCancelledForSilenceIsReplacedAndNoFrameIsLost) {
+  // As while the vehicle waits for a long plan, or the mission's last
+  // evaluation: the frame stream idles past the server's limit.
+  service::ServerConfig config;
+  config.limits.frame_stream_idle_s = 0.3;
+  LoopbackServer server(config);
+  client::ClientOptions options;
+  options.server = server.server->address();
+  options.timeout_s = 20.0;
+  client::PlannerLink link(options);
+  link.create_session(session_request());
+  const AnalyticScene scene = room_scene();
+  const auto frame = [&](uint64_t sequence, double yaw) {
+    const Eigen::Vector3d position(-1.0, -2.5, 1.5);
+    return sensor_frame(
+        "", sequence,
+        scene.render(
+            test_camera(),
+            look_at(position, position + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0))));
+  };
+  link.send_frame(frame(1, 0.0));
+  link.wait_for_acks();
+  for (uint64_t sequence = 2; sequence <= 3; ++sequence) {
+    std::this_thread::sleep_for(1s);
+    link.send_frame(frame(sequence, 0.5 * static_cast<double>(sequence)));
+    link.wait_for_acks();
+  }
+  EXPECT_EQ(link.stats().frames_integrated(), 3u);
+  EXPECT_EQ(link.recoveries(), 0) << "not an outage of the link";
+  EXPECT_FALSE(link.next_trajectory(50).points().empty());
 }
 
 // A server that stays connected but takes frames and never acknowledges
