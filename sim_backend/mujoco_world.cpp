@@ -1,10 +1,12 @@
 #include "mujoco_world.h"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace ipp::sim {
 namespace {
@@ -12,6 +14,7 @@ namespace {
 constexpr const char* kVehicleBody = "ipp_mav";
 constexpr const char* kCamera = "ipp_depth_camera";
 constexpr const char* kVehicleGeom = "ipp_mav_collision";
+constexpr int kContactRoom = 100;
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -89,32 +92,49 @@ void MujocoWorld::take_vehicle(const std::string& mjcf_path) {
                              ": the vehicle added before its last </mujoco> did not load (is "
                              "that tag inside a comment?)");
   }
+  // Geoms the camera would never see, yet obstacles (below).
+  const auto refuse = [&](int g, const std::string& why) {
+    const char* name = mj_id2name(model_, mjOBJ_GEOM, g);
+    std::ostringstream message;
+    message << "world " << mjcf_path << ": geom ";
+    if (name != nullptr) {
+      message << name;
+    } else {
+      message << '#' << g;
+    }
+    throw std::runtime_error(message.str() + why);
+  };
   for (int g = 0; g < model_->ngeom; ++g) {
-    // MuJoCo draws a group past 5 as group 5, hidden as well: such a geom
-    // would be an obstacle the camera never sees.
-    if (g != vehicle_geom_ && model_->geom_group[g] >= kVehicleGeomGroup) {
-      const char* name = mj_id2name(model_, mjOBJ_GEOM, g);
-      std::ostringstream message;
-      message << "world " << mjcf_path << ": geom ";
-      if (name != nullptr) {
-        message << name;
-      } else {
-        message << '#' << g;
-      }
-      message << " is in group " << model_->geom_group[g] << ": the simulator keeps group "
-              << kVehicleGeomGroup
-              << " for the vehicle and hides it from its camera, as MuJoCo draws any group past "
-                 "it; move it to groups 0-4";
-      throw std::runtime_error(message.str());
+    if (g == vehicle_geom_) continue;
+    // MuJoCo draws a group past 5 as group 5, hidden as well.
+    if (model_->geom_group[g] >= kVehicleGeomGroup) {
+      refuse(g, " is in group " + std::to_string(model_->geom_group[g]) +
+                    ": the simulator keeps group " + std::to_string(kVehicleGeomGroup) +
+                    " for the vehicle and hides it from its camera, as MuJoCo draws any group "
+                    "past it; move it to groups 0-4");
+    }
+    // MuJoCo draws no geom whose colour, or material's, has alpha 0.
+    const int material = model_->geom_matid[g];
+    if (model_->geom_rgba[4 * g + 3] == 0.0f ||
+        (material >= 0 && model_->mat_rgba[4 * material + 3] == 0.0f)) {
+      refuse(g,
+             " is fully transparent (alpha 0): the camera would never see it, and every geom "
+             "is an obstacle; give it some opacity or leave it out");
     }
   }
   // Every geom the camera sees is an obstacle, whatever its contact bits or
-  // the file's contact flag say: the world is never simulated, so they
-  // serve no other purpose here.
+  // the file's options say: the world is never simulated, so they serve no
+  // other purpose here. MuJoCo looks for no contact with the contact flag
+  // or the whole constraint solver off, none with the vehicle with only the
+  // file's predefined pairs, and keeps none without room for one.
   for (int g = 0; g < model_->ngeom; ++g) {
     if (g != vehicle_geom_) model_->geom_conaffinity[g] |= 1;
   }
-  model_->opt.disableflags &= ~mjDSBL_CONTACT;
+  model_->opt.disableflags &= ~(mjDSBL_CONTACT | mjDSBL_CONSTRAINT);
+  model_->opt.collision = mjCOL_ALL;
+  // Any one of the vehicle's contacts is a collision; MuJoCo's default room,
+  // so that a full list does not warn.
+  model_->nconmax = std::max(model_->nconmax, kContactRoom);
   qpos_address_ = model_->jnt_qposadr[model_->body_jntadr[vehicle_body_]];
 }
 

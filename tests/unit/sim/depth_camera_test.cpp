@@ -141,6 +141,20 @@ TEST(MujocoWorld, BadFilesAreReportedNotFatal) {
     EXPECT_NE(std::string(e.what()).find("geom pillar is in group 7"), std::string::npos)
         << e.what();
   }
+  // Nor does it draw a geom, or a geom's material, of alpha 0.
+  for (const char* geom :
+       {"<geom name=\"proxy\" type=\"box\" size=\"1 1 1\" rgba=\"1 0 0 0\"/>\n",
+        "<geom name=\"proxy\" type=\"box\" size=\"1 1 1\" material=\"clear\"/>\n"}) {
+    SCOPED_TRACE(geom);
+    try {
+      MujocoWorld world(write_world(
+          "transparent.xml", geom, "<asset><material name=\"clear\" rgba=\"1 1 1 0\"/></asset>\n"));
+      ADD_FAILURE() << "a geom the camera cannot see loaded";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("geom proxy is fully transparent"), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 }  // namespace
@@ -177,6 +191,23 @@ TEST(MujocoWorld, GeomsTheFileKeepsOutOfContactsAreObstaclesAllTheSame) {
   EXPECT_TRUE(world.in_collision());
   world.set_vehicle_pose({-2.1, 0, 1}, Eigen::Quaterniond::Identity());
   EXPECT_TRUE(world.in_collision());
+}
+
+TEST(MujocoWorld, OptionsThatWouldSkipCollisionDetectionLeaveItOn) {
+  // Each keeps MuJoCo from looking for contacts, or for the vehicle's: the
+  // constraint solver off, predefined pairs only (none name the vehicle),
+  // no room for a contact.
+  for (const char* option : {"<option><flag constraint=\"disable\"/></option>\n",
+                             "<option collision=\"predefined\"/>\n", "<size nconmax=\"0\"/>\n"}) {
+    SCOPED_TRACE(option);
+    MujocoWorld world(write_world("skipped_contacts.xml",
+                                  "<geom type=\"box\" pos=\"3 0 1\" size=\"0.5 2 1\"/>\n", option),
+                      {.collision_radius_m = 0.5});
+    world.set_vehicle_pose({0, 0, 1}, Eigen::Quaterniond::Identity());
+    EXPECT_FALSE(world.in_collision());
+    world.set_vehicle_pose({2.1, 0, 1}, Eigen::Quaterniond::Identity());
+    EXPECT_TRUE(world.in_collision());
+  }
 }
 
 }  // namespace
