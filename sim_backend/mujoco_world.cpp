@@ -36,7 +36,10 @@ std::string with_vehicle(const std::string& mjcf, const std::string& path,
   // xyaxes turns MuJoCo's camera (looking along its -z, y up) to look along
   // the body's x axis with z up; unlike euler angles, whatever the file's
   // <compiler angle eulerseq>.
+  // Mass and inertia of its own: a file's <compiler inertiafromgeom> or
+  // default density would otherwise leave a free body MuJoCo refuses.
   body << "<worldbody><body name=\"" << kVehicleBody << "\"><freejoint/>"
+       << "<inertial pos=\"0 0 0\" mass=\"1\" diaginertia=\"0.01 0.01 0.01\"/>"
        << "<camera name=\"" << kCamera << "\" xyaxes=\"0 -1 0 0 0 1\" fovy=\""
        << vehicle.vertical_fov_deg << "\"/>"
        << "<geom name=\"" << kVehicleGeom << "\" type=\"sphere\" size=\""

@@ -27,6 +27,9 @@ struct MapStatistics {
 class VolumetricMap {
  public:
   VolumetricMap(const MapConfig& config, const DistanceFieldConfig& distance_config);
+  // The distance field and the mesh hold the TSDF layer by reference.
+  VolumetricMap(const VolumetricMap&) = delete;
+  VolumetricMap& operator=(const VolumetricMap&) = delete;
 
   // Integrates the frame into every layer (the mesh is refreshed lazily).
   IntegrationResult integrate(const DepthFrame& frame);

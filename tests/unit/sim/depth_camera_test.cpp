@@ -193,6 +193,19 @@ TEST(MujocoWorld, GeomsTheFileKeepsOutOfContactsAreObstaclesAllTheSame) {
   EXPECT_TRUE(world.in_collision());
 }
 
+TEST(MujocoWorld, AWorldThatGivesGeomsNoMassTakesTheVehicleAllTheSame) {
+  for (const char* compiler :
+       {"<compiler inertiafromgeom=\"false\"/>\n", "<default><geom density=\"0\"/></default>\n"}) {
+    SCOPED_TRACE(compiler);
+    MujocoWorld world(
+        write_world("massless.xml", "<geom type=\"box\" pos=\"3 0 1\" size=\"0.5 2 1\"/>\n",
+                    compiler),
+        {.collision_radius_m = 0.5});
+    world.set_vehicle_pose({2.1, 0, 1}, Eigen::Quaterniond::Identity());
+    EXPECT_TRUE(world.in_collision());
+  }
+}
+
 TEST(MujocoWorld, OptionsThatWouldSkipCollisionDetectionLeaveItOn) {
   // Each keeps MuJoCo from looking for contacts, or for the vehicle's: the
   // constraint solver off, predefined pairs only (none name the vehicle),

@@ -77,6 +77,22 @@ TEST(TrajectoryFollower, NeverExceedsItsLimitsOnAnImpossibleReference) {
   EXPECT_NEAR(follower.yaw_rad(), 3.0, 0.01);
 }
 
+TEST(TrajectoryFollower, TurnsTheShortWayAcrossTheBackOfTheCircle) {
+  // From 3.0 rad to -3.0 rad: 0.28 rad through pi, not 6 rad through 0,
+  // both in the reference between its samples and in the turn.
+  TrajectoryFollower follower({1.0, 1.0, std::numbers::pi / 2}, {0, 0, 1}, 3.0);
+  follower.follow({{0.0, Eigen::Vector3d(0, 0, 1), 3.0, Eigen::Vector3d::Zero()},
+                   {1.0, Eigen::Vector3d(0, 0, 1), -3.0, Eigen::Vector3d::Zero()}});
+  int steps = 0;
+  while (!follower.done() && steps < 100) {
+    follower.step(0.05);
+    EXPECT_GT(std::abs(follower.yaw_rad()), 2.95) << "turning through 0 at step " << steps;
+    ++steps;
+  }
+  EXPECT_TRUE(follower.done());
+  EXPECT_NEAR(follower.yaw_rad(), -3.0, 0.01);
+}
+
 TEST(TrajectoryFollower, AnEmptyReferenceIsDoneAtOnce) {
   TrajectoryFollower follower({}, {1, 2, 3}, 0.5);
   follower.follow({});
