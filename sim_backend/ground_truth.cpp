@@ -160,20 +160,32 @@ void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
           [&]() -> Eigen::Vector3d { return z.x() * s.direction(); },
           [](const Eigen::Vector3d& p) { return p.normalized(); }, out);
       break;
-    case mjGEOM_ELLIPSOID:
-      // Knud Thomsen's approximation of the area; points by scaling a sphere.
+    case mjGEOM_ELLIPSOID: {
+      // Knud Thomsen's approximation of the area. Points by scaling a
+      // sphere's, kept in proportion to the area the scaling gives each
+      // (|(b c u_x, a c u_y, a b u_z)| for direction u), so that they are as
+      // dense all over: scaled alone, they crowd the ends of the long axes.
+      const Eigen::Vector3d stretch(z.y() * z.z(), z.x() * z.z(), z.x() * z.y());
+      const double most = stretch.maxCoeff();
       s.patch(
           4 * std::numbers::pi *
               std::pow((std::pow(z.x() * z.y(), 1.6) + std::pow(z.x() * z.z(), 1.6) +
                         std::pow(z.y() * z.z(), 1.6)) /
                            3.0,
                        1.0 / 1.6),
-          f, [&]() -> Eigen::Vector3d { return Eigen::Vector3d(s.direction().cwiseProduct(z)); },
+          f,
+          [&]() -> Eigen::Vector3d {
+            for (;;) {
+              const Eigen::Vector3d u = s.direction();
+              if (s.uniform(0, most) <= u.cwiseProduct(stretch).norm()) return u.cwiseProduct(z);
+            }
+          },
           [&](const Eigen::Vector3d& p) {
             return Eigen::Vector3d(p.cwiseQuotient(z.cwiseProduct(z)).normalized());
           },
           out);
       break;
+    }
     case mjGEOM_CAPSULE:
     case mjGEOM_CYLINDER: {
       const double r = z.x();

@@ -30,6 +30,35 @@ TEST(GroundTruth, SurfacePointsLieOnTheSurfaceAtTheRequestedDensity) {
   }
 }
 
+TEST(GroundTruth, EllipsoidPointsAreAsDenseAtTheEndsOfEveryAxis) {
+  // Axes 0.6, 0.3 and 0.4 m: points of a scaled sphere would lie twice as
+  // dense at the ends of the x axis as at those of the y axis. Density by
+  // the mean distance to the nearest point, over the points near each end.
+  MujocoWorld world(
+      world_file("gt_ellipsoid.xml", "<geom type=\"ellipsoid\" size=\"0.6 0.3 0.4\"/>"));
+  const auto truth = sample_ground_truth(world, kAroundOrigin, {0.02, 0.05}, 1);
+  const auto& points = truth.surface_points;
+  ASSERT_GT(points.size(), 5000u);
+  const auto mean_spacing_near = [&](int axis, double from) {
+    double sum = 0.0;
+    int count = 0;
+    for (const auto& p : points) {
+      if (std::abs(p[axis]) < from) continue;
+      double nearest = INFINITY;
+      for (const auto& q : points) {
+        if (&q != &p) nearest = std::min(nearest, (q - p).squaredNorm());
+      }
+      sum += std::sqrt(nearest);
+      ++count;
+    }
+    EXPECT_GT(count, 50) << "axis " << axis;
+    return sum / count;
+  };
+  const double at_x = mean_spacing_near(0, 0.57);
+  const double at_y = mean_spacing_near(1, 0.285);
+  EXPECT_NEAR(at_x / at_y, 1.0, 0.1) << at_x << " m apart at x, " << at_y << " at y";
+}
+
 TEST(GroundTruth, SurfacesThatNeedTooManyPointsAreAnErrorNotAnAllocation) {
   // A kilometre-wide slab, of which the target holds a corner: its points
   // are drawn over the whole surface.
