@@ -157,8 +157,10 @@ class BlockUpdater {
         carving_(layer.config().free_space_carving),
         grid_(layer.grid()) {}
 
+  // A block the layer lacks is made at its first observed voxel: most of
+  // the frustum's candidates see none, and each is some 30 kB.
   void update(BlockWork& work) const {
-    TsdfBlock& block = work.existing != nullptr ? *work.existing : *work.fresh;
+    TsdfBlock* block = work.existing;
     const Eigen::Matrix3f rotation = camera_from_world_.rotation().cast<float>();
     const Eigen::Vector3f step_x = rotation.col(0) * voxel_size_;
     const Eigen::Vector3f step_y = rotation.col(1) * voxel_size_;
@@ -177,7 +179,11 @@ class BlockUpdater {
           const bool measured_inside =
               measured != nullptr && ((measured[linear >> 6] >> (linear & 63)) & 1) != 0;
           if (observed || measured_inside) {
-            apply(block, linear, observed ? &observation : nullptr, measured_inside, work);
+            if (block == nullptr) {
+              work.fresh = std::make_unique<TsdfBlock>(truncation_, classifier_);
+              block = work.fresh.get();
+            }
+            apply(*block, linear, observed ? &observation : nullptr, measured_inside, work);
           }
         }
       }
@@ -422,14 +428,8 @@ IntegrationResult TsdfIntegrator::integrate(const DepthFrame& frame, TsdfLayer& 
   }
   if (layer.classifier().held_evidence > 0) mark_measured_points(frame, layer.grid(), work);
   const BlockUpdater updater(frame, layer);
-  const float truncation = layer.truncation_m();
 #pragma omp parallel for schedule(dynamic, 4)
-  for (std::size_t i = 0; i < work.size(); ++i) {
-    if (work[i].existing == nullptr) {
-      work[i].fresh = std::make_unique<TsdfBlock>(truncation, layer.classifier());
-    }
-    updater.update(work[i]);
-  }
+  for (std::size_t i = 0; i < work.size(); ++i) updater.update(work[i]);
 
   IntegrationResult result;
   for (auto& item : work) {
