@@ -175,7 +175,13 @@ TEST(TsdfIntegrator, InvalidPixelsAreIgnoredAndMissesCarveFreeSpace) {
   frame.depth_m.assign(frame.depth_m.size(), INFINITY);  // nothing within range
   result = integrator.integrate(frame, layer);
   EXPECT_GT(result.voxels_updated, 0u);
-  EXPECT_EQ(layer.at({4.5, 0.0, 0.0}).state, VoxelState::kFree);
+  // Carved up to one truncation short of the range, where a surface just
+  // beyond the range could no longer reach.
+  const double carved_to = camera.max_range_m - layer.truncation_m();
+  ASSERT_NEAR(carved_to, 4.7, 1e-6) << "the voxel centres below sit either side of it";
+  EXPECT_EQ(layer.at({4.65, 0.05, 0.05}).state, VoxelState::kFree);
+  EXPECT_EQ(layer.at({4.75, 0.05, 0.05}).state, VoxelState::kUnknown)
+      << "carved within a truncation of the range";
   EXPECT_EQ(layer.at({5.5, 0.0, 0.0}).state, VoxelState::kUnknown) << "carved beyond max range";
 
   TsdfLayer beyond(MapConfig{});

@@ -51,11 +51,36 @@ TEST(PoseNoise, StaysWithinItsBoundsAndMoves) {
     EXPECT_LE(std::abs(noise.angle_offsets().z()), limits.yaw_rad + 1e-12);
     EXPECT_NEAR((noisy.translation() - truth.translation()).norm(), noise.position_offset().norm(),
                 1e-12);
+    // The orientation turned by the offsets: yaw about the world's z, then
+    // pitch and roll.
+    const Eigen::Vector3d angles = noise.angle_offsets();
+    const Eigen::Matrix3d turned = (Eigen::AngleAxisd(angles.z(), Eigen::Vector3d::UnitZ()) *
+                                    Eigen::AngleAxisd(angles.y(), Eigen::Vector3d::UnitY()) *
+                                    Eigen::AngleAxisd(angles.x(), Eigen::Vector3d::UnitX()))
+                                       .toRotationMatrix();
+    EXPECT_TRUE(noisy.linear().isApprox(turned * truth.linear(), 1e-12));
     largest_position = std::max(largest_position, noise.position_offset().norm());
     largest_yaw = std::max(largest_yaw, std::abs(noise.angle_offsets().z()));
   }
   EXPECT_GT(largest_position, 0.5 * limits.position_m) << "the walk explores its range";
   EXPECT_GT(largest_yaw, 0.5 * limits.yaw_rad);
+}
+
+TEST(PoseNoise, TheSameSeedWalksTheSameWayAndAnotherDoesNot) {
+  const PoseNoiseLimits limits;
+  PoseNoise a(limits, 5);
+  PoseNoise b(limits, 5);
+  PoseNoise other(limits, 6);
+  const Eigen::Isometry3d truth(Eigen::Translation3d(1, 2, 3));
+  bool differs = false;
+  for (int i = 0; i < 100; ++i) {
+    const Eigen::Isometry3d pa = a.apply(truth);
+    const Eigen::Isometry3d pb = b.apply(truth);
+    const Eigen::Isometry3d po = other.apply(truth);
+    EXPECT_EQ(pa.matrix(), pb.matrix()) << "step " << i;
+    differs = differs || !pa.isApprox(po);
+  }
+  EXPECT_TRUE(differs);
 }
 
 }  // namespace
