@@ -37,10 +37,19 @@ DepthCamera::DepthCamera(const MujocoWorld& world, const DepthImageSpec& spec)
   mjv_defaultCamera(&camera_);
   mjv_defaultOption(&options_);
   mjr_defaultContext(&render_context_);
-  // Room for every geom: MuJoCo leaves out of the picture those past it.
-  mjv_makeScene(model, &scene_, model->ngeom + 100);
-  mjr_makeContext(model, &render_context_, mjFONTSCALE_100);
-  mjr_setBuffer(mjFB_OFFSCREEN, &render_context_);
+  // MuJoCo's errors are exceptions here (install_mujoco_error_handler), and
+  // a constructor that throws runs no destructor: what was made goes.
+  try {
+    // Room for every geom: MuJoCo leaves out of the picture those past it.
+    mjv_makeScene(model, &scene_, model->ngeom + 100);
+    mjr_makeContext(model, &render_context_, mjFONTSCALE_100);
+    mjr_setBuffer(mjFB_OFFSCREEN, &render_context_);
+  } catch (...) {
+    mjr_freeContext(&render_context_);
+    mjv_freeScene(&scene_);
+    OSMesaDestroyContext(context_);
+    throw;
+  }
   // Every group of geoms (MuJoCo shows only 0-2 by default: the collision
   // geoms of many models are in 3) but the MAV's own sphere; no sites, which
   // are markers, not surfaces.
@@ -65,7 +74,9 @@ double DepthCamera::focal_length_px() const {
 }
 
 std::vector<float> DepthCamera::render() {
-  OSMesaMakeCurrent(context_, colour_.data(), GL_UNSIGNED_BYTE, spec_.width, spec_.height);
+  if (!OSMesaMakeCurrent(context_, colour_.data(), GL_UNSIGNED_BYTE, spec_.width, spec_.height)) {
+    throw std::runtime_error("OSMesa: cannot make the context current");
+  }
   const mjModel* model = world_.model();
   mjv_updateScene(model, world_.data(), &options_, nullptr, &camera_, mjCAT_ALL, &scene_);
   const mjrRect viewport = {0, 0, spec_.width, spec_.height};
