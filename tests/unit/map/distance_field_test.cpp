@@ -16,14 +16,15 @@ using ipp::testing::look_at;
 using ipp::testing::test_camera;
 
 // Whether a voxel of the field's grid holds an obstacle, read from the TSDF's
-// voxels inside it (no clearing shapes).
+// voxels inside it as obstacles (surface evidence counted; no clearing
+// shapes).
 bool holds_obstacle(const TsdfLayer& tsdf, const DistanceField& field, const VoxelIndex& voxel) {
   const int coarsening =
       static_cast<int>(std::lround(field.grid().voxel_size() / tsdf.grid().voxel_size()));
   for (int z = 0; z < coarsening; ++z) {
     for (int y = 0; y < coarsening; ++y) {
       for (int x = 0; x < coarsening; ++x) {
-        const VoxelState state = tsdf.state(voxel * coarsening + VoxelIndex(x, y, z));
+        const VoxelState state = tsdf.obstacle_state(voxel * coarsening + VoxelIndex(x, y, z));
         if (state == VoxelState::kOccupied ||
             (state == VoxelState::kUnknown && field.config().unknown_is_obstacle)) {
           return true;
@@ -106,16 +107,18 @@ void expect_matches_brute_force(const TsdfLayer& tsdf, const DistanceField& fiel
   EXPECT_GT(nonzero, static_cast<int>(points.size()) / 10) << "the sample should reach free space";
 }
 
-// Whether unknown space is an obstacle, and the TSDF's voxel size (the
-// field's is 0.1 m).
-class DistanceFieldTest : public ::testing::TestWithParam<std::tuple<bool, double>> {};
+// Whether unknown space is an obstacle, the TSDF's voxel size (the field's
+// is 0.1 m), and the frames of surface evidence that hold a voxel an
+// obstacle (0: none).
+class DistanceFieldTest : public ::testing::TestWithParam<std::tuple<bool, double, int>> {};
 
 TEST_P(DistanceFieldTest, MatchesBruteForceAfterEveryFrame) {
-  const auto [unknown_is_obstacle, tsdf_voxel_size] = GetParam();
+  const auto [unknown_is_obstacle, tsdf_voxel_size, evidence_frames] = GetParam();
   for (unsigned seed : {1u, 2u}) {
     RandomWorld world(seed);
     MapConfig config;
     config.voxel_size_m = tsdf_voxel_size;
+    config.surface_evidence_frames = evidence_frames;
     TsdfLayer tsdf(config);
     DistanceField field(
         tsdf,
@@ -132,9 +135,11 @@ TEST_P(DistanceFieldTest, MatchesBruteForceAfterEveryFrame) {
 
 INSTANTIATE_TEST_SUITE_P(
     ObstacleKindsAndResolutions, DistanceFieldTest,
-    ::testing::Combine(::testing::Bool(), ::testing::Values(0.1, 0.05)), [](const auto& info) {
+    ::testing::Combine(::testing::Bool(), ::testing::Values(0.1, 0.05), ::testing::Values(0, 2)),
+    [](const auto& info) {
       return std::string(std::get<0>(info.param) ? "UnknownAndOccupied" : "OccupiedOnly") +
-             (std::get<1>(info.param) == 0.1 ? "AtTsdfVoxels" : "OverTwoTsdfVoxels");
+             (std::get<1>(info.param) == 0.1 ? "AtTsdfVoxels" : "OverTwoTsdfVoxels") +
+             (std::get<2>(info.param) > 0 ? "HeldBySurfaceEvidence" : "");
     });
 
 TEST(DistanceField, EachUpdateRecordsABoxHoldingEveryDistanceItChanged) {
