@@ -1,5 +1,5 @@
 # ipp with Docker Compose, from the top of the checkout:
-#   docker compose -f deploy/compose.yaml up -d server   # the server, on port 50051
+#   docker compose -f deploy/compose.yaml up -d server   # the server, on 127.0.0.1:50051
 #   mkdir -p results
 #   IPP_UID=$(id -u) IPP_GID=$(id -g) docker compose -f deploy/compose.yaml run --rm mission
 # The mission flies three simulated minutes of the maze against the server
@@ -15,8 +15,10 @@ services:
     configs:
       - source: server_settings
         target: /etc/ipp/server.yaml
+    # On the host's loopback only: this server asks for no tokens and speaks
+    # no TLS. The mission reaches it over Compose's own network.
     ports:
-      - "50051:50051"
+      - "127.0.0.1:50051:50051"
     read_only: true
     # Longer than server.yaml's drain_period_s and shutdown_deadline_s.
     stop_grace_period: 30s

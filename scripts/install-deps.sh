@@ -23,6 +23,11 @@ done
 
 sudo_cmd=()
 if [[ $(id -u) -ne 0 ]]; then
+  if ! command -v sudo >/dev/null; then
+    echo "install-deps: missing ${missing[*]}; installing them takes root:" \
+      "run this as root (su -c $0) or install sudo" >&2
+    exit 1
+  fi
   sudo_cmd=(sudo)
 fi
 

@@ -21,6 +21,8 @@ spec:
     spec:
       # Longer than server.yaml's drain_period_s and shutdown_deadline_s.
       terminationGracePeriodSeconds: 30
+      # The server never calls the Kubernetes API.
+      automountServiceAccountToken: false
       securityContext:
         runAsNonRoot: true
         runAsUser: 10001

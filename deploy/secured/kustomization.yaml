@@ -19,3 +19,4 @@ configMapGenerator:
       - security.yaml
 patches:
   - path: deployment-patch.yaml
+  - path: service-patch.yaml

@@ -11,7 +11,12 @@ tls:
   cert_file: /etc/ipp-secrets/tls.crt
   key_file: /etc/ipp-secrets/tls.key
   # Mutual TLS: clients (ipp --tls-cert FILE --tls-key FILE) need a
-  # certificate one of these authorities signed; add the file to the Secret.
-  # Without auth.tokens_file, a certificate's common name names its client.
+  # certificate one of these authorities signed. Without auth.tokens_file, a
+  # certificate's common name names its client. To turn it on, all three:
+  # uncomment the line below; add clients.crt (and a probe.crt, probe.key
+  # signed by it) to the ipp-server-tls Secret and to the items
+  # deployment-patch.yaml mounts; give both probes there
+  # --tls-cert /etc/ipp-secrets/probe.crt --tls-key /etc/ipp-secrets/probe.key
+  # (without, every probe's handshake fails and the pod is restarted).
   # client_ca_file: /etc/ipp-secrets/clients.crt
   reload_interval_s: 60

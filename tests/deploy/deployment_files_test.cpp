@@ -208,6 +208,25 @@ TEST_F(SecuredOverlay, ProbesOverTlsTheServiceByTheNameItsCertificateCarries) {
             container["readinessProbe"]["grpc"]["service"].as<std::string>());
 }
 
+TEST_F(SecuredOverlay, TellsTheServiceNoLongerToSpeakHttp2InTheClear) {
+  const YAML::Node base = yaml_of("deploy/kubernetes/service.yaml");
+  ASSERT_EQ(base["spec"]["ports"][0]["appProtocol"].as<std::string>(), "kubernetes.io/h2c");
+  bool patched_service = false;
+  for (const auto& patch : overlay["patches"]) {
+    const YAML::Node service = yaml_of("deploy/secured/" + patch["path"].as<std::string>());
+    if (service["kind"].as<std::string>() != "Service") continue;
+    patched_service = true;
+    EXPECT_EQ(service["metadata"]["name"].as<std::string>(),
+              base["metadata"]["name"].as<std::string>());
+    // Ports merge by their port number.
+    const YAML::Node port_patch = service["spec"]["ports"][0];
+    EXPECT_EQ(port_patch["port"].as<int>(), base["spec"]["ports"][0]["port"].as<int>());
+    ASSERT_TRUE(port_patch["appProtocol"].IsDefined());
+    EXPECT_TRUE(port_patch["appProtocol"].IsNull());
+  }
+  EXPECT_TRUE(patched_service);
+}
+
 TEST_F(SecuredOverlay, TheLimitsAgreeAloneAndLayered) {
   EXPECT_NO_THROW(check_limits_agree(settings.limits));
   EXPECT_NO_THROW(check_limits_agree(layered.limits));
@@ -258,8 +277,9 @@ TEST_F(DeploymentFiles, ShutdownFitsTheGracePeriods) {
 
 TEST_F(DeploymentFiles, ComposeRunsTheServerOnTheSettingsAndTheMissionAgainstIt) {
   const YAML::Node server = compose["services"]["server"];
+  // Published on the host's loopback alone: the server asks for no tokens.
   EXPECT_EQ(server["ports"][0].as<std::string>(),
-            std::to_string(port) + ":" + std::to_string(port));
+            "127.0.0.1:" + std::to_string(port) + ":" + std::to_string(port));
   const YAML::Node settings_config = server["configs"][0];
   EXPECT_EQ(argument_after(server["command"], "--config"),
             settings_config["target"].as<std::string>());
@@ -319,6 +339,7 @@ class Kustomized : public DeploymentFiles {
     std::filesystem::path settings_mount;
     YAML::Node pod;
     YAML::Node container;
+    YAML::Node service_port;
   };
   std::optional<Build> build(const std::filesystem::path& relative) const {
     const auto objects = kustomized(relative);
@@ -332,7 +353,7 @@ class Kustomized : public DeploymentFiles {
     const std::string generated = kustomization["configMapGenerator"][0]["name"].as<std::string>();
     EXPECT_TRUE(name.starts_with(generated + "-")) << name;
     return Build{config_map["data"], mount["mountPath"].as<std::string>(), pod,
-                 pod["containers"][0]};
+                 pod["containers"][0], object_of_kind(*objects, "Service")["spec"]["ports"][0]};
   }
 };
 
@@ -345,6 +366,7 @@ TEST_F(Kustomized, TheDeploymentReadsTheSettingsFileFromItsConfigMap) {
             built->settings_mount / "server.yaml");
   EXPECT_EQ(built->container["image"].as<std::string>(), std::string("ipp:") + IPP_VERSION);
   EXPECT_EQ(built->container["readinessProbe"]["grpc"]["port"].as<int>(), port);
+  EXPECT_EQ(built->service_port["appProtocol"].as<std::string>(), "kubernetes.io/h2c");
 }
 
 TEST_F(Kustomized, TheSecuredOverlayLayersItsSettingsAndProbesOverTls) {
@@ -372,6 +394,8 @@ TEST_F(Kustomized, TheSecuredOverlayLayersItsSettingsAndProbesOverTls) {
        {layered.tokens_file, layered.tls_cert_file, layered.tls_key_file}) {
     EXPECT_TRUE(mounted.contains(file)) << file;
   }
+  EXPECT_FALSE(built->service_port["appProtocol"].IsDefined()) << "TLS is not h2c";
+  EXPECT_EQ(built->service_port["port"].as<int>(), port);
   // The base's gRPC probes, which speak no TLS, are gone.
   for (const char* kind : {"readinessProbe", "livenessProbe"}) {
     const YAML::Node probe = built->container[kind];
