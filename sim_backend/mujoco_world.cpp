@@ -15,6 +15,18 @@ constexpr const char* kVehicleBody = "ipp_mav";
 constexpr const char* kCamera = "ipp_depth_camera";
 constexpr const char* kVehicleGeom = "ipp_mav_collision";
 constexpr int kContactRoom = 100;
+// MuJoCo draws geoms of lower alpha as transparent.
+constexpr float kOpaqueAlpha = 0.995f;
+
+// The alpha MuJoCo draws a geom with: its own colour's, unless that is the
+// default and a material gives one.
+float drawn_alpha(const mjModel& model, int geom) {
+  const float* rgba = model.geom_rgba + 4 * geom;
+  const bool default_colour =
+      rgba[0] == 0.5f && rgba[1] == 0.5f && rgba[2] == 0.5f && rgba[3] == 1.0f;
+  const int material = model.geom_matid[geom];
+  return material >= 0 && default_colour ? model.mat_rgba[4 * material + 3] : rgba[3];
+}
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -36,15 +48,18 @@ std::string with_vehicle(const std::string& mjcf, const std::string& path,
   // xyaxes turns MuJoCo's camera (looking along its -z, y up) to look along
   // the body's x axis with z up; unlike euler angles, whatever the file's
   // <compiler angle eulerseq>.
-  // Mass and inertia of its own: a file's <compiler inertiafromgeom> or
-  // default density would otherwise leave a free body MuJoCo refuses.
+  // Mass and inertia of its own, stated for the body (which
+  // inertiafromgeom="false" wants) and for its geom (which "true" takes
+  // instead, as a default density of 0 would leave it): otherwise a free
+  // body MuJoCo refuses. (A file's inertiagrouprange that leaves out the
+  // vehicle's group still does.)
   body << "<worldbody><body name=\"" << kVehicleBody << "\"><freejoint/>"
        << "<inertial pos=\"0 0 0\" mass=\"1\" diaginertia=\"0.01 0.01 0.01\"/>"
        << "<camera name=\"" << kCamera << "\" xyaxes=\"0 -1 0 0 0 1\" fovy=\""
        << vehicle.vertical_fov_deg << "\"/>"
        << "<geom name=\"" << kVehicleGeom << "\" type=\"sphere\" size=\""
        << vehicle.collision_radius_m << "\" group=\"" << kVehicleGeomGroup
-       << "\" contype=\"1\" conaffinity=\"1\"/>"
+       << "\" contype=\"1\" conaffinity=\"1\" mass=\"1\"/>"
        << "</body></worldbody>\n";
   return mjcf.substr(0, end) + body.str() + mjcf.substr(end);
 }
@@ -116,13 +131,14 @@ void MujocoWorld::take_vehicle(const std::string& mjcf_path) {
                     " for the vehicle and hides it from its camera, as MuJoCo draws any group "
                     "past it; move it to groups 0-4");
     }
-    // MuJoCo draws no geom whose colour, or material's, has alpha 0.
-    const int material = model_->geom_matid[g];
-    if (model_->geom_rgba[4 * g + 3] == 0.0f ||
-        (material >= 0 && model_->mat_rgba[4 * material + 3] == 0.0f)) {
-      refuse(g,
-             " is fully transparent (alpha 0): the camera would never see it, and every geom "
-             "is an obstacle; give it some opacity or leave it out");
+    // MuJoCo draws a transparent geom after the opaque ones, writing no
+    // depth: the depth camera never sees it.
+    if (const float alpha = drawn_alpha(*model_, g); alpha < kOpaqueAlpha) {
+      std::ostringstream why;
+      why << " is transparent (alpha " << alpha
+          << "): MuJoCo draws it without depth, so the depth camera would never see it, and "
+             "every geom is an obstacle; make it opaque or leave it out";
+      refuse(g, why.str());
     }
   }
   // Every geom the camera sees is an obstacle, whatever its contact bits or

@@ -141,20 +141,26 @@ TEST(MujocoWorld, BadFilesAreReportedNotFatal) {
     EXPECT_NE(std::string(e.what()).find("geom pillar is in group 7"), std::string::npos)
         << e.what();
   }
-  // Nor does it draw a geom, or a geom's material, of alpha 0.
+  // Nor does it draw a transparent geom into the depth buffer: by its own
+  // colour, or its material's when its own is the default.
+  const char* glass = "<asset><material name=\"glass\" rgba=\"1 1 1 0.3\"/></asset>\n";
   for (const char* geom :
        {"<geom name=\"proxy\" type=\"box\" size=\"1 1 1\" rgba=\"1 0 0 0\"/>\n",
-        "<geom name=\"proxy\" type=\"box\" size=\"1 1 1\" material=\"clear\"/>\n"}) {
+        "<geom name=\"proxy\" type=\"box\" size=\"1 1 1\" rgba=\"1 0 0 0.5\"/>\n",
+        "<geom name=\"proxy\" type=\"box\" size=\"1 1 1\" material=\"glass\"/>\n"}) {
     SCOPED_TRACE(geom);
     try {
-      MujocoWorld world(write_world(
-          "transparent.xml", geom, "<asset><material name=\"clear\" rgba=\"1 1 1 0\"/></asset>\n"));
+      MujocoWorld world(write_world("transparent.xml", geom, glass));
       ADD_FAILURE() << "a geom the camera cannot see loaded";
     } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find("geom proxy is fully transparent"), std::string::npos)
+      EXPECT_NE(std::string(e.what()).find("geom proxy is transparent"), std::string::npos)
           << e.what();
     }
   }
+  // A colour of its own is drawn over the material's.
+  EXPECT_NO_THROW(MujocoWorld(write_world(
+      "tinted.xml", "<geom type=\"box\" size=\"1 1 1\" material=\"glass\" rgba=\"1 0 0 1\"/>\n",
+      glass)));
 }
 
 }  // namespace
@@ -195,7 +201,8 @@ TEST(MujocoWorld, GeomsTheFileKeepsOutOfContactsAreObstaclesAllTheSame) {
 
 TEST(MujocoWorld, AWorldThatGivesGeomsNoMassTakesTheVehicleAllTheSame) {
   for (const char* compiler :
-       {"<compiler inertiafromgeom=\"false\"/>\n", "<default><geom density=\"0\"/></default>\n"}) {
+       {"<compiler inertiafromgeom=\"false\"/>\n", "<default><geom density=\"0\"/></default>\n",
+        "<compiler inertiafromgeom=\"true\"/><default><geom density=\"0\"/></default>\n"}) {
     SCOPED_TRACE(compiler);
     MujocoWorld world(
         write_world("massless.xml", "<geom type=\"box\" pos=\"3 0 1\" size=\"0.5 2 1\"/>\n",
