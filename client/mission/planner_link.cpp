@@ -14,6 +14,12 @@ namespace {
 // on points and message size.
 constexpr std::size_t kQueryBatch = 100000;
 
+// Throws why a frame stream ended with `status`.
+[[noreturn]] void fail_with(const grpc::Status& status) {
+  check_status(status, "StreamFrames");
+  throw CommandError("StreamFrames: the server closed the frame stream");
+}
+
 }  // namespace
 
 PlannerLink::PlannerLink(const ClientOptions& options) : calls_(options) {}
@@ -70,16 +76,12 @@ grpc::Status PlannerLink::as_stall(const grpc::Status& status) const {
 }
 
 void PlannerLink::fail_stream() {
-  check_status(as_stall(end_stream()), "StreamFrames");
-  throw CommandError("StreamFrames: the server closed the frame stream");
+  fail_with(as_stall(end_stream()));
 }
 
 void PlannerLink::reopen_or_fail() {
   const grpc::Status status = as_stall(end_stream());
-  if (status.error_code() != grpc::StatusCode::CANCELLED || reopened_since_ack_) {
-    check_status(status, "StreamFrames");
-    throw CommandError("StreamFrames: the server closed the frame stream");
-  }
+  if (status.error_code() != grpc::StatusCode::CANCELLED || reopened_since_ack_) fail_with(status);
   std::cerr << fmt::format(
       "warning: the server cancelled the frame stream (idle longer than its "
       "limits.frame_stream_idle_s?); opening a new one for {} unacknowledged frames\n",

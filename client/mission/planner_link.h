@@ -30,7 +30,8 @@ namespace ipp::client {
 // (and no less than keepalive takes to find a silent link) fails the frame
 // stream with DEADLINE_EXCEEDED (not ridden out: the link is up). A stream
 // the server cancels (one silent too long for it, while the vehicle waited
-// for a long plan, say) is replaced by a new one.
+// for a long plan, say) is replaced by a new one, once until a frame is
+// acknowledged again.
 class PlannerLink {
  public:
   explicit PlannerLink(const ClientOptions& options);

@@ -255,7 +255,8 @@ TEST(IdleFrameStreamTest, AStreamTheServerCancelledForSilenceIsReplacedAndNoFram
   // As while the vehicle waits for a long plan, or the mission's last
   // evaluation: the frame stream idles past the server's limit.
   service::ServerConfig config;
-  config.limits.frame_stream_idle_s = 0.3;
+  // Well above a frame's integration, which the idle clock counts too.
+  config.limits.frame_stream_idle_s = 0.5;
   LoopbackServer server(config);
   client::ClientOptions options;
   options.server = server.server->address();
@@ -274,7 +275,7 @@ TEST(IdleFrameStreamTest, AStreamTheServerCancelledForSilenceIsReplacedAndNoFram
   link.send_frame(frame(1, 0.0));
   link.wait_for_acks();
   for (uint64_t sequence = 2; sequence <= 3; ++sequence) {
-    std::this_thread::sleep_for(1s);
+    std::this_thread::sleep_for(1500ms);
     link.send_frame(frame(sequence, 0.5 * static_cast<double>(sequence)));
     link.wait_for_acks();
   }

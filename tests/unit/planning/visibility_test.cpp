@@ -438,23 +438,25 @@ void set_voxel(map::TsdfLayer& layer, const map::VoxelIndex& voxel, float distan
 }
 
 TEST(Gains, EachGainCountsTheHandCountedVoxelsOfASyntheticWall) {
-  // A wall of 10 x 10 surface voxels 2 m ahead (x index 20), the lower half
-  // by y seen little (weight 0.2), the upper half well (0.8). Free space
-  // lines its back (x index 21) and its rim, so that only its front can
-  // border unknown space; in front (x index 19) the half below z = 0 is
-  // free, the half above unknown. The target is the three layers: the
-  // viewpoint sees the front layer and the wall, the wall hides its back.
+  // A wall 10 x 10 voxels wide and two deep, 2 m ahead. Its face (x index
+  // 20): the lower half by y seen little (weight 0.2), the upper half well
+  // (0.8). Its back (x index 21), seen little, borders unknown space behind
+  // and would count in every gain if the viewpoint saw through the face.
+  // Free space lines its rim, so that only its front can border unknown
+  // space; in front (x index 19) the half below z = 0 is free, the half
+  // above unknown. The target is the three layers.
   map::TsdfLayer layer(map::MapConfig{});
   constexpr float kFree = 0.5f;
   int low_weight = 0;
   for (int y = -6; y <= 5; ++y) {
     for (int z = -6; z <= 5; ++z) {
       const bool wall = y >= -5 && y <= 4 && z >= -5 && z <= 4;
-      set_voxel(layer, {21, y, z}, kFree, 1.0f);
       if (!wall) {
         set_voxel(layer, {20, y, z}, kFree, 1.0f);
+        set_voxel(layer, {21, y, z}, kFree, 1.0f);
         continue;
       }
+      set_voxel(layer, {21, y, z}, 0.0f, 0.2f);
       set_voxel(layer, {20, y, z}, 0.0f, y < 0 ? 0.2f : 0.8f);
       low_weight += y < 0;
       if (z < 0) set_voxel(layer, {19, y, z}, kFree, 1.0f);
@@ -467,8 +469,8 @@ TEST(Gains, EachGainCountsTheHandCountedVoxelsOfASyntheticWall) {
   view.target_max = {2.2, 0.5, 0.5};
   const Eigen::Vector3d viewpoint(0.05, 0.05, 0.05);
   // By hand: 50 unknown voxels in front (z >= 0), each beside the wall; 100
-  // wall voxels, 50 of them below the confidence threshold and the 50 with
-  // z >= 0 bordering the unknown ones.
+  // face voxels, 50 of them below the confidence threshold and the 50 with
+  // z >= 0 bordering the unknown ones; none of the back.
   double reconstruction_expected = 50.0;
   const ReconstructionGain reconstruction(0.01);
   for (int y = -5; y <= 4; ++y) {
@@ -486,7 +488,7 @@ TEST(Gains, EachGainCountsTheHandCountedVoxelsOfASyntheticWall) {
       {&frontiers, 50.0},
       {&confidence, 100.0},
       {&reconstruction, reconstruction_expected}};
-  const double fov = 90.0 * 3.14159265 / 180.0;
+  const double fov = 90.0 * std::numbers::pi / 180.0;
   for (const auto& [gain, count] : expected) {
     ViewpointEvaluator dense(layer, *gain, view, fov, CastMode::kDense);
     ViewpointEvaluator iterative(layer, *gain, view, fov, CastMode::kIterative);
