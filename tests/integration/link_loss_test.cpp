@@ -286,9 +286,11 @@ TEST(IdleFrameStreamTest, AStreamTheServerCancelledForSilenceIsReplacedAndNoFram
 
 // A server that stays connected but takes frames and never acknowledges
 // them, or takes none at all: a process that hangs, not a link that drops.
+// Or one that cancels every frame stream at once.
 class StalledPlanner final : public ipp::v1::PlannerService::Service {
  public:
-  explicit StalledPlanner(bool reads_frames) : reads_frames_(reads_frames) {}
+  enum class Streams { kReadNeverAcknowledged, kNeverRead, kCancelled };
+  explicit StalledPlanner(Streams streams) : streams_(streams) {}
 
   grpc::Status CreateSession(grpc::ServerContext*, const ipp::v1::CreateSessionRequest*,
                              ipp::v1::Session* session) override {
@@ -302,20 +304,45 @@ class StalledPlanner final : public ipp::v1::PlannerService::Service {
   grpc::Status StreamFrames(
       grpc::ServerContext* context,
       grpc::ServerReaderWriter<ipp::v1::FrameAck, ipp::v1::SensorFrame>* stream) override {
+    ++streams_opened_;
     ipp::v1::SensorFrame frame;
-    if (reads_frames_) {
-      while (stream->Read(&frame)) ++frames_read_;
-    } else {
-      while (!context->IsCancelled()) std::this_thread::sleep_for(10ms);
+    switch (streams_) {
+      case Streams::kReadNeverAcknowledged:
+        while (stream->Read(&frame)) ++frames_read_;
+        break;
+      case Streams::kNeverRead:
+        while (!context->IsCancelled()) std::this_thread::sleep_for(10ms);
+        break;
+      case Streams::kCancelled:
+        return {grpc::StatusCode::CANCELLED, "cancelled at once"};
     }
     return grpc::Status::OK;
   }
   int frames_read() const { return frames_read_; }
+  int streams_opened() const { return streams_opened_; }
 
  private:
-  const bool reads_frames_;
+  const Streams streams_;
   std::atomic<int> frames_read_ = 0;
+  std::atomic<int> streams_opened_ = 0;
 };
+
+// `service` on a free port of the loopback, whose number goes to `port`.
+std::unique_ptr<grpc::Server> serve_on_loopback(grpc::Service& service, int& port) {
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+  // The client's keepalive pings, welcome as ipp-server welcomes them.
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 5000);
+  builder.RegisterService(&service);
+  return builder.BuildAndStart();
+}
+
+client::ClientOptions loopback_options(int port, double timeout_s) {
+  client::ClientOptions options;
+  options.server = "127.0.0.1:" + std::to_string(port);
+  options.timeout_s = timeout_s;
+  return options;
+}
 
 // A stall is never called before keepalive may have found a silent link
 // (which is an outage to ride out): with --timeout-s at 1 s, after
@@ -323,18 +350,12 @@ class StalledPlanner final : public ipp::v1::PlannerService::Service {
 void expect_stall_fails_the_stream(bool reads_frames) {
   SCOPED_TRACE(reads_frames ? "frames read, never acknowledged" : "frames never read");
   constexpr auto kKeepaliveNotices = std::chrono::milliseconds(client::kKeepaliveNotices_ms);
-  StalledPlanner service(reads_frames);
-  grpc::ServerBuilder builder;
+  StalledPlanner service(reads_frames ? StalledPlanner::Streams::kReadNeverAcknowledged
+                                      : StalledPlanner::Streams::kNeverRead);
   int port = 0;
-  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
-  // The client's keepalive pings, welcome as ipp-server welcomes them.
-  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 5000);
-  builder.RegisterService(&service);
-  const auto server = builder.BuildAndStart();
+  const auto server = serve_on_loopback(service, port);
   ASSERT_NE(port, 0);
-  client::ClientOptions options;
-  options.server = "127.0.0.1:" + std::to_string(port);
-  options.timeout_s = 1.0;
+  client::ClientOptions options = loopback_options(port, 1.0);
   options.reconnect_s = 20.0;
   client::PlannerLink link(options);
   link.create_session({});
@@ -383,6 +404,25 @@ void expect_stall_fails_the_stream(bool reads_frames) {
     EXPECT_LT(sent, kFrames) << "a write blocked";
   }
   guard.request_stop();
+}
+
+TEST(StalledServerTest, AServerThatCancelsEveryFrameStreamFailsItAfterOneNewStream) {
+  StalledPlanner service(StalledPlanner::Streams::kCancelled);
+  int port = 0;
+  const auto server = serve_on_loopback(service, port);
+  ASSERT_NE(port, 0);
+  client::PlannerLink link(loopback_options(port, 20.0));
+  link.create_session({});
+  const AnalyticScene scene = room_scene();
+  try {
+    link.send_frame(
+        sensor_frame("", 1, scene.render(test_camera(), look_at({0, 0, 1.5}, {1, 0, 1.5}))));
+    link.wait_for_acks();
+    ADD_FAILURE() << "no frame was acknowledged";
+  } catch (const client::RpcError& error) {
+    EXPECT_EQ(error.code(), grpc::StatusCode::CANCELLED) << error.what();
+  }
+  EXPECT_EQ(service.streams_opened(), 2) << "one new stream, not one after another";
 }
 
 TEST(StalledServerTest, FramesNotTakenOrNotAcknowledgedFailTheStream) {
