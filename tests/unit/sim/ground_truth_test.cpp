@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <numbers>
+#include <string>
+#include <vector>
 
 namespace ipp::sim {
 namespace {
@@ -119,6 +122,66 @@ TEST(GroundTruth, EveryGeomTypeYieldsSurfacePoints) {
     for (const auto& p : truth.surface_points) {
       EXPECT_FALSE(inside_any_geom(world, p, 1e-6)) << geoms[i];
     }
+  }
+}
+
+TEST(GroundTruth, PointsOfEachPrimitiveLieOnItsSurfaceSpreadByArea) {
+  // Each primitive's surface by its own equation, and the share of its area
+  // on one part of it (the caps, the ends, the top), against which the
+  // points' share is checked.
+  struct Primitive {
+    std::string geom;
+    std::function<double(const Eigen::Vector3d&)> off_surface;  // 0 on it
+    std::function<bool(const Eigen::Vector3d&)> on_part;
+    double part_share;
+  };
+  const double pi = std::numbers::pi;
+  const auto radial = [](const Eigen::Vector3d& p) { return p.head<2>().norm(); };
+  const std::vector<Primitive> primitives = {
+      {"<geom type=\"box\" size=\"0.5 0.2 0.3\" pos=\"0 0 1\"/>",
+       [](const Eigen::Vector3d& p) {
+         return std::max(
+                    {std::abs(p.x()) / 0.5, std::abs(p.y()) / 0.2, std::abs(p.z() - 1) / 0.3}) -
+                1.0;
+       },
+       [](const Eigen::Vector3d& p) { return std::abs(p.z() - 1.3) < 1e-9; },
+       (1.0 * 0.4) / (2 * (1.0 * 0.4 + 1.0 * 0.6 + 0.4 * 0.6))},
+      {"<geom type=\"sphere\" size=\"0.4\" pos=\"0 0 1\"/>",
+       [](const Eigen::Vector3d& p) { return (p - Eigen::Vector3d(0, 0, 1)).norm() - 0.4; },
+       [](const Eigen::Vector3d& p) { return p.z() > 1.2; }, 0.25},  // a cap of height r/2
+      {"<geom type=\"cylinder\" size=\"0.3 0.5\" pos=\"0 0 1\"/>",
+       [&](const Eigen::Vector3d& p) {
+         const double side = std::abs(radial(p) - 0.3) + std::max(0.0, std::abs(p.z() - 1) - 0.5);
+         const double cap = std::abs(std::abs(p.z() - 1) - 0.5) + std::max(0.0, radial(p) - 0.3);
+         return std::min(side, cap);
+       },
+       [](const Eigen::Vector3d& p) { return std::abs(std::abs(p.z() - 1) - 0.5) < 1e-9; },
+       (2 * pi * 0.09) / (2 * pi * 0.09 + 2 * pi * 0.3 * 1.0)},
+      {"<geom type=\"capsule\" size=\"0.3 0.5\" pos=\"0 0 1\"/>",
+       [](const Eigen::Vector3d& p) {
+         const double along = std::clamp(p.z(), 0.5, 1.5);
+         return (p - Eigen::Vector3d(0, 0, along)).norm() - 0.3;
+       },
+       [](const Eigen::Vector3d& p) { return std::abs(p.z() - 1) > 0.5; },
+       (4 * pi * 0.09) / (4 * pi * 0.09 + 2 * pi * 0.3 * 1.0)},
+      {"<geom type=\"ellipsoid\" size=\"0.3 0.5 0.4\" pos=\"0 0 1\"/>",
+       [](const Eigen::Vector3d& p) {
+         return Eigen::Vector3d(p.x() / 0.3, p.y() / 0.5, (p.z() - 1) / 0.4).norm() - 1.0;
+       },
+       [](const Eigen::Vector3d& p) { return p.z() > 1.0; }, 0.5}};
+  for (std::size_t i = 0; i < primitives.size(); ++i) {
+    const Primitive& primitive = primitives[i];
+    SCOPED_TRACE(primitive.geom);
+    MujocoWorld world(world_file("gt_primitive" + std::to_string(i) + ".xml", primitive.geom));
+    const auto truth = sample_ground_truth(world, kAroundOrigin, {0.02, 0.5}, 5);
+    ASSERT_GT(truth.surface_points.size(), 1000u);
+    std::size_t on_part = 0;
+    for (const auto& p : truth.surface_points) {
+      EXPECT_NEAR(primitive.off_surface(p), 0.0, 1e-6) << p.transpose();
+      on_part += primitive.on_part(p);
+    }
+    EXPECT_NEAR(static_cast<double>(on_part) / truth.surface_points.size(), primitive.part_share,
+                0.03);
   }
 }
 
