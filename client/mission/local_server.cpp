@@ -58,11 +58,7 @@ LocalServer::LocalServer(const std::string& binary, const std::string& log_path)
 
 LocalServer::~LocalServer() {
   if (pid_ < 0) return;
-  kill(pid_, SIGTERM);
-  if (!wait_for_exit(pid_, kStopTimeout)) {
-    kill(pid_, SIGKILL);
-    waitpid(pid_, nullptr, 0);
-  }
+  stop_processes({pid_}, kStopTimeout);
 }
 
 }  // namespace ipp::client

@@ -120,43 +120,56 @@ std::vector<std::string> run_arguments(const SeriesOptions& options, const Run& 
   return argv;
 }
 
+// What a run stopped by the series may take to write what it has.
+constexpr std::chrono::seconds kRunStopGrace{60};
+
 void execute(const SeriesOptions& options, std::vector<Run>& runs) {
   std::deque<std::size_t> waiting;
   for (std::size_t i = 0; i < runs.size(); ++i) waiting.push_back(i);
   std::map<pid_t, std::size_t> running;
   bool stopping = false;
-  while (!waiting.empty() || !running.empty()) {
-    if (!stopping && InterruptionGuard::received() != nullptr) {
-      stopping = true;
-      waiting.clear();
-      // Each run stops at its next step and writes what it has.
-      for (const auto& entry : running) kill(entry.first, SIGTERM);
-    }
-    while (!waiting.empty() && static_cast<int>(running.size()) < options.jobs) {
-      auto& run = runs[waiting.front()];
-      waiting.pop_front();
-      run.started = true;
-      fs::create_directories(run.out_dir);
-      fs::remove(run.out_dir / "summary.json");  // never read a previous run's figures
-      fs::remove(run.out_dir / "mission.log");   // nor show its log for this one's
-      std::cerr << fmt::format("series: {} seed {} -> {}\n", run.planner, run.seed,
-                               run.out_dir.string());
-      running[spawn_logged(run_arguments(options, run), (run.out_dir / "mission.log").string())] =
-          static_cast<std::size_t>(&run - runs.data());
-    }
-    for (auto it = running.begin(); it != running.end();) {
-      if (const auto code = wait_for_exit(it->first, std::chrono::milliseconds(0))) {
-        auto& run = runs[it->second];
-        run.exit_code = *code;
-        std::ifstream in(run.out_dir / "summary.json");
-        if (in) run.summary = nlohmann::json::parse(in, nullptr, false);
-        std::cerr << fmt::format("series: {} seed {} {}\n", run.planner, run.seed, run.outcome());
-        it = running.erase(it);
-      } else {
-        ++it;
+  try {
+    while (!waiting.empty() || !running.empty()) {
+      if (!stopping && InterruptionGuard::received() != nullptr) {
+        stopping = true;
+        waiting.clear();
+        // Each run stops at its next step and writes what it has.
+        for (const auto& entry : running) kill(entry.first, SIGTERM);
       }
+      while (!waiting.empty() && static_cast<int>(running.size()) < options.jobs) {
+        auto& run = runs[waiting.front()];
+        waiting.pop_front();
+        run.started = true;
+        fs::create_directories(run.out_dir);
+        fs::remove(run.out_dir / "summary.json");  // never read a previous run's figures
+        fs::remove(run.out_dir / "mission.log");   // nor show its log for this one's
+        std::cerr << fmt::format("series: {} seed {} -> {}\n", run.planner, run.seed,
+                                 run.out_dir.string());
+        running[spawn_logged(run_arguments(options, run), (run.out_dir / "mission.log").string())] =
+            static_cast<std::size_t>(&run - runs.data());
+      }
+      for (auto it = running.begin(); it != running.end();) {
+        if (const auto code = wait_for_exit(it->first, std::chrono::milliseconds(0))) {
+          auto& run = runs[it->second];
+          run.exit_code = *code;
+          std::ifstream in(run.out_dir / "summary.json");
+          if (in) run.summary = nlohmann::json::parse(in, nullptr, false);
+          std::cerr << fmt::format("series: {} seed {} {}\n", run.planner, run.seed, run.outcome());
+          it = running.erase(it);
+        } else {
+          ++it;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  } catch (...) {
+    // A run that could not start, say: those under way are stopped as an
+    // interruption stops them, and waited for rather than left running
+    // past the series.
+    std::vector<pid_t> pids;
+    for (const auto& entry : running) pids.push_back(entry.first);
+    stop_processes(pids, kRunStopGrace);
+    throw;
   }
 }
 

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <stdexcept>
 #include <thread>
@@ -20,8 +21,19 @@ pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log_
   // Ignored SIGCHLD, as a caller may leave it, has the kernel reap children
   // unasked: their exit could never be waited for.
   signal(SIGCHLD, SIG_DFL);
+  // A SIGTERM or SIGINT sent to the child before it runs its program would
+  // reach the parent's handler, copied with the rest of it, and be lost
+  // (the child then running on, unstopped): they wait, blocked, until the
+  // child has the default actions back.
+  sigset_t stops;
+  sigemptyset(&stops);
+  sigaddset(&stops, SIGTERM);
+  sigaddset(&stops, SIGINT);
+  sigset_t before;
+  sigprocmask(SIG_BLOCK, &stops, &before);
   const pid_t parent = getpid();
   const pid_t pid = fork();
+  if (pid != 0) sigprocmask(SIG_SETMASK, &before, nullptr);
   if (pid < 0) throw std::runtime_error("cannot start " + argv[0] + ": fork failed");
   if (pid == 0) {
     // A file, never a pipe: a pipe nobody reads stalls the child once full.
@@ -42,6 +54,9 @@ pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log_
     // Out of the terminal's process group: a Ctrl-C reaches the parent
     // alone, which may still need the child while it stops in order.
     setpgid(0, 0);
+    signal(SIGTERM, SIG_DFL);
+    signal(SIGINT, SIG_DFL);
+    sigprocmask(SIG_SETMASK, &before, nullptr);
     execvp(pointers[0], pointers.data());
     _exit(127);
   }
@@ -57,6 +72,19 @@ std::optional<int> wait_for_exit(pid_t pid, std::chrono::milliseconds timeout) {
     }
     if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+void stop_processes(const std::vector<pid_t>& pids, std::chrono::milliseconds grace) {
+  for (const pid_t pid : pids) kill(pid, SIGTERM);
+  const auto deadline = std::chrono::steady_clock::now() + grace;
+  for (const pid_t pid : pids) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    if (!wait_for_exit(pid, std::max(left, std::chrono::milliseconds(0)))) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
   }
 }
 

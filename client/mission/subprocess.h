@@ -21,6 +21,10 @@ pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log_
 // running after `timeout`.
 std::optional<int> wait_for_exit(pid_t pid, std::chrono::milliseconds timeout);
 
+// Sends each of `pids` SIGTERM, waits up to `grace` in all for them to exit,
+// and kills (SIGKILL) and reaps those still running then.
+void stop_processes(const std::vector<pid_t>& pids, std::chrono::milliseconds grace);
+
 // The path of the running executable.
 std::string own_executable();
 

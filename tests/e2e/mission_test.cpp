@@ -446,6 +446,30 @@ TEST(MissionSeries, ACollidedRunCountsAndIsNotCalledFailed) {
   EXPECT_EQ(rows[0].at("failed"), "0");
 }
 
+// Whether any process's command line names `text`.
+bool a_process_names(const std::string& text) {
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string cmdline = read_text(entry.path() / "cmdline");
+    if (cmdline.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
+TEST(MissionSeries, ARunThatCannotStartStopsTheRunsUnderWayBeforeTheSeriesFails) {
+  const fs::path out = fresh_dir("series_unstartable");
+  // The third run's directory cannot be made: a file has its name. The
+  // first two have started by then.
+  fs::create_directories(out / "exploration");
+  std::ofstream(out / "exploration" / "seed-3") << "in the way\n";
+  const auto result = mission({"series", kMission, "--seeds", "3", "--jobs", "3", "--duration-s",
+                               "600", "--out", out.string()});
+  EXPECT_NE(result.exit_code, 0);
+  EXPECT_NE(result.err.find("seed-3"), std::string::npos) << result.err;
+  EXPECT_TRUE(fs::exists(out / "exploration" / "seed-2" / "mission.log"));
+  // Stopped and waited for: none is left running after the series.
+  EXPECT_FALSE(a_process_names(out.string()));
+}
+
 TEST(MissionSeries, ACtrlCStopsTheRunsStartedAndTabulatesThem) {
   const fs::path out = fresh_dir("series_interrupted");
   ChildProcess cli({kCli, "mission", "series", kMission, "--seeds", "3", "--jobs", "1",

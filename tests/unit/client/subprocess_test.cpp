@@ -71,6 +71,25 @@ TEST(Subprocess, WaitingGivesUpOnARunningChild) {
   EXPECT_EQ(wait_for_exit(pid, 10s), 128 + SIGKILL);
 }
 
+TEST(Subprocess, AStopSentAsSoonAsTheChildIsStartedIsNotLost) {
+  // The parent catches SIGTERM, as a series does (InterruptionGuard): a
+  // SIGTERM reaching the child before it runs its program found that
+  // handler, copied by fork, and was lost; the child then slept on.
+  struct sigaction noted {};
+  noted.sa_handler = [](int) {};
+  sigemptyset(&noted.sa_mask);
+  struct sigaction previous {};
+  sigaction(SIGTERM, &noted, &previous);
+  for (int i = 0; i < 20; ++i) {
+    const pid_t pid = spawn_logged({"sleep", "30"}, log_path("stopped.log"));
+    kill(pid, SIGTERM);
+    const auto code = wait_for_exit(pid, 10s);
+    if (!code) kill(pid, SIGKILL);
+    ASSERT_EQ(code, 128 + SIGTERM) << "try " << i;
+  }
+  sigaction(SIGTERM, &previous, nullptr);
+}
+
 TEST(Subprocess, AChildDiesWithItsParent) {
   int channel[2];
   ASSERT_EQ(pipe(channel), 0);
