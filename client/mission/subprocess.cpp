@@ -54,8 +54,13 @@ pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log_
     // Out of the terminal's process group: a Ctrl-C reaches the parent
     // alone, which may still need the child while it stops in order.
     setpgid(0, 0);
-    signal(SIGTERM, SIG_DFL);
-    signal(SIGINT, SIG_DFL);
+    // Caught signals get their default action back, as exec would give
+    // them; ignored ones stay ignored.
+    for (const int stop : {SIGTERM, SIGINT}) {
+      struct sigaction action {};
+      sigaction(stop, nullptr, &action);
+      if (action.sa_handler != SIG_IGN) signal(stop, SIG_DFL);
+    }
     sigprocmask(SIG_SETMASK, &before, nullptr);
     execvp(pointers[0], pointers.data());
     _exit(127);

@@ -90,6 +90,14 @@ TEST(Subprocess, AStopSentAsSoonAsTheChildIsStartedIsNotLost) {
   sigaction(SIGTERM, &previous, nullptr);
 }
 
+TEST(Subprocess, ASignalTheParentIgnoresStaysIgnoredInTheChild) {
+  // As a shell leaves SIGINT for a job it starts in the background.
+  signal(SIGINT, SIG_IGN);
+  const pid_t pid = spawn_logged({"sh", "-c", "kill -INT $$; exit 4"}, log_path("ignored.log"));
+  EXPECT_EQ(wait_for_exit(pid, 10s), 4);
+  signal(SIGINT, SIG_DFL);
+}
+
 TEST(Subprocess, AChildDiesWithItsParent) {
   int channel[2];
   ASSERT_EQ(pipe(channel), 0);
