@@ -3,13 +3,15 @@
 # prints nothing and touches nothing when all packages are already present.
 set -euo pipefail
 
+# Each is used by the build, the tests or the scripts; libqhull-dev only so
+# that MuJoCo's CMake package configuration loads.
 packages=(
   build-essential cmake ninja-build pkg-config git clang-format
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libeigen3-dev liboctomap-dev libmujoco-dev libqhull-dev libosmesa6-dev
-  libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libspdlog-dev libfmt-dev libgtest-dev
   libnanoflann-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
-  libpng-dev libssl-dev openssl
+  libssl-dev openssl
   python3-grpcio python3-protobuf python3-matplotlib python3-numpy
 )
 

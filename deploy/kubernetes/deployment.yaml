@@ -53,7 +53,11 @@ spec:
             failureThreshold: 6
           resources:
             # The planner's worker threads use every core they are given;
-            # one is enough to plan in real time.
+            # one is enough to plan in real time. No CPU limit: the request
+            # already guarantees the other pods of the node their share
+            # whenever they want it, and a limit would only throttle planning
+            # (and the answers of NextTrajectory) when the node is idle; set
+            # one where a namespace's quota demands it.
             requests:
               cpu: "1"
               memory: 1Gi
