@@ -37,13 +37,18 @@ class TsdfBlock {
     return static_cast<VoxelState>((state_[byte_of(i)] >> state_shift(i)) & kStateMask);
   }
 
-  void set(int i, float distance_m, float weight) {
-    distance_[i] = quantise(distance_m);
-    weight_[i] = weight;
-    uint8_t& states = state_[byte_of(i)];
-    states = static_cast<uint8_t>(
-        (states & ~(kStateMask << state_shift(i))) |
-        (static_cast<int>(classifier_(distance(i), weight)) << state_shift(i)));
+  void set(int i, float distance_m, float weight) { store(i, quantise(distance_m), weight); }
+  // Stores `average_m`, the weighted average of the stored distance and
+  // `measured_m`. Where rounding would keep the stored distance although the
+  // measurement lies a step or more from it, the distance moves one step
+  // towards the measurement: at a weight near the cap a frame moves the
+  // average less than half a step even for a surface a few centimetres
+  // away, and the voxel would never follow a surface that moved.
+  void merge(int i, float average_m, float measured_m, float weight) {
+    int16_t stored = quantise(average_m);
+    const int16_t measured = quantise(measured_m);
+    if (stored == distance_[i] && measured != stored) stored += measured > stored ? 1 : -1;
+    store(i, stored, weight);
   }
   void set_evidence(int i, uint8_t evidence) { evidence_[i] = evidence; }
 
@@ -55,6 +60,15 @@ class TsdfBlock {
   static constexpr float kQuantMax = 32767.0f;
   static constexpr int kStatesPerByte = 4;
   static constexpr int kStateMask = 3;
+
+  void store(int i, int16_t quantised, float weight) {
+    distance_[i] = quantised;
+    weight_[i] = weight;
+    uint8_t& states = state_[byte_of(i)];
+    states = static_cast<uint8_t>(
+        (states & ~(kStateMask << state_shift(i))) |
+        (static_cast<int>(classifier_(distance(i), weight)) << state_shift(i)));
+  }
 
   // Unsigned, as indices are: signed division and remainder cost a ray
   // casting step several instructions more.

@@ -280,7 +280,7 @@ class BlockUpdater {
       new_weight = old_weight + observation->weight;
       new_distance =
           (old_weight * old_distance + observation->weight * observation->sdf) / new_weight;
-      block.set(i, new_distance, std::min(new_weight, max_weight_));
+      block.merge(i, new_distance, observation->sdf, std::min(new_weight, max_weight_));
     }
     uint8_t new_evidence = old_evidence;
     if (measured_inside) {

@@ -375,6 +375,31 @@ TEST(TsdfIntegrator, WeightIsCapped) {
   EXPECT_FLOAT_EQ(layer.at({0.45, 0.0, 0.0}).weight, 10.0f);
 }
 
+// At the weight cap a frame moves a voxel's average by a thousandth of its
+// difference to the measurement: for a surface 3 cm from the voxel's
+// centre, less than half a quantisation step, which rounding alone dropped
+// every frame.
+TEST(TsdfIntegrator, AVoxelAtTheWeightCapStillFollowsAMovedSurface) {
+  testing::AnalyticScene scene;
+  scene.add(testing::make_box({0.98, -5, -5}, {1.5, 5, 5}));
+  MapConfig config;
+  TsdfLayer layer(config);
+  const VoxelIndex voxel = layer.grid().voxel_of({0.95, 0.0, 0.0});
+  const BlockIndex block = VoxelGrid::block_of(voxel);
+  layer.insert(block, std::make_unique<TsdfBlock>(layer.truncation_m(), layer.classifier()));
+  // Where the surface was seen for a long time: on the voxel's centre.
+  layer.block(block)->set(VoxelGrid::linear_in_block(voxel), 0.0f,
+                          static_cast<float>(config.max_weight));
+  const auto frame = scene.render(test_camera(), look_at({0, 0, 0}, {1, 0, 0}));
+  TsdfIntegrator integrator;
+  for (int i = 0; i < 200; ++i) integrator.integrate(frame, layer);
+  const VoxelSample moved = layer.voxel(voxel);
+  EXPECT_EQ(moved.weight, static_cast<float>(config.max_weight));
+  // About 0.65 mm as an exact average; a step a frame at most (1.8 mm).
+  EXPECT_GT(moved.distance_m, 0.0003f);
+  EXPECT_LT(moved.distance_m, 0.002f);
+}
+
 TEST(TsdfIntegrator, SameFramesGiveTheSameMap) {
   const auto a = integrated_room(MapConfig{}, 4);
   const auto b = integrated_room(MapConfig{}, 4);
