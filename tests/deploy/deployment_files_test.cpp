@@ -72,16 +72,31 @@ std::optional<std::filesystem::path> on_path(const std::string& program) {
   return std::nullopt;
 }
 
-// The objects `kubectl kustomize` builds from a directory; none where no
-// kubectl runs, which the project does not need (the tests above read the
-// files themselves).
-std::optional<std::vector<YAML::Node>> kustomized(const std::filesystem::path& relative) {
+// Why no kubectl here can build the manifests, or nothing. They need kubectl
+// 1.26 or later: the README's clusters (1.27 on) take a client one minor
+// version older; Debian 12's kubernetes-client, 1.20, has a kustomize that
+// reads neither `patches` nor directories as resources.
+std::optional<std::string> why_no_kustomize() {
+  constexpr int kOldestMinor = 26;
   const auto kubectl = on_path("kubectl");
-  if (!kubectl || ipp::testing::run_command({*kubectl, "version", "--client"}).exit_code != 0) {
-    return std::nullopt;
+  if (!kubectl) return "kubectl is not installed";
+  const auto version = ipp::testing::run_command({*kubectl, "version", "--client"});
+  if (version.exit_code != 0) return "kubectl version --client failed: " + version.err;
+  std::smatch minor;
+  if (!std::regex_search(version.out, minor, std::regex(R"(v1\.(\d+))")) ||
+      std::stoi(minor[1]) < kOldestMinor) {
+    return "kubectl older than 1." + std::to_string(kOldestMinor) + ": " + version.out;
   }
+  return std::nullopt;
+}
+
+// The objects `kubectl kustomize` builds from a directory; none where no
+// kubectl can (why_no_kustomize), which the project does not need (the tests
+// above read the files themselves).
+std::optional<std::vector<YAML::Node>> kustomized(const std::filesystem::path& relative) {
+  if (why_no_kustomize()) return std::nullopt;
   const auto built = ipp::testing::run_command(
-      {*kubectl, "kustomize", (kSource / relative).string()}, std::chrono::seconds(60));
+      {*on_path("kubectl"), "kustomize", (kSource / relative).string()}, std::chrono::seconds(60));
   if (built.exit_code != 0) {
     throw std::runtime_error("kubectl kustomize " + relative.string() + " failed:\n" + built.err);
   }
@@ -359,7 +374,7 @@ class Kustomized : public DeploymentFiles {
 
 TEST_F(Kustomized, TheDeploymentReadsTheSettingsFileFromItsConfigMap) {
   const auto built = build("deploy/kubernetes");
-  if (!built) GTEST_SKIP() << "kubectl is not installed";
+  if (!built) GTEST_SKIP() << *why_no_kustomize();
   EXPECT_EQ(built->settings["server.yaml"].as<std::string>(),
             text_of("deploy/kubernetes/server.yaml"));
   EXPECT_EQ(argument_after(built->container["args"], "--config"),
@@ -371,7 +386,7 @@ TEST_F(Kustomized, TheDeploymentReadsTheSettingsFileFromItsConfigMap) {
 
 TEST_F(Kustomized, TheSecuredOverlayLayersItsSettingsAndProbesOverTls) {
   const auto built = build("deploy/secured");
-  if (!built) GTEST_SKIP() << "kubectl is not installed";
+  if (!built) GTEST_SKIP() << *why_no_kustomize();
   EXPECT_EQ(built->settings["server.yaml"].as<std::string>(),
             text_of("deploy/kubernetes/server.yaml"));
   EXPECT_EQ(built->settings["security.yaml"].as<std::string>(),
