@@ -211,13 +211,15 @@ grpc::Status PlannerService::NextTrajectory(grpc::ServerContext* context,
                                             ipp::v1::NextTrajectoryResponse* response) {
   return serve(context, "NextTrajectory", [&](const std::string& client) {
     reject_while_draining("NextTrajectory");
-    // Only a server shutting down gives up a budget under way: a call cut
-    // off by the link plans on, so that the client asking again gets the
-    // answer it lost rather than another plan.
-    *response =
-        session_for(request->session_id(), client)->next_trajectory(*request, [this, context] {
-          return draining_ && context->IsCancelled();
-        });
+    // A numbered call cut off by the link plans on, so that the client
+    // asking again gets the answer it lost rather than another plan; an
+    // unnumbered one's answer could never be asked for again, and a server
+    // shutting down gives up every budget under way.
+    const bool numbered = request->request_number() != 0;
+    *response = session_for(request->session_id(), client)
+                    ->next_trajectory(*request, [this, context, numbered] {
+                      return (draining_ || !numbered) && context->IsCancelled();
+                    });
   });
 }
 

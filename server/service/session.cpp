@@ -204,8 +204,12 @@ ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& fr
   }
   map_.integrate(depth_frame);
   sequences_.insert(frame.sequence_number());
-  const auto& p = frame.body_pose().position_m();
-  latest_pose_ = planning::Pose4{{p.x(), p.y(), p.z()}, yaw_of(frame.body_pose().orientation())};
+  // The newest pose by sequence number: frames can arrive out of order.
+  if (!latest_pose_ || frame.sequence_number() > latest_pose_sequence_) {
+    const auto& p = frame.body_pose().position_m();
+    latest_pose_ = planning::Pose4{{p.x(), p.y(), p.z()}, yaw_of(frame.body_pose().orientation())};
+    latest_pose_sequence_ = frame.sequence_number();
+  }
   map_changed_ = true;
   ++frames_integrated_;
   ack.set_outcome(ipp::v1::FRAME_OUTCOME_INTEGRATED);
@@ -379,6 +383,18 @@ ipp::v1::NextTrajectoryResponse Session::next_trajectory(
   } else {
     require_field(!request.has_budget(), "budget", "must be unset in real-time mode");
   }
+  // Not idle while it waits for the lock or spends its budget: the session
+  // is in use, and must not make way for another (SessionRegistry).
+  struct UnderWay {
+    explicit UnderWay(Session& session) : session(session) { ++session.budgets_under_way_; }
+    ~UnderWay() {
+      session.touch();
+      --session.budgets_under_way_;
+    }
+    UnderWay(const UnderWay&) = delete;
+    UnderWay& operator=(const UnderWay&) = delete;
+    Session& session;
+  } under_way(*this);
   std::lock_guard lock(map_mutex_);
   const uint64_t number = request.request_number();
   if (number != 0 && number < last_request_number_) {
@@ -403,6 +419,13 @@ ipp::v1::NextTrajectoryResponse Session::plan_next_locked(
     const ipp::v1::NextTrajectoryRequest& request, const planning::Planner::Abandoned& abandoned,
     bool lock_step) {
   const auto& budget = request.budget();
+  const auto ended_now = [this] {
+    return RequestError(grpc::StatusCode::NOT_FOUND,
+                        "session_id: session " + id_ +
+                            " ended (deleted, or made way for another) before its budget was "
+                            "spent; no segment was handed out");
+  };
+  if (ended()) throw ended_now();
   if (!latest_pose_) {
     throw RequestError(grpc::StatusCode::FAILED_PRECONDITION,
                        "session_id: no frame integrated yet; the planner needs a pose and a map");
@@ -418,22 +441,23 @@ ipp::v1::NextTrajectoryResponse Session::plan_next_locked(
     // In the CPU time of this thread, which other work on the machine
     // leaves as it is.
     constexpr auto kCpu = planning::BudgetClock::kThreadCpu;
+    const planning::Planner::Abandoned stop = [&] { return ended() || (abandoned && abandoned()); };
     if (budget.kind_case() == ipp::v1::PlanningBudget::kExpansions) {
       // Bounded in time as well: a unit's cost grows with the configuration.
       planner.expand(
           static_cast<int>(budget.expansions()),
           std::chrono::microseconds(static_cast<int64_t>(limits_.max_budget_cpu_ms * 1e3)), kCpu,
-          abandoned);
+          stop);
     } else {
       planner.expand_for(
-          std::chrono::microseconds(static_cast<int64_t>(budget.cpu_time_ms() * 1e3)), kCpu,
-          abandoned);
+          std::chrono::microseconds(static_cast<int64_t>(budget.cpu_time_ms() * 1e3)), kCpu, stop);
     }
-    // Nobody waits for the segment: the root stays where it is.
+    // Nobody takes the segment: the root stays where it is.
+    if (ended()) throw ended_now();
     if (abandoned && abandoned()) {
       throw RequestError(grpc::StatusCode::CANCELLED,
-                         "the server shut down while the budget was spent; no segment was "
-                         "handed out");
+                         "the call was given up while its budget was spent (the server shutting "
+                         "down, or an unnumbered request cancelled); no segment was handed out");
     }
   }
   const planning::Segment segment = planner.next();

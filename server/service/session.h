@@ -39,11 +39,17 @@ class Session {
   ipp::v1::Session describe() const;
 
   // A call for the session began (SessionRegistry::get); idle_for() is the
-  // time since the latest, or since the session was created.
+  // time since the latest, or since the session was created, and none while
+  // a planning budget is spent or waits to be.
   void touch() { last_call_ticks_ = now_ticks(); }
   std::chrono::steady_clock::duration idle_for() const {
+    if (budgets_under_way_ > 0) return {};
     return std::chrono::steady_clock::duration(now_ticks() - last_call_ticks_);
   }
+  // The registry let the session go (deleted, or made way for another):
+  // a budget under way stops, and calls still to take the lock fail.
+  void end() { ended_ = true; }
+  bool ended() const { return ended_; }
 
   // Validates and integrates a frame; a frame whose sequence number was
   // integrated before is acknowledged as a duplicate and ignored. Throws
@@ -61,8 +67,9 @@ class Session {
   // first; real-time ones answer from the tree as it is. FAILED_PRECONDITION
   // before the first frame. A request repeating the number of the last one
   // answered gets its answer again. A lock-step budget stops unfinished once
-  // `abandoned` (the server's shutdown gave up on the call), and the request
-  // fails with CANCELLED, handing out no segment.
+  // `abandoned` (nobody will take the answer), and the request fails with
+  // CANCELLED, or once the session ended, with NOT_FOUND; either way no
+  // segment is handed out.
   ipp::v1::NextTrajectoryResponse next_trajectory(
       const ipp::v1::NextTrajectoryRequest& request,
       const planning::Planner::Abandoned& abandoned = {});
@@ -78,6 +85,8 @@ class Session {
   const ipp::v1::Session description_;
   const ServerLimits limits_;
   std::atomic<int64_t> last_call_ticks_{now_ticks()};
+  std::atomic<int> budgets_under_way_{0};
+  std::atomic<bool> ended_{false};
 
   // integrate() but for the counting of rejected frames: whatever throws
   // RequestError here is one.
@@ -111,6 +120,7 @@ class Session {
   map::VolumetricMap map_;
   SequenceTracker sequences_;
   std::optional<planning::Pose4> latest_pose_;
+  uint64_t latest_pose_sequence_ = 0;
   std::unique_ptr<planning::Planner> planner_;
   bool map_changed_ = false;
   // Why the real-time worker stopped, if it did.

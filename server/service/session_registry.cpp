@@ -118,6 +118,7 @@ std::shared_ptr<Session> SessionRegistry::take(Sessions::iterator it, const char
                std::chrono::duration<double>(it->second->idle_for()).count(), why);
   std::shared_ptr<Session> taken = std::move(it->second);
   sessions_.erase(it);
+  taken->end();
   return taken;
 }
 
@@ -156,6 +157,7 @@ std::shared_ptr<Session> SessionRegistry::remove(const std::string& session_id) 
   }
   std::shared_ptr<Session> removed = std::move(it->second);
   sessions_.erase(it);
+  removed->end();
   return removed;
 }
 

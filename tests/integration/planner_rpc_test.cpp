@@ -42,16 +42,21 @@ class PlannerRpcTest : public ::testing::Test {
   }
 
   void sense(const std::string& session, const Eigen::Vector3d& position, double yaw) {
+    sense_as(session, ++sequence_, position, yaw);
+  }
+  void sense_as(const std::string& session, uint64_t sequence_number,
+                const Eigen::Vector3d& position, double yaw) {
     const auto camera =
         look_at(position, position + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0));
     grpc::ClientContext context;
     ipp::v1::FrameAck ack;
-    ASSERT_TRUE(stub_
-                    ->IntegrateFrame(
-                        &context,
-                        sensor_frame(session, ++sequence_, scene_.render(test_camera(), camera)),
-                        &ack)
-                    .ok());
+    ASSERT_TRUE(
+        stub_
+            ->IntegrateFrame(
+                &context,
+                sensor_frame(session, sequence_number, scene_.render(test_camera(), camera)), &ack)
+            .ok());
+    ASSERT_EQ(ack.outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
   }
 
   grpc::Status next(const std::string& session, std::optional<uint32_t> expansions,
@@ -163,6 +168,30 @@ TEST_F(PlannerRpcTest, ABudgetOfExpansionsStopsAtTheServersTimeLimit) {
   EXPECT_EQ(counters.count("expansions"), 0u) << "no expansion began";
 }
 
+// A lock-step budget of CPU time spent in the background; the call's
+// status when it ends and how long it took.
+struct BudgetCall {
+  grpc::Status status;
+  std::chrono::steady_clock::duration took{};
+  std::jthread thread;
+  BudgetCall(ipp::v1::PlannerService::Stub* stub, const std::string& session, double cpu_ms,
+             uint64_t request_number = 0,
+             std::optional<std::chrono::milliseconds> deadline = std::nullopt)
+      : thread([this, stub, session, cpu_ms, request_number, deadline] {
+          ipp::v1::NextTrajectoryRequest request;
+          request.set_session_id(session);
+          request.set_request_number(request_number);
+          request.mutable_budget()->set_cpu_time_ms(cpu_ms);
+          grpc::ClientContext context;
+          if (deadline) context.set_deadline(std::chrono::system_clock::now() + *deadline);
+          ipp::v1::NextTrajectoryResponse response;
+          const auto start = std::chrono::steady_clock::now();
+          status = stub->NextTrajectory(&context, request, &response);
+          took = std::chrono::steady_clock::now() - start;
+        }) {}
+  void wait() { thread.join(); }
+};
+
 TEST_F(PlannerRpcTest, AShutdownGivesUpABudgetUnderWayAtItsDeadline) {
   service::ServerConfig config;
   config.drain_period_s = 0.0;
@@ -171,20 +200,88 @@ TEST_F(PlannerRpcTest, AShutdownGivesUpABudgetUnderWayAtItsDeadline) {
   stub_ = loopback_->stub.get();
   const auto session = create("late", ipp::v1::PLANNING_MODE_LOCK_STEP);
   sense(session, {-1.0, -2.5, 1.5}, 0.0);
-  std::jthread planning([&] {
-    ipp::v1::NextTrajectoryRequest request;
-    request.set_session_id(session);
-    request.mutable_budget()->set_cpu_time_ms(20'000.0);
-    grpc::ClientContext context;
-    ipp::v1::NextTrajectoryResponse response;
-    EXPECT_FALSE(stub_->NextTrajectory(&context, request, &response).ok());
-  });
+  BudgetCall call(stub_, session, 20'000.0);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const auto start = std::chrono::steady_clock::now();
   loopback_->server->shutdown();
   // Not the 20 s of the budget (at least that in wall time): a shutdown
   // that waited for it held a stopping pod past its grace period.
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+  call.wait();
+  EXPECT_FALSE(call.status.ok());
+}
+
+// Nobody could take the segment, and the budget would hold a thread, the
+// session's map and its planner for up to max_budget_cpu_ms after the
+// session's slot went to another.
+TEST_F(PlannerRpcTest, DeletingASessionEndsTheBudgetItIsSpending) {
+  const auto session = create("deleted", ipp::v1::PLANNING_MODE_LOCK_STEP);
+  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  BudgetCall call(stub_, session, 20'000.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  grpc::ClientContext context;
+  ipp::v1::DeleteSessionRequest request;
+  request.set_session_id(session);
+  ipp::v1::DeleteSessionResponse deleted;
+  ASSERT_TRUE(stub_->DeleteSession(&context, request, &deleted).ok());
+  call.wait();
+  EXPECT_EQ(call.status.error_code(), StatusCode::NOT_FOUND) << call.status.error_message();
+  EXPECT_NE(call.status.error_message().find("ended"), std::string::npos)
+      << call.status.error_message();
+  EXPECT_LT(call.took, std::chrono::seconds(10)) << "not the budget's 20 s";
+}
+
+// Its answer could never be asked for again: a numbered one's can, and it
+// plans on (ARequestAskedAgain... shows the answer kept).
+TEST_F(PlannerRpcTest, AnUnnumberedCallItsClientGaveUpOnStopsAndMovesNoRoot) {
+  const auto session = create("impatient", ipp::v1::PLANNING_MODE_LOCK_STEP);
+  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  ipp::v1::NextTrajectoryResponse first;
+  ASSERT_TRUE(next(session, 30, &first).ok());
+  const auto root_moves = stats(session).counters().at("root_moves");
+  BudgetCall call(stub_, session, 20'000.0, 0, std::chrono::milliseconds(300));
+  call.wait();
+  EXPECT_EQ(call.status.error_code(), StatusCode::DEADLINE_EXCEEDED);
+  // Taken once the call gives the session's lock back.
+  const auto after = stats(session).counters();
+  EXPECT_EQ(after.at("root_moves"), root_moves);
+  EXPECT_EQ(after.at("expansion_budgets_abandoned"), 1u);
+  ipp::v1::NextTrajectoryResponse next_one;
+  EXPECT_TRUE(next(session, 30, &next_one).ok());
+  EXPECT_EQ(stats(session).counters().at("root_moves"), root_moves + 1);
+}
+
+TEST_F(PlannerRpcTest, ASessionSpendingABudgetIsNotIdle) {
+  service::ServerConfig config;
+  config.limits.session_idle_expiry_s = 0.5;
+  config.limits.max_budget_cpu_ms = 2000.0;
+  loopback_ = std::make_unique<LoopbackServer>(config);
+  stub_ = loopback_->stub.get();
+  const auto session = create("busy", ipp::v1::PLANNING_MODE_LOCK_STEP);
+  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  BudgetCall call(stub_, session, 2000.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  ipp::v1::CreateSessionRequest again;
+  again.set_vehicle_id("busy");
+  *again.mutable_bounds() = make_box(-5, -5, 0, 5, 5, 3);
+  grpc::ClientContext context;
+  ipp::v1::Session replacement;
+  const auto status = stub_->CreateSession(&context, again, &replacement);
+  EXPECT_EQ(status.error_code(), StatusCode::ALREADY_EXISTS) << status.error_message();
+  call.wait();
+  EXPECT_TRUE(call.status.ok()) << call.status.error_message();
+}
+
+TEST_F(PlannerRpcTest, ThePlannerStartsFromTheNewestFrameNotTheLastToArrive) {
+  const auto session = create("reordered", ipp::v1::PLANNING_MODE_LOCK_STEP);
+  const Eigen::Vector3d newest(-1.0, -2.5, 1.5);
+  sense_as(session, 2, newest, 0.0);
+  sense_as(session, 1, {1.0, -2.5, 1.5}, 0.0);
+  ipp::v1::NextTrajectoryResponse response;
+  ASSERT_TRUE(next(session, 10, &response).ok());
+  ASSERT_GT(response.points_size(), 0);
+  const auto& start = response.points(0).position_m();
+  EXPECT_LT((Eigen::Vector3d(start.x(), start.y(), start.z()) - newest).norm(), 1e-6);
 }
 
 TEST_F(PlannerRpcTest, LockStepSegmentsExploreTheRoom) {
