@@ -61,11 +61,14 @@ bool Planner::segment_is_free(const Eigen::Vector3d& from, const Eigen::Vector3d
   const Eigen::Vector3d direction =
       length > 0 ? Eigen::Vector3d((to - from) / length) : Eigen::Vector3d::Zero();
   const double slack = std::sqrt(3.0) * distance_field_.grid().voxel_size();
+  // The bounds are a box: with its end inside, a segment's points outside
+  // are the way in of a vehicle outside them (taken off below the floor, or
+  // drifted out), which must be able to come back.
+  if (!inside_bounds(to)) return false;
   ClearanceRule rule = clearance_rule();
   double s = 0.0;
   for (;;) {
     const Eigen::Vector3d p = from + direction * std::min(s, length);
-    if (!inside_bounds(p)) return false;
     const double distance = distance_field_.distance(p);
     if (!rule.admits(distance)) return false;
     if (s >= length) return distance >= config_.collision_radius_m;
@@ -163,13 +166,17 @@ std::optional<Planner::Extension> Planner::extension_towards(const Eigen::Vector
   ClearanceRule rule = clearance_rule();
   if (!rule.admits(distance_field_.distance(from))) return std::nullopt;
   double reach = 0.0;
+  // From a root outside the bounds, on into them (segment_is_free).
+  bool entered = inside_bounds(from);
   for (double s = config_.collision_check_step_m; s <= length + 1e-9;
        s += config_.collision_check_step_m) {
     const Eigen::Vector3d p = from + direction * s;
-    if (!inside_bounds(p)) break;
+    const bool inside = inside_bounds(p);
+    if (entered && !inside) break;
+    entered = entered || inside;
     const double clearance = distance_field_.distance(p);
     if (!rule.admits(clearance)) break;
-    if (clearance >= node_clearance) reach = s;
+    if (inside && clearance >= node_clearance) reach = s;
   }
   if (reach < kMinExtensionM) return std::nullopt;
   return Extension{nearest, direction, reach};
@@ -556,7 +563,12 @@ Segment Planner::next() {
     recheck_best_path();
     best = best_branch();
   }
-  if (best == kNoNode || tree_.node(best).value <= kScoreEpsilon) return backtrack();
+  // A value at zero or below is no gain left only where values cannot fall
+  // below zero with gain: a linear one can, for gain that does not repay
+  // its cost at alpha, and the best of those is still flown.
+  if (best == kNoNode || (tree_.node(best).value <= kScoreEpsilon && !holds_gain())) {
+    return backtrack();
+  }
   const TreeNode& root = tree_.node(tree_.root());
   const TreeNode& chosen = tree_.node(best);
   segment.samples = motion_.sample(root.pose, chosen.pose, config_.trajectory_sample_period_s);
@@ -585,6 +597,13 @@ NodeId Planner::best_branch() const {
     if (best == kNoNode || tree_.node(child).value > tree_.node(best).value) best = child;
   }
   return best;
+}
+
+bool Planner::holds_gain() const {
+  const auto nodes = tree_.breadth_first();
+  return std::any_of(nodes.begin(), nodes.end(), [this](NodeId id) {
+    return id != tree_.root() && tree_.node(id).gain > kScoreEpsilon;
+  });
 }
 
 Segment Planner::look_around() {

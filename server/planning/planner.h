@@ -116,6 +116,8 @@ class Planner {
   void recheck_best_path();
   // The root child with the best value (its subtree's best), if any.
   NodeId best_branch() const;
+  // Whether any node but the root has gain left.
+  bool holds_gain() const;
   // Units of work and refreshes among them, within one budget.
   struct WorkShare {
     int units = 0;

@@ -126,6 +126,21 @@ TEST(Planner, ClosedLoopExploresAndNeverFliesThroughObstacles) {
   EXPECT_GT(loop.planner().counters().at("rewires"), 0u);
 }
 
+// A linear value below zero is a branch whose gain does not repay its cost
+// at alpha, not a tree without gain: the best is flown as the paper's
+// planner flies it, rather than backing off and finishing with gain left.
+TEST(Planner, LinearValuesBelowZeroStillLeadWhileGainIsLeft) {
+  PlannerConfig config = small_vehicle();
+  config.value = ValueKind::kLinear;
+  config.linear_alpha = 1e6;
+  ClosedLoop loop(config);
+  for (int step = 0; step < 4; ++step) {
+    const Segment segment = loop.step(40);
+    EXPECT_EQ(segment.reason, SegmentReason::kNormal) << "step " << step;
+    EXPECT_LT(segment.value, 0.0);
+  }
+}
+
 TEST(Planner, ValuesStayTheGlobalNormalisationOfTheTree) {
   ClosedLoop loop(small_vehicle());
   for (int step = 0; step < 4; ++step) {
@@ -750,24 +765,60 @@ TEST(Planner, ASegmentFoundFreeKeepsTheRadiusAtEveryPointOfIt) {
   EXPECT_GT(free_segments, 1000);
 }
 
-TEST(Planner, APointVehicleStillKeepsOutOfObstacles) {
+// A vehicle that takes off below the bounds' floor (or drifted out of them)
+// flies back in: an extension may start outside them, and the segment in.
+TEST(Planner, AVehicleOutsideTheBoundsIsLedBackIn) {
   PlannerConfig config = small_vehicle();
-  config.collision_radius_m = 0.0;
   config.local_sampling = false;
-  ClearedSpaceTree grown(config);
-  grown.strike();
-  Planner& planner = grown.planner();
-  planner.expand(300);
-  const PlanningTree& tree = planner.tree();
-  std::size_t checked = 0;
-  for (const NodeId id : tree.breadth_first()) {
-    const TreeNode& node = tree.node(id);
-    if (id == tree.root()) continue;
-    ++checked;
-    EXPECT_GT(grown.clearance(node.pose.position), 0.0) << node.pose.position.transpose();
-    EXPECT_TRUE(planner.segment_is_free(tree.node(node.parent).pose.position, node.pose.position));
+  map::VolumetricMap map(map::MapConfig{},
+                         {.max_distance_m = 1.0, .unknown_is_obstacle = true, .voxel_size_m = 0.1});
+  const Eigen::Vector3d start(0, 0, 0.3);
+  map.distance_field().add_clearing_sphere({0, 0, 3}, 6.0);
+  PlanningSpace space = ClosedLoop::space();
+  space.bounds_min = {-4, -4, 0.5};
+  space.bounds_max = {4, 4, 5.5};
+  Planner planner(config, map.tsdf(), map.distance_field(), space, 9);
+  planner.start({start, 0.0});
+  EXPECT_GT(planner.expand(50), 0);
+  const Segment segment = planner.next();
+  EXPECT_EQ(segment.reason, SegmentReason::kNormal);
+  ASSERT_FALSE(segment.samples.empty());
+  const Eigen::Vector3d end = segment.samples.back().position;
+  EXPECT_TRUE((end.array() >= space.bounds_min.array()).all() &&
+              (end.array() <= space.bounds_max.array()).all())
+      << end.transpose();
+  testing::expect_valid_tree(planner.tree());
+  for (const NodeId id : planner.tree().breadth_first()) {
+    if (id == planner.tree().root()) continue;
+    EXPECT_GE(planner.tree().node(id).pose.position.z(), 0.5) << "nodes lie inside the bounds";
   }
-  EXPECT_GT(checked, 300u);
+}
+
+// Every edge passes the check next() and the update apply, with rewiring
+// (its candidates are checked) and without (the extension alone).
+TEST(Planner, APointVehicleStillKeepsOutOfObstacles) {
+  for (const bool rewiring : {true, false}) {
+    SCOPED_TRACE(rewiring ? "rewiring" : "no rewiring");
+    PlannerConfig config = small_vehicle();
+    config.collision_radius_m = 0.0;
+    config.local_sampling = false;
+    config.rewiring = rewiring;
+    ClearedSpaceTree grown(config);
+    grown.strike();
+    Planner& planner = grown.planner();
+    planner.expand(300);
+    const PlanningTree& tree = planner.tree();
+    std::size_t checked = 0;
+    for (const NodeId id : tree.breadth_first()) {
+      const TreeNode& node = tree.node(id);
+      if (id == tree.root()) continue;
+      ++checked;
+      EXPECT_GT(grown.clearance(node.pose.position), 0.0) << node.pose.position.transpose();
+      EXPECT_TRUE(
+          planner.segment_is_free(tree.node(node.parent).pose.position, node.pose.position));
+    }
+    EXPECT_GT(checked, 300u);
+  }
 }
 
 // A tree discarded after every step, grown by global sampling alone: with
