@@ -376,10 +376,9 @@ NodeId Planner::best_scoring_node() const {
   }
 }
 
-void Planner::recheck_best_path() {
+void Planner::recheck_best_path(uint32_t& left) {
   // Gains only fall as the map fills in, so an old gain is an upper bound:
   // the best path is trusted once every gain on it is of the latest map.
-  uint32_t left = config_.best_path_rechecks;
   while (left > 0) {
     const NodeId best = best_scoring_node();
     if (best == kNoNode) return;
@@ -553,7 +552,8 @@ Segment Planner::next() {
   Segment segment;
   if (tree_.empty()) return segment;
   update_values();
-  recheck_best_path();
+  uint32_t rechecks_left = config_.best_path_rechecks;
+  recheck_best_path(rechecks_left);
   NodeId best = best_branch();
   // Frames since the last update may have closed it (a real-time worker may
   // not have run since): the vehicle is never sent through what the map
@@ -562,7 +562,7 @@ Segment Planner::next() {
       !segment_is_free(tree_.node(tree_.root()).pose.position, tree_.node(best).pose.position)) {
     ++counters_["closed_branch_updates"];
     update();
-    recheck_best_path();
+    recheck_best_path(rechecks_left);
     best = best_branch();
   }
   // A value at zero or below is no gain left only where values cannot fall

@@ -111,9 +111,10 @@ class Planner {
   void update_values();
   // The node whose path score is the tree's best (kNoNode in a bare root).
   NodeId best_scoring_node() const;
-  // Computes gains on the best path again (best_path_rechecks) until every
-  // gain on it was computed since the latest update().
-  void recheck_best_path();
+  // Computes gains on the best path again, taking each from `left` (a
+  // segment's best_path_rechecks), until every gain on it was computed since
+  // the latest update().
+  void recheck_best_path(uint32_t& left);
   // The root child with the best value (its subtree's best), if any.
   NodeId best_branch() const;
   // Whether any node but the root has gain left.

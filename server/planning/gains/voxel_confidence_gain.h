@@ -6,7 +6,9 @@ namespace ipp::planning {
 
 // Voxel confidence (after Song & Jo, as the paper compares it in §VII-B):
 // unknown voxels and surface voxels whose weight is still below the threshold
-// count one each.
+// count one each. The paper thresholds a "normalized" weight without saying
+// by what; this is the map's own weight, the sum of 1/z^2 over the frames
+// (one frame from 1.6 m reaches 0.4, from 5 m ten frames do).
 class VoxelConfidenceGain final : public Gain {
  public:
   explicit VoxelConfidenceGain(double weight_threshold) : threshold_(weight_threshold) {}
