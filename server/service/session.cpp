@@ -422,8 +422,8 @@ ipp::v1::NextTrajectoryResponse Session::plan_next_locked(
   const auto ended_now = [this] {
     return RequestError(grpc::StatusCode::NOT_FOUND,
                         "session_id: session " + id_ +
-                            " ended (deleted, or made way for another) before its budget was "
-                            "spent; no segment was handed out");
+                            " ended (deleted, or made way for another) while this call waited "
+                            "or planned; no segment was handed out");
   };
   if (ended()) throw ended_now();
   if (!latest_pose_) {
