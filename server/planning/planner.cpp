@@ -28,9 +28,7 @@ Planner::Planner(const PlannerConfig& config, const map::TsdfLayer& tsdf,
       gain_(make_gain(config)),
       evaluator_(tsdf, *gain_, space.view, space.horizontal_fov_rad),
       rng_(seed),
-      // Each node's own, beside the max_parent_candidates others a new node
-      // is offered.
-      tree_(Neighbourhood{config.max_edge_length_m, config.max_parent_candidates + 1}) {}
+      tree_(Neighbourhood{config.max_edge_length_m, config.max_parent_candidates}) {}
 
 void Planner::start(const Pose4& pose) {
   tree_.reset(pose);

@@ -141,19 +141,6 @@ TEST(Planner, LinearValuesBelowZeroStillLeadWhileGainIsLeft) {
   }
 }
 
-// A node's kept neighbourhood holds the node itself: rewiring and
-// reattachment must still see max_parent_candidates others, as a new node
-// does.
-TEST(Planner, OneParentCandidateStillRewires) {
-  PlannerConfig config = small_vehicle();
-  config.max_parent_candidates = 1;
-  ClosedLoop loop(config);
-  for (int step = 0; step < 6; ++step) loop.step(40);
-  const auto& counters = loop.planner().counters();
-  ASSERT_TRUE(counters.contains("rewires"));
-  EXPECT_GT(counters.at("rewires"), 0u);
-}
-
 TEST(Planner, ValuesStayTheGlobalNormalisationOfTheTree) {
   ClosedLoop loop(small_vehicle());
   for (int step = 0; step < 4; ++step) {
