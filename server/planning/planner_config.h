@@ -22,6 +22,9 @@ struct PlannerConfig {
   double local_sampling_radius_m = 1.5;
   double update_radius_m = 3.0;
   double max_edge_length_m = 1.5;
+  // The nearest nodes a new node weighs as parents. Rewiring and
+  // reattachment weigh a node's kept neighbourhood of as many, which holds
+  // the node itself: one fewer others (with 1, none; README).
   uint32_t max_parent_candidates = 20;
   double collision_radius_m = 1.2;
   double collision_check_step_m = 0.05;
