@@ -99,15 +99,23 @@ std::vector<BlockIndex> MeshLayer::take_marked() {
 }
 
 std::vector<Mesh> MeshLayer::mesh_blocks(const TsdfLayer& tsdf,
-                                         const std::vector<BlockIndex>& blocks) {
+                                         const std::vector<BlockIndex>& blocks,
+                                         const StopRequest& stop) {
   std::vector<Mesh> meshes(blocks.size());
+  std::size_t meshed = 0;
+  while (meshed < blocks.size() && !stop_requested(stop)) {
+    const std::size_t end = std::min(blocks.size(), meshed + kBlocksBetweenStopChecks);
 #pragma omp parallel for schedule(dynamic, 2)
-  for (std::size_t i = 0; i < blocks.size(); ++i) mesh_block(tsdf, blocks[i], meshes[i]);
+    for (std::size_t i = meshed; i < end; ++i) mesh_block(tsdf, blocks[i], meshes[i]);
+    meshed = end;
+  }
+  meshes.resize(meshed);
   return meshes;
 }
 
 void MeshLayer::store(const std::vector<BlockIndex>& blocks, std::vector<Mesh>& meshes) {
-  for (std::size_t i = 0; i < blocks.size(); ++i) {
+  dirty_.insert(blocks.begin() + static_cast<std::ptrdiff_t>(meshes.size()), blocks.end());
+  for (std::size_t i = 0; i < meshes.size(); ++i) {
     if (meshes[i].vertices.empty()) {
       meshes_.erase(blocks[i]);
     } else {
@@ -118,7 +126,7 @@ void MeshLayer::store(const std::vector<BlockIndex>& blocks, std::vector<Mesh>& 
 
 std::size_t MeshLayer::update() {
   const std::vector<BlockIndex> blocks = take_marked();
-  std::vector<Mesh> meshes = mesh_blocks(tsdf_, blocks);
+  std::vector<Mesh> meshes = mesh_blocks(tsdf_, blocks, {});
   store(blocks, meshes);
   return blocks.size();
 }
@@ -138,9 +146,9 @@ MeshJob MeshLayer::take_job() {
   return job;
 }
 
-void MeshLayer::run(MeshJob& job) {
+void MeshLayer::run(MeshJob& job, const StopRequest& stop) {
   const auto start = std::chrono::steady_clock::now();
-  job.meshes = mesh_blocks(job.tsdf, job.blocks);
+  job.meshes = mesh_blocks(job.tsdf, job.blocks, stop);
   job.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 

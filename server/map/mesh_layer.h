@@ -6,6 +6,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "stop_request.h"
 #include "tsdf_layer.h"
 
 namespace ipp::map {
@@ -22,9 +23,11 @@ struct Mesh {
 struct MeshJob {
   std::vector<BlockIndex> blocks;
   TsdfLayer tsdf;
-  // One per block, once run; and how long that took.
+  // One per block meshed, in order: all of them unless the run was
+  // stopped; and how long that took.
   std::vector<Mesh> meshes;
   double seconds = 0.0;
+  bool complete() const { return meshes.size() == blocks.size(); }
 };
 
 // Iso-surface of the TSDF, extracted per block and refreshed only where the
@@ -43,10 +46,11 @@ class MeshLayer {
   std::size_t update();
   // The same in three steps, of which only the first and the last need the
   // TSDF as it is: the marked blocks, unmarked, with what they read copied;
-  // their meshing, from the copy; its results stored (blocks marked again
-  // meanwhile stay marked).
+  // their meshing, from the copy, which `stop` may end early; its results
+  // stored (blocks marked again meanwhile, and those a stopped run did not
+  // reach, stay marked).
   MeshJob take_job();
-  static void run(MeshJob& job);
+  static void run(MeshJob& job, const StopRequest& stop = {});
   void store(MeshJob&& job);
   // The whole mesh (call update() first for the newest).
   Mesh assemble() const;
@@ -54,8 +58,8 @@ class MeshLayer {
 
  private:
   std::vector<BlockIndex> take_marked();
-  static std::vector<Mesh> mesh_blocks(const TsdfLayer& tsdf,
-                                       const std::vector<BlockIndex>& blocks);
+  static std::vector<Mesh> mesh_blocks(const TsdfLayer& tsdf, const std::vector<BlockIndex>& blocks,
+                                       const StopRequest& stop);
   static void mesh_block(const TsdfLayer& tsdf, const BlockIndex& index, Mesh& out);
   void store(const std::vector<BlockIndex>& blocks, std::vector<Mesh>& meshes);
 

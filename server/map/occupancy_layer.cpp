@@ -55,13 +55,20 @@ void OccupancyLayer::integrate(const DepthFrame& frame) {
   for (const auto& key : occupied_cells) tree_.updateNode(key, true);
 }
 
-OccupancyLayer OccupancyLayer::from_obstacles(const ObstacleSnapshot& obstacles) {
+std::optional<OccupancyLayer> OccupancyLayer::from_obstacles(const ObstacleSnapshot& obstacles,
+                                                             const StopRequest& stop) {
   const VoxelGrid& grid = obstacles.grid();
-  OccupancyLayer layer(grid.voxel_size());
-  auto& tree = layer.tree_;
+  // Built in place and returned by name alone: an OcTree has no move, and
+  // a copy would double the export's time and memory.
+  std::optional<OccupancyLayer> layer(std::in_place, grid.voxel_size());
+  auto& tree = layer->tree_;
   const float occupied = tree.getClampingThresMaxLog();
   const float free = tree.getClampingThresMinLog();
   for (std::size_t block = 0; block < obstacles.block_count(); ++block) {
+    if (block % kBlocksBetweenStopChecks == 0 && stop_requested(stop)) {
+      layer.reset();
+      return layer;
+    }
     const VoxelIndex first = VoxelGrid::first_voxel_of(obstacles.block_index(block));
     for (int i = 0; i < kBlockVoxels; ++i) {
       const auto state = obstacles.state(block, i);
@@ -72,6 +79,10 @@ OccupancyLayer OccupancyLayer::from_obstacles(const ObstacleSnapshot& obstacles)
                                          static_cast<float>(c.z())),
                         state == VoxelState::kOccupied ? occupied : free, true);
     }
+  }
+  if (stop_requested(stop)) {
+    layer.reset();
+    return layer;
   }
   tree.updateInnerOccupancy();
   // Lossless, and what OctoMap's own updates do: free space merges into

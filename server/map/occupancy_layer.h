@@ -2,10 +2,12 @@
 
 #include <octomap/OcTree.h>
 
+#include <optional>
 #include <string>
 
 #include "depth_frame.h"
 #include "obstacle_snapshot.h"
+#include "stop_request.h"
 
 namespace ipp::map {
 
@@ -25,8 +27,9 @@ class OccupancyLayer {
 
   // A TSDF's observed voxels as a tree at the voxel size (occupied and free
   // at OctoMap's clamping bounds, unknown left out): an export for maps that
-  // keep no OctoMap layer of their own.
-  static OccupancyLayer from_obstacles(const ObstacleSnapshot& obstacles);
+  // keep no OctoMap layer of their own; none where `stop` ended it early.
+  static std::optional<OccupancyLayer> from_obstacles(const ObstacleSnapshot& obstacles,
+                                                      const StopRequest& stop = {});
 
   void integrate(const DepthFrame& frame);
 

@@ -32,9 +32,11 @@ MeshJob VolumetricMap::take_mesh_job() {
   return mesh_.take_job();
 }
 
-Mesh VolumetricMap::finish_mesh(MeshJob&& job) {
-  timings_.record("mesh_update", job.seconds);
+std::optional<Mesh> VolumetricMap::finish_mesh(MeshJob&& job) {
+  const bool complete = job.complete();
+  if (complete) timings_.record("mesh_update", job.seconds);
   mesh_.store(std::move(job));
+  if (!complete) return std::nullopt;
   return mesh_.assemble();
 }
 

@@ -49,9 +49,10 @@ class VolumetricMap {
 
   // The mesh after re-meshing what changed since the last one, in three
   // steps so that the map need not be held while the blocks are meshed:
-  // take_mesh_job(), MeshLayer::run(job) and finish_mesh(job).
+  // take_mesh_job(), MeshLayer::run(job) and finish_mesh(job); none where
+  // the run was stopped (what it meshed is kept, the rest stays marked).
   MeshJob take_mesh_job();
-  Mesh finish_mesh(MeshJob&& job);
+  std::optional<Mesh> finish_mesh(MeshJob&& job);
   MapStatistics statistics() const;
   const StageTimings& timings() const { return timings_; }
 

@@ -247,7 +247,10 @@ grpc::Status PlannerService::GetMesh(grpc::ServerContext* context,
                   "unknown value " + std::to_string(request->format()));
     stream_export(
         "GetMesh", session_for(request->session_id(), client),
-        [](Session& session) { return session.mesh_ply(); }, *context, *writer);
+        [](Session& session, const map::StopRequest& abandoned) {
+          return session.mesh_ply(abandoned);
+        },
+        *context, *writer);
   });
 }
 
@@ -259,8 +262,10 @@ grpc::Status PlannerService::GetOccupancyMap(grpc::ServerContext* context,
                   "unknown value " + std::to_string(request->format()));
     stream_export(
         "GetOccupancyMap", session_for(request->session_id(), client),
-        [request](Session& session) { return session.occupancy_map(request->format()); }, *context,
-        *writer);
+        [request](Session& session, const map::StopRequest& abandoned) {
+          return session.occupancy_map(request->format(), abandoned);
+        },
+        *context, *writer);
   });
 }
 
@@ -279,11 +284,13 @@ std::shared_ptr<Session> PlannerService::session_for(const std::string& session_
 }
 
 void PlannerService::stream_export(const char* rpc, std::shared_ptr<Session> session,
-                                   const std::function<std::string(Session&)>& make_file,
-                                   grpc::ServerContext& context,
+                                   const ExportFile& make_file, grpc::ServerContext& context,
                                    grpc::ServerWriter<ipp::v1::FileChunk>& writer) {
   const auto slot = exports_.acquire(rpc);
-  const std::string bytes = make_file(*session);
+  // A client that gives up while its file is made (or a shutdown past its
+  // deadline, which cancels the calls left) frees the slot within a batch
+  // of blocks rather than when the file is done, seconds later on a large map.
+  const std::string bytes = make_file(*session, [&context] { return context.IsCancelled(); });
   // Streaming needs only the bytes: a session deleted meanwhile goes now.
   session.reset();
   write_chunks(bytes, context, writer);

@@ -67,10 +67,11 @@ class PlannerService final : public ipp::v1::PlannerService::Service {
   // PERMISSION_DENIED for sessions another client created.
   std::shared_ptr<Session> session_for(const std::string& session_id,
                                        const std::string& client) const;
+  // A file of a session, made until the call is abandoned.
+  using ExportFile = std::function<std::string(Session&, const map::StopRequest& abandoned)>;
   // Makes a file of the session in one of the export slots (UNAVAILABLE
   // when none is free) and streams it.
-  void stream_export(const char* rpc, std::shared_ptr<Session> session,
-                     const std::function<std::string(Session&)>& make_file,
+  void stream_export(const char* rpc, std::shared_ptr<Session> session, const ExportFile& make_file,
                      grpc::ServerContext& context, grpc::ServerWriter<ipp::v1::FileChunk>& writer);
   // Cancels the call once a chunk has taken over limits.export_stall_s to
   // get through to the client.

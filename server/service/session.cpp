@@ -307,24 +307,30 @@ ipp::v1::QueryMapResponse Session::query(const ipp::v1::QueryMapRequest& request
 // that changed, then the mesh; an OctoMap converted from the TSDF: the
 // obstacle states), not while they mesh, build or write their files, so that
 // frames do not wait for those. An OctoMap layer is written out held.
-std::string Session::mesh_ply() {
+std::string Session::mesh_ply(const map::StopRequest& abandoned) {
+  const map::StopRequest stop = export_stop(abandoned);
   // One mesh export at a time: another would assemble the mesh before this
   // one stored the blocks it took.
-  std::lock_guard meshing(mesh_mutex_);
+  std::unique_lock meshing(mesh_mutex_, std::defer_lock);
+  while (!meshing.try_lock_for(std::chrono::milliseconds(50))) {
+    if (stop()) throw export_stopped("mesh");
+  }
   map::MeshJob job = [this] {
     std::lock_guard lock(map_mutex_);
     return map_.take_mesh_job();
   }();
-  map::MeshLayer::run(job);
-  map::Mesh mesh;
+  map::MeshLayer::run(job, stop);
+  std::optional<map::Mesh> mesh;
   {
     std::lock_guard lock(map_mutex_);
     mesh = map_.finish_mesh(std::move(job));
   }
-  return map::to_binary_ply(mesh);
+  if (!mesh) throw export_stopped("mesh");
+  return map::to_binary_ply(*mesh);
 }
 
-std::string Session::occupancy_map(ipp::v1::OccupancyFormat format) {
+std::string Session::occupancy_map(ipp::v1::OccupancyFormat format,
+                                   const map::StopRequest& abandoned) {
   const auto file_format = format == ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_OT
                                ? map::OctomapFormat::kFull
                                : map::OctomapFormat::kBinary;
@@ -334,7 +340,29 @@ std::string Session::occupancy_map(ipp::v1::OccupancyFormat format) {
     if (map_.occupancy() != nullptr) return map_.occupancy()->serialise(file_format);
     obstacles.emplace(map_.tsdf());
   }
-  return map::OccupancyLayer::from_obstacles(*obstacles).serialise(file_format);
+  const auto layer = map::OccupancyLayer::from_obstacles(*obstacles, export_stop(abandoned));
+  if (!layer) throw export_stopped("OctoMap");
+  return layer->serialise(file_format);
+}
+
+map::StopRequest Session::export_stop(const map::StopRequest& abandoned) const {
+  return [this, abandoned] { return ended() || map::stop_requested(abandoned); };
+}
+
+RequestError Session::export_stopped(const std::string& file) const {
+  if (ended()) return ended_error("no " + file + " was sent");
+  return RequestError(grpc::StatusCode::CANCELLED,
+                      "the " + file +
+                          " export was given up while the file was made (the client cancelled, "
+                          "or the server is shutting down); no file was sent");
+}
+
+RequestError Session::ended_error(const std::string& lost) const {
+  return RequestError(grpc::StatusCode::NOT_FOUND,
+                      "session_id: session " + id_ +
+                          " ended (deleted, or made way for another) while this call waited or "
+                          "worked; " +
+                          lost);
 }
 
 ipp::v1::SessionStats Session::stats() {
@@ -419,12 +447,7 @@ ipp::v1::NextTrajectoryResponse Session::plan_next_locked(
     const ipp::v1::NextTrajectoryRequest& request, const planning::Planner::Abandoned& abandoned,
     bool lock_step) {
   const auto& budget = request.budget();
-  const auto ended_now = [this] {
-    return RequestError(grpc::StatusCode::NOT_FOUND,
-                        "session_id: session " + id_ +
-                            " ended (deleted, or made way for another) while this call waited "
-                            "or planned; no segment was handed out");
-  };
+  const auto ended_now = [this] { return ended_error("no segment was handed out"); };
   if (ended()) throw ended_now();
   if (!latest_pose_) {
     throw RequestError(grpc::StatusCode::FAILED_PRECONDITION,

@@ -15,6 +15,7 @@
 #include "ipp/v1/stats.pb.h"
 #include "map/volumetric_map.h"
 #include "planning/planner.h"
+#include "request_error.h"
 #include "sequence_tracker.h"
 #include "server_limits.h"
 
@@ -59,8 +60,13 @@ class Session {
   ipp::v1::FrameAck integrate(const ipp::v1::SensorFrame& frame);
 
   ipp::v1::QueryMapResponse query(const ipp::v1::QueryMapRequest& request);
-  std::string mesh_ply();
-  std::string occupancy_map(ipp::v1::OccupancyFormat format);
+  // Exports, as the file's bytes. `abandoned` is asked now and then while
+  // the file is made: where it turns true the export stops with CANCELLED,
+  // and where the session ends meanwhile with NOT_FOUND; the map keeps what
+  // it had either way.
+  std::string mesh_ply(const map::StopRequest& abandoned = {});
+  std::string occupancy_map(ipp::v1::OccupancyFormat format,
+                            const map::StopRequest& abandoned = {});
   ipp::v1::SessionStats stats();
 
   // The next segment: lock-step requests carry the planning budget spent
@@ -112,11 +118,16 @@ class Session {
                                                    const planning::Planner::Abandoned& abandoned,
                                                    bool lock_step);
   void grow_tree_in_background(std::stop_token stop);
+  // What a call learns when its session ended while it waited or worked.
+  RequestError ended_error(const std::string& lost) const;
+  // Whether an export is to stop, and the error that says why it did.
+  map::StopRequest export_stop(const map::StopRequest& abandoned) const;
+  RequestError export_stopped(const std::string& file) const;
 
   std::mutex map_mutex_;
   // Held by a mesh export throughout, map_mutex_ only in its first and last
-  // steps (mesh_ply).
-  std::mutex mesh_mutex_;
+  // steps (mesh_ply); timed, so that an export waiting for another can stop.
+  std::timed_mutex mesh_mutex_;
   map::VolumetricMap map_;
   SequenceTracker sequences_;
   std::optional<planning::Pose4> latest_pose_;

@@ -81,7 +81,7 @@ Result run(double voxel_size, double field_voxel_size,
   out.octomap_held_ms = milliseconds([&] { obstacles.emplace(tsdf); });
   out.octomap_rest_ms = milliseconds([&] {
     ipp::map::OccupancyLayer::from_obstacles(*obstacles)
-        .serialise(ipp::map::OctomapFormat::kBinary);
+        ->serialise(ipp::map::OctomapFormat::kBinary);
   });
   ipp::map::MeshLayer exported(tsdf);
   exported.mark_changed(tsdf.block_indices());

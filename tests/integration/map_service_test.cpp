@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <future>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <utility>
@@ -295,9 +296,10 @@ TEST_F(MapServiceTest, InvalidFramesAreRejectedAndLeaveTheMapUnchanged) {
 // A session of `server` for a vehicle with this camera, mapping the box
 // (-x, -y, -1) to (x, y, 4).
 std::string limited_session(LoopbackServer& server, const std::string& vehicle, double x, double y,
-                            const map::PinholeCamera& camera) {
+                            const map::PinholeCamera& camera, const std::string& config_yaml = "") {
   ipp::v1::CreateSessionRequest request;
   request.set_vehicle_id(vehicle);
+  request.set_config_yaml(config_yaml);
   *request.mutable_bounds() = make_box(-x, -y, -1, x, y, 4);
   *request.mutable_camera() = camera_model(camera);
   grpc::ClientContext context;
@@ -313,6 +315,22 @@ ipp::v1::SessionStats stats_of(LoopbackServer& server, const std::string& sessio
   ipp::v1::SessionStats response;
   EXPECT_TRUE(server.stub->GetStats(&context, request, &response).ok());
   return response;
+}
+
+// Integrates the room seen from `viewpoints` poses, one frame at a time.
+void map_room(LoopbackServer& server, const std::string& session_id, int viewpoints) {
+  const auto scene = room_scene();
+  uint64_t sequence = 1;
+  for (const auto& pose : room_viewpoints(viewpoints)) {
+    grpc::ClientContext context;
+    ipp::v1::FrameAck ack;
+    EXPECT_TRUE(server.stub
+                    ->IntegrateFrame(
+                        &context,
+                        sensor_frame(session_id, sequence++, scene.render(test_camera(), pose)),
+                        &ack)
+                    .ok());
+  }
 }
 
 TEST(MapServiceLimits, FramesThatWouldGrowTheMapPastItsLimitAreRefused) {
@@ -503,18 +521,7 @@ TEST(MapServiceLimits, ADistanceFieldGrownPastTheLimitByTheMapStillTakesFramesTh
 struct OneExportAtATime {
   explicit OneExportAtATime(double stall_s = 60.0) : server(config(stall_s)) {
     session_id = limited_session(server, "exports", 6, 6, test_camera());
-    const auto scene = room_scene();
-    uint64_t sequence = 1;
-    for (const auto& pose : room_viewpoints(12)) {
-      grpc::ClientContext context;
-      ipp::v1::FrameAck ack;
-      EXPECT_TRUE(server.stub
-                      ->IntegrateFrame(
-                          &context,
-                          sensor_frame(session_id, sequence++, scene.render(test_camera(), pose)),
-                          &ack)
-                      .ok());
-    }
+    map_room(server, session_id, 12);
     grpc::ChannelArguments slow;
     slow.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 16 * 1024);
     slow.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
@@ -599,6 +606,97 @@ TEST(MapServiceLimits, AnExportWhoseClientStopsReadingIsCancelledAndFreesItsSlot
   while (reader->Read(&chunk)) received += chunk.data().size();
   EXPECT_LT(received, chunk.total_bytes());
   EXPECT_EQ(reader->Finish().error_code(), StatusCode::CANCELLED);
+}
+
+// An export reads the file to its end; the status it ends with. `patience`,
+// when given, is the call's deadline from now.
+template <typename Request, typename Call>
+grpc::Status read_export(const std::string& session_id, Call call,
+                         std::optional<std::chrono::steady_clock::duration> patience = {}) {
+  grpc::ClientContext context;
+  if (patience) context.set_deadline(std::chrono::system_clock::now() + *patience);
+  Request request;
+  request.set_session_id(session_id);
+  auto reader = call(&context, request);
+  ipp::v1::FileChunk chunk;
+  while (reader->Read(&chunk)) {
+  }
+  return reader->Finish();
+}
+
+// A client giving up on an export while the server still makes the file
+// (a large map's takes seconds) stops the making: its slot is free again
+// within a batch of blocks rather than once the file is done.
+TEST(MapServiceLimits, AnExportItsClientGivesUpOnStopsWhileItsFileIsMade) {
+  service::ServerConfig config;
+  config.limits.max_concurrent_exports = 1;
+  LoopbackServer server(config);
+  // The room at 0.05 m, with no OctoMap layer: its OctoMap is converted
+  // from the TSDF when asked for, in about a second on this machine.
+  const std::string large = limited_session(server, "large", 6, 6, test_camera(),
+                                            "map: {voxel_size_m: 0.05, octomap_enabled: false}");
+  map_room(server, large, 24);
+  const std::string empty = limited_session(server, "empty", 6, 6, test_camera());
+  const auto octomap = [&](grpc::ClientContext* context,
+                           const ipp::v1::GetOccupancyMapRequest& request) {
+    return server.stub->GetOccupancyMap(context, request);
+  };
+  const auto mesh = [&](grpc::ClientContext* context, const ipp::v1::GetMeshRequest& request) {
+    return server.stub->GetMesh(context, request);
+  };
+  // How long the slot is held after a client gave up: until another export
+  // (of the empty map, made at once) gets it.
+  const auto slot_held_after = [&](const grpc::Status& given_up) {
+    EXPECT_EQ(given_up.error_code(), StatusCode::DEADLINE_EXCEEDED);
+    const auto since = std::chrono::steady_clock::now();
+    grpc::Status next;
+    while ((next = read_export<ipp::v1::GetOccupancyMapRequest>(empty, octomap)).error_code() ==
+           StatusCode::UNAVAILABLE) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    EXPECT_TRUE(next.ok()) << next.error_message();
+    return std::chrono::steady_clock::now() - since;
+  };
+  const auto mesh_updates = [&] {
+    const ipp::v1::SessionStats stats = stats_of(server, large);
+    for (const auto& timing : stats.timings()) {
+      if (timing.stage() == "mesh_update") return timing.count();
+    }
+    return uint64_t{0};
+  };
+
+  // The whole conversion, in this run on this machine.
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_TRUE(read_export<ipp::v1::GetOccupancyMapRequest>(large, octomap).ok());
+  const auto whole = std::chrono::steady_clock::now() - start;
+  EXPECT_GT(whole, std::chrono::milliseconds(100));
+  EXPECT_LT(
+      slot_held_after(read_export<ipp::v1::GetOccupancyMapRequest>(large, octomap, whole / 8)),
+      whole / 2);
+
+  // Meshing the whole map takes about as long; given up on, it stops with
+  // its mesh unfinished (the blocks it did not reach stay to be meshed),
+  // and the next export finishes it.
+  EXPECT_LT(slot_held_after(read_export<ipp::v1::GetMeshRequest>(large, mesh, whole / 8)),
+            whole / 2);
+  EXPECT_EQ(mesh_updates(), 0u);
+  ASSERT_TRUE(read_export<ipp::v1::GetMeshRequest>(large, mesh).ok());
+  EXPECT_EQ(mesh_updates(), 1u);
+
+  // A session deleted while its file is made stops the making too.
+  auto exported = std::async(std::launch::async, [&] {
+    return read_export<ipp::v1::GetOccupancyMapRequest>(large, octomap);
+  });
+  std::this_thread::sleep_for(whole / 8);
+  const auto deleted = std::chrono::steady_clock::now();
+  grpc::ClientContext deleting;
+  ipp::v1::DeleteSessionRequest deletion;
+  deletion.set_session_id(large);
+  ipp::v1::DeleteSessionResponse nothing;
+  ASSERT_TRUE(server.stub->DeleteSession(&deleting, deletion, &nothing).ok());
+  const grpc::Status ended = exported.get();
+  EXPECT_LT(std::chrono::steady_clock::now() - deleted, whole / 2);
+  EXPECT_EQ(ended.error_code(), StatusCode::NOT_FOUND) << ended.error_message();
 }
 
 // Reads as the CLI's download does, after a pause before the first piece.

@@ -108,6 +108,35 @@ TEST(MeshLayer, AJobMeshesTheMapAsItWasTakenAndLeavesLaterChangesMarked) {
   EXPECT_NE(mesh.assemble().vertices, taken);
 }
 
+// As an export its client gave up on: the run stops at its first question
+// after a batch, keeps what it meshed, and the next update meshes the rest.
+TEST(MeshLayer, AStoppedRunKeepsWhatItMeshedAndLeavesTheRestMarked) {
+  const auto scene = testing::room_scene();
+  TsdfLayer tsdf(MapConfig{});
+  MeshLayer mesh(tsdf);
+  TsdfIntegrator integrator;
+  for (const auto& pose : testing::room_viewpoints(8)) {
+    mesh.mark_changed(
+        integrator.integrate(scene.render(testing::test_camera(), pose), tsdf).updated_blocks);
+  }
+  MeshJob job = mesh.take_job();
+  ASSERT_GT(job.blocks.size(), 2 * kBlocksBetweenStopChecks);
+  int questions = 0;
+  MeshLayer::run(job, [&questions] { return ++questions > 1; });
+  EXPECT_EQ(questions, 2);
+  EXPECT_EQ(job.meshes.size(), kBlocksBetweenStopChecks);
+  EXPECT_FALSE(job.complete());
+  const std::size_t taken = job.blocks.size();
+  mesh.store(std::move(job));
+  EXPECT_EQ(mesh.update(), taken - kBlocksBetweenStopChecks);
+
+  MeshLayer whole(tsdf);
+  whole.mark_changed(tsdf.block_indices());
+  whole.update();
+  EXPECT_GT(whole.triangle_count(), 1000u);
+  EXPECT_EQ(mesh.assemble().vertices, whole.assemble().vertices);
+}
+
 // Edges (by their end points' exact positions, as the PLY writer merges
 // vertices) and the faces that share each.
 std::map<std::pair<std::array<float, 3>, std::array<float, 3>>, int> edge_uses(const Mesh& mesh) {

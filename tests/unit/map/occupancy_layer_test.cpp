@@ -87,7 +87,9 @@ TEST(OccupancyLayer, ConvertsTheTsdfVoxelForVoxel) {
   for (const auto& pose : testing::room_viewpoints(4)) {
     integrator.integrate(scene.render(testing::test_camera(), pose), tsdf);
   }
-  const auto layer = OccupancyLayer::from_obstacles(ObstacleSnapshot(tsdf));
+  const auto converted = OccupancyLayer::from_obstacles(ObstacleSnapshot(tsdf));
+  ASSERT_TRUE(converted.has_value());
+  const OccupancyLayer& layer = *converted;
   int known = 0;
   for (const auto& index : tsdf.block_indices()) {
     const VoxelIndex first = VoxelGrid::first_voxel_of(index);
@@ -107,6 +109,30 @@ TEST(OccupancyLayer, ConvertsTheTsdfVoxelForVoxel) {
   octomap::OcTree pruned(layer.tree());
   pruned.prune();
   EXPECT_EQ(pruned.getNumLeafNodes(), layer.tree().getNumLeafNodes()) << "pruned already";
+}
+
+TEST(OccupancyLayer, AConversionAskedToStopGivesNoTree) {
+  const auto scene = testing::room_scene();
+  TsdfLayer tsdf(MapConfig{});
+  TsdfIntegrator integrator;
+  for (const auto& pose : testing::room_viewpoints(4)) {
+    integrator.integrate(scene.render(testing::test_camera(), pose), tsdf);
+  }
+  const ObstacleSnapshot obstacles(tsdf);
+  ASSERT_GT(obstacles.block_count(), kBlocksBetweenStopChecks);
+  int questions = 0;
+  EXPECT_FALSE(OccupancyLayer::from_obstacles(obstacles, [&questions] {
+                 return ++questions > 1;
+               }).has_value());
+  EXPECT_EQ(questions, 2) << "asked after each batch, and stopped at the first yes";
+  questions = 0;
+  EXPECT_TRUE(OccupancyLayer::from_obstacles(obstacles, [&questions] {
+                ++questions;
+                return false;
+              }).has_value());
+  EXPECT_EQ(questions,
+            static_cast<int>((obstacles.block_count() - 1) / kBlocksBetweenStopChecks + 2))
+      << "once per batch, and once before the inner nodes";
 }
 
 TEST(OccupancyLayer, SerialisesFilesOctomapReadsBack) {
