@@ -57,6 +57,9 @@ DepthCamera::DepthCamera(const MujocoWorld& world, const DepthImageSpec& spec)
     options_.geomgroup[group] = group != kVehicleGeomGroup;
     options_.sitegroup[group] = 0;
   }
+  // Nor spatial tendons, which MuJoCo draws as capsules by default: they
+  // neither collide nor are ground truth.
+  options_.flags[mjVIS_TENDON] = 0;
   camera_.type = mjCAMERA_FIXED;
   camera_.fixedcamid = world.camera_id();
   buffer_.resize(static_cast<std::size_t>(spec.width) * spec.height);

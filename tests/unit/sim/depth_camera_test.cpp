@@ -117,6 +117,22 @@ TEST(DepthCamera, GeomsOfEveryGroupButTheVehiclesAreSeenAndSitesAreNot) {
   EXPECT_NEAR(centre_depth(world), 2.5, 0.01);
 }
 
+// MuJoCo draws a spatial tendon as capsules: it neither collides nor is
+// ground truth, so it may not be measured.
+TEST(DepthCamera, TendonsAreNotSurfaces) {
+  MujocoWorld world(write_world(
+      "tendon.xml",
+      "<site name=\"left\" pos=\"2 1 1\"/>\n"
+      "<site name=\"right\" pos=\"2 -1 1\"/>\n",
+      "<tendon><spatial width=\"0.1\"><site site=\"left\"/><site site=\"right\"/></spatial>"
+      "</tendon>\n"));
+  DepthCamera camera(world, {64, 48, 5.0});
+  world.set_vehicle_pose({0, 0, 1}, Eigen::Quaterniond::Identity());
+  int measured = 0;
+  for (const float d : camera.render()) measured += std::isfinite(d);
+  EXPECT_EQ(measured, 0) << "pixels that saw the tendon";
+}
+
 TEST(MujocoWorld, BadFilesAreReportedNotFatal) {
   EXPECT_THROW(MujocoWorld("/nonexistent/world.xml"), std::runtime_error);
   const std::string broken = ::testing::TempDir() + "/broken.xml";
