@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
 
 #include "output.h"
 #include "planner_calls.h"
@@ -11,8 +14,17 @@ namespace ipp::client {
 namespace {
 
 void report_file(const ClientOptions& options, const std::string& path, std::size_t bytes) {
-  std::cout << (options.json ? fmt::format("{{\"path\": \"{}\", \"bytes\": {}}}\n", path, bytes)
+  std::cout << (options.json ? nlohmann::json{{"path", path}, {"bytes", bytes}}.dump() + "\n"
                              : fmt::format("wrote {} ({} bytes)\n", path, bytes));
+}
+
+// "FREE" for VOXEL_STATE_FREE; a state this client does not know (from a
+// newer server) by its number.
+std::string state_name(ipp::v1::VoxelState state) {
+  constexpr std::string_view kPrefix = "VOXEL_STATE_";
+  const std::string& name = ipp::v1::VoxelState_Name(state);
+  if (name.starts_with(kPrefix)) return name.substr(kPrefix.size());
+  return "state " + std::to_string(static_cast<int>(state));
 }
 
 void add_stats(CLI::App& parent, const ClientOptions& options) {
@@ -67,8 +79,8 @@ void add_query(CLI::App& parent, const ClientOptions& options) {
       const auto& s = response.samples(i);
       const auto& p = request.points_m(i);
       std::cout << fmt::format("[{:g}, {:g}, {:g}]  {:<8} distance {:+.3f} m{}  weight {:.4f}\n",
-                               p.x(), p.y(), p.z(), ipp::v1::VoxelState_Name(s.state()).substr(12),
-                               s.distance_m(), s.interpolated() ? "" : " (voxel)", s.weight());
+                               p.x(), p.y(), p.z(), state_name(s.state()), s.distance_m(),
+                               s.interpolated() ? "" : " (voxel)", s.weight());
     }
   });
 }

@@ -61,14 +61,14 @@ void print_result(const ClientOptions& options, const MissionRecord& record,
   std::cout << fmt::format(
       "mission {} with {} (seed {}): {}\n"
       "  simulated {:.0f} s in {:.0f} s of wall time (wall/sim {:.3f})\n"
-      "  explored {:.1f} %, surface coverage {:.1f} %, mean error {:.1f} mm, RMSE {:.1f} mm\n"
+      "  explored {:.1f} %, surface coverage {:.1f} %, mean error {}, RMSE {}\n"
       "  flown {:.0f} m, tree {} nodes\n"
       "  results in {}/ ({})\n",
       std::filesystem::path(record.spec.source_path).filename().string(), record.spec.planner,
       record.spec.seed, outcome(record), record.sim_time_s, record.wall_time_s,
       record.sim_time_s > 0 ? record.wall_time_s / record.sim_time_s : 0.0,
       100 * last.quality.explored_ratio, 100 * last.quality.surface_coverage,
-      1000 * last.quality.mean_error_m, 1000 * last.quality.rmse_m, record.distance_m,
+      error_text(last.quality.mean_error_m), error_text(last.quality.rmse_m), record.distance_m,
       last.tree_size, out_dir, fmt::join(mission_outputs_in(out_dir), ", "));
   if (record.link_recoveries > 0) {
     std::cout << fmt::format("  the link to the server dropped and came back {} time{}\n",

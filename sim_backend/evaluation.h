@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 namespace ipp::sim {
@@ -21,9 +22,10 @@ struct MapQuality {
   // Share of the target's surface points where the map has a TSDF distance.
   double surface_coverage = 0.0;
   // |TSDF| at covered surface points, capped at the truncation distance
-  // (voxblox's evaluation).
-  double mean_error_m = 0.0;
-  double rmse_m = 0.0;
+  // (voxblox's evaluation); none while no surface point is covered, which
+  // is no error at all rather than an error of zero.
+  std::optional<double> mean_error_m;
+  std::optional<double> rmse_m;
   std::size_t surface_points = 0;
   std::size_t volume_points = 0;
 };

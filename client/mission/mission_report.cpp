@@ -79,6 +79,13 @@ nlohmann::json to_json(const AxisBox& box) {
 nlohmann::json or_null(double seconds) {
   return seconds >= 0.0 ? nlohmann::json(seconds) : nlohmann::json(nullptr);
 }
+nlohmann::json or_null(const std::optional<double>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+// NaN where there is none, which CSV readers (Python's float, pandas) take.
+std::string or_nan(const std::optional<double>& value) {
+  return value ? fmt::format("{:.6f}", *value) : "nan";
+}
 
 // Null when the server was gone before it gave them.
 nlohmann::json planner_stats(const std::optional<ipp::v1::SessionStats>& final_stats) {
@@ -116,8 +123,8 @@ nlohmann::json summary(const MissionRecord& record) {
       {"evaluation_wall_s", record.evaluation_wall_s},
       {"explored_ratio", last.quality.explored_ratio},
       {"surface_coverage", last.quality.surface_coverage},
-      {"mean_error_m", last.quality.mean_error_m},
-      {"rmse_m", last.quality.rmse_m},
+      {"mean_error_m", or_null(last.quality.mean_error_m)},
+      {"rmse_m", or_null(last.quality.rmse_m)},
       {"distance_m", record.distance_m},
       {"time_to_explored_95_s", or_null(time_to_reach(record, 0.95, false))},
       {"time_to_surface_95_s", or_null(time_to_reach(record, 0.95, true))},
@@ -201,9 +208,14 @@ std::string metrics_csv_header() {
 }
 
 std::string metrics_csv_line(const MetricsRow& row) {
-  return fmt::format("{:.3f},{:.3f},{:.6f},{:.6f},{:.6f},{:.6f},{:.3f},{}\n", row.sim_time_s,
+  return fmt::format("{:.3f},{:.3f},{:.6f},{:.6f},{},{},{:.3f},{}\n", row.sim_time_s,
                      row.wall_time_s, row.quality.explored_ratio, row.quality.surface_coverage,
-                     row.quality.mean_error_m, row.quality.rmse_m, row.distance_m, row.tree_size);
+                     or_nan(row.quality.mean_error_m), or_nan(row.quality.rmse_m), row.distance_m,
+                     row.tree_size);
+}
+
+std::string error_text(const std::optional<double>& error_m) {
+  return error_m ? fmt::format("{:.1f} mm", 1000.0 * *error_m) : "none";
 }
 
 std::string tree_csv_header() {

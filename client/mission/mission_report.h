@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,10 @@ std::ofstream open_output(const std::filesystem::path& path);
 // an interrupted mission keeps what it measured.
 std::string metrics_csv_header();
 std::string metrics_csv_line(const MetricsRow& row);
+
+// A reconstruction error as people read it: "74.0 mm", or "none" while the
+// map covers no surface point.
+std::string error_text(const std::optional<double>& error_m);
 
 // tree.csv: the planning tree at every evaluation tick, a node per line
 // (parent 0 for the root), appended by the runner like metrics.csv.

@@ -338,10 +338,10 @@ class Mission {
     if (!options_.progress) return;
     const bool terminal = isatty(STDERR_FILENO) != 0;
     std::cerr << fmt::format(
-        "{}t {:7.1f}/{:.0f} s  explored {:5.1f} %  surface {:5.1f} %  error {:.3f} m  "
+        "{}t {:7.1f}/{:.0f} s  explored {:5.1f} %  surface {:5.1f} %  error {:>8}  "
         "tree {:5}  flown {:6.1f} m  wall {:6.1f} s{}",
         terminal ? "\r" : "", row.sim_time_s, spec_.duration_s, 100.0 * row.quality.explored_ratio,
-        100.0 * row.quality.surface_coverage, row.quality.mean_error_m, row.tree_size,
+        100.0 * row.quality.surface_coverage, error_text(row.quality.mean_error_m), row.tree_size,
         row.distance_m, row.wall_time_s, terminal ? "" : "\n");
     std::cerr.flush();
   }

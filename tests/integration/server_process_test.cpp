@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <regex>
 
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -110,9 +111,15 @@ TEST(ServerProcess, CliReadsTheMapBack) {
   std::getline(ply, magic);
   EXPECT_EQ(magic, "ply");
 
-  const TempFile bt_file("ipp_cli_map_" + std::to_string(getpid()) + ".bt");
+  // A path JSON must escape, reported as scripts read it.
+  const TempFile bt_file("ipp_cli_\"map\"_" + std::to_string(getpid()) + ".bt");
   const std::string& bt_path = bt_file.path();
-  EXPECT_EQ(cli(server, {"map", "octomap", id, "--out", bt_path}).exit_code, 0);
+  const auto octomap = cli(server, {"map", "octomap", id, "--out", bt_path, "--json"});
+  EXPECT_EQ(octomap.exit_code, 0) << octomap.err;
+  const auto reported = nlohmann::json::parse(octomap.out, nullptr, /*allow_exceptions=*/false);
+  ASSERT_TRUE(reported.is_object()) << octomap.out;
+  EXPECT_EQ(reported.value("path", ""), bt_path);
+  EXPECT_GT(reported.value("bytes", 0), 0);
   std::ifstream bt(bt_path, std::ios::binary);
   std::string bt_header;
   std::getline(bt, bt_header);
