@@ -46,8 +46,20 @@ def plot_over_time(out, name, metrics, summary, curves, ylabel, legend_loc, top=
     ax.legend(loc=legend_loc)
     ax.set_title(title(summary))
     fig.tight_layout()
-    fig.savefig(os.path.join(out, name), dpi=120)
-    plt.close(fig)
+    save(fig, os.path.join(out, name))
+
+
+def save(fig, path):
+    """Writes the figure whole or not at all (an interrupted plot leaves no
+    truncated PNG that passes for a result)."""
+    part = path + ".part"
+    try:
+        fig.savefig(part, dpi=120, format="png")
+        os.replace(part, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(part):
+            os.remove(part)
 
 
 def final_tree(tree):
@@ -83,8 +95,7 @@ def plot_path(out, trajectory, tree, summary):
     ax.legend(loc="upper right", fontsize="small")
     ax.set_title("{}: {:.0f} m flown".format(title(summary), summary["distance_m"]))
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "path.png"), dpi=120)
-    plt.close(fig)
+    save(fig, os.path.join(out, "path.png"))
 
 
 def main():
