@@ -21,9 +21,12 @@ DepthCamera::DepthCamera(const MujocoWorld& world, const DepthImageSpec& spec)
   auto* model = const_cast<mjModel*>(world.model());
   model->vis.global.offwidth = std::max(model->vis.global.offwidth, spec.width);
   model->vis.global.offheight = std::max(model->vis.global.offheight, spec.height);
-  // Clip planes are relative to the model extent; near at 5 cm keeps close
-  // objects, far beyond the range keeps depth precision where it matters.
-  model->vis.map.znear = static_cast<float>(0.05 / model->stat.extent);
+  // Clip planes are relative to the model extent. Near at 5 cm keeps close
+  // objects, and nearer than the collision sphere reaches, every surface the
+  // camera can come to (a surface clipped away would be seen through);
+  // far beyond the range keeps depth precision where it matters.
+  const double near_m = std::min(0.05, 0.5 * world.collision_radius_m());
+  model->vis.map.znear = static_cast<float>(near_m / model->stat.extent);
   model->vis.map.zfar = static_cast<float>(4.0 * spec.max_range_m / model->stat.extent);
   model->vis.quality.shadowsize = 0;
   // Multisampling resolves depth from sub-pixel samples: each pixel must be

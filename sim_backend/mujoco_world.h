@@ -36,6 +36,8 @@ class MujocoWorld {
   const mjModel* model() const { return model_; }
   mjData* data() const { return data_; }
   int camera_id() const { return camera_id_; }
+  // The radius of the MAV's collision sphere, as the model holds it.
+  double collision_radius_m() const { return model_->geom_size[3 * vehicle_geom_]; }
 
   // Places the MAV body (position, body-to-world rotation) and updates
   // kinematics.

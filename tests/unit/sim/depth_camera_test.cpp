@@ -117,6 +117,16 @@ TEST(DepthCamera, GeomsOfEveryGroupButTheVehiclesAreSeenAndSitesAreNot) {
   EXPECT_NEAR(centre_depth(world), 2.5, 0.01);
 }
 
+// A small vehicle comes closer to a wall than the default near plane: the
+// wall is seen, not clipped away and looked through.
+TEST(DepthCamera, ASmallVehicleSeesTheWallItCanComeClosestTo) {
+  MujocoWorld world(
+      write_world("close.xml", "<geom type=\"box\" pos=\"0.53 0 1\" size=\"0.5 2 1\"/>\n"),
+      {.collision_radius_m = 0.02});
+  EXPECT_NEAR(centre_depth(world), 0.03, 1e-3);
+  EXPECT_FALSE(world.in_collision()) << "the vehicle may come that close";
+}
+
 // MuJoCo draws a spatial tendon as capsules: it neither collides nor is
 // ground truth, so it may not be measured.
 TEST(DepthCamera, TendonsAreNotSurfaces) {
