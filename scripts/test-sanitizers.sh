@@ -10,8 +10,13 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIPP_SANITI
   >/dev/null
 mapfile -t targets < <(grep -oE '^add_executable\([a-z_]*_(unit|fuzz)_tests' tests/CMakeLists.txt |
   sed 's/add_executable(//')
+# Renamed targets or labels would otherwise build and run nothing, and pass.
+if [[ ${#targets[@]} -lt 2 ]]; then
+  echo "test-sanitizers: found ${#targets[@]} unit or fuzz test targets in tests/CMakeLists.txt" >&2
+  exit 1
+fi
 cmake --build build-asan --target "${targets[@]}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
-ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -L "^(unit|fuzz)$"
+ctest --test-dir build-asan --output-on-failure --no-tests=error -j "$(nproc)" -L "^(unit|fuzz)$"

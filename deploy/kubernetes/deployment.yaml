@@ -18,6 +18,10 @@ spec:
     metadata:
       labels:
         app.kubernetes.io/name: ipp-server
+      annotations:
+        # Its sessions go with the pod: the cluster autoscaler is not to
+        # evict it to shrink the cluster (a drain still does; see README).
+        cluster-autoscaler.kubernetes.io/safe-to-evict: "false"
     spec:
       # Longer than server.yaml's drain_period_s and shutdown_deadline_s.
       terminationGracePeriodSeconds: 30
