@@ -25,7 +25,8 @@ std::size_t save_stream(Reader& reader, const std::string& path, const std::stri
     // This client never cancels a download: the server did.
     throw RpcError(RpcError(rpc, status),
                    " (the server cancels an export when a piece of it takes longer than its "
-                   "limits.export_stall_s to get through: the link was too slow or stalled)");
+                   "limits.export_stall_s to get through, the link being too slow or stalled, "
+                   "or when it shuts down with the export under way)");
   }
   check_status(status, rpc);
   file.commit();
