@@ -608,50 +608,76 @@ TEST(MapServiceLimits, AnExportWhoseClientStopsReadingIsCancelledAndFreesItsSlot
   EXPECT_EQ(reader->Finish().error_code(), StatusCode::CANCELLED);
 }
 
-// An export reads the file to its end; the status it ends with. `patience`,
-// when given, is the call's deadline from now.
-template <typename Request, typename Call>
-grpc::Status read_export(const std::string& session_id, Call call,
-                         std::optional<std::chrono::steady_clock::duration> patience = {}) {
+// An export, read to its end; the status it ends with. `patience`, when
+// given, is the call's deadline from now.
+using Patience = std::optional<std::chrono::steady_clock::duration>;
+template <typename Request>
+grpc::Status read_export(ipp::v1::PlannerService::Stub& stub,
+                         std::unique_ptr<grpc::ClientReader<ipp::v1::FileChunk>> (
+                             ipp::v1::PlannerService::Stub::*rpc)(grpc::ClientContext*,
+                                                                  const Request&),
+                         const std::string& session_id, Patience patience) {
   grpc::ClientContext context;
   if (patience) context.set_deadline(std::chrono::system_clock::now() + *patience);
   Request request;
   request.set_session_id(session_id);
-  auto reader = call(&context, request);
+  auto reader = (stub.*rpc)(&context, request);
   ipp::v1::FileChunk chunk;
   while (reader->Read(&chunk)) {
   }
   return reader->Finish();
 }
 
+// A server holding one export at a time, with a session of the room mapped
+// at 0.05 m and no OctoMap layer of its own, whose OctoMap is converted from
+// the TSDF when asked for (in about a second on this machine), and a session
+// with an empty map, whose exports are made at once.
+struct LargeExports {
+  explicit LargeExports(service::ServerConfig config = {}) : server(one_export(config)) {
+    large = limited_session(server, "large", 6, 6, test_camera(),
+                            "map: {voxel_size_m: 0.05, octomap_enabled: false}");
+    map_room(server, large, 24);
+    empty = limited_session(server, "empty", 6, 6, test_camera());
+  }
+  static service::ServerConfig one_export(service::ServerConfig config) {
+    config.limits.max_concurrent_exports = 1;
+    return config;
+  }
+  grpc::Status octomap(const std::string& session_id, Patience patience = {}) const {
+    return read_export(*server.stub, &ipp::v1::PlannerService::Stub::GetOccupancyMap, session_id,
+                       patience);
+  }
+  grpc::Status mesh(const std::string& session_id, Patience patience = {}) const {
+    return read_export(*server.stub, &ipp::v1::PlannerService::Stub::GetMesh, session_id, patience);
+  }
+  // The whole conversion of the large map, in this run on this machine.
+  std::chrono::steady_clock::duration whole_octomap() const {
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_TRUE(octomap(large).ok());
+    const auto whole = std::chrono::steady_clock::now() - start;
+    EXPECT_GT(whole, std::chrono::milliseconds(100));
+    return whole;
+  }
+
+  LoopbackServer server;
+  std::string large;
+  std::string empty;
+};
+
 // A client giving up on an export while the server still makes the file
 // (a large map's takes seconds) stops the making: its slot is free again
 // within a batch of blocks rather than once the file is done.
 TEST(MapServiceLimits, AnExportItsClientGivesUpOnStopsWhileItsFileIsMade) {
-  service::ServerConfig config;
-  config.limits.max_concurrent_exports = 1;
-  LoopbackServer server(config);
-  // The room at 0.05 m, with no OctoMap layer: its OctoMap is converted
-  // from the TSDF when asked for, in about a second on this machine.
-  const std::string large = limited_session(server, "large", 6, 6, test_camera(),
-                                            "map: {voxel_size_m: 0.05, octomap_enabled: false}");
-  map_room(server, large, 24);
-  const std::string empty = limited_session(server, "empty", 6, 6, test_camera());
-  const auto octomap = [&](grpc::ClientContext* context,
-                           const ipp::v1::GetOccupancyMapRequest& request) {
-    return server.stub->GetOccupancyMap(context, request);
-  };
-  const auto mesh = [&](grpc::ClientContext* context, const ipp::v1::GetMeshRequest& request) {
-    return server.stub->GetMesh(context, request);
-  };
+  LargeExports exports;
+  auto& server = exports.server;
+  const std::string& large = exports.large;
   // How long the slot is held after a client gave up: until another export
-  // (of the empty map, made at once) gets it.
+  // (of the empty map) gets it.
   const auto slot_held_after = [&](const grpc::Status& given_up) {
     EXPECT_EQ(given_up.error_code(), StatusCode::DEADLINE_EXCEEDED);
     const auto since = std::chrono::steady_clock::now();
     grpc::Status next;
-    while ((next = read_export<ipp::v1::GetOccupancyMapRequest>(empty, octomap)).error_code() ==
-           StatusCode::UNAVAILABLE) {
+    while ((next = exports.octomap(exports.empty)).error_code() == StatusCode::UNAVAILABLE) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     EXPECT_TRUE(next.ok()) << next.error_message();
@@ -665,28 +691,19 @@ TEST(MapServiceLimits, AnExportItsClientGivesUpOnStopsWhileItsFileIsMade) {
     return uint64_t{0};
   };
 
-  // The whole conversion, in this run on this machine.
-  const auto start = std::chrono::steady_clock::now();
-  ASSERT_TRUE(read_export<ipp::v1::GetOccupancyMapRequest>(large, octomap).ok());
-  const auto whole = std::chrono::steady_clock::now() - start;
-  EXPECT_GT(whole, std::chrono::milliseconds(100));
-  EXPECT_LT(
-      slot_held_after(read_export<ipp::v1::GetOccupancyMapRequest>(large, octomap, whole / 8)),
-      whole / 2);
+  const auto whole = exports.whole_octomap();
+  EXPECT_LT(slot_held_after(exports.octomap(large, whole / 8)), whole / 2);
 
   // Meshing the whole map takes about as long; given up on, it stops with
   // its mesh unfinished (the blocks it did not reach stay to be meshed),
   // and the next export finishes it.
-  EXPECT_LT(slot_held_after(read_export<ipp::v1::GetMeshRequest>(large, mesh, whole / 8)),
-            whole / 2);
+  EXPECT_LT(slot_held_after(exports.mesh(large, whole / 8)), whole / 2);
   EXPECT_EQ(mesh_updates(), 0u);
-  ASSERT_TRUE(read_export<ipp::v1::GetMeshRequest>(large, mesh).ok());
+  ASSERT_TRUE(exports.mesh(large).ok());
   EXPECT_EQ(mesh_updates(), 1u);
 
   // A session deleted while its file is made stops the making too.
-  auto exported = std::async(std::launch::async, [&] {
-    return read_export<ipp::v1::GetOccupancyMapRequest>(large, octomap);
-  });
+  auto exported = std::async(std::launch::async, [&] { return exports.octomap(large); });
   std::this_thread::sleep_for(whole / 8);
   const auto deleted = std::chrono::steady_clock::now();
   grpc::ClientContext deleting;
@@ -697,6 +714,22 @@ TEST(MapServiceLimits, AnExportItsClientGivesUpOnStopsWhileItsFileIsMade) {
   const grpc::Status ended = exported.get();
   EXPECT_LT(std::chrono::steady_clock::now() - deleted, whole / 2);
   EXPECT_EQ(ended.error_code(), StatusCode::NOT_FOUND) << ended.error_message();
+}
+
+// A shutdown past its deadline cancels the calls left, and an export still
+// making its file then stops within a batch of blocks: the server does not
+// wait for the file (seconds on a large map) before it goes.
+TEST(MapServiceLimits, AShutdownDoesNotWaitForAnExportToFinishItsFile) {
+  service::ServerConfig config;
+  config.shutdown_deadline_s = 0.05;
+  LargeExports exports(config);
+  const auto whole = exports.whole_octomap();
+  auto exported = std::async(std::launch::async, [&] { return exports.octomap(exports.large); });
+  std::this_thread::sleep_for(whole / 8);
+  const auto shutting_down = std::chrono::steady_clock::now();
+  exports.server.server->shutdown();
+  EXPECT_LT(std::chrono::steady_clock::now() - shutting_down, whole / 2);
+  EXPECT_FALSE(exported.get().ok());
 }
 
 // Reads as the CLI's download does, after a pause before the first piece.
