@@ -504,7 +504,7 @@ void Planner::update() {
 }
 
 bool Planner::given_up(const Abandoned& abandoned) {
-  if (!abandoned || !abandoned()) return false;
+  if (!map::stop_requested(abandoned)) return false;
   ++counters_["expansion_budgets_abandoned"];
   return true;
 }

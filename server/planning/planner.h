@@ -17,6 +17,7 @@
 #include "gains/gain.h"
 #include "map/distance_field.h"
 #include "map/stage_timings.h"
+#include "map/stop_request.h"
 #include "motion_model.h"
 #include "planner_config.h"
 #include "planning_tree.h"
@@ -70,7 +71,7 @@ class Planner {
   // far longer than planned. Either stops early too, and counts
   // "expansion_budgets_abandoned", once `abandoned` (asked between units)
   // says that whoever asked for the budget no longer waits for it.
-  using Abandoned = std::function<bool()>;
+  using Abandoned = map::StopRequest;
   int expand(int count, std::chrono::nanoseconds time_limit = std::chrono::nanoseconds::max(),
              BudgetClock clock = BudgetClock::kWall, const Abandoned& abandoned = {});
   int expand_for(std::chrono::nanoseconds budget, BudgetClock clock = BudgetClock::kWall,

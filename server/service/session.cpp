@@ -308,7 +308,7 @@ ipp::v1::QueryMapResponse Session::query(const ipp::v1::QueryMapRequest& request
 // obstacle states), not while they mesh, build or write their files, so that
 // frames do not wait for those. An OctoMap layer is written out held.
 std::string Session::mesh_ply(const map::StopRequest& abandoned) {
-  const map::StopRequest stop = export_stop(abandoned);
+  const map::StopRequest stop = until_ended(abandoned);
   // One mesh export at a time: another would assemble the mesh before this
   // one stored the blocks it took.
   std::unique_lock meshing(mesh_mutex_, std::defer_lock);
@@ -340,12 +340,12 @@ std::string Session::occupancy_map(ipp::v1::OccupancyFormat format,
     if (map_.occupancy() != nullptr) return map_.occupancy()->serialise(file_format);
     obstacles.emplace(map_.tsdf());
   }
-  const auto layer = map::OccupancyLayer::from_obstacles(*obstacles, export_stop(abandoned));
+  const auto layer = map::OccupancyLayer::from_obstacles(*obstacles, until_ended(abandoned));
   if (!layer) throw export_stopped("OctoMap");
   return layer->serialise(file_format);
 }
 
-map::StopRequest Session::export_stop(const map::StopRequest& abandoned) const {
+map::StopRequest Session::until_ended(const map::StopRequest& abandoned) const {
   return [this, abandoned] { return ended() || map::stop_requested(abandoned); };
 }
 
@@ -464,7 +464,7 @@ ipp::v1::NextTrajectoryResponse Session::plan_next_locked(
     // In the CPU time of this thread, which other work on the machine
     // leaves as it is.
     constexpr auto kCpu = planning::BudgetClock::kThreadCpu;
-    const planning::Planner::Abandoned stop = [&] { return ended() || (abandoned && abandoned()); };
+    const planning::Planner::Abandoned stop = until_ended(abandoned);
     if (budget.kind_case() == ipp::v1::PlanningBudget::kExpansions) {
       // Bounded in time as well: a unit's cost grows with the configuration.
       planner.expand(
@@ -477,7 +477,7 @@ ipp::v1::NextTrajectoryResponse Session::plan_next_locked(
     }
     // Nobody takes the segment: the root stays where it is.
     if (ended()) throw ended_now();
-    if (abandoned && abandoned()) {
+    if (map::stop_requested(abandoned)) {
       throw RequestError(grpc::StatusCode::CANCELLED,
                          "the call was given up while its budget was spent (the server shutting "
                          "down, or an unnumbered request cancelled); no segment was handed out");

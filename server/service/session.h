@@ -120,8 +120,10 @@ class Session {
   void grow_tree_in_background(std::stop_token stop);
   // What a call learns when its session ended while it waited or worked.
   RequestError ended_error(const std::string& lost) const;
-  // Whether an export is to stop, and the error that says why it did.
-  map::StopRequest export_stop(const map::StopRequest& abandoned) const;
+  // True once the session has ended or `abandoned` says so: when a call's
+  // work (a budget, an export) is to stop.
+  map::StopRequest until_ended(const map::StopRequest& abandoned) const;
+  // The error of an export stopped so.
   RequestError export_stopped(const std::string& file) const;
 
   std::mutex map_mutex_;
