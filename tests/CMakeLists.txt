@@ -64,6 +64,7 @@ gtest_discover_tests(client_unit_tests PROPERTIES LABELS unit)
 # Unit tests of the service library (validation, configuration, sessions)
 # and of how it parses requests (proto/parsing/).
 add_executable(service_unit_tests
+  unit/proto/request_parse_traits_test.cpp
   unit/proto/unparsable_message_test.cpp
   unit/service/access_tokens_test.cpp
   unit/service/certificate_client_test.cpp

@@ -83,21 +83,5 @@ TEST(UnparsableRequests, ASessionRequestedWithAVehicleIdNotUtf8IsNotCreated) {
   EXPECT_EQ(sessions.sessions_size(), 0);
 }
 
-// The refusal a stream reads is kept per server thread until taken: one left
-// by requests before must not end a later stream that its client ends.
-TEST(UnparsableRequests, AStreamAfterRefusedRequestsEndsAsItsClientEndsIt) {
-  LoopbackServer loopback;
-  for (int i = 0; i < 20; ++i) {
-    raw_call(*loopback.channel, "/ipp.v1.PlannerService/GetSession", {std::string("\x08", 1)});
-  }
-  grpc::ClientContext context;
-  auto stream = loopback.stub->StreamFrames(&context);
-  stream->WritesDone();
-  ipp::v1::FrameAck ack;
-  EXPECT_FALSE(stream->Read(&ack));
-  const auto status = stream->Finish();
-  EXPECT_TRUE(status.ok()) << status.error_message();
-}
-
 }  // namespace
 }  // namespace ipp::testing
