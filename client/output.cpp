@@ -45,7 +45,7 @@ std::string describe_session(const ipp::v1::Session& session) {
       "target   {}\n"
       "camera   {}x{} px, fx {:g} fy {:g}, range {:g}-{:g} m\n"
       "voxel    {:g} m\n"
-      "frames   {}, tree nodes {}\n",
+      "frames   {}, tree nodes {}{}\n",
       session.session_id(), session.vehicle_id(),
       session.client().empty() ? "" : " (client " + session.client() + ")", session.preset(),
       ipp::v1::GainKind_Name(planner.gain()), ipp::v1::ValueKind_Name(planner.value()),
@@ -53,7 +53,10 @@ std::string describe_session(const ipp::v1::Session& session) {
       session.seed(), format_box(session.bounds()), format_box(session.target()),
       intrinsics.width_px(), intrinsics.height_px(), intrinsics.fx_px(), intrinsics.fy_px(),
       session.camera().min_range_m(), session.camera().max_range_m(),
-      session.config().map().voxel_size_m(), session.frames_integrated(), session.tree_size());
+      session.config().map().voxel_size_m(), session.frames_integrated(), session.tree_size(),
+      session.budgets_under_way() == 0
+          ? ""
+          : fmt::format(", {} planning budget(s) under way", session.budgets_under_way()));
 }
 
 std::string session_table(const ipp::v1::ListSessionsResponse& sessions) {

@@ -157,6 +157,7 @@ ipp::v1::Session Session::describe() const {
   out.set_max_budget_cpu_ms(limits_.max_budget_cpu_ms);
   out.set_max_budget_expansions(limits_.max_budget_expansions);
   out.set_max_query_points(limits_.max_query_points);
+  out.set_budgets_under_way(static_cast<uint32_t>(budgets_under_way_.load()));
   return out;
 }
 

@@ -171,19 +171,17 @@ TEST_F(PlannerRpcTest, ABudgetOfExpansionsStopsAtTheServersTimeLimit) {
 // A lock-step budget of CPU time spent in the background; the call's
 // status when it ends and how long it took.
 struct BudgetCall {
+  grpc::ClientContext context;
   grpc::Status status;
   std::chrono::steady_clock::duration took{};
   std::jthread thread;
   BudgetCall(ipp::v1::PlannerService::Stub* stub, const std::string& session, double cpu_ms,
-             uint64_t request_number = 0,
-             std::optional<std::chrono::milliseconds> deadline = std::nullopt)
-      : thread([this, stub, session, cpu_ms, request_number, deadline] {
+             uint64_t request_number = 0)
+      : thread([this, stub, session, cpu_ms, request_number] {
           ipp::v1::NextTrajectoryRequest request;
           request.set_session_id(session);
           request.set_request_number(request_number);
           request.mutable_budget()->set_cpu_time_ms(cpu_ms);
-          grpc::ClientContext context;
-          if (deadline) context.set_deadline(std::chrono::system_clock::now() + *deadline);
           ipp::v1::NextTrajectoryResponse response;
           const auto start = std::chrono::steady_clock::now();
           status = stub->NextTrajectory(&context, request, &response);
@@ -191,6 +189,22 @@ struct BudgetCall {
         }) {}
   void wait() { thread.join(); }
 };
+
+// Until the server says a budget of the session is under way: what a test
+// does next happens to a budget being spent, not to a call still in flight.
+void wait_until_budget_under_way(ipp::v1::PlannerService::Stub* stub, const std::string& session) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < give_up) {
+    grpc::ClientContext context;
+    ipp::v1::GetSessionRequest request;
+    request.set_session_id(session);
+    ipp::v1::Session described;
+    ASSERT_TRUE(stub->GetSession(&context, request, &described).ok());
+    if (described.budgets_under_way() > 0) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  FAIL() << "no budget of " << session << " under way";
+}
 
 TEST_F(PlannerRpcTest, AShutdownGivesUpABudgetUnderWayAtItsDeadline) {
   service::ServerConfig config;
@@ -201,14 +215,15 @@ TEST_F(PlannerRpcTest, AShutdownGivesUpABudgetUnderWayAtItsDeadline) {
   const auto session = create("late", ipp::v1::PLANNING_MODE_LOCK_STEP);
   sense(session, {-1.0, -2.5, 1.5}, 0.0);
   BudgetCall call(stub_, session, 20'000.0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  wait_until_budget_under_way(stub_, session);
   const auto start = std::chrono::steady_clock::now();
   loopback_->server->shutdown();
   // Not the 20 s of the budget (at least that in wall time): a shutdown
   // that waited for it held a stopping pod past its grace period.
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
   call.wait();
-  EXPECT_FALSE(call.status.ok());
+  // gRPC's own answer to a call its server cancelled: worth asking again.
+  EXPECT_EQ(call.status.error_code(), StatusCode::UNAVAILABLE) << call.status.error_message();
 }
 
 // Nobody could take the segment, and the budget would hold a thread, the
@@ -218,7 +233,7 @@ TEST_F(PlannerRpcTest, DeletingASessionEndsTheBudgetItIsSpending) {
   const auto session = create("deleted", ipp::v1::PLANNING_MODE_LOCK_STEP);
   sense(session, {-1.0, -2.5, 1.5}, 0.0);
   BudgetCall call(stub_, session, 20'000.0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  wait_until_budget_under_way(stub_, session);
   grpc::ClientContext context;
   ipp::v1::DeleteSessionRequest request;
   request.set_session_id(session);
@@ -239,9 +254,12 @@ TEST_F(PlannerRpcTest, AnUnnumberedCallItsClientGaveUpOnStopsAndMovesNoRoot) {
   ipp::v1::NextTrajectoryResponse first;
   ASSERT_TRUE(next(session, 30, &first).ok());
   const auto root_moves = stats(session).counters().at("root_moves");
-  BudgetCall call(stub_, session, 20'000.0, 0, std::chrono::milliseconds(300));
+  BudgetCall call(stub_, session, 20'000.0);
+  wait_until_budget_under_way(stub_, session);
+  call.context.TryCancel();
   call.wait();
-  EXPECT_EQ(call.status.error_code(), StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_EQ(call.status.error_code(), StatusCode::CANCELLED);
+  EXPECT_LT(call.took, std::chrono::seconds(10)) << "not the budget's 20 s";
   // Taken once the call gives the session's lock back.
   const auto after = stats(session).counters();
   EXPECT_EQ(after.at("root_moves"), root_moves);
@@ -260,6 +278,9 @@ TEST_F(PlannerRpcTest, ASessionSpendingABudgetIsNotIdle) {
   const auto session = create("busy", ipp::v1::PLANNING_MODE_LOCK_STEP);
   sense(session, {-1.0, -2.5, 1.5}, 0.0);
   BudgetCall call(stub_, session, 2000.0);
+  wait_until_budget_under_way(stub_, session);
+  // Past the idle expiry since the last call (the wait's), well within the
+  // budget's CPU time.
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   ipp::v1::CreateSessionRequest again;
   again.set_vehicle_id("busy");
