@@ -168,8 +168,12 @@ std::optional<Planner::Extension> Planner::extension_towards(const Eigen::Vector
   double reach = 0.0;
   // From a root outside the bounds, on into them (segment_is_free).
   bool entered = inside_bounds(from);
-  for (double s = config_.collision_check_step_m; s <= length + 1e-9;
-       s += config_.collision_check_step_m) {
+  // Steps counted rather than summed, and the last at the length: a sum of
+  // steps lands a rounding error past it, out of reach of the node it grew
+  // from (SpatialIndex::within).
+  const double step = config_.collision_check_step_m;
+  for (int k = 1; k * step <= length + 1e-9; ++k) {
+    const double s = std::min(k * step, length);
     const Eigen::Vector3d p = from + direction * s;
     const bool inside = inside_bounds(p);
     if (entered && !inside) break;

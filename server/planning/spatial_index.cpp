@@ -7,6 +7,18 @@
 #include <algorithm>
 
 namespace ipp::planning {
+namespace {
+
+// The squared distance up to which a node counts as within a radius: the
+// radius itself included, and a rounding error beyond it (a node an edge of
+// the greatest length away, its end reached by summed steps, lies a few ulps
+// further).
+double squared_reach(double radius) {
+  constexpr double kRounding = 1e-9;
+  return radius * radius * (1.0 + kRounding);
+}
+
+}  // namespace
 
 SpatialIndex::SpatialIndex(const Neighbourhood& kept) : kept_(kept) {
   clear();
@@ -107,7 +119,7 @@ std::optional<NodeId> SpatialIndex::nearest(const Eigen::Vector3d& point) const 
 
 SpatialIndex::Ranked SpatialIndex::radius_query(const Eigen::Vector3d& point, double radius) const {
   std::vector<std::pair<std::size_t, double>> matches;
-  nanoflann::RadiusResultSet<double, std::size_t> result(radius * radius, matches);
+  nanoflann::RadiusResultSet<double, std::size_t> result(squared_reach(radius), matches);
   tree_->findNeighbors(result, point.data(), nanoflann::SearchParams());
   Ranked ranked;
   ranked.reserve(matches.size());
@@ -129,7 +141,7 @@ std::vector<NodeId> SpatialIndex::within(const Eigen::Vector3d& point, double ra
     result.init(slots.data(), squared.data());
     tree_->findNeighbors(result, point.data(), nanoflann::SearchParams());
     for (std::size_t i = 0; i < result.size(); ++i) {
-      if (squared[i] <= radius * radius) ranked.emplace_back(squared[i], ids_[slots[i]]);
+      if (squared[i] <= squared_reach(radius)) ranked.emplace_back(squared[i], ids_[slots[i]]);
     }
     std::sort(ranked.begin(), ranked.end());
   } else {

@@ -126,6 +126,29 @@ TEST(Planner, ClosedLoopExploresAndNeverFliesThroughObstacles) {
   EXPECT_GT(loop.planner().counters().at("rewires"), 0u);
 }
 
+// Extensions of the greatest length included: a parent the node it grew
+// from could not see would never be offered to it again, when rewiring.
+TEST(Planner, EveryParentLiesWithinTheReachItsChildChoseParentsIn) {
+  const PlannerConfig config = small_vehicle();
+  ClosedLoop loop(config);
+  std::size_t full_length = 0;
+  for (int step = 0; step < 6; ++step) {
+    loop.step(40);
+    const PlanningTree& tree = loop.planner().tree();
+    for (const NodeId id : tree.breadth_first()) {
+      const TreeNode& node = tree.node(id);
+      if (node.parent == kNoNode) continue;
+      const Eigen::Vector3d& parent = tree.node(node.parent).pose.position;
+      const double length = (node.pose.position - parent).norm();
+      full_length += length > config.max_edge_length_m - 1e-6;
+      const auto reach = tree.index().within(node.pose.position, config.max_edge_length_m, 1000);
+      EXPECT_NE(std::find(reach.begin(), reach.end(), node.parent), reach.end())
+          << "node " << id << " at " << length << " m from its parent";
+    }
+  }
+  EXPECT_GT(full_length, 0u) << "no extension of the greatest length to check";
+}
+
 // A linear value below zero is a branch whose gain does not repay its cost
 // at alpha, not a tree without gain: the best is flown as the paper's
 // planner flies it, rather than backing off and finishing with gain left.

@@ -50,6 +50,30 @@ TEST(SpatialIndex, AgreesWithBruteForceWhileNodesComeAndGo) {
   }
 }
 
+// However the query is answered: by radius in a small index, by the nearest
+// few in a large one.
+TEST(SpatialIndex, ANodeAtTheRadiusOrARoundingErrorBeyondIsWithinIt) {
+  SpatialIndex index;
+  const double radius = 1.5;
+  // 15 steps of 0.1 m add up to a hair more than 1.5 m.
+  double summed = 0.0;
+  for (int k = 0; k < 15; ++k) summed += 0.1;
+  ASSERT_GT(summed, radius);
+  index.insert(1, {0, 0, 0});
+  index.insert(2, {radius, 0, 0});
+  index.insert(3, {0, summed, 0});
+  const auto expect_within = [&](std::size_t max_count) {
+    const auto from_2 = index.within({radius, 0, 0}, radius, max_count);
+    EXPECT_NE(std::find(from_2.begin(), from_2.end(), 1), from_2.end()) << max_count;
+    const auto from_3 = index.within({0, summed, 0}, radius, max_count);
+    EXPECT_NE(std::find(from_3.begin(), from_3.end(), 1), from_3.end()) << max_count;
+  };
+  expect_within(20);
+  EXPECT_EQ(index.count_within({0, 0, 0}, radius), 3u);
+  for (NodeId far = 10; far < 40; ++far) index.insert(far, {100.0 + far, 0, 0});
+  expect_within(20);
+}
+
 TEST(SpatialIndex, KeptNeighbourhoodsMatchBruteForceWhileNodesComeMoveAndGo) {
   const Neighbourhood kept{1.5, 6};
   SpatialIndex index(kept);
