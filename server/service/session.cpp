@@ -182,7 +182,7 @@ ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& fr
   // sent again after a link loss is a duplicate, however full the map).
   check_view(depth_frame, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
   check_occupancy_reach(frame);
-  std::lock_guard lock(map_mutex_);
+  const auto lock = lock_map("the frame was not integrated");
   if (sequences_.contains(frame.sequence_number())) {
     ++frames_duplicate_;
     ack.set_outcome(ipp::v1::FRAME_OUTCOME_DUPLICATE);
@@ -284,7 +284,7 @@ ipp::v1::QueryMapResponse Session::query(const ipp::v1::QueryMapRequest& request
           std::to_string(limits_.max_query_points));
   ipp::v1::QueryMapResponse response;
   response.mutable_samples()->Reserve(request.points_m_size());
-  std::lock_guard lock(map_mutex_);
+  const auto lock = lock_map("nothing was read");
   const auto& tsdf = map_.tsdf();
   for (const auto& p : request.points_m()) {
     // Far beyond the bounds nothing is mapped, and voxel indices overflow.
@@ -366,13 +366,19 @@ RequestError Session::ended_error(const std::string& lost) const {
                           lost);
 }
 
+std::unique_lock<std::mutex> Session::lock_map(const std::string& lost) {
+  std::unique_lock lock(map_mutex_);
+  if (ended()) throw ended_error(lost);
+  return lock;
+}
+
 ipp::v1::SessionStats Session::stats() {
   ipp::v1::SessionStats out;
   out.set_frames_received(frames_received_);
   out.set_frames_integrated(frames_integrated_);
   out.set_frames_duplicate(frames_duplicate_);
   out.set_frames_rejected(frames_rejected_);
-  std::lock_guard lock(map_mutex_);
+  const auto lock = lock_map("no statistics were read");
   const auto map_stats = map_.statistics();
   out.set_map_blocks(map_stats.blocks);
   out.set_map_voxels(map_stats.voxels);
@@ -505,7 +511,7 @@ ipp::v1::NextTrajectoryResponse Session::plan_next_locked(
 
 ipp::v1::GetTreeResponse Session::tree() {
   ipp::v1::GetTreeResponse response;
-  std::lock_guard lock(map_mutex_);
+  const auto lock = lock_map("no tree was read");
   if (!planner_) return response;
   const auto& tree = planner_->tree();
   // Refused before it is built: gRPC would refuse to send it, naming nothing.

@@ -120,6 +120,9 @@ class Session {
   void grow_tree_in_background(std::stop_token stop);
   // What a call learns when its session ended while it waited or worked.
   RequestError ended_error(const std::string& lost) const;
+  // map_mutex_, for a call that must not act on a session that ended while
+  // it waited for it: throws ended_error(lost) then.
+  std::unique_lock<std::mutex> lock_map(const std::string& lost);
   // True once the session has ended or `abandoned` says so: when a call's
   // work (a budget, an export) is to stop.
   map::StopRequest until_ended(const map::StopRequest& abandoned) const;

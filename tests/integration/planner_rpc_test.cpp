@@ -246,6 +246,36 @@ TEST_F(PlannerRpcTest, DeletingASessionEndsTheBudgetItIsSpending) {
   EXPECT_LT(call.took, std::chrono::seconds(10)) << "not the budget's 20 s";
 }
 
+// Acknowledged as integrated, it would be taken for kept by a client that
+// learns only at its next call that the session is gone.
+TEST_F(PlannerRpcTest, AFrameWaitingWhileItsSessionIsDeletedIsNotAcknowledged) {
+  const auto session = create("left", ipp::v1::PLANNING_MODE_LOCK_STEP);
+  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  BudgetCall call(stub_, session, 20'000.0);
+  wait_until_budget_under_way(stub_, session);
+  const Eigen::Vector3d position(-1.0, -2.0, 1.5);
+  const auto frame =
+      sensor_frame(session, 100, scene_.render(test_camera(), look_at(position, {1.0, -2.0, 1.5})));
+  grpc::Status frame_status;
+  ipp::v1::FrameAck ack;
+  std::jthread sender([&] {
+    grpc::ClientContext context;
+    frame_status = stub_->IntegrateFrame(&context, frame, &ack);
+  });
+  // Time for it to reach the lock the budget holds; one that arrives after
+  // the deletion finds no session, and the same answer.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  grpc::ClientContext context;
+  ipp::v1::DeleteSessionRequest request;
+  request.set_session_id(session);
+  ipp::v1::DeleteSessionResponse deleted;
+  ASSERT_TRUE(stub_->DeleteSession(&context, request, &deleted).ok());
+  sender.join();
+  call.wait();
+  EXPECT_EQ(frame_status.error_code(), StatusCode::NOT_FOUND)
+      << "acknowledged " << ipp::v1::FrameOutcome_Name(ack.outcome());
+}
+
 // Its answer could never be asked for again: a numbered one's can, and it
 // plans on (ARequestAskedAgain... shows the answer kept).
 TEST_F(PlannerRpcTest, AnUnnumberedCallItsClientGaveUpOnStopsAndMovesNoRoot) {
