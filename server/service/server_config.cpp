@@ -26,14 +26,6 @@ T read_scalar(const YAML::Node& node, const std::string& key) {
   }
 }
 
-Reader positive_seconds(double& target) {
-  return [&target](const YAML::Node& node, const std::string& key) {
-    const auto value = read_scalar<double>(node, key);
-    if (!std::isfinite(value) || value < 0.0) fail_setting(key, "must be a finite number >= 0");
-    target = value;
-  };
-}
-
 // Below 2^31: gRPC takes some of the counts as int.
 Reader count_from(int64_t least, uint32_t& target) {
   return [least, &target](const YAML::Node& node, const std::string& key) {
@@ -55,6 +47,18 @@ constexpr double kMaxLength = 1e6;
 // A trajectory point on the wire: a time, two vectors, a yaw and a yaw rate,
 // with their tags.
 constexpr uint64_t kTrajectoryPointBytes = 100;
+
+// At most kMaxLength seconds too: a deadline of system_clock nanoseconds
+// overflows from about 9e9 s on, into the past.
+Reader positive_seconds(double& target) {
+  return [&target](const YAML::Node& node, const std::string& key) {
+    const auto value = read_scalar<double>(node, key);
+    if (!std::isfinite(value) || value < 0.0 || value > kMaxLength) {
+      fail_setting(key, "must be a number in [0, 1e6]");
+    }
+    target = value;
+  };
+}
 
 Reader positive_length(double& target) {
   return [&target](const YAML::Node& node, const std::string& key) {

@@ -71,6 +71,14 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
                 "must be above unknown_weight_epsilon (" +
                     format_number(map.unknown_weight_epsilon()) +
                     "), or no voxel would ever count as observed");
+  // Likewise a surface voxel would stay below a threshold above the cap,
+  // worth seeing again however often it was seen: a session that never
+  // finishes.
+  require_field(planner.gain() != ipp::v1::GAIN_KIND_VOXEL_CONFIDENCE ||
+                    planner.confidence_weight_threshold() <= map.max_weight(),
+                "config.planner.confidence_weight_threshold",
+                "must be at most map.max_weight (" + format_number(map.max_weight()) +
+                    "), or no surface voxel would ever count as confident");
   const double field_voxel = std::max(1.0, coarsening) * voxel;
   const double field_reach = map::DistanceField::kMaxVoxels * field_voxel;
   require_field(

@@ -155,6 +155,10 @@ TEST(ServerConfig, RejectsWithTheKeyNamed) {
   sample->set_interpolated(true);
   EXPECT_EQ(largest.ByteSizeLong(), kVoxelSampleBytes);
   EXPECT_NE(error_of("drain_period_s: -1").find("drain_period_s: must be"), std::string::npos);
+  // "Wait for ever" written as a large number would overflow the deadline
+  // into the past, and cancel every call at once.
+  EXPECT_EQ(error_of("shutdown_deadline_s: 1e10"),
+            "server config: shutdown_deadline_s: must be a number in [0, 1e6]");
   EXPECT_NE(error_of("log_level: loud").find("log_level: unknown level"), std::string::npos);
   EXPECT_NE(error_of("limits: [1]").find("limits: expected a mapping"), std::string::npos);
   EXPECT_NE(error_of("listen: [").find("malformed YAML"), std::string::npos);

@@ -53,6 +53,11 @@ TEST(SessionScales, EachOutgrownScaleNamesTheFieldToChange) {
          s.config.mutable_map()->set_max_weight(0.001);
          s.config.mutable_map()->set_unknown_weight_epsilon(0.01);
        }},
+      {"config.planner.confidence_weight_threshold",
+       [](Session& s) {
+         s.config.mutable_planner()->set_gain(ipp::v1::GAIN_KIND_VOXEL_CONFIDENCE);
+         s.config.mutable_map()->set_max_weight(0.3);
+       }},
       {"config.planner.collision_radius_m",
        [](Session& s) { s.config.mutable_planner()->set_collision_radius_m(12.3); }},
       {"config.planner.collision_radius_m",
@@ -97,6 +102,16 @@ TEST(SessionScales, EachOutgrownScaleNamesTheFieldToChange) {
     const std::string message = error_of(session);
     EXPECT_EQ(message.rfind(std::string(c.field) + ": ", 0), 0u) << c.field << ": " << message;
   }
+}
+
+// Its threshold matters to its own gain only.
+TEST(SessionScales, AConfidenceThresholdAboveTheWeightCapFailsOnlyTheConfidenceGain) {
+  Session session;
+  session.config.mutable_map()->set_max_weight(0.3);
+  EXPECT_EQ(error_of(session), "");
+  session.config.mutable_planner()->set_gain(ipp::v1::GAIN_KIND_VOXEL_CONFIDENCE);
+  session.config.mutable_planner()->set_confidence_weight_threshold(0.3);
+  EXPECT_EQ(error_of(session), "") << "a voxel at the cap is confident";
 }
 
 TEST(SessionScales, TheLimitsMoveWithTheServerConfiguration) {
