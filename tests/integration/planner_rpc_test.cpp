@@ -100,6 +100,14 @@ class PlannerRpcTest : public ::testing::Test {
     return response;
   }
 
+  grpc::Status delete_session(const std::string& session) {
+    grpc::ClientContext context;
+    ipp::v1::DeleteSessionRequest request;
+    request.set_session_id(session);
+    ipp::v1::DeleteSessionResponse deleted;
+    return stub_->DeleteSession(&context, request, &deleted);
+  }
+
   ipp::v1::GetTreeResponse tree(const std::string& session) {
     grpc::ClientContext context;
     ipp::v1::GetTreeRequest request;
@@ -234,11 +242,7 @@ TEST_F(PlannerRpcTest, DeletingASessionEndsTheBudgetItIsSpending) {
   sense(session, {-1.0, -2.5, 1.5}, 0.0);
   BudgetCall call(stub_, session, 20'000.0);
   wait_until_budget_under_way(stub_, session);
-  grpc::ClientContext context;
-  ipp::v1::DeleteSessionRequest request;
-  request.set_session_id(session);
-  ipp::v1::DeleteSessionResponse deleted;
-  ASSERT_TRUE(stub_->DeleteSession(&context, request, &deleted).ok());
+  ASSERT_TRUE(delete_session(session).ok());
   call.wait();
   EXPECT_EQ(call.status.error_code(), StatusCode::NOT_FOUND) << call.status.error_message();
   EXPECT_NE(call.status.error_message().find("ended"), std::string::npos)
@@ -265,11 +269,7 @@ TEST_F(PlannerRpcTest, AFrameWaitingWhileItsSessionIsDeletedIsNotAcknowledged) {
   // Time for it to reach the lock the budget holds; one that arrives after
   // the deletion finds no session, and the same answer.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  grpc::ClientContext context;
-  ipp::v1::DeleteSessionRequest request;
-  request.set_session_id(session);
-  ipp::v1::DeleteSessionResponse deleted;
-  ASSERT_TRUE(stub_->DeleteSession(&context, request, &deleted).ok());
+  ASSERT_TRUE(delete_session(session).ok());
   sender.join();
   call.wait();
   EXPECT_EQ(frame_status.error_code(), StatusCode::NOT_FOUND)
