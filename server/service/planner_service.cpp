@@ -31,6 +31,13 @@ double unix_now_s() {
   return duration<double>(system_clock::now().time_since_epoch()).count();
 }
 
+uint32_t frame_streams_per_client(const ServerLimits& limits) {
+  if (limits.max_frame_streams_per_client > 0) return limits.max_frame_streams_per_client;
+  const uint32_t sessions =
+      limits.max_sessions_per_client > 0 ? limits.max_sessions_per_client : limits.max_sessions;
+  return 2 * sessions;
+}
+
 }  // namespace
 
 template <typename Body>
@@ -63,7 +70,9 @@ PlannerService::PlannerService(ServerLimits limits, SessionRegistry& sessions, A
     : limits_(limits),
       sessions_(sessions),
       tokens_(std::make_shared<const AccessTokens>(std::move(tokens))),
-      exports_(limits.max_concurrent_exports, "exports", "limits.max_concurrent_exports") {}
+      exports_(limits.max_concurrent_exports, "exports", "limits.max_concurrent_exports"),
+      frame_streams_(frame_streams_per_client(limits), "frame streams",
+                     "limits.max_frame_streams_per_client", ConcurrencyLimit::Scope::kEachClient) {}
 
 void PlannerService::replace_tokens(AccessTokens tokens) {
   tokens_.store(std::make_shared<const AccessTokens>(std::move(tokens)));
@@ -159,6 +168,7 @@ grpc::Status PlannerService::StreamFrames(
   // One frame at a time: the next is read only once this one is integrated,
   // so a client sending faster is held back by the transport's flow control.
   return serve(context, "StreamFrames", [&](const std::string& client) {
+    const auto slot = frame_streams_.acquire("StreamFrames", client);
     ipp::v1::SensorFrame frame;
     // A refusal an earlier call on this thread left behind is not the stream's.
     proto::take_refused_frame();

@@ -83,6 +83,7 @@ class PlannerService final : public ipp::v1::PlannerService::Service {
   std::atomic<std::shared_ptr<const AccessTokens>> tokens_;
   std::atomic<bool> draining_{false};
   ConcurrencyLimit exports_;
+  ConcurrencyLimit frame_streams_;
 };
 
 }  // namespace ipp::service

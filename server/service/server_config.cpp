@@ -136,6 +136,7 @@ ServerConfig parse_server_config(const std::string& yaml_text, ServerConfig conf
       // Not 0, which would cancel every export at once.
       {"export_stall_s", positive_length(limits.export_stall_s)},
       {"frame_stream_idle_s", positive_length(limits.frame_stream_idle_s)},
+      {"max_frame_streams_per_client", count_from(0, limits.max_frame_streams_per_client)},
       {"max_config_yaml_bytes", positive_count(limits.max_config_yaml_bytes)},
       {"max_budget_expansions", positive_count(limits.max_budget_expansions)},
       {"max_budget_cpu_ms", positive_length(limits.max_budget_cpu_ms)},

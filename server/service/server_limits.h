@@ -79,6 +79,12 @@ struct ServerLimits {
   // would otherwise hold for good. Well above a lock-step NextTrajectory's
   // longest budget, between whose frames a stream waits.
   double frame_stream_idle_s = 600.0;
+  // StreamFrames calls one client may have open at once, each holding a
+  // server thread: beyond, they are refused with UNAVAILABLE, so that a
+  // client leaking streams cannot take every thread from the others.
+  // 0: twice the sessions it may hold (a stream per session, and one more
+  // for each while a lost link's stream lingers, up to the keepalive's 40 s).
+  uint32_t max_frame_streams_per_client = 0;
   // Bytes of a CreateSession's config_yaml: parsed whole before any of it is
   // checked, a large document would take memory and time for nothing (the
   // longest configuration is a few KB).

@@ -381,6 +381,8 @@ TEST(ServerThreads, AFrameStreamThatStaysSilentIsCancelledAndGivesItsThreadBack)
   config.limits.max_sessions = 1;
   config.limits.max_server_threads = 4;
   config.limits.frame_stream_idle_s = 0.3;
+  // Past the threads, as clients of their own would go.
+  config.limits.max_frame_streams_per_client = 8;
   testing::LoopbackServer server(config);
   // Open and silent, as a client that keeps its connection but sends
   // nothing: without the limit, each would hold a server thread for good.
@@ -412,6 +414,8 @@ TEST(ServerThreads, CallsBeyondTheThreadLimitAreRefusedUntilStreamsEnd) {
   ServerConfig config;
   config.limits.max_sessions = 3;
   config.limits.max_server_threads = 8;
+  // Past the threads, as clients of their own would go.
+  config.limits.max_frame_streams_per_client = 16;
   testing::LoopbackServer server(config);
   const auto sessions_listed = [&] {
     grpc::ClientContext context;
@@ -457,6 +461,57 @@ TEST(ServerThreads, CallsBeyondTheThreadLimitAreRefusedUntilStreamsEnd) {
     if (after != StatusCode::OK) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   EXPECT_EQ(after, StatusCode::OK) << "the threads are free once the streams have ended";
+}
+
+// One client's streams (all clients without tokens are one) are held to
+// twice the sessions it may have, which leaves threads for calls.
+TEST(ServerThreads, AClientsFrameStreamsBeyondItsLimitAreRefusedAndLeaveThreadsForCalls) {
+  ServerConfig config;
+  config.limits.max_sessions = 3;
+  config.limits.max_server_threads = 8;
+  testing::LoopbackServer server(config);
+  struct Open {
+    grpc::ClientContext context;
+    std::unique_ptr<grpc::ClientReaderWriter<ipp::v1::SensorFrame, ipp::v1::FrameAck>> stream;
+    // True once the server has read a frame of it: the stream holds its slot.
+    bool answers() {
+      ipp::v1::SensorFrame frame;
+      frame.set_session_id("s-none");
+      ipp::v1::FrameAck ack;
+      return stream->Write(frame) && stream->Read(&ack) &&
+             ack.outcome() == ipp::v1::FRAME_OUTCOME_REJECTED;
+    }
+  };
+  const auto open = [&] {
+    auto opened = std::make_unique<Open>();
+    opened->stream = server.stub->StreamFrames(&opened->context);
+    return opened;
+  };
+  std::vector<std::unique_ptr<Open>> streams;
+  for (int i = 0; i < 6; ++i) {
+    streams.push_back(open());
+    ASSERT_TRUE(streams.back()->answers()) << "stream " << i;
+  }
+  auto beyond = open();
+  EXPECT_FALSE(beyond->answers());
+  const grpc::Status refused = beyond->stream->Finish();
+  EXPECT_EQ(refused.error_code(), StatusCode::UNAVAILABLE);
+  EXPECT_NE(refused.error_message().find("limits.max_frame_streams_per_client (6)"),
+            std::string::npos)
+      << refused.error_message();
+
+  grpc::ClientContext context;
+  ipp::v1::ListSessionsResponse sessions;
+  EXPECT_TRUE(server.stub->ListSessions(&context, {}, &sessions).ok());
+
+  streams.front()->stream->WritesDone();
+  EXPECT_TRUE(streams.front()->stream->Finish().ok());
+  auto next = open();
+  EXPECT_TRUE(next->answers()) << "a stream ended gives its place back";
+  for (auto* held : {&streams[1], &streams[2], &streams[3], &streams[4], &streams[5], &next}) {
+    (*held)->stream->WritesDone();
+    (*held)->stream->Finish();
+  }
 }
 
 }  // namespace
