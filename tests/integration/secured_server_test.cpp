@@ -542,6 +542,18 @@ grpc::Status call_with_empty_request(Stub& stub,
   return (stub.*rpc)(&context, Request{}, &response);
 }
 
+// The RPCs of the contract, read from it.
+std::set<std::string> declared_rpcs() {
+  std::ifstream contract(std::string(IPP_SOURCE_DIR) + "/proto/ipp/v1/planner_service.proto");
+  std::set<std::string> declared;
+  const std::regex rpc_line(R"(^\s*rpc (\w+)\()");
+  for (std::string line; std::getline(contract, line);) {
+    std::smatch match;
+    if (std::regex_search(line, match, rpc_line)) declared.insert(match[1]);
+  }
+  return declared;
+}
+
 // Every RPC of the service, called without a token, is refused before it
 // looks at its request; a new RPC must join this list.
 // An in-process server (plaintext) with the tokens of two clients, one of
@@ -597,17 +609,9 @@ TEST_F(TokensRequired, EveryPlannerServiceCallWithoutATokenIsUnauthenticated) {
        streamed([&](grpc::ClientContext& context) { return stub.GetOccupancyMap(&context, {}); })},
       {"GetStats", call_with_empty_request(stub, &Stub::GetStats)},
   };
-  // The RPCs of the contract, read from it.
-  std::ifstream contract(std::string(IPP_SOURCE_DIR) + "/proto/ipp/v1/planner_service.proto");
-  std::set<std::string> declared;
-  const std::regex rpc_line(R"(^\s*rpc (\w+)\()");
-  for (std::string line; std::getline(contract, line);) {
-    std::smatch match;
-    if (std::regex_search(line, match, rpc_line)) declared.insert(match[1]);
-  }
   std::set<std::string> called;
   for (const auto& entry : calls) called.insert(entry.first);
-  EXPECT_EQ(called, declared);
+  EXPECT_EQ(called, declared_rpcs());
   for (const auto& [rpc, status] : calls) {
     EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED) << rpc;
     EXPECT_EQ(status.error_message(), rpc +
@@ -660,6 +664,105 @@ TEST_F(TokensRequired, AClientReachesOnlyTheSessionsItsTokensCreated) {
   ASSERT_EQ(alpha_sees.sessions_size(), 1);
   EXPECT_EQ(alpha_sees.sessions(0).client(), "alpha");
   EXPECT_TRUE(stub.DeleteSession(as(kAlphaRenewed).get(), remove, &removed).ok());
+}
+
+// Every RPC that names a session, called by another client with that
+// session's id, is refused before it reads or changes anything of it; a
+// new RPC must join this list.
+TEST_F(TokensRequired, EveryCallOnAnotherClientsSessionIsDeniedAndChangesNothing) {
+  ipp::v1::CreateSessionRequest create;
+  create.set_vehicle_id("alpha-1");
+  *create.mutable_bounds() = make_box(-5, -5, 0, 5, 5, 3);
+  ipp::v1::Session created;
+  ASSERT_TRUE(stub.CreateSession(as(kAlpha).get(), create, &created).ok());
+  const std::string id = created.session_id();
+  const auto as_beta = [&](auto call) { return call(*as(kBeta)); };
+  ipp::v1::SensorFrame frame;
+  frame.set_session_id(id);
+  frame.set_sequence_number(1);
+  const std::vector<std::pair<std::string, grpc::Status>> calls = {
+      {"GetSession", as_beta([&](grpc::ClientContext& context) {
+         ipp::v1::GetSessionRequest request;
+         request.set_session_id(id);
+         ipp::v1::Session response;
+         return stub.GetSession(&context, request, &response);
+       })},
+      {"DeleteSession", as_beta([&](grpc::ClientContext& context) {
+         ipp::v1::DeleteSessionRequest request;
+         request.set_session_id(id);
+         ipp::v1::DeleteSessionResponse response;
+         return stub.DeleteSession(&context, request, &response);
+       })},
+      {"IntegrateFrame", as_beta([&](grpc::ClientContext& context) {
+         ipp::v1::FrameAck ack;
+         return stub.IntegrateFrame(&context, frame, &ack);
+       })},
+      // A frame refused on its own is acknowledged so, and the stream goes on.
+      {"StreamFrames", as_beta([&](grpc::ClientContext& context) {
+         auto stream = stub.StreamFrames(&context);
+         ipp::v1::FrameAck ack;
+         if (!stream->Write(frame) || !stream->Read(&ack)) return stream->Finish();
+         stream->WritesDone();
+         const grpc::Status ended = stream->Finish();
+         EXPECT_TRUE(ended.ok()) << ended.error_message();
+         EXPECT_EQ(ack.outcome(), ipp::v1::FRAME_OUTCOME_REJECTED);
+         return grpc::Status(grpc::StatusCode::PERMISSION_DENIED, ack.message());
+       })},
+      {"NextTrajectory", as_beta([&](grpc::ClientContext& context) {
+         ipp::v1::NextTrajectoryRequest request;
+         request.set_session_id(id);
+         request.mutable_budget()->set_expansions(10);
+         ipp::v1::NextTrajectoryResponse response;
+         return stub.NextTrajectory(&context, request, &response);
+       })},
+      {"GetTree", as_beta([&](grpc::ClientContext& context) {
+         ipp::v1::GetTreeRequest request;
+         request.set_session_id(id);
+         ipp::v1::GetTreeResponse response;
+         return stub.GetTree(&context, request, &response);
+       })},
+      {"QueryMap", as_beta([&](grpc::ClientContext& context) {
+         ipp::v1::QueryMapRequest request;
+         request.set_session_id(id);
+         request.add_points_m();
+         ipp::v1::QueryMapResponse response;
+         return stub.QueryMap(&context, request, &response);
+       })},
+      {"GetMesh", as_beta([&](grpc::ClientContext& context) {
+         ipp::v1::GetMeshRequest request;
+         request.set_session_id(id);
+         return stub.GetMesh(&context, request)->Finish();
+       })},
+      {"GetOccupancyMap", as_beta([&](grpc::ClientContext& context) {
+         ipp::v1::GetOccupancyMapRequest request;
+         request.set_session_id(id);
+         return stub.GetOccupancyMap(&context, request)->Finish();
+       })},
+      {"GetStats", as_beta([&](grpc::ClientContext& context) {
+         ipp::v1::GetStatsRequest request;
+         request.set_session_id(id);
+         ipp::v1::SessionStats response;
+         return stub.GetStats(&context, request, &response);
+       })},
+  };
+  std::set<std::string> called;
+  for (const auto& entry : calls) called.insert(entry.first);
+  std::set<std::string> naming_a_session = declared_rpcs();
+  naming_a_session.erase("CreateSession");
+  naming_a_session.erase("ListSessions");
+  EXPECT_EQ(called, naming_a_session);
+  for (const auto& [rpc, status] : calls) {
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::PERMISSION_DENIED) << rpc;
+    EXPECT_NE(status.error_message().find("session_id: " + id + " belongs to another client"),
+              std::string::npos)
+        << rpc << ": " << status.error_message();
+  }
+  ipp::v1::GetStatsRequest stats_request;
+  stats_request.set_session_id(id);
+  ipp::v1::SessionStats stats;
+  ASSERT_TRUE(stub.GetStats(as(kAlpha).get(), stats_request, &stats).ok()) << "still there";
+  EXPECT_EQ(stats.frames_received(), 0u);
+  EXPECT_EQ(stats.tree_size(), 0u);
 }
 
 TEST_F(TokensRequired, AClientsShareOfSessionsCountsAllItsTokensAndNoOtherClients) {
