@@ -626,6 +626,7 @@ Segment Planner::look_around() {
 }
 
 void Planner::move_root_to(const Pose4& pose) {
+  make_room();
   const NodeId id =
       tree_.add(tree_.root(), pose, 0.0, edge_cost(tree_.node(tree_.root()).pose, pose));
   if (config_.persistent_tree) {
@@ -633,6 +634,20 @@ void Planner::move_root_to(const Pose4& pose) {
   } else {
     tree_.reset(pose);
   }
+}
+
+void Planner::make_room() {
+  if (tree_.size() < config_.max_tree_nodes) return;
+  NodeId least = kNoNode;
+  for (const NodeId id : tree_.breadth_first()) {
+    const TreeNode& node = tree_.node(id);
+    if (id == tree_.root() || !node.children.empty()) continue;
+    if (least == kNoNode || node.value < tree_.node(least).value) least = id;
+  }
+  // A tree of the root alone: the bound is below two nodes.
+  if (least == kNoNode) return;
+  tree_.remove_subtree(least);
+  ++counters_["leaves_dropped_for_room"];
 }
 
 void Planner::hand_over_root(NodeId id) {

@@ -172,8 +172,11 @@ class Planner {
   void hand_over_root(NodeId node);
   Segment backtrack();
   Segment look_around();
-  // Adds `pose` under the root and hands the root over to it.
+  // Adds `pose` under the root and hands the root over to it; in a full
+  // tree, after dropping its leaf of least value (make_room), so that
+  // look-arounds and back-tracks keep it to max_tree_nodes too.
   void move_root_to(const Pose4& pose);
+  void make_room();
 
   PlannerConfig config_;
   const map::TsdfLayer& tsdf_;

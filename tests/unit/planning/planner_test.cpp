@@ -349,6 +349,23 @@ TEST(Planner, AYoungTreeWithoutGainLooksAroundInsteadOfFinishing) {
   EXPECT_EQ(planner->counters().at("look_arounds"), 1u);
 }
 
+// Each look-around adds the pose it turns to; a vehicle that finds nothing
+// to gain for long would otherwise grow a full tree without bound.
+TEST(Planner, LookAroundsKeepAFullTreeToItsNodeLimit) {
+  PlannerConfig config = small_vehicle();
+  config.min_nodes_to_finish = 1000;
+  config.max_tree_nodes = 12;
+  map::VolumetricMap map(map::MapConfig{}, {.max_distance_m = 1.0, .unknown_is_obstacle = true});
+  const auto planner = planner_without_gain(config, map);
+  ASSERT_EQ(planner->tree().size(), 12u);
+  for (int turn = 0; turn < 6; ++turn) {
+    EXPECT_EQ(planner->next().reason, SegmentReason::kBacktracking);
+    EXPECT_LE(planner->tree().size(), 12u) << "turn " << turn;
+    testing::expect_valid_tree(planner->tree());
+  }
+  EXPECT_EQ(planner->counters().at("leaves_dropped_for_room"), 6u);
+}
+
 TEST(Planner, ABaselineFinishesOnceItsTreesAtTheStartHaveGrownEnoughWithoutValue) {
   // Fewer expansions a step than min_nodes_to_finish: no one tree, discarded
   // at each look-around, grows big enough to finish with.
