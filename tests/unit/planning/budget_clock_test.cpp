@@ -25,5 +25,18 @@ TEST(BudgetClock, ThreadCpuTimeRunsWhileTheThreadWorks) {
   EXPECT_GE(wall.elapsed(), cpu.elapsed());
 }
 
+// The process's CPU time would run on: two budgets spent at once on a
+// server would cut each other short.
+TEST(BudgetClock, ThreadCpuTimeStandsStillWhileAnotherThreadWorks) {
+  const BudgetStopwatch cpu(BudgetClock::kThreadCpu);
+  std::jthread busy([] {
+    const BudgetStopwatch own(BudgetClock::kThreadCpu);
+    volatile double sink = 0.0;
+    while (own.elapsed() < milliseconds(60)) sink = sink + 1.0;
+  });
+  busy.join();
+  EXPECT_LT(cpu.elapsed(), milliseconds(20));
+}
+
 }  // namespace
 }  // namespace ipp::planning
