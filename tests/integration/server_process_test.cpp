@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <sstream>
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "integration/child_process.h"
@@ -148,21 +149,45 @@ TEST(ServerProcess, CliFailsClearlyWhenNoServerListens) {
   EXPECT_NE(result.err.find("UNAVAILABLE"), std::string::npos) << result.err;
 }
 
+// The subcommands a command's help lists, from its "Subcommands:" section.
+std::vector<std::string> subcommands_in(const std::string& help) {
+  std::vector<std::string> names;
+  const auto section = help.find("\nSubcommands:\n");
+  if (section == std::string::npos) return names;
+  std::istringstream lines(help.substr(section + 14));
+  const std::regex entry(R"(^  ([a-z][a-z-]*)\s)");
+  for (std::string line; std::getline(lines, line) && !line.empty();) {
+    std::smatch match;
+    if (std::regex_search(line, match, entry)) names.push_back(match[1]);
+  }
+  return names;
+}
+
+// Every command the CLI has, found by walking the subcommands each help
+// lists, so that a new one is covered as it comes.
 TEST(ServerProcess, EveryCommandHasHelp) {
-  for (const auto& command :
-       std::vector<std::vector<std::string>>{{"--help"},
-                                             {"health", "--help"},
-                                             {"session", "--help"},
-                                             {"session", "create", "--help"},
-                                             {"session", "get", "--help"},
-                                             {"session", "list", "--help"},
-                                             {"session", "delete", "--help"}}) {
+  std::vector<std::vector<std::string>> pending{{}};
+  std::size_t helped = 0;
+  while (!pending.empty()) {
+    const std::vector<std::string> command = pending.back();
+    pending.pop_back();
     std::vector<std::string> args{kCli};
     args.insert(args.end(), command.begin(), command.end());
+    args.push_back("--help");
     const auto result = run_command(args);
-    EXPECT_EQ(result.exit_code, 0) << command.back();
-    EXPECT_NE(result.out.find("Usage"), std::string::npos) << command.back();
+    const std::string name = command.empty() ? "ipp" : command.back();
+    EXPECT_EQ(result.exit_code, 0) << name;
+    EXPECT_NE(result.out.find("Usage"), std::string::npos) << name;
+    ++helped;
+    for (const auto& sub : subcommands_in(result.out)) {
+      auto deeper = command;
+      deeper.push_back(sub);
+      pending.push_back(deeper);
+    }
   }
+  // ipp, health, session and its 4, map and its 4, mission and its 2,
+  // world and its 1: at least.
+  EXPECT_GE(helped, 17u);
   EXPECT_EQ(run_command({kServer, "--help"}).exit_code, 0);
 }
 
