@@ -831,23 +831,70 @@ TEST_F(MapServiceTest, StatsReportTheMapAndItsStageTimings) {
   EXPECT_EQ(session.frames_integrated(), 4u);
 }
 
-TEST_F(MapServiceTest, UnknownSessionsAndFormatsAreRefused) {
-  grpc::ClientContext context;
-  ipp::v1::GetOccupancyMapRequest request;
-  request.set_session_id(session_id_);
-  request.set_format(static_cast<ipp::v1::OccupancyFormat>(5));
-  auto reader = stub_->GetOccupancyMap(&context, request);
+// An export's status once its chunks are read.
+template <typename Reader>
+grpc::Status finished(Reader reader) {
   ipp::v1::FileChunk chunk;
   while (reader->Read(&chunk)) {
   }
-  EXPECT_EQ(reader->Finish().error_code(), StatusCode::INVALID_ARGUMENT);
+  return reader->Finish();
+}
 
-  grpc::ClientContext stats_context;
-  ipp::v1::GetStatsRequest stats_request;
-  stats_request.set_session_id("s-unknown");
-  ipp::v1::SessionStats response;
-  EXPECT_EQ(stub_->GetStats(&stats_context, stats_request, &response).error_code(),
-            StatusCode::NOT_FOUND);
+TEST_F(MapServiceTest, UnknownSessionsAndFormatsAreRefused) {
+  const auto expect_refused = [](const grpc::Status& status, StatusCode code,
+                                 const std::string& field, const std::string& rpc) {
+    EXPECT_EQ(status.error_code(), code) << rpc << ": " << status.error_message();
+    EXPECT_EQ(status.error_message().rfind(field + ": ", 0), 0u)
+        << rpc << ": " << status.error_message();
+  };
+  {
+    grpc::ClientContext context;
+    ipp::v1::GetOccupancyMapRequest request;
+    request.set_session_id(session_id_);
+    request.set_format(static_cast<ipp::v1::OccupancyFormat>(5));
+    expect_refused(finished(stub_->GetOccupancyMap(&context, request)),
+                   StatusCode::INVALID_ARGUMENT, "format", "GetOccupancyMap");
+  }
+  {
+    grpc::ClientContext context;
+    ipp::v1::GetMeshRequest request;
+    request.set_session_id(session_id_);
+    request.set_format(static_cast<ipp::v1::MeshFormat>(7));
+    expect_refused(finished(stub_->GetMesh(&context, request)), StatusCode::INVALID_ARGUMENT,
+                   "format", "GetMesh");
+  }
+  const std::string unknown = "s-unknown";
+  {
+    grpc::ClientContext context;
+    ipp::v1::GetStatsRequest request;
+    request.set_session_id(unknown);
+    ipp::v1::SessionStats response;
+    expect_refused(stub_->GetStats(&context, request, &response), StatusCode::NOT_FOUND,
+                   "session_id", "GetStats");
+  }
+  {
+    grpc::ClientContext context;
+    ipp::v1::QueryMapRequest request;
+    request.set_session_id(unknown);
+    request.add_points_m();
+    ipp::v1::QueryMapResponse response;
+    expect_refused(stub_->QueryMap(&context, request, &response), StatusCode::NOT_FOUND,
+                   "session_id", "QueryMap");
+  }
+  {
+    grpc::ClientContext context;
+    ipp::v1::GetMeshRequest request;
+    request.set_session_id(unknown);
+    expect_refused(finished(stub_->GetMesh(&context, request)), StatusCode::NOT_FOUND, "session_id",
+                   "GetMesh");
+  }
+  {
+    grpc::ClientContext context;
+    ipp::v1::GetOccupancyMapRequest request;
+    request.set_session_id(unknown);
+    expect_refused(finished(stub_->GetOccupancyMap(&context, request)), StatusCode::NOT_FOUND,
+                   "session_id", "GetOccupancyMap");
+  }
 }
 
 // The bounds the server's limits are checked with: a frame with every field
