@@ -42,6 +42,7 @@ add_executable(sim_unit_tests
   unit/sim/ground_truth_test.cpp
   unit/sim/evaluation_test.cpp
   unit/sim/sensor_noise_test.cpp
+  unit/sim/top_view_test.cpp
   unit/sim/trajectory_follower_test.cpp
 )
 ipp_warnings(sim_unit_tests)
