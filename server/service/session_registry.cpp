@@ -37,7 +37,10 @@ std::string SessionRegistry::new_id() {
 
 SessionRegistry::Creation SessionRegistry::create(ipp::v1::Session description) {
   std::lock_guard lock(mutex_);
-  std::shared_ptr<Session> ended;
+  // The session to end to make room, and why: ended only once the new one
+  // exists, so that a failure to create it (at a thread limit, say) ends none.
+  Sessions::iterator making_room = sessions_.end();
+  const char* why = nullptr;
   for (auto it = sessions_.begin(); it != sessions_.end(); ++it) {
     const auto& [id, session] = *it;
     // Per client, so that the refusal tells nothing of other clients' fleets.
@@ -50,7 +53,8 @@ SessionRegistry::Creation SessionRegistry::create(ipp::v1::Session description) 
       // The vehicle's client crashed, or lost its link for good, and asks
       // again: the old session makes way.
       if (idle_past_expiry(*session)) {
-        ended = take(it, "for a new one of the same vehicle");
+        making_room = it;
+        why = "for a new one of the same vehicle";
         break;
       }
       throw RequestError(grpc::StatusCode::ALREADY_EXISTS,
@@ -64,10 +68,11 @@ SessionRegistry::Creation SessionRegistry::create(ipp::v1::Session description) 
     }
     return {session, true, nullptr};
   }
-  if (!ended && limits_.max_sessions_per_client > 0 &&
+  if (making_room == sessions_.end() && limits_.max_sessions_per_client > 0 &&
       held_by(description.client()) >= limits_.max_sessions_per_client) {
-    ended = take_idle_longest(&description.client());
-    if (!ended) {
+    making_room = idle_longest(&description.client());
+    why = "for a new one of the same client";
+    if (making_room == sessions_.end()) {
       throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
                          fmt::format("client '{}' holds its share of {} sessions "
                                      "(limits.max_sessions_per_client), none idle for over {} s "
@@ -76,9 +81,10 @@ SessionRegistry::Creation SessionRegistry::create(ipp::v1::Session description) 
                                      limits_.session_idle_expiry_s));
     }
   }
-  if (!ended && sessions_.size() >= limits_.max_sessions) {
-    ended = take_idle_longest();
-    if (!ended) {
+  if (making_room == sessions_.end() && sessions_.size() >= limits_.max_sessions) {
+    making_room = idle_longest();
+    why = "for a new one";
+    if (making_room == sessions_.end()) {
       throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
                          fmt::format("the server holds its limit of {} sessions, none idle for "
                                      "over {} s (limits.session_idle_expiry_s)",
@@ -87,6 +93,8 @@ SessionRegistry::Creation SessionRegistry::create(ipp::v1::Session description) 
   }
   description.set_session_id(new_id());
   auto session = std::make_shared<Session>(std::move(description), limits_);
+  std::shared_ptr<Session> ended =
+      making_room == sessions_.end() ? nullptr : take(making_room, why);
   sessions_.emplace(session->id(), session);
   return {session, false, std::move(ended)};
 }
@@ -128,7 +136,7 @@ std::size_t SessionRegistry::held_by(const std::string& client) const {
                     [&](const auto& entry) { return entry.second->client() == client; }));
 }
 
-std::shared_ptr<Session> SessionRegistry::take_idle_longest(const std::string* client) {
+SessionRegistry::Sessions::iterator SessionRegistry::idle_longest(const std::string* client) {
   auto idlest = sessions_.end();
   for (auto it = sessions_.begin(); it != sessions_.end(); ++it) {
     if (client != nullptr && it->second->client() != *client) continue;
@@ -136,8 +144,8 @@ std::shared_ptr<Session> SessionRegistry::take_idle_longest(const std::string* c
       idlest = it;
     }
   }
-  if (idlest == sessions_.end() || !idle_past_expiry(*idlest->second)) return nullptr;
-  return take(idlest, client != nullptr ? "for a new one of the same client" : "for a new one");
+  if (idlest == sessions_.end() || !idle_past_expiry(*idlest->second)) return sessions_.end();
+  return idlest;
 }
 
 std::vector<std::shared_ptr<Session>> SessionRegistry::list() const {

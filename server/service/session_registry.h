@@ -61,8 +61,8 @@ class SessionRegistry {
   // Out of the registry, logged with `why`; with the lock held, as below.
   std::shared_ptr<Session> take(Sessions::iterator it, const char* why);
   // The session idle longest (of `client` only, when given) if it has been
-  // idle past the expiry; null otherwise.
-  std::shared_ptr<Session> take_idle_longest(const std::string* client = nullptr);
+  // idle past the expiry; end() otherwise.
+  Sessions::iterator idle_longest(const std::string* client = nullptr);
 
   const ServerLimits limits_;
   mutable std::mutex mutex_;
