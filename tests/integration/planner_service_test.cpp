@@ -332,7 +332,7 @@ TEST_F(PlannerServiceTest, OversizedMessagesAreResourceExhausted) {
   EXPECT_EQ(list().sessions_size(), 0);
 }
 
-TEST_F(PlannerServiceTest, HealthServingThenNotServingWhileDraining) {
+TEST_F(PlannerServiceTest, WhileDrainingHealthIsNotServingAndNewWorkIsRefused) {
   EXPECT_EQ(health(""), HealthStatus::SERVING);
   EXPECT_EQ(health("ipp.v1.PlannerService"), HealthStatus::SERVING);
   ipp::v1::Session session;
@@ -345,6 +345,41 @@ TEST_F(PlannerServiceTest, HealthServingThenNotServingWhileDraining) {
   const auto status = create(valid_request("late"), &refused);
   EXPECT_EQ(status.error_code(), StatusCode::UNAVAILABLE);
   EXPECT_EQ(list().sessions_size(), 1) << "reads still work while draining";
+
+  // New work is refused, worth asking again of the server that replaces
+  // this one, and the session changes not.
+  ipp::v1::SensorFrame frame;
+  frame.set_session_id(session.session_id());
+  frame.set_sequence_number(1);
+  {
+    grpc::ClientContext context;
+    ipp::v1::FrameAck ack;
+    const auto integrated = stub_->IntegrateFrame(&context, frame, &ack);
+    EXPECT_EQ(integrated.error_code(), StatusCode::UNAVAILABLE) << integrated.error_message();
+  }
+  {
+    grpc::ClientContext context;
+    auto stream = stub_->StreamFrames(&context);
+    ipp::v1::FrameAck ack;
+    EXPECT_FALSE(stream->Write(frame) && stream->Read(&ack)) << "acknowledged while draining";
+    const auto streamed = stream->Finish();
+    EXPECT_EQ(streamed.error_code(), StatusCode::UNAVAILABLE) << streamed.error_message();
+  }
+  {
+    grpc::ClientContext context;
+    ipp::v1::NextTrajectoryRequest request;
+    request.set_session_id(session.session_id());
+    request.mutable_budget()->set_expansions(10);
+    ipp::v1::NextTrajectoryResponse response;
+    const auto planned = stub_->NextTrajectory(&context, request, &response);
+    EXPECT_EQ(planned.error_code(), StatusCode::UNAVAILABLE) << planned.error_message();
+  }
+  grpc::ClientContext context;
+  ipp::v1::GetStatsRequest stats_request;
+  stats_request.set_session_id(session.session_id());
+  ipp::v1::SessionStats stats;
+  ASSERT_TRUE(stub_->GetStats(&context, stats_request, &stats).ok());
+  EXPECT_EQ(stats.frames_received(), 0u);
 }
 
 TEST_F(PlannerServiceTest, UnknownHealthServiceIsNotFound) {
