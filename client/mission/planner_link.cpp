@@ -147,8 +147,9 @@ void PlannerLink::wait_for_acks() {
       unacknowledged_.pop_front();
       reopened_since_ack_ = false;
       if (ack.outcome() == ipp::v1::FRAME_OUTCOME_REJECTED) {
-        throw CommandError("StreamFrames: frame " + std::to_string(ack.sequence_number()) +
-                           " rejected: " + ack.message());
+        throw CommandError(
+            "StreamFrames: frame " + std::to_string(ack.sequence_number()) + " rejected (" +
+            status_code_name(static_cast<grpc::StatusCode>(ack.code())) + "): " + ack.message());
       }
     }
   });

@@ -198,6 +198,7 @@ grpc::Status PlannerService::StreamFrames(
         ack.set_sequence_number(frame.sequence_number());
         ack.set_outcome(ipp::v1::FRAME_OUTCOME_REJECTED);
         ack.set_message(e.status().error_message());
+        ack.set_code(e.status().error_code());
       }
       if (!stream->Write(ack)) {
         log_if_idle();

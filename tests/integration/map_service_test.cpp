@@ -146,6 +146,8 @@ TEST_F(MapServiceTest, BadFramesInAStreamAreRejectedOneByOne) {
   EXPECT_EQ(acks[0].outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
   EXPECT_EQ(acks[1].outcome(), ipp::v1::FRAME_OUTCOME_REJECTED);
   EXPECT_EQ(acks[1].message().rfind("depth.data", 0), 0u) << acks[1].message();
+  EXPECT_EQ(acks[1].code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(acks[0].code(), 0) << "an integrated frame has no code";
   EXPECT_EQ(acks[2].outcome(), ipp::v1::FRAME_OUTCOME_INTEGRATED);
   EXPECT_EQ(stats().frames_rejected(), 1u);
 }
@@ -189,6 +191,7 @@ TEST_F(MapServiceTest, FramesStreamedAfterTheirSessionWasDeletedAreRejected) {
   ASSERT_TRUE(call->Write(frames[1]) && call->Read(&ack));
   EXPECT_EQ(ack.outcome(), ipp::v1::FRAME_OUTCOME_REJECTED);
   EXPECT_EQ(ack.message(), "session_id: no session '" + session_id_ + "'");
+  EXPECT_EQ(ack.code(), grpc::StatusCode::NOT_FOUND) << "not the frame's fault";
   call->WritesDone();
   EXPECT_TRUE(call->Finish().ok());
 }
