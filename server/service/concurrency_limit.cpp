@@ -16,7 +16,7 @@ ConcurrencyLimit::ConcurrencyLimit(uint32_t limit, std::string calls, std::strin
     : limit_(limit), calls_(std::move(calls)), setting_(std::move(setting)), scope_(scope) {}
 
 ConcurrencyLimit::Slot::~Slot() {
-  if (owner_ != nullptr) owner_->release(client_);
+  if (owner_ != nullptr) owner_->release(key_);
 }
 
 const std::string& ConcurrencyLimit::key_of(const std::string& client) const {
@@ -46,9 +46,9 @@ uint32_t ConcurrencyLimit::in_use(const std::string& client) const {
   return it == in_use_.end() ? 0 : it->second;
 }
 
-void ConcurrencyLimit::release(const std::string& client) {
+void ConcurrencyLimit::release(const std::string& key) {
   const std::lock_guard lock(mutex_);
-  const auto it = in_use_.find(client);
+  const auto it = in_use_.find(key);
   if (--it->second == 0) in_use_.erase(it);
 }
 

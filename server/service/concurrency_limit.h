@@ -31,7 +31,7 @@ class ConcurrencyLimit {
   // A call's place, given back when it is destroyed.
   class Slot {
    public:
-    Slot(Slot&& other) noexcept : owner_(other.owner_), client_(std::move(other.client_)) {
+    Slot(Slot&& other) noexcept : owner_(other.owner_), key_(std::move(other.key_)) {
       other.owner_ = nullptr;
     }
     Slot(const Slot&) = delete;
@@ -41,10 +41,10 @@ class ConcurrencyLimit {
 
    private:
     friend class ConcurrencyLimit;
-    Slot(ConcurrencyLimit& owner, std::string client)
-        : owner_(&owner), client_(std::move(client)) {}
+    Slot(ConcurrencyLimit& owner, std::string key) : owner_(&owner), key_(std::move(key)) {}
     ConcurrencyLimit* owner_;
-    std::string client_;
+    // What the slot is counted under (key_of).
+    std::string key_;
   };
 
   // Throws RequestError (naming `rpc` and the setting) when `limit` calls
@@ -53,7 +53,7 @@ class ConcurrencyLimit {
   uint32_t in_use(const std::string& client = {}) const;
 
  private:
-  void release(const std::string& client);
+  void release(const std::string& key);
   // Slots are counted by client in either scope, the server's under "".
   const std::string& key_of(const std::string& client) const;
 
