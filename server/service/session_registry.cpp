@@ -23,14 +23,16 @@ bool same_request(ipp::v1::Session a, ipp::v1::Session b) {
 
 }  // namespace
 
-SessionRegistry::SessionRegistry(const ServerLimits& limits)
-    : limits_(limits), id_generator_(std::random_device{}()) {}
+SessionRegistry::SessionRegistry(const ServerLimits& limits) : limits_(limits) {}
 
 std::string SessionRegistry::new_id() {
   // Ids are not part of any planning run, so they need not be reproducible;
-  // they should not be guessable from one another.
+  // they should not be guessable from one another, which a seeded generator's
+  // are once a few hundred have been seen: each is drawn from the system's
+  // entropy source.
   for (;;) {
-    std::string id = fmt::format("s-{:016x}", id_generator_());
+    const auto draw = [this] { return uint64_t{id_source_()} << 32 | id_source_(); };
+    std::string id = fmt::format("s-{:016x}{:016x}", draw(), draw());
     if (!sessions_.contains(id)) return id;
   }
 }

@@ -67,7 +67,7 @@ class SessionRegistry {
   const ServerLimits limits_;
   mutable std::mutex mutex_;
   Sessions sessions_;
-  std::mt19937_64 id_generator_;
+  std::random_device id_source_;
 };
 
 }  // namespace ipp::service

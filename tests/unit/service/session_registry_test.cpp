@@ -45,6 +45,23 @@ TEST(SessionRegistry, CreatesDistinctIdsAndFindsThem) {
   EXPECT_EQ(registry.list().size(), 5u);
 }
 
+TEST(SessionRegistry, IdsCarry128BitsAndAreNotRepeatedByAnotherRegistry) {
+  // Ids from a seeded generator repeat when two servers draw the same seed;
+  // 128 drawn bits do not, in practice.
+  std::set<std::string> ids;
+  for (int server = 0; server < 2; ++server) {
+    SessionRegistry registry(with_max_sessions(64));
+    for (int i = 0; i < 64; ++i) {
+      const std::string id = registry.create(for_vehicle("mav-" + std::to_string(i))).session->id();
+      ASSERT_EQ(id.size(), 2u + 32u) << id;
+      EXPECT_EQ(id.substr(0, 2), "s-");
+      EXPECT_EQ(id.find_first_not_of("0123456789abcdef", 2), std::string::npos) << id;
+      ids.insert(id);
+    }
+  }
+  EXPECT_EQ(ids.size(), 128u);
+}
+
 TEST(SessionRegistry, OneSessionPerVehicleOfAClient) {
   SessionRegistry registry(with_max_sessions(8));
   registry.create(for_vehicle("mav"));
