@@ -9,6 +9,7 @@ ipp_embed_text_files(embedded_scripts ipp::client "Embedding the mission plottin
 # simulated missions.
 add_library(ipp_client STATIC
   connection.cpp
+  call_interruption.cpp
   interruption.cpp
   link_recovery.cpp
   output.cpp

@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "interruption.h"
 #include "output.h"
 #include "planner_calls.h"
 
@@ -92,6 +93,7 @@ void add_mesh(CLI::App& parent, const ClientOptions& options) {
   command->add_option("session_id", *id, "Session id")->required();
   command->add_option("--out", *path, "Output file")->capture_default_str();
   command->callback([&options, id, path] {
+    const InterruptionGuard interruption;
     report_file(options, *path, PlannerCalls(options).download_mesh(*id, *path));
   });
 }
@@ -107,6 +109,7 @@ void add_octomap(CLI::App& parent, const ClientOptions& options) {
       ->check(CLI::IsMember({"bt", "ot"}))
       ->capture_default_str();
   command->callback([&options, id, path, format] {
+    const InterruptionGuard interruption;
     const auto bytes = PlannerCalls(options).download_occupancy_map(
         *id,
         *format == "ot" ? ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_OT

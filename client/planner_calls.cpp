@@ -34,7 +34,8 @@ std::size_t PlannerCalls::download(std::unique_ptr<grpc::ClientReader<ipp::v1::F
                                    const char* rpc) {
   return recovery_.run([&] {
     const auto context = make_context(options_);
-    return save_stream(*((*stub_).*method)(context.get(), request), path, rpc);
+    const CallInterruption interruption(*context);
+    return save_stream(*((*stub_).*method)(context.get(), request), path, rpc, interruption);
   });
 }
 

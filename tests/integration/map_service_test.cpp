@@ -2,6 +2,7 @@
 #include <grpcpp/create_channel.h>
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include "integration/loopback_server.h"
 #include "integration/raw_call.h"
 #include "integration/sensor_frames.h"
+#include "interruption.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "planner_calls.h"
 #include "service/planner_server.h"
@@ -754,14 +756,47 @@ TEST(MapServiceLimits, ADownloadTheServerCancelledForStallingSaysWhyAndLeavesNoF
   const auto path = (std::filesystem::temp_directory_path() /
                      ("ipp-stalled-" + std::to_string(::getpid()) + ".ply"))
                         .string();
+  const client::CallInterruption uninterrupted(streaming);
   try {
-    client::save_stream(late, path, "GetMesh");
+    client::save_stream(late, path, "GetMesh", uninterrupted);
     FAIL() << "a download stalled past export_stall_s went through";
   } catch (const client::RpcError& error) {
     EXPECT_EQ(error.code(), StatusCode::CANCELLED);
     EXPECT_NE(std::string(error.what()).find("limits.export_stall_s"), std::string::npos)
         << error.what();
   }
+  EXPECT_FALSE(std::filesystem::exists(path));
+  EXPECT_FALSE(std::filesystem::exists(path + ".part"));
+}
+
+// Ctrl-C during `ipp map mesh`: the call is cancelled rather than the
+// process killed, so the partial file is removed.
+TEST(MapServiceLimits, AnInterruptedDownloadIsCancelledAndLeavesNoFile) {
+  const OneExportAtATime exports;
+  const client::InterruptionGuard guard;
+  grpc::ClientContext streaming;
+  const client::CallInterruption interruption(streaming);
+  auto reader = exports.slow_mesh(streaming);
+  ipp::v1::FileChunk first;
+  ASSERT_TRUE(reader->Read(&first));
+  ASSERT_EQ(raise(SIGINT), 0);
+  // The rest read only once the signal has been seen, as a large map's
+  // would still be coming.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (interruption.cancelled_by() == nullptr && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const auto path = (std::filesystem::temp_directory_path() /
+                     ("ipp-interrupted-" + std::to_string(::getpid()) + ".ply"))
+                        .string();
+  try {
+    client::save_stream(*reader, path, "GetMesh", interruption);
+    FAIL() << "an interrupted download went through";
+  } catch (const client::CommandError& error) {
+    EXPECT_NE(std::string(error.what()).find("interrupted by SIGINT"), std::string::npos)
+        << error.what();
+  }
+  EXPECT_STREQ(interruption.cancelled_by(), "SIGINT");
   EXPECT_FALSE(std::filesystem::exists(path));
   EXPECT_FALSE(std::filesystem::exists(path + ".part"));
 }

@@ -1,9 +1,15 @@
 #include "file_download.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
 
+#include <chrono>
 #include <filesystem>
+#include <functional>
+#include <thread>
 #include <vector>
+
+#include "interruption.h"
 
 namespace ipp::client {
 namespace {
@@ -14,14 +20,25 @@ namespace fs = std::filesystem;
 struct ScriptedReader {
   std::vector<std::string> chunks;
   grpc::Status status;
+  // Called before the read that finds the chunks used up.
+  std::function<void()> at_end = [] {};
   std::size_t next = 0;
 
   bool Read(ipp::v1::FileChunk* chunk) {
-    if (next == chunks.size()) return false;
+    if (next == chunks.size()) {
+      at_end();
+      return false;
+    }
     chunk->set_data(chunks[next++]);
     return true;
   }
   grpc::Status Finish() { return status; }
+};
+
+// The call a download's interruption would cancel.
+struct UninterruptedCall {
+  grpc::ClientContext context;
+  CallInterruption interruption{context};
 };
 
 fs::path fresh(const std::string& name) {
@@ -33,7 +50,8 @@ fs::path fresh(const std::string& name) {
 TEST(FileDownload, AWholeStreamBecomesTheFile) {
   const fs::path path = fresh("whole.ply");
   ScriptedReader reader{{"ab", "cde"}, grpc::Status::OK};
-  EXPECT_EQ(save_stream(reader, path.string(), "GetMesh"), 5u);
+  UninterruptedCall call;
+  EXPECT_EQ(save_stream(reader, path.string(), "GetMesh", call.interruption), 5u);
   EXPECT_EQ(fs::file_size(path), 5u);
   EXPECT_FALSE(fs::exists(path.string() + ".part"));
 }
@@ -41,9 +59,54 @@ TEST(FileDownload, AWholeStreamBecomesTheFile) {
 TEST(FileDownload, AStreamCutShortLeavesNoFileBehind) {
   const fs::path path = fresh("cut.ply");
   ScriptedReader reader{{"ab", "cde"}, grpc::Status(grpc::StatusCode::UNAVAILABLE, "gone")};
-  EXPECT_THROW(save_stream(reader, path.string(), "GetMesh"), CommandError);
+  UninterruptedCall call;
+  EXPECT_THROW(save_stream(reader, path.string(), "GetMesh", call.interruption), CommandError);
   EXPECT_FALSE(fs::exists(path));
   EXPECT_FALSE(fs::exists(path.string() + ".part"));
+}
+
+// As gRPC's reader does once its call is cancelled: the stream ends, and
+// its status is CANCELLED.
+TEST(FileDownload, ASignalDuringTheDownloadCancelsItAndLeavesNoFileBehind) {
+  const fs::path path = fresh("interrupted.ply");
+  const InterruptionGuard guard;
+  grpc::ClientContext context;
+  const CallInterruption interruption(context);
+  ScriptedReader reader{{"ab"}, grpc::Status(grpc::StatusCode::CANCELLED, "Cancelled")};
+  reader.at_end = [&] {
+    ASSERT_EQ(raise(SIGINT), 0);
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (interruption.cancelled_by() == nullptr && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  };
+  try {
+    save_stream(reader, path.string(), "GetMesh", interruption);
+    FAIL() << "an interrupted download went through";
+  } catch (const CommandError& error) {
+    EXPECT_NE(std::string(error.what())
+                  .find("interrupted by SIGINT; " + path.string() + " was not written"),
+              std::string::npos)
+        << error.what();
+  }
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path.string() + ".part"));
+}
+
+// A mission interrupted saves what the server still has: a signal taken
+// before the download began does not cancel it.
+TEST(FileDownload, ASignalBeforeTheDownloadBeganLeavesItToFinish) {
+  const fs::path path = fresh("salvaged.ply");
+  const InterruptionGuard guard;
+  ASSERT_EQ(raise(SIGTERM), 0);
+  ASSERT_STREQ(InterruptionGuard::received(), "SIGTERM");
+  grpc::ClientContext context;
+  const CallInterruption interruption(context);
+  ScriptedReader reader{{"abc"}, grpc::Status::OK};
+  reader.at_end = [] { std::this_thread::sleep_for(std::chrono::milliseconds(150)); };
+  EXPECT_EQ(save_stream(reader, path.string(), "GetMesh", interruption), 3u);
+  EXPECT_EQ(interruption.cancelled_by(), nullptr);
+  EXPECT_EQ(fs::file_size(path), 3u);
 }
 
 }  // namespace
