@@ -7,6 +7,7 @@ kind: Kustomization
 resources:
   - deployment.yaml
   - service.yaml
+  - network-policy.yaml
 # The settings' hash goes into the ConfigMap's name, so that changing them
 # replaces the pod.
 configMapGenerator:

@@ -142,6 +142,7 @@ class DeploymentFiles : public ::testing::Test {
   const YAML::Node pod = yaml_of("deploy/kubernetes/deployment.yaml")["spec"]["template"]["spec"];
   const YAML::Node container = pod["containers"][0];
   const YAML::Node service = yaml_of("deploy/kubernetes/service.yaml")["spec"];
+  const YAML::Node network_policy = yaml_of("deploy/kubernetes/network-policy.yaml");
   const YAML::Node compose = yaml_of("deploy/compose.yaml");
   // The time the server may take to stop after SIGTERM.
   const double shutdown_s = settings.drain_period_s + settings.shutdown_deadline_s;
@@ -264,6 +265,35 @@ TEST_F(DeploymentFiles, KubernetesProbesAndServesThePortTheSettingsListenOn) {
   EXPECT_EQ(service["ports"][0]["port"].as<int>(), port);
   EXPECT_EQ(service["ports"][0]["targetPort"].as<std::string>(),
             container["ports"][0]["name"].as<std::string>());
+}
+
+TEST_F(DeploymentFiles, KubernetesLetsInCallsOnTheServedPortAloneAndLetsNothingOut) {
+  const YAML::Node policy = network_policy["spec"];
+  const YAML::Node pod_labels =
+      yaml_of("deploy/kubernetes/deployment.yaml")["spec"]["template"]["metadata"]["labels"];
+  const YAML::Node selected = policy["podSelector"]["matchLabels"];
+  ASSERT_TRUE(selected.IsMap() && selected.size() > 0) << "an empty selector takes every pod";
+  for (const auto& label : selected) {
+    EXPECT_EQ(pod_labels[label.first.Scalar()].as<std::string>(), label.second.Scalar())
+        << label.first.Scalar();
+  }
+  std::set<std::string> types;
+  for (const auto& type : policy["policyTypes"]) types.insert(type.as<std::string>());
+  EXPECT_EQ(types, (std::set<std::string>{"Ingress", "Egress"}));
+  ASSERT_EQ(policy["ingress"].size(), 1u);
+  const YAML::Node rule = policy["ingress"][0];
+  EXPECT_FALSE(rule["from"].IsDefined()) << "clients come from wherever the Service reaches";
+  ASSERT_EQ(rule["ports"].size(), 1u);
+  EXPECT_EQ(rule["ports"][0]["port"].as<std::string>(),
+            container["ports"][0]["name"].as<std::string>());
+  EXPECT_EQ(rule["ports"][0]["protocol"].as<std::string>(), "TCP");
+  ASSERT_TRUE(policy["egress"].IsSequence());
+  EXPECT_EQ(policy["egress"].size(), 0u);
+  bool listed = false;
+  for (const auto& resource : kustomization["resources"]) {
+    listed = listed || resource.as<std::string>() == "network-policy.yaml";
+  }
+  EXPECT_TRUE(listed);
 }
 
 TEST_F(DeploymentFiles, KubernetesMountsTheGeneratedSettingsWhereTheServerReadsThem) {
