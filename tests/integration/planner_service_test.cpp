@@ -535,9 +535,17 @@ TEST(ServerThreads, AClientsFrameStreamsBeyondItsLimitAreRefusedAndLeaveThreadsF
             std::string::npos)
       << refused.error_message();
 
-  grpc::ClientContext context;
-  ipp::v1::ListSessionsResponse sessions;
-  EXPECT_TRUE(server.stub->ListSessions(&context, {}, &sessions).ok());
+  // The thread that refused the stream may not be back in the pool the
+  // moment its refusal arrives.
+  grpc::Status listed;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    grpc::ClientContext context;
+    ipp::v1::ListSessionsResponse sessions;
+    listed = server.stub->ListSessions(&context, {}, &sessions);
+    if (listed.error_code() != StatusCode::RESOURCE_EXHAUSTED) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_TRUE(listed.ok()) << listed.error_message();
 
   streams.front()->stream->WritesDone();
   EXPECT_TRUE(streams.front()->stream->Finish().ok());
