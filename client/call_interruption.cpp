@@ -13,17 +13,17 @@ constexpr std::chrono::milliseconds kWatchPeriod{50};
 
 }  // namespace
 
-CallInterruption::CallInterruption(grpc::ClientContext& context) {
-  if (InterruptionGuard::received() != nullptr) return;
+CallInterruption::CallInterruption(grpc::ClientContext& context, OnSignal on_signal) {
+  if (on_signal == OnSignal::kFinish) return;
   watcher_ = std::thread([this, &context] {
     std::unique_lock lock(mutex_);
-    while (!ended_.wait_for(lock, kWatchPeriod, [this] { return ending_; })) {
+    do {
       if (const char* signal_name = InterruptionGuard::received()) {
         cancelled_by_ = signal_name;
         context.TryCancel();
         return;
       }
-    }
+    } while (!ended_.wait_for(lock, kWatchPeriod, [this] { return ending_; }));
   });
 }
 

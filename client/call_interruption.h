@@ -9,15 +9,18 @@
 
 namespace ipp::client {
 
-// While it exists, a SIGINT or SIGTERM that an InterruptionGuard takes
-// cancels the call of `context`, so that a command waiting on a long call
-// (a map download) ends at once and cleans up after itself. Not when the
-// signal came before the call began: a mission saving its results after an
-// interruption still saves them. Watched from a thread, as a signal handler
-// may not touch a call.
+// What a SIGINT or SIGTERM that an InterruptionGuard takes does to a call
+// under way: a mission saving its results, after an interruption too, lets
+// them finish; a command waiting on a long call (a map download) cancels it,
+// so that it ends at once and cleans up after itself.
+enum class OnSignal { kFinish, kCancel };
+
+// With OnSignal::kCancel, while it exists, a signal taken (before it was
+// made too) cancels the call of `context`. Watched from a thread, as a
+// signal handler may not touch a call.
 class CallInterruption {
  public:
-  explicit CallInterruption(grpc::ClientContext& context);
+  CallInterruption(grpc::ClientContext& context, OnSignal on_signal);
   ~CallInterruption();
   CallInterruption(const CallInterruption&) = delete;
   CallInterruption& operator=(const CallInterruption&) = delete;

@@ -40,6 +40,7 @@ InterruptionGuard::~InterruptionGuard() {
   for (std::size_t i = 0; i < kSignals.size(); ++i) {
     sigaction(kSignals[i], &previous_actions[i], nullptr);
   }
+  received_signal = 0;
 }
 
 const char* InterruptionGuard::received() {

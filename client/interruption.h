@@ -13,7 +13,8 @@ class InterruptionGuard {
   InterruptionGuard(const InterruptionGuard&) = delete;
   InterruptionGuard& operator=(const InterruptionGuard&) = delete;
 
-  // "SIGINT" or "SIGTERM" once one arrived; null before.
+  // "SIGINT" or "SIGTERM" once one arrived; null before, and when no guard
+  // exists.
   static const char* received();
 };
 

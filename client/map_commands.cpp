@@ -94,7 +94,7 @@ void add_mesh(CLI::App& parent, const ClientOptions& options) {
   command->add_option("--out", *path, "Output file")->capture_default_str();
   command->callback([&options, id, path] {
     const InterruptionGuard interruption;
-    report_file(options, *path, PlannerCalls(options).download_mesh(*id, *path));
+    report_file(options, *path, PlannerCalls(options).download_mesh(*id, *path, OnSignal::kCancel));
   });
 }
 
@@ -114,7 +114,7 @@ void add_octomap(CLI::App& parent, const ClientOptions& options) {
         *id,
         *format == "ot" ? ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_OT
                         : ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_BT,
-        *path);
+        *path, OnSignal::kCancel);
     report_file(options, *path, bytes);
   });
 }

@@ -30,11 +30,11 @@ Response PlannerCalls::unary(grpc::Status (Stub::*method)(grpc::ClientContext*, 
 template <typename Request>
 std::size_t PlannerCalls::download(std::unique_ptr<grpc::ClientReader<ipp::v1::FileChunk>> (
                                        Stub::*method)(grpc::ClientContext*, const Request&),
-                                   const Request& request, const std::string& path,
-                                   const char* rpc) {
+                                   const Request& request, const std::string& path, const char* rpc,
+                                   OnSignal on_signal) {
   return recovery_.run([&] {
     const auto context = make_context(options_);
-    const CallInterruption interruption(*context);
+    const CallInterruption interruption(*context, on_signal);
     return save_stream(*((*stub_).*method)(context.get(), request), path, rpc, interruption);
   });
 }
@@ -86,20 +86,21 @@ ipp::v1::GetTreeResponse PlannerCalls::tree(const std::string& session_id) {
   return unary(&Stub::GetTree, request, "GetTree");
 }
 
-std::size_t PlannerCalls::download_mesh(const std::string& session_id, const std::string& path) {
+std::size_t PlannerCalls::download_mesh(const std::string& session_id, const std::string& path,
+                                        OnSignal on_signal) {
   ipp::v1::GetMeshRequest request;
   request.set_session_id(session_id);
   request.set_format(ipp::v1::MESH_FORMAT_PLY_BINARY);
-  return download(&Stub::GetMesh, request, path, "GetMesh");
+  return download(&Stub::GetMesh, request, path, "GetMesh", on_signal);
 }
 
 std::size_t PlannerCalls::download_occupancy_map(const std::string& session_id,
                                                  ipp::v1::OccupancyFormat format,
-                                                 const std::string& path) {
+                                                 const std::string& path, OnSignal on_signal) {
   ipp::v1::GetOccupancyMapRequest request;
   request.set_session_id(session_id);
   request.set_format(format);
-  return download(&Stub::GetOccupancyMap, request, path, "GetOccupancyMap");
+  return download(&Stub::GetOccupancyMap, request, path, "GetOccupancyMap", on_signal);
 }
 
 bool PlannerCalls::delete_session(const std::string& session_id) {

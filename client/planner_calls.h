@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "call_interruption.h"
 #include "connection.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "link_recovery.h"
@@ -29,9 +30,10 @@ class PlannerCalls {
   ipp::v1::QueryMapResponse query(const ipp::v1::QueryMapRequest& request);
   ipp::v1::GetTreeResponse tree(const std::string& session_id);
   // Binary PLY and OctoMap files at `path` (see save_stream); their sizes.
-  std::size_t download_mesh(const std::string& session_id, const std::string& path);
+  std::size_t download_mesh(const std::string& session_id, const std::string& path,
+                            OnSignal on_signal);
   std::size_t download_occupancy_map(const std::string& session_id, ipp::v1::OccupancyFormat format,
-                                     const std::string& path);
+                                     const std::string& path, OnSignal on_signal);
   // NOT_FOUND on a repeat counts as done: an attempt whose answer was lost
   // deleted the session, or something else did; either way it is not left
   // on the server. False then, true when this call's own answer says so.
@@ -50,7 +52,8 @@ class PlannerCalls {
   template <typename Request>
   std::size_t download(std::unique_ptr<grpc::ClientReader<ipp::v1::FileChunk>> (Stub::*method)(
                            grpc::ClientContext*, const Request&),
-                       const Request& request, const std::string& path, const char* rpc);
+                       const Request& request, const std::string& path, const char* rpc,
+                       OnSignal on_signal);
 
   ClientOptions options_;
   std::shared_ptr<grpc::Channel> channel_;

@@ -209,11 +209,13 @@ ipp::v1::GetTreeResponse PlannerLink::tree() {
 }
 
 void PlannerLink::download_mesh(const std::string& path) {
-  calls_.download_mesh(session_.session_id(), path);
+  // After an interruption too, what the mission mapped is among its results.
+  calls_.download_mesh(session_.session_id(), path, OnSignal::kFinish);
 }
 
 void PlannerLink::download_occupancy_map(const std::string& path) {
-  calls_.download_occupancy_map(session_.session_id(), ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_BT, path);
+  calls_.download_occupancy_map(session_.session_id(), ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_BT, path,
+                                OnSignal::kFinish);
 }
 
 void PlannerLink::close() {

@@ -547,7 +547,8 @@ struct OneExportAtATime {
     options.server = server.server->address();
     options.reconnect_s = 20.0;
     const TempFile file("ipp-export-" + std::to_string(::getpid()) + ".ply");
-    return client::PlannerCalls(options).download_mesh(session_id, file.path());
+    return client::PlannerCalls(options).download_mesh(session_id, file.path(),
+                                                       client::OnSignal::kCancel);
   }
 
   // A mesh export over the channel of small windows.
@@ -756,7 +757,7 @@ TEST(MapServiceLimits, ADownloadTheServerCancelledForStallingSaysWhyAndLeavesNoF
   const auto path = (std::filesystem::temp_directory_path() /
                      ("ipp-stalled-" + std::to_string(::getpid()) + ".ply"))
                         .string();
-  const client::CallInterruption uninterrupted(streaming);
+  const client::CallInterruption uninterrupted(streaming, client::OnSignal::kFinish);
   try {
     client::save_stream(late, path, "GetMesh", uninterrupted);
     FAIL() << "a download stalled past export_stall_s went through";
@@ -775,7 +776,7 @@ TEST(MapServiceLimits, AnInterruptedDownloadIsCancelledAndLeavesNoFile) {
   const OneExportAtATime exports;
   const client::InterruptionGuard guard;
   grpc::ClientContext streaming;
-  const client::CallInterruption interruption(streaming);
+  const client::CallInterruption interruption(streaming, client::OnSignal::kCancel);
   auto reader = exports.slow_mesh(streaming);
   ipp::v1::FileChunk first;
   ASSERT_TRUE(reader->Read(&first));

@@ -35,11 +35,19 @@ struct ScriptedReader {
   grpc::Status Finish() { return status; }
 };
 
-// The call a download's interruption would cancel.
+// A call no signal comes to.
 struct UninterruptedCall {
   grpc::ClientContext context;
-  CallInterruption interruption{context};
+  CallInterruption interruption{context, OnSignal::kCancel};
 };
+
+// Until `interruption` has cancelled its call, within a bound.
+void wait_until_cancelled(const CallInterruption& interruption) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (interruption.cancelled_by() == nullptr && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
 
 fs::path fresh(const std::string& name) {
   const fs::path path = fs::path(::testing::TempDir()) / name;
@@ -67,25 +75,19 @@ TEST(FileDownload, AStreamCutShortLeavesNoFileBehind) {
 
 // As gRPC's reader does once its call is cancelled: the stream ends, and
 // its status is CANCELLED.
-TEST(FileDownload, ASignalDuringTheDownloadCancelsItAndLeavesNoFileBehind) {
-  const fs::path path = fresh("interrupted.ply");
-  const InterruptionGuard guard;
-  grpc::ClientContext context;
-  const CallInterruption interruption(context);
-  ScriptedReader reader{{"ab"}, grpc::Status(grpc::StatusCode::CANCELLED, "Cancelled")};
-  reader.at_end = [&] {
-    ASSERT_EQ(raise(SIGINT), 0);
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while (interruption.cancelled_by() == nullptr && std::chrono::steady_clock::now() < give_up) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-  };
+ScriptedReader cancelled_after(std::vector<std::string> chunks) {
+  return {std::move(chunks), grpc::Status(grpc::StatusCode::CANCELLED, "Cancelled")};
+}
+
+void expect_interrupted_without_file(ScriptedReader& reader, const fs::path& path,
+                                     const CallInterruption& interruption, const char* signal) {
   try {
     save_stream(reader, path.string(), "GetMesh", interruption);
     FAIL() << "an interrupted download went through";
   } catch (const CommandError& error) {
     EXPECT_NE(std::string(error.what())
-                  .find("interrupted by SIGINT; " + path.string() + " was not written"),
+                  .find(std::string("interrupted by ") + signal + "; " + path.string() +
+                        " was not written"),
               std::string::npos)
         << error.what();
   }
@@ -93,17 +95,43 @@ TEST(FileDownload, ASignalDuringTheDownloadCancelsItAndLeavesNoFileBehind) {
   EXPECT_FALSE(fs::exists(path.string() + ".part"));
 }
 
-// A mission interrupted saves what the server still has: a signal taken
-// before the download began does not cancel it.
-TEST(FileDownload, ASignalBeforeTheDownloadBeganLeavesItToFinish) {
-  const fs::path path = fresh("salvaged.ply");
+TEST(FileDownload, ASignalDuringTheDownloadCancelsItAndLeavesNoFileBehind) {
+  const fs::path path = fresh("interrupted.ply");
+  const InterruptionGuard guard;
+  grpc::ClientContext context;
+  const CallInterruption interruption(context, OnSignal::kCancel);
+  ScriptedReader reader = cancelled_after({"ab"});
+  reader.at_end = [&] {
+    ASSERT_EQ(raise(SIGINT), 0);
+    wait_until_cancelled(interruption);
+  };
+  expect_interrupted_without_file(reader, path, interruption, "SIGINT");
+}
+
+// A signal while a retry waited for the link, say.
+TEST(FileDownload, ASignalBeforeTheDownloadBeganCancelsIt) {
+  const fs::path path = fresh("interrupted-early.ply");
   const InterruptionGuard guard;
   ASSERT_EQ(raise(SIGTERM), 0);
-  ASSERT_STREQ(InterruptionGuard::received(), "SIGTERM");
   grpc::ClientContext context;
-  const CallInterruption interruption(context);
+  const CallInterruption interruption(context, OnSignal::kCancel);
+  ScriptedReader reader = cancelled_after({"ab"});
+  reader.at_end = [&] { wait_until_cancelled(interruption); };
+  expect_interrupted_without_file(reader, path, interruption, "SIGTERM");
+}
+
+// A mission interrupted saves what the server still has.
+TEST(FileDownload, ADownloadThatIsToFinishFinishesWhateverSignalComes) {
+  const fs::path path = fresh("salvaged.ply");
+  const InterruptionGuard guard;
+  grpc::ClientContext context;
+  const CallInterruption interruption(context, OnSignal::kFinish);
   ScriptedReader reader{{"abc"}, grpc::Status::OK};
-  reader.at_end = [] { std::this_thread::sleep_for(std::chrono::milliseconds(150)); };
+  reader.at_end = [&] {
+    ASSERT_EQ(raise(SIGTERM), 0);
+    // Longer than a cancelling watcher would take.
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  };
   EXPECT_EQ(save_stream(reader, path.string(), "GetMesh", interruption), 3u);
   EXPECT_EQ(interruption.cancelled_by(), nullptr);
   EXPECT_EQ(fs::file_size(path), 3u);
