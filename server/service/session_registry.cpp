@@ -30,11 +30,14 @@ std::string SessionRegistry::new_id() {
   // they should not be guessable from one another, which a seeded generator's
   // are once a few hundred have been seen: each is drawn from the system's
   // entropy source.
-  for (;;) {
-    const auto draw = [this] { return uint64_t{id_source_()} << 32 | id_source_(); };
+  const auto draw = [this] { return uint64_t{id_source_()} << 32 | id_source_(); };
+  // A repeat within a few draws means the source is broken, not unlucky.
+  for (int attempt = 0; attempt < 4; ++attempt) {
     std::string id = fmt::format("s-{:016x}{:016x}", draw(), draw());
     if (!sessions_.contains(id)) return id;
   }
+  throw RequestError(grpc::StatusCode::INTERNAL,
+                     "the system's entropy source gave the id of a session held already");
 }
 
 SessionRegistry::Creation SessionRegistry::create(ipp::v1::Session description) {

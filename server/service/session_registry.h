@@ -67,7 +67,9 @@ class SessionRegistry {
   const ServerLimits limits_;
   mutable std::mutex mutex_;
   Sessions sessions_;
-  std::random_device id_source_;
+  // The kernel's, rather than the processor's random instructions, which
+  // some processors' firmware has broken.
+  std::random_device id_source_{"/dev/urandom"};
 };
 
 }  // namespace ipp::service
