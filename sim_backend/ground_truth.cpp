@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "random_vector.h"
+#include "seed_streams.h"
 
 namespace ipp::sim {
 namespace {
@@ -278,7 +279,7 @@ bool inside_any_geom(const MujocoWorld& world, const Eigen::Vector3d& point, dou
 GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target,
                                 const GroundTruthSpacing& spacing, uint64_t seed) {
   GroundTruth truth;
-  SurfaceSampler sampler(target, spacing, seed);
+  SurfaceSampler sampler(target, spacing, seed_of(seed, RandomSource::kSurfaceSamples));
   std::vector<SurfacePoint> candidates;
   for (int g = 0; g < world.model()->ngeom; ++g) {
     if (is_world_geom(world, g)) sample_geom(world.model(), world.data(), g, sampler, candidates);
@@ -295,7 +296,7 @@ GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target,
     }
   }
   // Free space on a jittered grid.
-  std::mt19937_64 rng(seed + 1);
+  std::mt19937_64 rng(seed_of(seed, RandomSource::kVolumeSamples));
   const double step = spacing.volume_m;
   std::uniform_real_distribution<double> jitter(0.0, step);
   for (double x = target.min.x(); x < target.max.x(); x += step) {

@@ -37,9 +37,10 @@ struct GroundTruthSpacing {
   double max_surface_draws = 5e7;
 };
 
-// Seeded. Planes, boxes, spheres, capsules, cylinders, ellipsoids and meshes;
-// the MAV's own geom is ignored. Throws std::runtime_error when the surfaces
-// need more than `max_surface_draws` points.
+// Drawn from the mission's seed (its own streams, seed_streams.h). Planes,
+// boxes, spheres, capsules, cylinders, ellipsoids and meshes; the MAV's own
+// geom is ignored. Throws std::runtime_error when the surfaces need more
+// than `max_surface_draws` points.
 GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target,
                                 const GroundTruthSpacing& spacing, uint64_t seed);
 

@@ -24,6 +24,7 @@
 #include "sim_backend/depth_camera.h"
 #include "sim_backend/ground_truth.h"
 #include "sim_backend/mujoco_world.h"
+#include "sim_backend/seed_streams.h"
 #include "sim_backend/sensor_noise.h"
 #include "sim_backend/top_view.h"
 #include "sim_backend/trajectory_follower.h"
@@ -128,8 +129,10 @@ class Mission {
         options_(options),
         world_(spec.scene_path, {spec.vehicle_collision_radius_m, spec.camera.vertical_fov_deg}),
         camera_(world_, {spec.camera.width_px, spec.camera.height_px, spec.camera.max_range_m}),
-        depth_noise_(spec.camera.depth_noise_coefficient, spec.seed * 2 + 1),
-        pose_noise_(pose_noise_limits(spec.pose_noise), spec.seed * 2 + 2),
+        depth_noise_(spec.camera.depth_noise_coefficient,
+                     sim::seed_of(spec.seed, sim::RandomSource::kDepthNoise)),
+        pose_noise_(pose_noise_limits(spec.pose_noise),
+                    sim::seed_of(spec.seed, sim::RandomSource::kPoseNoise)),
         truth_(ground_truth(spec, world_)),
         link_(client_options(options, server)),
         follower_(sim::DynamicLimits{}, spec.start_position, spec.start_yaw_rad),
