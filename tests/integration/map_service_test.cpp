@@ -16,9 +16,11 @@
 #include <utility>
 
 #include "file_download.h"
+#include "integration/child_process.h"
 #include "integration/loopback_server.h"
 #include "integration/raw_call.h"
 #include "integration/sensor_frames.h"
+#include "integration/server_process.h"
 #include "interruption.h"
 #include "ipp/v1/planner_service.grpc.pb.h"
 #include "planner_calls.h"
@@ -669,6 +671,28 @@ struct LargeExports {
   std::string large;
   std::string empty;
 };
+
+// Ctrl-C while `ipp map octomap` waits for a large map's file: the command
+// ends with status 1 and leaves neither the file nor a part of it, where
+// the signal's default action left PATH.part.
+TEST(MapServiceLimits, TheCliInterruptedDuringADownloadLeavesNoFile) {
+  LargeExports exports;
+  const auto whole = exports.whole_octomap();
+  const TempFile file("ipp-cli-interrupted-" + std::to_string(::getpid()) + ".bt");
+  const std::string part = file.path() + ".part";
+  ChildProcess cli({kCli, "--server", exports.server.server->address(), "map", "octomap",
+                    exports.large, "--out", file.path()});
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!std::filesystem::exists(part) && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(std::filesystem::exists(part)) << "the download never began";
+  cli.send_signal(SIGINT);
+  EXPECT_TRUE(cli.wait_for_stderr_line("interrupted by SIGINT", std::chrono::seconds(10)));
+  EXPECT_EQ(cli.wait_for_exit(std::chrono::seconds(10)), 1);
+  EXPECT_FALSE(std::filesystem::exists(file.path())) << "whole in " << whole.count() << " ns";
+  EXPECT_FALSE(std::filesystem::exists(part));
+}
 
 // A client giving up on an export while the server still makes the file
 // (a large map's takes seconds) stops the making: its slot is free again
