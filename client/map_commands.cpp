@@ -87,7 +87,8 @@ void add_query(CLI::App& parent, const ClientOptions& options) {
 }
 
 void add_mesh(CLI::App& parent, const ClientOptions& options) {
-  auto* command = parent.add_subcommand("mesh", "Download the TSDF mesh as binary PLY");
+  auto* command = parent.add_subcommand(
+      "mesh", "Download the TSDF mesh as binary PLY (Ctrl-C cancels it and leaves no file)");
   auto id = std::make_shared<std::string>();
   auto path = std::make_shared<std::string>("mesh.ply");
   command->add_option("session_id", *id, "Session id")->required();
@@ -99,7 +100,8 @@ void add_mesh(CLI::App& parent, const ClientOptions& options) {
 }
 
 void add_octomap(CLI::App& parent, const ClientOptions& options) {
-  auto* command = parent.add_subcommand("octomap", "Download the OctoMap (.bt or .ot)");
+  auto* command = parent.add_subcommand(
+      "octomap", "Download the OctoMap, .bt or .ot (Ctrl-C cancels it and leaves no file)");
   auto id = std::make_shared<std::string>();
   auto path = std::make_shared<std::string>("map.bt");
   auto format = std::make_shared<std::string>("bt");
