@@ -8,10 +8,27 @@
 
 namespace ipp::client {
 
+namespace {
+
+// The folders a result goes into are made as `mkdir -p` would: an operator's
+// `--out results/mesh.ply` in a fresh checkout names one not yet there.
+const std::filesystem::path& with_folders(const std::filesystem::path& partial) {
+  const std::filesystem::path folder = partial.parent_path();
+  std::error_code failed;
+  if (!folder.empty()) std::filesystem::create_directories(folder, failed);
+  if (failed) {
+    throw CommandError("cannot make the folder " + folder.string() + " for " + partial.string() +
+                       ": " + failed.message());
+  }
+  return partial;
+}
+
+}  // namespace
+
 ResultFile::ResultFile(std::filesystem::path path, bool binary)
     : path_(std::move(path)),
       partial_(path_.string() + ".part"),
-      out_(partial_, binary ? std::ios::binary | std::ios::out : std::ios::out) {
+      out_(with_folders(partial_), binary ? std::ios::binary | std::ios::out : std::ios::out) {
   if (!out_) {
     throw CommandError("cannot write " + partial_.string() + ": " + std::strerror(errno));
   }

@@ -69,12 +69,28 @@ TEST(ResultFile, AWriteTheDiskRefusesIsAnErrorNotAFileCutShort) {
   EXPECT_FALSE(fs::is_symlink(path.string() + ".part"));
 }
 
+TEST(ResultFile, MissingFoldersAreMade) {
+  const fs::path folder = fs::path(::testing::TempDir()) / "result-file-folders";
+  fs::remove_all(folder);
+  const fs::path path = folder / "results" / "mesh.ply";
+  {
+    ResultFile file(path);
+    file << "ply";
+    file.commit();
+  }
+  EXPECT_EQ(contents(path), "ply");
+}
+
 TEST(ResultFile, AFileThatCannotBeCreatedNamesItsPath) {
+  // A folder of that name can be neither opened nor made: a file holds it.
+  const fs::path blocker = fresh("result-file-blocker");
+  std::ofstream(blocker) << "a file, not a folder";
   try {
-    ResultFile file(fs::path(::testing::TempDir()) / "no-such-directory" / "summary.json");
-    FAIL() << "a file in a missing directory was opened";
+    ResultFile file(blocker / "summary.json");
+    FAIL() << "a file under a regular file was opened";
   } catch (const CommandError& e) {
-    EXPECT_NE(std::string(e.what()).find("no-such-directory/summary.json.part"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("result-file-blocker/summary.json.part"),
+              std::string::npos)
         << e.what();
   }
 }
