@@ -79,6 +79,13 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
                 "config.planner.confidence_weight_threshold",
                 "must be at most map.max_weight (" + format_number(map.max_weight()) +
                     "), or no surface voxel would ever count as confident");
+  // A persistent tree never holds more than max_tree_nodes, which the
+  // finish waits to see grown without value: a session that never finishes.
+  require_field(
+      !planner.persistent_tree() || planner.min_nodes_to_finish() <= planner.max_tree_nodes(),
+      "config.planner.min_nodes_to_finish",
+      "must be at most max_tree_nodes (" + std::to_string(planner.max_tree_nodes()) +
+          ") with a persistent tree, or the tree could never hold enough to finish");
   const double field_voxel = std::max(1.0, coarsening) * voxel;
   const double field_reach = map::DistanceField::kMaxVoxels * field_voxel;
   require_field(

@@ -441,7 +441,8 @@ TEST_F(PlannerRpcTest, ATreeLargerThanTheServerAllowsIsRefusedAtCreationAndOneWi
               "config.planner.max_tree_nodes: exceeds the server limit of 160 (max_tree_nodes)");
   }
   request.set_config_yaml(
-      "planner: {collision_radius_m: 0.4, clearing_radius_m: 1.0, max_tree_nodes: 160}");
+      "planner: {collision_radius_m: 0.4, clearing_radius_m: 1.0, max_tree_nodes: 160, "
+      "min_nodes_to_finish: 100}");
   {
     grpc::ClientContext context;
     ASSERT_TRUE(stub_->CreateSession(&context, request, &session).ok());

@@ -58,6 +58,8 @@ TEST(SessionScales, EachOutgrownScaleNamesTheFieldToChange) {
          s.config.mutable_planner()->set_gain(ipp::v1::GAIN_KIND_VOXEL_CONFIDENCE);
          s.config.mutable_map()->set_max_weight(0.3);
        }},
+      {"config.planner.min_nodes_to_finish",
+       [](Session& s) { s.config.mutable_planner()->set_min_nodes_to_finish(20'001); }},
       {"config.planner.collision_radius_m",
        [](Session& s) { s.config.mutable_planner()->set_collision_radius_m(12.3); }},
       {"config.planner.collision_radius_m",
@@ -112,6 +114,19 @@ TEST(SessionScales, AConfidenceThresholdAboveTheWeightCapFailsOnlyTheConfidenceG
   session.config.mutable_planner()->set_gain(ipp::v1::GAIN_KIND_VOXEL_CONFIDENCE);
   session.config.mutable_planner()->set_confidence_weight_threshold(0.3);
   EXPECT_EQ(error_of(session), "") << "a voxel at the cap is confident";
+}
+
+// A tree discarded at every step counts the nodes grown over the steps of
+// looking around.
+TEST(SessionScales, AFinishBeyondTheTreesSizeFailsOnlyAPersistentTree) {
+  Session session;
+  session.config.mutable_planner()->set_min_nodes_to_finish(
+      session.config.planner().max_tree_nodes());
+  EXPECT_EQ(error_of(session), "");
+  session.config = resolve_session_config("rh-nbvp", "", {});
+  session.config.mutable_planner()->set_min_nodes_to_finish(
+      session.config.planner().max_tree_nodes() + 1);
+  EXPECT_EQ(error_of(session), "");
 }
 
 TEST(SessionScales, TheLimitsMoveWithTheServerConfiguration) {
