@@ -172,7 +172,7 @@ std::optional<Planner::Extension> Planner::extension_towards(const Eigen::Vector
   // steps lands a rounding error past it, out of reach of the node it grew
   // from (SpatialIndex::within).
   const double step = config_.collision_check_step_m;
-  for (int k = 1; k * step <= length + 1e-9; ++k) {
+  for (int k = 1; (k - 1) * step < length; ++k) {
     const double s = std::min(k * step, length);
     const Eigen::Vector3d p = from + direction * s;
     const bool inside = inside_bounds(p);
@@ -183,6 +183,11 @@ std::optional<Planner::Extension> Planner::extension_towards(const Eigen::Vector
     if (inside && clearance >= node_clearance) reach = s;
   }
   if (reach < kMinExtensionM) return std::nullopt;
+  // The steps above read other voxels than the check every edge of the tree
+  // is held to, which may find a corner they passed between: the node would
+  // hang from its nearest by an edge that check refuses, and the vehicle
+  // could be sent along it.
+  if (!segment_is_free(from, from + direction * reach)) return std::nullopt;
   return Extension{nearest, direction, reach};
 }
 

@@ -621,6 +621,55 @@ class ClearedSpaceTree {
   Planner planner_;
 };
 
+// Extensions step along the edge by collision_check_step_m, and end at the
+// edge's length whether or not it is a whole number of steps.
+TEST(Planner, EdgesReachTheirFullLengthWhateverTheCheckStep) {
+  for (const double step : {0.4, 2.0}) {
+    PlannerConfig config = small_vehicle();
+    config.local_sampling = false;
+    config.collision_check_step_m = step;
+    ClearedSpaceTree grown(config);
+    const PlanningTree& tree = grown.planner().tree();
+    ASSERT_GT(tree.size(), 100u) << "step " << step;
+    double longest = 0.0;
+    for (const NodeId id : tree.breadth_first()) {
+      if (id == tree.root()) continue;
+      const TreeNode& n = tree.node(id);
+      longest = std::max(longest, (n.pose.position - tree.node(n.parent).pose.position).norm());
+    }
+    EXPECT_NEAR(longest, config.max_edge_length_m, 1e-6) << "step " << step;
+  }
+}
+
+// Without rewiring a node hangs from the node it grew from by the edge the
+// extension stepped along, which must pass the check every edge is held to.
+TEST(Planner, EveryEdgeGrownPassesTheSegmentCheck) {
+  PlannerConfig config = small_vehicle();
+  config.rewiring = false;
+  // A radius at which, in this room, the extensions' steps passed between
+  // corners the segment check finds (4 edges of seeds 1-3, before).
+  config.collision_radius_m = 0.25;
+  std::size_t edges = 0;
+  for (const uint64_t seed : {1, 2, 3}) {
+    ClosedLoop loop(config, seed);
+    for (int step = 0; step < 4; ++step) {
+      loop.step(60);
+      Planner& planner = loop.planner();
+      planner.update();
+      planner.expand(100);
+      const PlanningTree& tree = planner.tree();
+      for (const NodeId id : tree.breadth_first()) {
+        if (id == tree.root()) continue;
+        const TreeNode& n = tree.node(id);
+        ++edges;
+        EXPECT_TRUE(planner.segment_is_free(tree.node(n.parent).pose.position, n.pose.position))
+            << "seed " << seed << " step " << step << ": node " << id;
+      }
+    }
+  }
+  EXPECT_GT(edges, 1000u);
+}
+
 TEST(Planner, ABranchClosedSinceTheLastUpdateIsNeverHandedOut) {
   PlannerConfig config = small_vehicle();
   config.local_sampling = false;
