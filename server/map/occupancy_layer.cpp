@@ -27,7 +27,7 @@ void OccupancyLayer::integrate(const DepthFrame& frame) {
         const Eigen::Vector3d p = frame.world_from_camera * (ray * depth);
         hits.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
                        static_cast<float>(p.z()));
-      } else {
+      } else if (carves_free_space_) {
         const Eigen::Vector3d p = frame.world_from_camera * (ray.normalized() * miss_length);
         misses.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
                          static_cast<float>(p.z()));
@@ -42,7 +42,14 @@ void OccupancyLayer::integrate(const DepthFrame& frame) {
   // its edge voxels).
   octomap::KeySet free_cells;
   octomap::KeySet occupied_cells;
-  tree_.computeDiscreteUpdate(hits, sensor, free_cells, occupied_cells, -1.0);
+  if (carves_free_space_) {
+    tree_.computeDiscreteUpdate(hits, sensor, free_cells, occupied_cells, -1.0);
+  } else {
+    for (const auto& hit : hits) {
+      octomap::OcTreeKey key;
+      if (tree_.coordToKeyChecked(hit, key)) occupied_cells.insert(key);
+    }
+  }
   if (misses.size() > 0) {
     octomap::KeySet passed;
     octomap::KeySet none;
@@ -60,7 +67,7 @@ std::optional<OccupancyLayer> OccupancyLayer::from_obstacles(const ObstacleSnaps
   const VoxelGrid& grid = obstacles.grid();
   // Built in place and returned by name alone: an OcTree has no move, and
   // a copy would double the export's time and memory.
-  std::optional<OccupancyLayer> layer(std::in_place, grid.voxel_size());
+  std::optional<OccupancyLayer> layer(std::in_place, grid.voxel_size(), false);
   auto& tree = layer->tree_;
   const float occupied = tree.getClampingThresMaxLog();
   const float free = tree.getClampingThresMinLog();

@@ -23,7 +23,12 @@ class OccupancyLayer {
   // the far side.
   static constexpr double kReachVoxels = 32767.0;
 
-  explicit OccupancyLayer(double resolution_m) : tree_(resolution_m) {}
+  // `carves_free_space`: rays mark the voxels they pass through free, as in
+  // the TSDF with MapConfig::free_space_carving; without, only the voxels
+  // they end in go in, occupied. Otherwise the layer would grow where the
+  // TSDF, whose blocks the server's limits count, does not.
+  OccupancyLayer(double resolution_m, bool carves_free_space)
+      : carves_free_space_(carves_free_space), tree_(resolution_m) {}
 
   // A TSDF's observed voxels as a tree at the voxel size (occupied and free
   // at OctoMap's clamping bounds, unknown left out): an export for maps that
@@ -38,8 +43,11 @@ class OccupancyLayer {
   std::string serialise(OctomapFormat format) const;
 
   const octomap::OcTree& tree() const { return tree_; }
+  // Walks the tree: for statistics, not for every frame.
+  std::size_t bytes() const { return tree_.memoryUsage(); }
 
  private:
+  bool carves_free_space_;
   octomap::OcTree tree_;
 };
 

@@ -6,7 +6,8 @@ VolumetricMap::VolumetricMap(const MapConfig& config, const DistanceFieldConfig&
     : tsdf_(config),
       distance_field_(tsdf_, distance_config),
       mesh_(tsdf_),
-      occupancy_(config.octomap_enabled ? std::make_unique<OccupancyLayer>(config.voxel_size_m)
+      occupancy_(config.octomap_enabled ? std::make_unique<OccupancyLayer>(
+                                              config.voxel_size_m, config.free_space_carving)
                                         : nullptr) {}
 
 IntegrationResult VolumetricMap::integrate(const DepthFrame& frame) {
@@ -46,6 +47,7 @@ MapStatistics VolumetricMap::statistics() const {
   stats.voxels = stats.blocks * kBlockVoxels;
   stats.tsdf_bytes = tsdf_.bytes();
   stats.distance_field_bytes = distance_field_.bytes();
+  stats.occupancy_bytes = occupancy_ ? occupancy_->bytes() : 0;
   stats.frames_integrated = frames_integrated_;
   stats.mesh_triangles = mesh_.triangle_count();
   return stats;

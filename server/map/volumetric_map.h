@@ -18,6 +18,7 @@ struct MapStatistics {
   std::size_t voxels = 0;
   std::size_t tsdf_bytes = 0;
   std::size_t distance_field_bytes = 0;
+  std::size_t occupancy_bytes = 0;  // the OctoMap layer's, where there is one
   std::size_t frames_integrated = 0;
   std::size_t mesh_triangles = 0;
 };

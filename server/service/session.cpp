@@ -382,7 +382,8 @@ ipp::v1::SessionStats Session::stats() {
   const auto map_stats = map_.statistics();
   out.set_map_blocks(map_stats.blocks);
   out.set_map_voxels(map_stats.voxels);
-  out.set_map_bytes(map_stats.tsdf_bytes + map_stats.distance_field_bytes);
+  out.set_map_bytes(map_stats.tsdf_bytes + map_stats.distance_field_bytes +
+                    map_stats.occupancy_bytes);
   (*out.mutable_counters())["distance_field_blocks"] = map_.distance_field().block_count();
   (*out.mutable_counters())["sequence_intervals"] = sequences_.interval_count();
   (*out.mutable_counters())["sequence_gaps_forgotten"] = sequences_.gaps_forgotten();

@@ -14,7 +14,7 @@ TEST(OccupancyLayer, AgreesWithTheTsdfOnTheSameFrames) {
   const auto scene = testing::room_scene();
   MapConfig config;
   TsdfLayer tsdf(config);
-  OccupancyLayer octomap(config.voxel_size_m);
+  OccupancyLayer octomap(config.voxel_size_m, config.free_space_carving);
   TsdfIntegrator integrator;
   for (const auto& pose : testing::room_viewpoints(8)) {
     const auto frame = scene.render(testing::test_camera(), pose);
@@ -53,7 +53,7 @@ TEST(OccupancyLayer, AVoxelHitInAFrameIsOccupiedByItsHitWhateverPassesThroughIt)
   // win over its misses in a voxel; a frame must keep that rule.
   testing::AnalyticScene scene;
   scene.add(testing::make_box({2.03, -0.57, 0.93}, {2.43, 0.63, 2.13}));
-  OccupancyLayer octomap(0.1);
+  OccupancyLayer octomap(0.1, true);
   const auto camera = testing::test_camera();
   const Eigen::Vector3d position(0.0, 0.1, 1.5);
   const auto frame = scene.render(camera, testing::look_at(position, {2.0, 0.13, 1.47}));
@@ -135,9 +135,33 @@ TEST(OccupancyLayer, AConversionAskedToStopGivesNoTree) {
       << "once per batch, and once before the inner nodes";
 }
 
+// Without carving, as in the TSDF, rays leave the space they pass through
+// alone: only the voxels they end in go in, occupied.
+TEST(OccupancyLayer, RaysCarveFreeSpaceOnlyWhereTheMapCarvesIt) {
+  const auto scene = testing::room_scene();
+  const auto frame = scene.render(testing::test_camera(), testing::room_viewpoints(1)[0]);
+  OccupancyLayer carving(0.1, true);
+  OccupancyLayer not_carving(0.1, false);
+  carving.integrate(frame);
+  not_carving.integrate(frame);
+  std::size_t occupied = 0;
+  for (auto leaf = not_carving.tree().begin_leafs(); leaf != not_carving.tree().end_leafs();
+       ++leaf) {
+    EXPECT_TRUE(not_carving.tree().isNodeOccupied(*leaf));
+    const auto* same = carving.tree().search(leaf.getKey());
+    ASSERT_NE(same, nullptr);
+    EXPECT_TRUE(carving.tree().isNodeOccupied(same)) << "a voxel rays end in";
+    ++occupied;
+  }
+  EXPECT_GT(occupied, 1000u);
+  EXPECT_GT(carving.tree().getNumLeafNodes(), 2 * occupied) << "free space along the rays";
+  EXPECT_LT(not_carving.bytes(), carving.bytes());
+  EXPECT_GE(carving.bytes(), carving.tree().size() * carving.tree().memoryUsageNode());
+}
+
 TEST(OccupancyLayer, SerialisesFilesOctomapReadsBack) {
   const auto scene = testing::room_scene();
-  OccupancyLayer layer(0.1);
+  OccupancyLayer layer(0.1, true);
   layer.integrate(scene.render(testing::test_camera(), testing::room_viewpoints(1)[0]));
   const std::size_t leaves = layer.tree().getNumLeafNodes();
   ASSERT_GT(leaves, 0u);
