@@ -110,6 +110,9 @@ grpc::Status PlannerService::CreateSession(grpc::ServerContext* context,
     description.set_created_unix_s(unix_now_s());
     description.set_client(client);
     description.set_request_id(request->request_id());
+    // A newer client's fields, which the copies above carry along: unbounded
+    // by any limit of ours, and echoed in every description.
+    description.DiscardUnknownFields();
     // A session ended to make room goes at the end of the call.
     const auto [session, repeated, ended] = sessions_.create(std::move(description));
     *response = session->describe();

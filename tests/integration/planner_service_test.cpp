@@ -230,6 +230,28 @@ TEST_F(PlannerServiceTest, AnOverlongValueIsNotEchoedWhole) {
   }
 }
 
+// Fields this server does not know (a newer client's) are not refused, but
+// neither kept nor echoed: 1.5 MB of them in each of three sessions would
+// otherwise swell every ListSessions past the message limit (2 MiB here).
+TEST_F(PlannerServiceTest, FieldsTheServerDoesNotKnowAreNeitherKeptNorEchoed) {
+  for (const char* vehicle : {"a", "b", "c"}) {
+    auto request = valid_request(vehicle);
+    const std::string junk(500'000, 'j');
+    for (google::protobuf::Message* part : std::initializer_list<google::protobuf::Message*>{
+             request.mutable_bounds()->mutable_min_m(), request.mutable_config()->mutable_map(),
+             &request}) {
+      part->GetReflection()->MutableUnknownFields(part)->AddLengthDelimited(99, junk);
+    }
+    ipp::v1::Session session;
+    const auto status = create(request, &session);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    EXPECT_LT(session.ByteSizeLong(), 10'000u);
+  }
+  const auto sessions = list();
+  EXPECT_EQ(sessions.sessions_size(), 3);
+  EXPECT_LT(sessions.ByteSizeLong(), 30'000u);
+}
+
 TEST_F(PlannerServiceTest, ARequestAskedAgainByItsRequestIdGetsTheSessionItCreated) {
   auto request = valid_request("radio");
   request.set_request_id("create-7f3a");
