@@ -26,6 +26,11 @@ std::optional<std::string_view> authorization_of(const grpc::ServerContext& cont
   return std::string_view(entry->second.data(), entry->second.size());
 }
 
+// True once the call's client has gone: it cancelled, or its deadline passed.
+map::StopRequest call_given_up(const grpc::ServerContext& context) {
+  return [&context] { return context.IsCancelled(); };
+}
+
 double unix_now_s() {
   using namespace std::chrono;
   return duration<double>(system_clock::now().time_since_epoch()).count();
@@ -241,7 +246,7 @@ grpc::Status PlannerService::GetTree(grpc::ServerContext* context,
                                      const ipp::v1::GetTreeRequest* request,
                                      ipp::v1::GetTreeResponse* response) {
   return serve(context, "GetTree", [&](const std::string& client) {
-    *response = session_for(request->session_id(), client)->tree();
+    *response = session_for(request->session_id(), client)->tree(call_given_up(*context));
   });
 }
 
@@ -249,7 +254,8 @@ grpc::Status PlannerService::QueryMap(grpc::ServerContext* context,
                                       const ipp::v1::QueryMapRequest* request,
                                       ipp::v1::QueryMapResponse* response) {
   return serve(context, "QueryMap", [&](const std::string& client) {
-    *response = session_for(request->session_id(), client)->query(*request);
+    *response =
+        session_for(request->session_id(), client)->query(*request, call_given_up(*context));
   });
 }
 
@@ -287,7 +293,7 @@ grpc::Status PlannerService::GetStats(grpc::ServerContext* context,
                                       const ipp::v1::GetStatsRequest* request,
                                       ipp::v1::SessionStats* response) {
   return serve(context, "GetStats", [&](const std::string& client) {
-    *response = session_for(request->session_id(), client)->stats();
+    *response = session_for(request->session_id(), client)->stats(call_given_up(*context));
   });
 }
 
@@ -304,7 +310,7 @@ void PlannerService::stream_export(const char* rpc, std::shared_ptr<Session> ses
   // A client that gives up while its file is made (or a shutdown past its
   // deadline, which cancels the calls left) frees the slot within a batch
   // of blocks rather than when the file is done, seconds later on a large map.
-  const std::string bytes = make_file(*session, [&context] { return context.IsCancelled(); });
+  const std::string bytes = make_file(*session, call_given_up(context));
   // Streaming needs only the bytes: a session deleted meanwhile goes now.
   session.reset();
   write_chunks(bytes, context, writer);

@@ -23,6 +23,10 @@
 namespace ipp::service {
 namespace {
 
+// How often a call waiting for the map or a mesh export looks whether it was
+// given up.
+constexpr auto kLockWaitPoll = std::chrono::milliseconds(50);
+
 // Releases a pending-frame slot on every path out of integrate().
 class PendingSlot {
  public:
@@ -182,7 +186,8 @@ ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& fr
   // sent again after a link loss is a duplicate, however full the map).
   check_view(depth_frame, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
   check_occupancy_reach(frame);
-  const auto lock = lock_map("the frame was not integrated");
+  // Frames wait as long as it takes: max_pending_frames bounds how many.
+  const auto lock = lock_map("the frame was not integrated", {});
   if (sequences_.contains(frame.sequence_number())) {
     ++frames_duplicate_;
     ack.set_outcome(ipp::v1::FRAME_OUTCOME_DUPLICATE);
@@ -275,7 +280,8 @@ void Session::check_map_growth(const map::DepthFrame& frame, const Eigen::Vector
   }
 }
 
-ipp::v1::QueryMapResponse Session::query(const ipp::v1::QueryMapRequest& request) {
+ipp::v1::QueryMapResponse Session::query(const ipp::v1::QueryMapRequest& request,
+                                         const map::StopRequest& abandoned) {
   // Form first, as for every request.
   validate_finite_numbers(request, "");
   require_within_limit(
@@ -284,7 +290,7 @@ ipp::v1::QueryMapResponse Session::query(const ipp::v1::QueryMapRequest& request
           std::to_string(limits_.max_query_points));
   ipp::v1::QueryMapResponse response;
   response.mutable_samples()->Reserve(request.points_m_size());
-  const auto lock = lock_map("nothing was read");
+  const auto lock = lock_map("nothing was read", abandoned);
   const auto& tsdf = map_.tsdf();
   for (const auto& p : request.points_m()) {
     // Far beyond the bounds nothing is mapped, and voxel indices overflow.
@@ -313,7 +319,7 @@ std::string Session::mesh_ply(const map::StopRequest& abandoned) {
   // One mesh export at a time: another would assemble the mesh before this
   // one stored the blocks it took.
   std::unique_lock meshing(mesh_mutex_, std::defer_lock);
-  while (!meshing.try_lock_for(std::chrono::milliseconds(50))) {
+  while (!meshing.try_lock_for(kLockWaitPoll)) {
     if (stop()) throw export_stopped("mesh");
   }
   map::MeshJob job = [this] {
@@ -366,19 +372,28 @@ RequestError Session::ended_error(const std::string& lost) const {
                           lost);
 }
 
-std::unique_lock<std::mutex> Session::lock_map(const std::string& lost) {
-  std::unique_lock lock(map_mutex_);
+std::unique_lock<std::timed_mutex> Session::lock_map(const std::string& lost,
+                                                     const map::StopRequest& abandoned) {
+  std::unique_lock lock(map_mutex_, std::defer_lock);
+  while (!lock.try_lock_for(kLockWaitPoll)) {
+    if (map::stop_requested(abandoned)) {
+      throw RequestError(grpc::StatusCode::CANCELLED,
+                         "the call was given up while it waited for the map (the client "
+                         "cancelled, or its deadline passed); " +
+                             lost);
+    }
+  }
   if (ended()) throw ended_error(lost);
   return lock;
 }
 
-ipp::v1::SessionStats Session::stats() {
+ipp::v1::SessionStats Session::stats(const map::StopRequest& abandoned) {
   ipp::v1::SessionStats out;
   out.set_frames_received(frames_received_);
   out.set_frames_integrated(frames_integrated_);
   out.set_frames_duplicate(frames_duplicate_);
   out.set_frames_rejected(frames_rejected_);
-  const auto lock = lock_map("no statistics were read");
+  const auto lock = lock_map("no statistics were read", abandoned);
   const auto map_stats = map_.statistics();
   out.set_map_blocks(map_stats.blocks);
   out.set_map_voxels(map_stats.voxels);
@@ -431,7 +446,7 @@ ipp::v1::NextTrajectoryResponse Session::next_trajectory(
     UnderWay& operator=(const UnderWay&) = delete;
     Session& session;
   } under_way(*this);
-  std::lock_guard lock(map_mutex_);
+  const auto lock = lock_map("no segment was handed out", abandoned);
   const uint64_t number = request.request_number();
   if (number != 0 && number < last_request_number_) {
     throw RequestError(grpc::StatusCode::FAILED_PRECONDITION,
@@ -510,9 +525,9 @@ ipp::v1::NextTrajectoryResponse Session::plan_next_locked(
   return response;
 }
 
-ipp::v1::GetTreeResponse Session::tree() {
+ipp::v1::GetTreeResponse Session::tree(const map::StopRequest& abandoned) {
   ipp::v1::GetTreeResponse response;
-  const auto lock = lock_map("no tree was read");
+  const auto lock = lock_map("no tree was read", abandoned);
   if (!planner_) return response;
   const auto& tree = planner_->tree();
   // Refused before it is built: gRPC would refuse to send it, naming nothing.

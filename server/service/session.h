@@ -59,7 +59,12 @@ class Session {
   // exceeds the block limits (nothing changes either).
   ipp::v1::FrameAck integrate(const ipp::v1::SensorFrame& frame);
 
-  ipp::v1::QueryMapResponse query(const ipp::v1::QueryMapRequest& request);
+  // Calls that read the map wait for it while a budget is spent or a frame
+  // integrated; one whose `abandoned` turns true meanwhile (its client
+  // cancelled, or its deadline passed) fails with CANCELLED rather than
+  // keep a server thread.
+  ipp::v1::QueryMapResponse query(const ipp::v1::QueryMapRequest& request,
+                                  const map::StopRequest& abandoned = {});
   // Exports, as the file's bytes. `abandoned` is asked now and then while
   // the file is made: where it turns true the export stops with CANCELLED,
   // and where the session ends meanwhile with NOT_FOUND; the map keeps what
@@ -67,7 +72,7 @@ class Session {
   std::string mesh_ply(const map::StopRequest& abandoned = {});
   std::string occupancy_map(ipp::v1::OccupancyFormat format,
                             const map::StopRequest& abandoned = {});
-  ipp::v1::SessionStats stats();
+  ipp::v1::SessionStats stats(const map::StopRequest& abandoned = {});
 
   // The next segment: lock-step requests carry the planning budget spent
   // first; real-time ones answer from the tree as it is. FAILED_PRECONDITION
@@ -75,13 +80,13 @@ class Session {
   // answered gets its answer again. A lock-step budget stops unfinished once
   // `abandoned` (nobody will take the answer), and the request fails with
   // CANCELLED, or once the session ended, with NOT_FOUND; either way no
-  // segment is handed out.
+  // segment is handed out; likewise while it waits for the map.
   ipp::v1::NextTrajectoryResponse next_trajectory(
       const ipp::v1::NextTrajectoryRequest& request,
       const planning::Planner::Abandoned& abandoned = {});
   // Every node of the tree; RESOURCE_EXHAUSTED when they could not fit one
   // message (at up to kMaxTreeNodeBytes each).
-  ipp::v1::GetTreeResponse tree();
+  ipp::v1::GetTreeResponse tree(const map::StopRequest& abandoned = {});
 
  private:
   static int64_t now_ticks() { return std::chrono::steady_clock::now().time_since_epoch().count(); }
@@ -121,15 +126,17 @@ class Session {
   // What a call learns when its session ended while it waited or worked.
   RequestError ended_error(const std::string& lost) const;
   // map_mutex_, for a call that must not act on a session that ended while
-  // it waited for it: throws ended_error(lost) then.
-  std::unique_lock<std::mutex> lock_map(const std::string& lost);
+  // it waited for it: throws ended_error(lost) then, and CANCELLED once
+  // `abandoned` while it waits.
+  std::unique_lock<std::timed_mutex> lock_map(const std::string& lost,
+                                              const map::StopRequest& abandoned);
   // True once the session has ended or `abandoned` says so: when a call's
   // work (a budget, an export) is to stop.
   map::StopRequest until_ended(const map::StopRequest& abandoned) const;
   // The error of an export stopped so.
   RequestError export_stopped(const std::string& file) const;
 
-  std::mutex map_mutex_;
+  std::timed_mutex map_mutex_;
   // Held by a mesh export throughout, map_mutex_ only in its first and last
   // steps (mesh_ply); timed, so that an export waiting for another can stop.
   std::timed_mutex mesh_mutex_;

@@ -22,6 +22,11 @@ class PlannerRpcTest : public ::testing::Test {
   void SetUp() override {
     service::ServerConfig config;
     config.limits.max_budget_expansions = 500;
+    serve_with(config);
+  }
+
+  // A server of these settings in place of the one before.
+  void serve_with(const service::ServerConfig& config) {
     loopback_ = std::make_unique<LoopbackServer>(config);
     stub_ = loopback_->stub.get();
   }
@@ -39,6 +44,13 @@ class PlannerRpcTest : public ::testing::Test {
     ipp::v1::Session session;
     EXPECT_TRUE(stub_->CreateSession(&context, request, &session).ok());
     return session.session_id();
+  }
+
+  // A lock-step session with one frame, from the room's usual start.
+  std::string sensed_lock_step_session(const std::string& vehicle) {
+    const std::string session = create(vehicle, ipp::v1::PLANNING_MODE_LOCK_STEP);
+    sense(session, {-1.0, -2.5, 1.5}, 0.0);
+    return session;
   }
 
   void sense(const std::string& session, const Eigen::Vector3d& position, double yaw) {
@@ -163,10 +175,8 @@ TEST_F(PlannerRpcTest, ABudgetOfExpansionsStopsAtTheServersTimeLimit) {
   // allows is cut, and the answer still comes.
   service::ServerConfig config;
   config.limits.max_budget_cpu_ms = 1e-6;
-  loopback_ = std::make_unique<LoopbackServer>(config);
-  stub_ = loopback_->stub.get();
-  const auto session = create("hurried", ipp::v1::PLANNING_MODE_LOCK_STEP);
-  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  serve_with(config);
+  const auto session = sensed_lock_step_session("hurried");
   ipp::v1::NextTrajectoryResponse response;
   const auto status = next(session, 500, &response);
   ASSERT_TRUE(status.ok()) << status.error_message();
@@ -218,10 +228,8 @@ TEST_F(PlannerRpcTest, AShutdownGivesUpABudgetUnderWayAtItsDeadline) {
   service::ServerConfig config;
   config.drain_period_s = 0.0;
   config.shutdown_deadline_s = 0.2;
-  loopback_ = std::make_unique<LoopbackServer>(config);
-  stub_ = loopback_->stub.get();
-  const auto session = create("late", ipp::v1::PLANNING_MODE_LOCK_STEP);
-  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  serve_with(config);
+  const auto session = sensed_lock_step_session("late");
   BudgetCall call(stub_, session, 20'000.0);
   wait_until_budget_under_way(stub_, session);
   const auto start = std::chrono::steady_clock::now();
@@ -238,8 +246,7 @@ TEST_F(PlannerRpcTest, AShutdownGivesUpABudgetUnderWayAtItsDeadline) {
 // session's map and its planner for up to max_budget_cpu_ms after the
 // session's slot went to another.
 TEST_F(PlannerRpcTest, DeletingASessionEndsTheBudgetItIsSpending) {
-  const auto session = create("deleted", ipp::v1::PLANNING_MODE_LOCK_STEP);
-  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  const auto session = sensed_lock_step_session("deleted");
   BudgetCall call(stub_, session, 20'000.0);
   wait_until_budget_under_way(stub_, session);
   ASSERT_TRUE(delete_session(session).ok());
@@ -253,8 +260,7 @@ TEST_F(PlannerRpcTest, DeletingASessionEndsTheBudgetItIsSpending) {
 // Acknowledged as integrated, it would be taken for kept by a client that
 // learns only at its next call that the session is gone.
 TEST_F(PlannerRpcTest, AFrameWaitingWhileItsSessionIsDeletedIsNotAcknowledged) {
-  const auto session = create("left", ipp::v1::PLANNING_MODE_LOCK_STEP);
-  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  const auto session = sensed_lock_step_session("left");
   BudgetCall call(stub_, session, 20'000.0);
   wait_until_budget_under_way(stub_, session);
   const Eigen::Vector3d position(-1.0, -2.0, 1.5);
@@ -276,11 +282,50 @@ TEST_F(PlannerRpcTest, AFrameWaitingWhileItsSessionIsDeletedIsNotAcknowledged) {
       << "acknowledged " << ipp::v1::FrameOutcome_Name(ack.outcome());
 }
 
+// Calls that wait for the map while a budget is spent give their server
+// thread back once their client is gone, not when the budget ends.
+TEST_F(PlannerRpcTest, CallsWaitingForTheMapGiveTheirThreadsBackWhenTheirClientsGiveUp) {
+  service::ServerConfig config;
+  config.limits.max_sessions = 3;
+  config.limits.max_server_threads = 8;
+  serve_with(config);
+  const auto session = sensed_lock_step_session("busy");
+  BudgetCall budget(stub_, session, 20'000.0);
+  wait_until_budget_under_way(stub_, session);
+  {
+    std::vector<std::jthread> impatient;
+    for (int i = 0; i < 12; ++i) {
+      impatient.emplace_back([this, &session] {
+        grpc::ClientContext context;
+        context.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(300));
+        ipp::v1::GetStatsRequest request;
+        request.set_session_id(session);
+        ipp::v1::SessionStats response;
+        const auto status = stub_->GetStats(&context, request, &response);
+        EXPECT_NE(status.error_code(), StatusCode::OK);
+      });
+    }
+  }
+  const auto sessions_listed = [this] {
+    grpc::ClientContext context;
+    ipp::v1::ListSessionsResponse response;
+    return stub_->ListSessions(&context, {}, &response).error_code();
+  };
+  StatusCode listed = sessions_listed();
+  for (int attempt = 0; attempt < 40 && listed != StatusCode::OK; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    listed = sessions_listed();
+  }
+  EXPECT_EQ(listed, StatusCode::OK) << "threads still held while the budget runs";
+  budget.context.TryCancel();
+  budget.wait();
+  EXPECT_LT(budget.took, std::chrono::seconds(10)) << "given up, not spent";
+}
+
 // Its answer could never be asked for again: a numbered one's can, and it
 // plans on (ARequestAskedAgain... shows the answer kept).
 TEST_F(PlannerRpcTest, AnUnnumberedCallItsClientGaveUpOnStopsAndMovesNoRoot) {
-  const auto session = create("impatient", ipp::v1::PLANNING_MODE_LOCK_STEP);
-  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  const auto session = sensed_lock_step_session("impatient");
   ipp::v1::NextTrajectoryResponse first;
   ASSERT_TRUE(next(session, 30, &first).ok());
   const auto root_moves = stats(session).counters().at("root_moves");
@@ -303,10 +348,8 @@ TEST_F(PlannerRpcTest, ASessionSpendingABudgetIsNotIdle) {
   service::ServerConfig config;
   config.limits.session_idle_expiry_s = 0.5;
   config.limits.max_budget_cpu_ms = 2000.0;
-  loopback_ = std::make_unique<LoopbackServer>(config);
-  stub_ = loopback_->stub.get();
-  const auto session = create("busy", ipp::v1::PLANNING_MODE_LOCK_STEP);
-  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  serve_with(config);
+  const auto session = sensed_lock_step_session("busy");
   BudgetCall call(stub_, session, 2000.0);
   wait_until_budget_under_way(stub_, session);
   // Past the idle expiry since the last call (the wait's), well within the
@@ -336,8 +379,7 @@ TEST_F(PlannerRpcTest, ThePlannerStartsFromTheNewestFrameNotTheLastToArrive) {
 }
 
 TEST_F(PlannerRpcTest, LockStepSegmentsExploreTheRoom) {
-  const auto session = create("explorer", ipp::v1::PLANNING_MODE_LOCK_STEP);
-  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  const auto session = sensed_lock_step_session("explorer");
   const auto first_blocks = stats(session).map_blocks();
   const auto ends = fly(session, 8);
   const auto s = stats(session);
@@ -360,8 +402,7 @@ TEST_F(PlannerRpcTest, LockStepSegmentsExploreTheRoom) {
 // A client whose link dropped before the answer came asks again with the
 // same number: the tree must not move a second time.
 TEST_F(PlannerRpcTest, ARequestAskedAgainGetsItsAnswerAgainWithoutPlanning) {
-  const auto session = create("forgetful", ipp::v1::PLANNING_MODE_LOCK_STEP);
-  sense(session, {-1.0, -2.5, 1.5}, 0.0);
+  const auto session = sensed_lock_step_session("forgetful");
   ipp::v1::NextTrajectoryResponse first;
   ASSERT_TRUE(next(session, 30, &first, 1).ok());
   const std::string tree_after_first = tree(session).SerializeAsString();
@@ -422,8 +463,7 @@ TEST_F(PlannerRpcTest, ATreeLargerThanTheServerAllowsIsRefusedAtCreationAndOneWi
   config.limits.file_chunk_bytes = 8 * 1024;
   config.limits.max_query_points = 500;
   config.limits.max_budget_expansions = 500;
-  loopback_ = std::make_unique<LoopbackServer>(config);
-  stub_ = loopback_->stub.get();
+  serve_with(config);
   // Frames small enough for the messages.
   const auto small = test_camera(40, 30);
   ipp::v1::CreateSessionRequest request;
