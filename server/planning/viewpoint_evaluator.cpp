@@ -11,6 +11,9 @@ namespace {
 
 // Gains this close count as equal.
 constexpr double kTieTolerance = 1e-9;
+// A field of view within this many sections (or radians) of a whole number
+// of sections spans them exactly.
+constexpr double kWholeSectionTolerance = 1e-6;
 
 }  // namespace
 
@@ -22,10 +25,14 @@ ViewpointEvaluator::ViewpointEvaluator(const map::TsdfLayer& tsdf, const Gain& g
       caster_(tsdf, view),
       mode_(mode),
       sections_(view.yaw_sections),
-      window_(std::clamp(static_cast<int>(std::lround(
-                             horizontal_fov_rad / (2.0 * std::numbers::pi / view.yaw_sections))),
-                         1, view.yaw_sections)),
-      tan_half_vertical_fov_(std::tan(view.vertical_fov_rad / 2.0)) {
+      window_(std::clamp(
+          static_cast<int>(std::ceil(horizontal_fov_rad / (2.0 * std::numbers::pi / sections_) -
+                                     kWholeSectionTolerance)),
+          1, sections_)),
+      tan_half_vertical_fov_(std::tan(view.vertical_fov_rad / 2.0)),
+      whole_sections_(window_ * 2.0 * std::numbers::pi / sections_ <=
+                      horizontal_fov_rad + kWholeSectionTolerance),
+      tan_half_horizontal_fov_(std::tan(horizontal_fov_rad / 2.0)) {
   for (int first = 0; first < sections_; ++first) {
     const double yaw = window_yaw(first);
     forward_.emplace_back(std::cos(yaw), std::sin(yaw));
@@ -48,7 +55,14 @@ std::vector<ViewpointGain> ViewpointEvaluator::gains_by_yaw(const Eigen::Vector3
     // its image or not.
     for (int k = 0; k < window_; ++k) {
       const int first = (voxel.section - k + sections_) % sections_;
-      if (offset.head<2>().dot(forward_[first]) >= reach) windows[first].gain += gain;
+      const Eigen::Vector2d& forward = forward_[first];
+      const double depth = offset.head<2>().dot(forward);
+      if (depth < reach) continue;
+      if (!whole_sections_ && std::abs(forward.x() * offset.y() - forward.y() * offset.x()) >
+                                  depth * tan_half_horizontal_fov_) {
+        continue;
+      }
+      windows[first].gain += gain;
     }
   }
   return windows;

@@ -20,7 +20,9 @@ struct ViewpointGain {
 // vertical field of view at every azimuth, while a pinhole image's reach in
 // elevation falls towards its sides (from 36.9 to 27.9 degrees for the
 // paper's camera), and counting those corners would leave gain at a pose the
-// camera has just seen from there.
+// camera has just seen from there. Where the horizontal field of view is not
+// a whole number of sections, a window spans the sections it reaches into
+// and counts the voxels within the image's sides alone.
 class ViewpointEvaluator {
  public:
   ViewpointEvaluator(const map::TsdfLayer& tsdf, const Gain& gain, const ViewConfig& view,
@@ -48,6 +50,10 @@ class ViewpointEvaluator {
   // vertical field of view.
   std::vector<Eigen::Vector2d> forward_;
   double tan_half_vertical_fov_;
+  // Whether the window's sections lie wholly within the image's sides, and
+  // if not, the tangent of half the horizontal field of view.
+  bool whole_sections_;
+  double tan_half_horizontal_fov_;
 };
 
 }  // namespace ipp::planning

@@ -503,9 +503,9 @@ TEST(Gains, EachGainCountsTheHandCountedVoxelsOfASyntheticWall) {
   }
 }
 
-TEST(Gains, AViewJustTakenLeavesNothingToGainAtItsYaw) {
-  // A closed 8 x 8 x 4 m room, so that every ray of the camera ends on a
-  // surface within range.
+// A closed 8 x 8 x 4 m room, so that every ray of a camera ends on a
+// surface within range.
+testing::AnalyticScene closed_room() {
   testing::AnalyticScene scene;
   scene.add(testing::make_box({-4.5, -4.5, -1.0}, {4.5, 4.5, 0.0}));
   scene.add(testing::make_box({-4.5, -4.5, 4.0}, {4.5, 4.5, 5.0}));
@@ -513,13 +513,15 @@ TEST(Gains, AViewJustTakenLeavesNothingToGainAtItsYaw) {
   scene.add(testing::make_box({4.0, -4.5, 0.0}, {4.5, 4.5, 4.0}));
   scene.add(testing::make_box({-4.0, -4.5, 0.0}, {4.0, -4.0, 4.0}));
   scene.add(testing::make_box({-4.0, 4.0, 0.0}, {4.0, 4.5, 4.0}));
-  map::TsdfLayer layer(map::MapConfig{});
-  const UnknownVolumeGain gain;
-  ViewpointEvaluator evaluator(layer, gain, ViewConfig{}, 90.0 * std::numbers::pi / 180.0);
+  return scene;
+}
+
+void expect_nothing_left_where_seen(const testing::AnalyticScene& scene, map::TsdfLayer& layer,
+                                    ViewpointEvaluator& evaluator, int sections) {
   // Off the voxel centres' planes, which the image's borders would cut.
   const Eigen::Vector3d at(0.02, 0.03, 2.0);
   const auto before = evaluator.gains_by_yaw(at);
-  ASSERT_EQ(before.size(), 12u);
+  ASSERT_EQ(before.size(), static_cast<std::size_t>(sections));
   for (const std::size_t window : {std::size_t{0}, std::size_t{5}}) {
     const double yaw = before[window].yaw;
     map::TsdfIntegrator().integrate(
@@ -529,7 +531,22 @@ TEST(Gains, AViewJustTakenLeavesNothingToGainAtItsYaw) {
     const auto after = evaluator.gains_by_yaw(at);
     EXPECT_GT(before[window].gain, 10000.0);
     // Counting the band's corners outside the image left 11-13 % here.
-    EXPECT_LT(after[window].gain, 0.01 * before[window].gain) << "yaw " << yaw;
+    EXPECT_LT(after[window].gain, 0.01 * before[window].gain)
+        << sections << " sections, yaw " << yaw;
+  }
+}
+
+// The camera's 90 degrees in 12 sections of 30, and in 10 of 36, where a
+// window reaches 18 degrees beyond either side of the image.
+TEST(Gains, AViewJustTakenLeavesNothingToGainAtItsYaw) {
+  const testing::AnalyticScene scene = closed_room();
+  for (const int sections : {12, 10}) {
+    map::TsdfLayer layer(map::MapConfig{});
+    const UnknownVolumeGain gain;
+    ViewConfig view;
+    view.yaw_sections = sections;
+    ViewpointEvaluator evaluator(layer, gain, view, 90.0 * std::numbers::pi / 180.0);
+    expect_nothing_left_where_seen(scene, layer, evaluator, sections);
   }
 }
 
