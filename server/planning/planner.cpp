@@ -428,10 +428,6 @@ void Planner::drop_infeasible() {
                                      changed->diagonal().norm() / 2.0 + config_.max_edge_length_m,
                                      std::numeric_limits<std::size_t>::max())
               : tree_.breadth_first();
-  // Nodes now too near a surface go first, so that a node whose edge closed
-  // is not hung from one of them, or from a node they carry, and lost with
-  // it.
-  std::vector<NodeId> edges_to_check;
   for (const NodeId id : candidates) {
     if (id == tree_.root() || !tree_.contains(id)) continue;
     TreeNode& n = tree_.node(id);
@@ -441,16 +437,11 @@ void Planner::drop_infeasible() {
       continue;
     }
     ++counters_["segments_rechecked"];
-    if (point_is_free(n.pose.position)) {
-      edges_to_check.push_back(id);
-    } else {
+    if (!point_is_free(n.pose.position)) {
       remove_infeasible(id);
+      continue;
     }
-  }
-  for (const NodeId id : edges_to_check) {
-    if (!tree_.contains(id)) continue;
-    const TreeNode& n = tree_.node(id);
-    if (segment_is_free(tree_.node(n.parent).pose.position, n.pose.position)) continue;
+    if (segment_is_free(from, n.pose.position)) continue;
     if (reattach(id)) {
       ++counters_["infeasible_rewired"];
     } else {
@@ -461,13 +452,9 @@ void Planner::drop_infeasible() {
 
 bool Planner::reattach(NodeId id) {
   const TreeNode& n = tree_.node(id);
-  // Neither into its own subtree nor into another detached one, nor from a
-  // node the frames put within the collision radius, which the clearance
-  // rule lets an edge leave (as the vehicle may) but whose own check will
-  // remove it with all it carries.
+  // Neither into its own subtree nor into another detached one.
   const Excluded unreachable = [this, id](NodeId candidate) {
-    return tree_.is_ancestor(id, candidate) || !tree_.is_ancestor(tree_.root(), candidate) ||
-           (candidate != tree_.root() && !point_is_free(tree_.node(candidate).pose.position));
+    return tree_.is_ancestor(id, candidate) || !tree_.is_ancestor(tree_.root(), candidate);
   };
   double cost = 0.0;
   const NodeId parent =

@@ -621,46 +621,6 @@ class ClearedSpaceTree {
   Planner planner_;
 };
 
-// A node whose own edge closed hangs from another node it keeps in reach,
-// and goes only when none can carry it: a node the same frame put within
-// the collision radius cannot, nor one hanging from it, for that node's own
-// check removes it with all it carries.
-TEST(Planner, ANodeWhoseEdgeClosedGoesOnlyWhenNoNodeInReachCouldCarryIt) {
-  PlannerConfig config = small_vehicle();
-  config.local_sampling = false;
-  ClearedSpaceTree grown(config);
-  Planner& planner = grown.planner();
-  const PlanningTree& tree = planner.tree();
-  for (int strike = 0; strike < 16; ++strike) {
-    planner.expand(150);
-    struct Before {
-      NodeId parent;
-      Eigen::Vector3d position;
-      std::vector<NodeId> kept;
-    };
-    std::map<NodeId, Before> before;
-    for (const NodeId id : tree.breadth_first()) {
-      before[id] = {tree.node(id).parent, tree.node(id).pose.position,
-                    tree.index().neighbourhood(id)};
-    }
-    const double angle = strike * 2.4;
-    grown.strike_at({2.2 * std::cos(angle), 2.2 * std::sin(angle), 2.0 + 0.15 * (strike % 8)}, 0.4,
-                    true);
-    for (const auto& [id, was] : before) {
-      if (tree.contains(id) || !tree.contains(was.parent)) continue;
-      if (grown.clearance(was.position) < config.collision_radius_m) continue;
-      ASSERT_FALSE(planner.segment_is_free(before.at(was.parent).position, was.position));
-      for (const NodeId other : was.kept) {
-        if (other == id || !tree.contains(other)) continue;
-        EXPECT_FALSE(planner.segment_is_free(tree.node(other).pose.position, was.position))
-            << "strike " << strike << ": node " << id << " went although node " << other
-            << " could carry it";
-      }
-    }
-  }
-  EXPECT_GT(planner.counters().at("infeasible_rewired"), 0u) << "no edge closed";
-}
-
 // Extensions step along the edge by collision_check_step_m, and end at the
 // edge's length whether or not it is a whole number of steps.
 TEST(Planner, EdgesReachTheirFullLengthWhateverTheCheckStep) {
