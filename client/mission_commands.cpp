@@ -157,9 +157,15 @@ void add_series(CLI::App& parent, const ClientOptions& options, const LinkOption
   command->add_option("mission", args->mission_path, "Mission file (YAML)")
       ->required()
       ->check(CLI::ExistingFile);
-  command->add_option("--seeds", args->seeds, "Seeds 1..N per planner")
+  command->add_option("--seeds", args->seeds, "Number of seeds per planner")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  command
+      ->add_option("--first-seed", args->first_seed,
+                   "First seed: a series runs --first-seed .. --first-seed + --seeds - 1, so "
+                   "that a later series can add seeds to an earlier one's")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
   command->add_option("--planner", args->planners, "Planner presets, comma separated")
       ->delimiter(',');
   command->add_option("--out", args->out_dir, "Output directory")->capture_default_str();

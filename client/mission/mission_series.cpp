@@ -191,9 +191,10 @@ std::string cell(const std::vector<double>& values, const Column& column, std::s
 
 std::string markdown_table(const SeriesOptions& options, const std::vector<Run>& runs,
                            const std::vector<std::string>& planners) {
-  std::string out =
-      fmt::format("# {} — {} seed(s) per planner\n\n| planner | runs | collisions | failed |",
-                  fs::path(options.mission_path).filename().string(), options.seeds);
+  std::string out = fmt::format(
+      "# {} — {} seed(s) per planner ({}..{})\n\n| planner | runs | collisions | failed |",
+      fs::path(options.mission_path).filename().string(), options.seeds, options.first_seed,
+      options.first_seed + options.seeds - 1);
   std::string rule = "|---|---|---|---|";
   for (const auto& column : kColumns) {
     out += fmt::format(" {} |", column.heading);
@@ -261,7 +262,7 @@ SeriesResult run_series(const SeriesOptions& options) {
   }
   std::vector<Run> runs;
   for (const auto& planner : planners) {
-    for (int seed = 1; seed <= options.seeds; ++seed) {
+    for (int seed = options.first_seed; seed < options.first_seed + options.seeds; ++seed) {
       Run run;
       run.planner = planner;
       run.seed = seed;

@@ -12,9 +12,10 @@ struct SeriesOptions {
   std::string mission_path;
   std::string out_dir = "results/series";
   std::vector<std::string> planners;  // empty: the mission's own
-  int seeds = 3;                      // seeds 1..seeds
-  int jobs = 1;                       // missions run at once
-  double duration_s = 0.0;            // 0: the mission's own
+  int first_seed = 1;
+  int seeds = 3;            // seeds first_seed .. first_seed + seeds - 1
+  int jobs = 1;             // missions run at once
+  double duration_s = 0.0;  // 0: the mission's own
   // Passed on to every run; an empty server: each run starts its own.
   ClientOptions client;
 };

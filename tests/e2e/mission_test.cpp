@@ -421,6 +421,25 @@ TEST(MissionSeries, TabulatesMeanAndSpreadPerPlanner) {
   EXPECT_TRUE(fs::exists(out / "rh-nbvp" / "seed-2" / "summary.json"));
 }
 
+// A later series adds seeds to an earlier one's, not the same seeds again.
+TEST(MissionSeries, StartsAtTheFirstSeedItIsGiven) {
+  const fs::path out = fresh_dir("series_first_seed");
+  const auto result = mission({"series", kMission, "--first-seed", "11", "--seeds", "2",
+                               "--duration-s", "3", "--jobs", "2", "--out", out.string()});
+  ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  const auto rows = read_csv(out / "series.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].at("seed"), "11");
+  EXPECT_EQ(rows[1].at("seed"), "12");
+  for (const int seed : {11, 12}) {
+    const auto summary = nlohmann::json::parse(
+        read_text(out / "exploration" / ("seed-" + std::to_string(seed)) / "summary.json"));
+    EXPECT_EQ(summary["seed"], seed) << summary.dump(2);
+  }
+  EXPECT_FALSE(fs::exists(out / "exploration" / "seed-1"));
+  EXPECT_NE(read_text(out / "series.md").find("2 seed(s) per planner (11..12)"), std::string::npos);
+}
+
 TEST(MissionSeries, ACollidedRunCountsAndIsNotCalledFailed) {
   const fs::path out = fresh_dir("series_collided");
   // A body wider than the clearance the planner keeps: it touches a wall
