@@ -587,6 +587,7 @@ Segment Planner::next() {
   segment.value = chosen.value;
   segment.node = best;
   flown_.push_back(root.pose);
+  if (flown_.size() > config_.max_backtrack_poses) flown_.pop_front();
   grown_at_start_ = 0;
   if (config_.persistent_tree) {
     hand_over_root(best);

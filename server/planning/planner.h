@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 
 #include <chrono>
+#include <deque>
 #include <functional>
 #include <limits>
 #include <map>
@@ -188,7 +189,8 @@ class Planner {
   ViewpointEvaluator evaluator_;
   std::mt19937_64 rng_;
   PlanningTree tree_;
-  std::vector<Pose4> flown_;  // poses the vehicle left, for back-tracking
+  // Poses the vehicle left, for back-tracking: the latest max_backtrack_poses.
+  std::deque<Pose4> flown_;
   // Nodes grown without value since the vehicle was last at the start.
   std::size_t grown_at_start_ = 0;
   std::vector<NodeId> stale_;  // farthest first, so the nearest pops first

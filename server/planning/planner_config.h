@@ -55,6 +55,8 @@ struct PlannerConfig {
   // The exponential value's discount by the cost from the root rather than
   // the node's own (proto field 33).
   bool exponential_accumulated_cost = false;
+  // The flown path kept for back-tracking, the latest poses (proto field 34).
+  uint32_t max_backtrack_poses = 10000;
 };
 
 }  // namespace ipp::planning

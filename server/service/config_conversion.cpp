@@ -96,6 +96,7 @@ const std::vector<Binding<planning::PlannerConfig>>& planner_bindings() {
       {"global_sampling_margin_m", &C::global_sampling_margin_m, {0.0, kMaxLength}},
       {"best_path_rechecks", &C::best_path_rechecks, {0, 1'000'000}},
       {"exponential_accumulated_cost", &C::exponential_accumulated_cost, {}},
+      {"max_backtrack_poses", &C::max_backtrack_poses, {1, 100'000}},
   };
   return bindings;
 }

@@ -1000,5 +1000,36 @@ TEST(Planner, AWayBackOverAClosedPoseIsFlownAnEdgeAtATime) {
   EXPECT_EQ(planner.counters().at("backtracks"), 2u);
 }
 
+// The flown path is kept to its latest max_backtrack_poses: back-tracking
+// returns that far, then looks around where it is.
+TEST(Planner, BackTrackingReturnsOnlyAsFarAsThePosesItKeeps) {
+  for (const uint32_t kept : {2u, 10'000u}) {
+    PlannerConfig config = discarding_small_vehicle();
+    config.max_backtrack_poses = kept;
+    config.min_nodes_to_finish = 1'000'000;
+    ClearedSpaceTree grown(config);
+    Planner& planner = grown.planner();
+    std::vector<Eigen::Vector3d> poses{ClearedSpaceTree::kStart};
+    for (int step = 0; step < 4; ++step) {
+      if (step > 0) planner.expand(300);
+      const Segment out = planner.next();
+      ASSERT_EQ(out.reason, SegmentReason::kNormal);
+      poses.push_back(out.samples.back().position);
+    }
+    // Without expansions the discarded tree offers nothing: back the way
+    // it came, pose by pose while it keeps them.
+    for (std::size_t back = 1; back <= 3; ++back) {
+      const Segment segment = planner.next();
+      ASSERT_EQ(segment.reason, SegmentReason::kBacktracking) << kept << " kept, step " << back;
+      const Eigen::Vector3d& expected = poses[poses.size() - 1 - std::min<std::size_t>(back, kept)];
+      EXPECT_LT((segment.samples.back().position - expected).norm(), 1e-6)
+          << kept << " kept, step back " << back;
+    }
+    EXPECT_EQ(planner.counters().at("backtracks"), std::min(kept, 3u));
+    EXPECT_EQ(planner.counters().count("look_arounds") ? planner.counters().at("look_arounds") : 0,
+              3u - std::min(kept, 3u));
+  }
+}
+
 }  // namespace
 }  // namespace ipp::planning
