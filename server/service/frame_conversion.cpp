@@ -1,10 +1,12 @@
 #include "frame_conversion.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "config_conversion.h"
 #include "request_error.h"
 #include "request_validation.h"
+#include "session_scales.h"
 
 namespace ipp::service {
 namespace {
@@ -40,7 +42,7 @@ void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::Ses
   require_field(frame.timestamp_s() >= 0.0, "timestamp_s", "must be >= 0");
   require_field(frame.has_body_pose(), "body_pose", "required");
   validate_pose(frame.body_pose(), "body_pose");
-  if (frame.has_intrinsics()) validate_intrinsics(frame.intrinsics(), limits, "intrinsics");
+  if (frame.has_intrinsics()) validate_intrinsics(frame.intrinsics(), "intrinsics");
   require_field(frame.has_depth(), "depth", "required");
   const auto& depth = frame.depth();
   require_field(depth.encoding() == ipp::v1::DEPTH_ENCODING_FLOAT32_M ||
@@ -58,7 +60,26 @@ void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::Ses
   require_field(depth.data().size() == expected, "depth.data",
                 "holds " + std::to_string(depth.data().size()) + " bytes, expected " +
                     std::to_string(expected) + " (width_px * height_px * bytes per pixel)");
-  // A malformed frame is told so before it is told it lies too far out.
+  // Beyond the OctoMap's reach no frame of this session ever integrates:
+  // malformed, not over a limit. The session's own camera was checked
+  // against its bounds when it was created; a frame's own, only here.
+  const double reach = frame_reach_m(session, intrinsics);
+  if (frame.has_intrinsics()) {
+    const auto& box = session.bounds();
+    require_field(
+        std::max({std::abs(box.min_m().x()), std::abs(box.min_m().y()), std::abs(box.min_m().z()),
+                  std::abs(box.max_m().x()), std::abs(box.max_m().y()),
+                  std::abs(box.max_m().z())}) <= reach,
+        "intrinsics",
+        "a view this wide casts rays beyond the session's OctoMap from within its bounds");
+  }
+  const auto& position = frame.body_pose().position_m();
+  require_field(
+      std::max({std::abs(position.x()), std::abs(position.y()), std::abs(position.z())}) <= reach,
+      "body_pose.position_m",
+      "lies beyond " + format_number(reach) +
+          " m of the origin along an axis, where the session's OctoMap ends for its rays");
+  if (frame.has_intrinsics()) require_pixels_within(frame.intrinsics(), limits, "intrinsics");
   require_within_limit(
       within_reach(frame.body_pose().position_m(), session.bounds(), limits.max_map_extent_m),
       "body_pose.position_m",

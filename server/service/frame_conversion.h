@@ -7,9 +7,9 @@
 
 namespace ipp::service {
 
-// Checks a frame against its session (camera and bounds) and the server
-// limits; throws RequestError(INVALID_ARGUMENT or RESOURCE_EXHAUSTED) naming
-// the field.
+// Checks a frame against its session (camera, bounds, the OctoMap's reach),
+// then against the server limits; throws RequestError (INVALID_ARGUMENT,
+// then RESOURCE_EXHAUSTED) naming the field.
 void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::Session& session,
                            const ServerLimits& limits);
 

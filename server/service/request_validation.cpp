@@ -2,6 +2,7 @@
 
 #include <google/protobuf/descriptor.h>
 
+#include <array>
 #include <cmath>
 
 #include "camera_defaults.h"
@@ -18,6 +19,7 @@ constexpr std::size_t kMaxIdLength = 128;
 // Voxel indices of coordinates this far out (and a map extent beyond) stay
 // far from overflowing at the finest voxel size.
 constexpr double kMaxCoordinateM = 1e6;
+constexpr const char* kAxes[] = {"x", "y", "z"};
 
 double field_as_double(const google::protobuf::Message& m, const FieldDescriptor& f, int index) {
   const auto* r = m.GetReflection();
@@ -30,6 +32,11 @@ double field_as_double(const google::protobuf::Message& m, const FieldDescriptor
 void require_local_coordinate(double coordinate, const std::string& path) {
   require_field(std::abs(coordinate) <= kMaxCoordinateM, path,
                 "must lie within 1e6 m of the origin (a local frame)");
+}
+
+std::array<double, 3> extents_of(const ipp::v1::Box& box) {
+  return {box.max_m().x() - box.min_m().x(), box.max_m().y() - box.min_m().y(),
+          box.max_m().z() - box.min_m().z()};
 }
 
 }  // namespace
@@ -110,30 +117,31 @@ void validate_pose(const ipp::v1::Pose& pose, const std::string& path) {
   validate_quaternion(pose.orientation(), path + ".orientation");
 }
 
-void validate_box(const ipp::v1::Box& box, double max_extent_m, const std::string& path) {
+void validate_box(const ipp::v1::Box& box, const std::string& path) {
   require_field(box.has_min_m(), path + ".min_m", "required");
   require_field(box.has_max_m(), path + ".max_m", "required");
   validate_finite_numbers(box, path);
-  const double extents[] = {box.max_m().x() - box.min_m().x(), box.max_m().y() - box.min_m().y(),
-                            box.max_m().z() - box.min_m().z()};
-  const char* axes[] = {"x", "y", "z"};
   const double corners[] = {box.min_m().x(), box.min_m().y(), box.min_m().z(),
                             box.max_m().x(), box.max_m().y(), box.max_m().z()};
   for (const double coordinate : corners) require_local_coordinate(coordinate, path);
-  // Malformed on any axis before over the limit on one.
+  const auto extents = extents_of(box);
   for (int axis = 0; axis < 3; ++axis) {
-    require_field(extents[axis] > 0.0, path,
-                  std::string("max_m.") + axes[axis] + " must be greater than min_m." + axes[axis]);
+    require_field(
+        extents[axis] > 0.0, path,
+        std::string("max_m.") + kAxes[axis] + " must be greater than min_m." + kAxes[axis]);
   }
+}
+
+void require_extent_within(const ipp::v1::Box& box, double max_extent_m, const std::string& path) {
+  const auto extents = extents_of(box);
   for (int axis = 0; axis < 3; ++axis) {
     require_within_limit(extents[axis] <= max_extent_m, path,
-                         std::string("extent along ") + axes[axis] +
+                         std::string("extent along ") + kAxes[axis] +
                              " exceeds the server limit of " + format_number(max_extent_m) + " m");
   }
 }
 
-void validate_intrinsics(const ipp::v1::CameraIntrinsics& intrinsics, const ServerLimits& limits,
-                         const std::string& path) {
+void validate_intrinsics(const ipp::v1::CameraIntrinsics& intrinsics, const std::string& path) {
   validate_finite_numbers(intrinsics, path);
   const uint64_t width = intrinsics.width_px();
   const uint64_t height = intrinsics.height_px();
@@ -145,21 +153,30 @@ void validate_intrinsics(const ipp::v1::CameraIntrinsics& intrinsics, const Serv
                 path + ".cx_px", "must lie within [0, width_px]");
   require_field(intrinsics.cy_px() >= 0.0 && intrinsics.cy_px() <= static_cast<double>(height),
                 path + ".cy_px", "must lie within [0, height_px]");
+}
+
+void require_pixels_within(const ipp::v1::CameraIntrinsics& intrinsics, const ServerLimits& limits,
+                           const std::string& path) {
+  const uint64_t width = intrinsics.width_px();
+  const uint64_t height = intrinsics.height_px();
   require_within_limit(width * height <= limits.max_image_pixels, path,
                        std::to_string(width * height) + " pixels exceed the server limit of " +
                            std::to_string(limits.max_image_pixels));
 }
 
-void validate_camera(const ipp::v1::CameraModel& camera, const ServerLimits& limits,
-                     const std::string& path) {
+void validate_camera(const ipp::v1::CameraModel& camera, const std::string& path) {
   require_field(camera.has_intrinsics(), path + ".intrinsics", "required");
-  validate_intrinsics(camera.intrinsics(), limits, path + ".intrinsics");
+  validate_intrinsics(camera.intrinsics(), path + ".intrinsics");
   if (camera.has_body_to_camera()) validate_pose(camera.body_to_camera(), path + ".body_to_camera");
   validate_finite_numbers(camera, path);
   require_field(camera.min_range_m() >= 0.0, path + ".min_range_m", "must be >= 0");
   require_field(camera.max_range_m() > camera.min_range_m(), path + ".max_range_m",
                 "must be greater than min_range_m");
-  // Malformed fields first, then the server's limits.
+}
+
+void require_camera_within(const ipp::v1::CameraModel& camera, const ServerLimits& limits,
+                           const std::string& path) {
+  require_pixels_within(camera.intrinsics(), limits, path + ".intrinsics");
   if (camera.has_body_to_camera()) {
     const auto& offset = camera.body_to_camera().position_m();
     require_within_limit(
@@ -176,27 +193,29 @@ void validate_create_session(const ipp::v1::CreateSessionRequest& request,
                              const ServerLimits& limits) {
   validate_printable_name(request.vehicle_id(), "vehicle_id");
   if (!request.request_id().empty()) validate_printable_name(request.request_id(), "request_id");
-  require_within_limit(
-      request.config_yaml().size() <= limits.max_config_yaml_bytes, "config_yaml",
-      std::to_string(request.config_yaml().size()) + " bytes, over the server limit of " +
-          std::to_string(limits.max_config_yaml_bytes) + " (max_config_yaml_bytes)");
   require_field(request.has_bounds(), "bounds", "required");
-  validate_box(request.bounds(), limits.max_map_extent_m, "bounds");
+  validate_box(request.bounds(), "bounds");
   if (request.has_target()) {
-    validate_box(request.target(), limits.max_map_extent_m, "target");
+    validate_box(request.target(), "target");
     require_field(within_reach(request.target().min_m(), request.bounds(), 0.0) &&
                       within_reach(request.target().max_m(), request.bounds(), 0.0),
                   "target", "must lie within bounds");
   }
   // The camera a request leaves out must fit the limits as a sent one must.
-  if (request.has_camera()) {
-    validate_camera(request.camera(), limits, "camera");
-  } else {
-    validate_camera(default_camera(), limits, "camera (default)");
-  }
+  const ipp::v1::CameraModel camera = request.has_camera() ? request.camera() : default_camera();
+  const std::string camera_path = request.has_camera() ? "camera" : "camera (default)";
+  validate_camera(camera, camera_path);
   require_field(ipp::v1::PlanningMode_IsValid(request.mode()), "mode",
                 "unknown value " + std::to_string(request.mode()));
   validate_finite_numbers(request, "");
+  // The YAML's own form is checked once it is parsed, within this limit.
+  require_within_limit(
+      request.config_yaml().size() <= limits.max_config_yaml_bytes, "config_yaml",
+      std::to_string(request.config_yaml().size()) + " bytes, over the server limit of " +
+          std::to_string(limits.max_config_yaml_bytes) + " (max_config_yaml_bytes)");
+  // A target lies within the bounds, so within their extent too.
+  require_extent_within(request.bounds(), limits.max_map_extent_m, "bounds");
+  require_camera_within(camera, limits, camera_path);
 }
 
 }  // namespace ipp::service

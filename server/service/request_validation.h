@@ -10,7 +10,11 @@
 namespace ipp::service {
 
 // Field checks shared by all RPCs. Each throws RequestError with the status
-// of DESIGN.md §2 and a message naming `path`.
+// of DESIGN.md §2 and a message naming `path`. The validate_ checks are of
+// form (INVALID_ARGUMENT), the require_..._within checks of the server's
+// limits (RESOURCE_EXHAUSTED): a request runs all of the first before any of
+// the second, for a limit says that a retry may pass and a malformed
+// request never will.
 
 // Every double and float anywhere in `message` must be finite.
 void validate_finite_numbers(const google::protobuf::Message& message, const std::string& path);
@@ -20,11 +24,14 @@ void validate_session_id(const std::string& id, const std::string& path);
 void validate_printable_name(const std::string& id, const std::string& path);
 void validate_quaternion(const ipp::v1::Quaternion& q, const std::string& path);
 void validate_pose(const ipp::v1::Pose& pose, const std::string& path);
-void validate_box(const ipp::v1::Box& box, double max_extent_m, const std::string& path);
-void validate_intrinsics(const ipp::v1::CameraIntrinsics& intrinsics, const ServerLimits& limits,
-                         const std::string& path);
-void validate_camera(const ipp::v1::CameraModel& camera, const ServerLimits& limits,
-                     const std::string& path);
+void validate_box(const ipp::v1::Box& box, const std::string& path);
+void require_extent_within(const ipp::v1::Box& box, double max_extent_m, const std::string& path);
+void validate_intrinsics(const ipp::v1::CameraIntrinsics& intrinsics, const std::string& path);
+void require_pixels_within(const ipp::v1::CameraIntrinsics& intrinsics, const ServerLimits& limits,
+                           const std::string& path);
+void validate_camera(const ipp::v1::CameraModel& camera, const std::string& path);
+void require_camera_within(const ipp::v1::CameraModel& camera, const ServerLimits& limits,
+                           const std::string& path);
 
 // Whether `p` lies within `margin_m` of `box` along every axis: where
 // coordinates stay far from overflowing the map's voxel indices.

@@ -185,7 +185,6 @@ ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& fr
   // has come to hold only counts for frames not integrated yet (a frame
   // sent again after a link loss is a duplicate, however full the map).
   check_view(depth_frame, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
-  check_occupancy_reach(frame);
   // Frames wait as long as it takes: max_pending_frames bounds how many.
   const auto lock = lock_map("the frame was not integrated", {});
   if (sequences_.contains(frame.sequence_number())) {
@@ -222,16 +221,6 @@ ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& fr
   ack.set_integration_time_s(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   return ack;
-}
-
-void Session::check_occupancy_reach(const ipp::v1::SensorFrame& frame) const {
-  const double reach = frame_reach_m(description_, intrinsics_of(frame, description_.camera()));
-  const auto& position = frame.body_pose().position_m();
-  require_field(
-      std::max({std::abs(position.x()), std::abs(position.y()), std::abs(position.z())}) <= reach,
-      "body_pose.position_m",
-      "lies beyond " + format_number(reach) +
-          " m of the origin along an axis, where the session's OctoMap ends for its rays");
 }
 
 Eigen::Vector3d Session::clearing_half_extent() const {

@@ -113,9 +113,6 @@ class Session {
   // sphere of the collision radius, or at the first frame a cylinder of the
   // clearing radius (half its width and height).
   Eigen::Vector3d clearing_half_extent() const;
-  // Throws INVALID_ARGUMENT naming body_pose.position_m where the frame's
-  // rays would reach beyond the OctoMap (frame_reach_m).
-  void check_occupancy_reach(const ipp::v1::SensorFrame& frame) const;
   // Starts the planner at the latest pose if it has not started yet.
   planning::Planner& planner_locked();
   // next_trajectory() once validated and not a repeat; map_mutex_ held.

@@ -273,10 +273,28 @@ TEST_F(MapServiceTest, InvalidFramesAreRejectedAndLeaveTheMapUnchanged) {
        [](auto& f) { *f.mutable_intrinsics() = camera_model(test_camera(160, 100)).intrinsics(); }},
       {"body_pose.position_m", StatusCode::INVALID_ARGUMENT,
        [](auto& f) { f.mutable_body_pose()->mutable_position_m()->set_z(-2e9); }},
-      {"body_pose.position_m", StatusCode::RESOURCE_EXHAUSTED,
+      // Beyond the OctoMap's reach, which no frame of the session passes,
+      // and beyond the server's max_map_extent_m too: malformed first.
+      {"body_pose.position_m: lies beyond", StatusCode::INVALID_ARGUMENT,
        [](auto& f) { f.mutable_body_pose()->mutable_position_m()->set_z(-9e5); }},
-      // A view so wide that the box around it holds ~1e15 blocks.
-      {"intrinsics", StatusCode::RESOURCE_EXHAUSTED,
+      {"body_pose.position_m: lies more than max_map_extent_m", StatusCode::RESOURCE_EXHAUSTED,
+       [](auto& f) { f.mutable_body_pose()->mutable_position_m()->set_z(-1500); }},
+      // More pixels than the limit, and a depth image of another size.
+      {"depth.width_px", StatusCode::INVALID_ARGUMENT,
+       [](auto& f) {
+         *f.mutable_intrinsics() = camera_model(test_camera()).intrinsics();
+         f.mutable_intrinsics()->set_width_px(100'000);
+         f.mutable_intrinsics()->set_height_px(100'000);
+       }},
+      // A view so wide that the box around it holds ~1e7 blocks.
+      {"intrinsics: the frame's view spans", StatusCode::RESOURCE_EXHAUSTED,
+       [](auto& f) {
+         *f.mutable_intrinsics() = camera_model(test_camera()).intrinsics();
+         f.mutable_intrinsics()->set_fx_px(5);
+         f.mutable_intrinsics()->set_fy_px(5);
+       }},
+      // So wide that its rays leave the OctoMap from anywhere in the bounds.
+      {"intrinsics: a view this wide", StatusCode::INVALID_ARGUMENT,
        [](auto& f) {
          *f.mutable_intrinsics() = camera_model(test_camera()).intrinsics();
          f.mutable_intrinsics()->set_fx_px(1e-6);

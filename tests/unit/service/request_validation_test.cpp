@@ -188,6 +188,36 @@ TEST(RequestValidation, ImageSizeBeyondTheLimitIsResourceExhausted) {
       kInvalid, "camera.intrinsics.fx_px: must be > 0");
 }
 
+// A request malformed in one field and over a limit in another is told what
+// to fix: a limit says that it may pass later.
+TEST(RequestValidation, MalformedFieldsComeBeforeLimitsInOthers) {
+  expect_rejected(
+      [](auto& r) {
+        r.set_config_yaml(std::string(ServerLimits{}.max_config_yaml_bytes + 1, '#'));
+        r.clear_bounds();
+      },
+      kInvalid, "bounds: required");
+  expect_rejected(
+      [](auto& r) {
+        r.mutable_bounds()->mutable_max_m()->set_x(5000);
+        r.mutable_camera()->set_max_range_m(0.05);
+      },
+      kInvalid, "camera.max_range_m: must be greater than min_range_m");
+  expect_rejected(
+      [](auto& r) {
+        r.mutable_camera()->mutable_intrinsics()->set_width_px(100000);
+        r.mutable_camera()->mutable_intrinsics()->set_height_px(100000);
+        r.mutable_camera()->set_min_range_m(-1);
+      },
+      kInvalid, "camera.min_range_m: must be >= 0");
+  expect_rejected(
+      [](auto& r) {
+        r.set_config_yaml(std::string(ServerLimits{}.max_config_yaml_bytes + 1, '#'));
+        r.set_mode(static_cast<ipp::v1::PlanningMode>(7));
+      },
+      kInvalid, "mode: unknown value 7");
+}
+
 TEST(RequestValidation, Mode) {
   expect_rejected([](auto& r) { r.set_mode(static_cast<ipp::v1::PlanningMode>(7)); }, kInvalid,
                   "mode: unknown value 7");
