@@ -675,6 +675,9 @@ void Planner::hand_over_root(NodeId id) {
   tree_.remove_subtree(old_root);
   ++counters_["infeasible_removed"];
   for (const NodeId branch : branches) {
+    // Scored from the new root: the move reversed the path to it, and each
+    // branch hung adds nodes in reach of the next.
+    update_values();
     if (reattach(branch)) {
       ++counters_["root_branches_rewired"];
     } else {

@@ -1031,5 +1031,66 @@ TEST(Planner, BackTrackingReturnsOnlyAsFarAsThePosesItKeeps) {
   }
 }
 
+// A vehicle sent on from a pose the latest frames put within the collision
+// radius cannot fly back to it: that pose goes, and its other branches hang
+// from the nodes in reach that score best from the new root.
+TEST(Planner, ARootWhoseWayBackClosedHandsItsBranchesToTheBestNodesInReach) {
+  PlannerConfig config = small_vehicle();
+  // Rewired, the first node grown carries every other: the root keeps one
+  // branch.
+  config.rewiring = false;
+  const ValueFunction values(config);
+  const MotionModel motion(config);
+  std::size_t rehung = 0;
+  for (int side = 0; side < 8; ++side) {
+    ClearedSpaceTree grown(config);
+    Planner& planner = grown.planner();
+    const PlanningTree& tree = planner.tree();
+    const NodeId old_root = tree.root();
+    const Eigen::Vector3d here = tree.node(old_root).pose.position;
+    const std::vector<NodeId> branches = tree.node(old_root).children;
+    ASSERT_GT(branches.size(), 1u);
+    std::map<NodeId, std::vector<NodeId>> kept_before;
+    for (const NodeId id : tree.breadth_first()) kept_before[id] = tree.index().neighbourhood(id);
+    const double angle = side * std::numbers::pi / 4.0;
+    const Eigen::Vector3d towards(std::cos(angle), std::sin(angle), 0.0);
+    grown.strike_at(here + 0.4 * towards, 0.1, /*update=*/false);
+    ASSERT_LT(grown.clearance(here), config.collision_radius_m) << side;
+
+    ASSERT_EQ(planner.next().reason, SegmentReason::kNormal) << side;
+    ASSERT_FALSE(tree.contains(old_root)) << "side " << side;
+    testing::expect_valid_tree(tree);
+    // Branches were hung in order; those after one were not yet in reach of it.
+    std::set<NodeId> later(branches.begin(), branches.end());
+    for (const NodeId branch : branches) {
+      later.erase(branch);
+      if (branch == tree.root() || !tree.contains(branch)) continue;
+      ++rehung;
+      const TreeNode& hung = tree.node(branch);
+      EXPECT_TRUE(
+          planner.segment_is_free(tree.node(hung.parent).pose.position, hung.pose.position));
+      const std::vector<NodeId> kept_after = tree.index().neighbourhood(branch);
+      for (const NodeId other : kept_before.at(branch)) {
+        if (std::find(kept_after.begin(), kept_after.end(), other) == kept_after.end()) continue;
+        if (!tree.contains(other) || tree.is_ancestor(branch, other)) continue;
+        if (std::any_of(later.begin(), later.end(), [&](NodeId next) {
+              return tree.contains(next) && tree.is_ancestor(next, other);
+            })) {
+          continue;
+        }
+        const TreeNode& candidate = tree.node(other);
+        if (!planner.segment_is_free(candidate.pose.position, hung.pose.position)) continue;
+        const double score =
+            values.extend(candidate, hung.gain, motion.execution_time(candidate.pose, hung.pose))
+                .score;
+        EXPECT_LE(score, hung.score + 1e-9)
+            << "side " << side << ": branch " << branch << " hangs from " << hung.parent
+            << " although node " << other << " scores better from the new root";
+      }
+    }
+  }
+  EXPECT_GT(rehung, 0u) << "no branch was hung elsewhere";
+}
+
 }  // namespace
 }  // namespace ipp::planning
