@@ -130,6 +130,7 @@ ServerConfig parse_server_config(const std::string& yaml_text, ServerConfig conf
       {"max_map_blocks", positive_count(limits.max_map_blocks)},
       {"max_trajectory_points", positive_count(limits.max_trajectory_points)},
       {"max_pending_frames", positive_count(limits.max_pending_frames)},
+      {"max_waiting_calls", positive_count(limits.max_waiting_calls)},
       {"max_sequence_intervals", positive_count(limits.max_sequence_intervals)},
       {"file_chunk_bytes", positive_count(limits.file_chunk_bytes)},
       {"max_concurrent_exports", positive_count(limits.max_concurrent_exports)},

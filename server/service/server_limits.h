@@ -45,6 +45,12 @@ struct ServerLimits {
   // Frames of one session waiting for its map at once (unary calls and
   // streams together); more are refused with RESOURCE_EXHAUSTED.
   uint32_t max_pending_frames = 8;
+  // GetStats, GetTree, QueryMap and NextTrajectory calls of one session
+  // waiting for its map at once (while a budget or a frame holds it); more
+  // are refused with RESOURCE_EXHAUSTED. Each holds a server thread until
+  // it gets the map or its client gives up, which a client that sets no
+  // deadline never does.
+  uint32_t max_waiting_calls = 8;
   // Runs of consecutive sequence numbers a session remembers having
   // integrated (about 64 B each; a gap between runs is a frame yet to come):
   // beyond, the two lowest runs merge, and frames of the gap between them

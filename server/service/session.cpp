@@ -27,24 +27,23 @@ namespace {
 // given up.
 constexpr auto kLockWaitPoll = std::chrono::milliseconds(50);
 
-// Releases a pending-frame slot on every path out of integrate().
-class PendingSlot {
+// One of at most `limit` calls counted by `count`, given back on every path
+// out of the call; beyond, RESOURCE_EXHAUSTED with `refusal`.
+class CountedSlot {
  public:
-  PendingSlot(std::atomic<uint32_t>& pending, uint32_t limit) : pending_(pending) {
-    if (pending_.fetch_add(1) >= limit) {
-      pending_.fetch_sub(1);
-      throw RequestError(
-          grpc::StatusCode::RESOURCE_EXHAUSTED,
-          "session has " + std::to_string(limit) +
-              " frames waiting to be integrated (limits.max_pending_frames); slow down");
+  CountedSlot(std::atomic<uint32_t>& count, uint32_t limit, const char* refusal) : count_(count) {
+    if (count_.fetch_add(1) >= limit) {
+      count_.fetch_sub(1);
+      throw RequestError(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                         fmt::format(fmt::runtime(refusal), limit));
     }
   }
-  ~PendingSlot() { pending_.fetch_sub(1); }
-  PendingSlot(const PendingSlot&) = delete;
-  PendingSlot& operator=(const PendingSlot&) = delete;
+  ~CountedSlot() { count_.fetch_sub(1); }
+  CountedSlot(const CountedSlot&) = delete;
+  CountedSlot& operator=(const CountedSlot&) = delete;
 
  private:
-  std::atomic<uint32_t>& pending_;
+  std::atomic<uint32_t>& count_;
 };
 
 // Yaw of a body orientation (rotation about world z).
@@ -162,6 +161,7 @@ ipp::v1::Session Session::describe() const {
   out.set_max_budget_expansions(limits_.max_budget_expansions);
   out.set_max_query_points(limits_.max_query_points);
   out.set_budgets_under_way(static_cast<uint32_t>(budgets_under_way_.load()));
+  out.set_calls_waiting(waiting_calls_.load());
   return out;
 }
 
@@ -177,7 +177,9 @@ ipp::v1::FrameAck Session::integrate(const ipp::v1::SensorFrame& frame) {
 
 ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& frame) {
   validate_sensor_frame(frame, description_, limits_);
-  PendingSlot slot(pending_frames_, limits_.max_pending_frames);
+  const CountedSlot pending(
+      pending_frames_, limits_.max_pending_frames,
+      "session has {} frames waiting to be integrated (limits.max_pending_frames); slow down");
   const auto depth_frame = to_depth_frame(frame, description_.camera());
   ipp::v1::FrameAck ack;
   ack.set_sequence_number(frame.sequence_number());
@@ -186,7 +188,8 @@ ipp::v1::FrameAck Session::validate_and_integrate(const ipp::v1::SensorFrame& fr
   // sent again after a link loss is a duplicate, however full the map).
   check_view(depth_frame, frame.has_intrinsics() ? "intrinsics" : "camera.intrinsics");
   // Frames wait as long as it takes: max_pending_frames bounds how many.
-  const auto lock = lock_map("the frame was not integrated", {});
+  const std::lock_guard lock(map_mutex_);
+  if (ended()) throw ended_error("the frame was not integrated");
   if (sequences_.contains(frame.sequence_number())) {
     ++frames_duplicate_;
     ack.set_outcome(ipp::v1::FRAME_OUTCOME_DUPLICATE);
@@ -363,8 +366,14 @@ RequestError Session::ended_error(const std::string& lost) const {
 
 std::unique_lock<std::timed_mutex> Session::lock_map(const std::string& lost,
                                                      const map::StopRequest& abandoned) {
-  std::unique_lock lock(map_mutex_, std::defer_lock);
-  while (!lock.try_lock_for(kLockWaitPoll)) {
+  std::unique_lock lock(map_mutex_, std::try_to_lock);
+  std::optional<CountedSlot> waiting;
+  if (!lock.owns_lock()) {
+    waiting.emplace(waiting_calls_, limits_.max_waiting_calls,
+                    "session has {} calls waiting for its map (limits.max_waiting_calls); retry "
+                    "once the budget or the frame that holds it is done");
+  }
+  while (!lock.owns_lock() && !lock.try_lock_for(kLockWaitPoll)) {
     if (map::stop_requested(abandoned)) {
       throw RequestError(grpc::StatusCode::CANCELLED,
                          "the call was given up while it waited for the map (the client "

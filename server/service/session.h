@@ -123,8 +123,9 @@ class Session {
   // What a call learns when its session ended while it waited or worked.
   RequestError ended_error(const std::string& lost) const;
   // map_mutex_, for a call that must not act on a session that ended while
-  // it waited for it: throws ended_error(lost) then, and CANCELLED once
-  // `abandoned` while it waits.
+  // it waited for it: throws ended_error(lost) then, CANCELLED once
+  // `abandoned` while it waits, and RESOURCE_EXHAUSTED when it would wait
+  // beside max_waiting_calls others.
   std::unique_lock<std::timed_mutex> lock_map(const std::string& lost,
                                               const map::StopRequest& abandoned);
   // True once the session has ended or `abandoned` says so: when a call's
@@ -152,6 +153,7 @@ class Session {
   uint64_t answers_repeated_ = 0;
 
   std::atomic<uint32_t> pending_frames_{0};
+  std::atomic<uint32_t> waiting_calls_{0};
   std::atomic<uint64_t> frames_received_{0};
   std::atomic<uint64_t> frames_integrated_{0};
   std::atomic<uint64_t> frames_duplicate_{0};

@@ -3,6 +3,7 @@
 #include <grpcpp/create_channel.h>
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <thread>
 
 #include "integration/loopback_server.h"
@@ -210,18 +211,26 @@ struct BudgetCall {
 
 // Until the server says a budget of the session is under way: what a test
 // does next happens to a budget being spent, not to a call still in flight.
-void wait_until_budget_under_way(ipp::v1::PlannerService::Stub* stub, const std::string& session) {
+// Whether the session's description comes to satisfy `holds` within 30 s
+// (GetSession waits for no map).
+bool description_comes_to(ipp::v1::PlannerService::Stub* stub, const std::string& session,
+                          const std::function<bool(const ipp::v1::Session&)>& holds) {
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (std::chrono::steady_clock::now() < give_up) {
     grpc::ClientContext context;
     ipp::v1::GetSessionRequest request;
     request.set_session_id(session);
     ipp::v1::Session described;
-    ASSERT_TRUE(stub->GetSession(&context, request, &described).ok());
-    if (described.budgets_under_way() > 0) return;
+    if (stub->GetSession(&context, request, &described).ok() && holds(described)) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  FAIL() << "no budget of " << session << " under way";
+  return false;
+}
+
+void wait_until_budget_under_way(ipp::v1::PlannerService::Stub* stub, const std::string& session) {
+  ASSERT_TRUE(description_comes_to(
+      stub, session, [](const ipp::v1::Session& s) { return s.budgets_under_way() > 0; }))
+      << "no budget of " << session << " under way";
 }
 
 TEST_F(PlannerRpcTest, AShutdownGivesUpABudgetUnderWayAtItsDeadline) {
@@ -320,6 +329,49 @@ TEST_F(PlannerRpcTest, CallsWaitingForTheMapGiveTheirThreadsBackWhenTheirClients
   budget.context.TryCancel();
   budget.wait();
   EXPECT_LT(budget.took, std::chrono::seconds(10)) << "given up, not spent";
+}
+
+// A call that would wait for a session's map beside max_waiting_calls others
+// is refused at once, and the places free up as waiting calls give up.
+TEST_F(PlannerRpcTest, CallsBeyondTheWaitingLimitAreRefusedAtOnce) {
+  service::ServerConfig config;
+  config.limits.max_waiting_calls = 2;
+  serve_with(config);
+  const auto session = sensed_lock_step_session("crowded");
+  BudgetCall budget(stub_, session, 20'000.0);
+  wait_until_budget_under_way(stub_, session);
+  const auto stats_within = [this, &session](std::chrono::milliseconds deadline) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + deadline);
+    ipp::v1::GetStatsRequest request;
+    request.set_session_id(session);
+    ipp::v1::SessionStats response;
+    return stub_->GetStats(&context, request, &response);
+  };
+  {
+    std::vector<std::jthread> waiting;
+    for (int i = 0; i < 2; ++i) {
+      waiting.emplace_back([&stats_within] {
+        EXPECT_EQ(stats_within(std::chrono::milliseconds(3000)).error_code(),
+                  StatusCode::DEADLINE_EXCEEDED);
+      });
+    }
+    ASSERT_TRUE(description_comes_to(
+        stub_, session, [](const ipp::v1::Session& s) { return s.calls_waiting() == 2; }));
+    const auto refused = stats_within(std::chrono::milliseconds(1000));
+    EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_EQ(refused.error_message(),
+              "session has 2 calls waiting for its map (limits.max_waiting_calls); retry once the "
+              "budget or the frame that holds it is done");
+  }
+  // Given up, they give their places back (the server notices within its
+  // poll): a call waits again, until its own deadline.
+  ASSERT_TRUE(description_comes_to(
+      stub_, session, [](const ipp::v1::Session& s) { return s.calls_waiting() == 0; }));
+  const auto waited = stats_within(std::chrono::milliseconds(300));
+  EXPECT_EQ(waited.error_code(), StatusCode::DEADLINE_EXCEEDED) << waited.error_message();
+  budget.context.TryCancel();
+  budget.wait();
 }
 
 // Its answer could never be asked for again: a numbered one's can, and it
