@@ -255,8 +255,10 @@ TEST(IdleFrameStreamTest, AStreamTheServerCancelledForSilenceIsReplacedAndNoFram
   // As while the vehicle waits for a long plan, or the mission's last
   // evaluation: the frame stream idles past the server's limit.
   service::ServerConfig config;
-  // Well above a frame's integration, which the idle clock counts too.
-  config.limits.frame_stream_idle_s = 0.5;
+  // Well above a frame's integration, which the idle clock counts too, even
+  // on a loaded machine (at 0.5 s, three runs of the test beside a mission
+  // series took one for silence).
+  config.limits.frame_stream_idle_s = 1.0;
   LoopbackServer server(config);
   client::ClientOptions options;
   options.server = server.server->address();
@@ -275,7 +277,7 @@ TEST(IdleFrameStreamTest, AStreamTheServerCancelledForSilenceIsReplacedAndNoFram
   link.send_frame(frame(1, 0.0));
   link.wait_for_acks();
   for (uint64_t sequence = 2; sequence <= 3; ++sequence) {
-    std::this_thread::sleep_for(1500ms);
+    std::this_thread::sleep_for(2500ms);
     link.send_frame(frame(sequence, 0.5 * static_cast<double>(sequence)));
     link.wait_for_acks();
   }
