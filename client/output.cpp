@@ -54,9 +54,12 @@ std::string describe_session(const ipp::v1::Session& session) {
       intrinsics.width_px(), intrinsics.height_px(), intrinsics.fx_px(), intrinsics.fy_px(),
       session.camera().min_range_m(), session.camera().max_range_m(),
       session.config().map().voxel_size_m(), session.frames_integrated(), session.tree_size(),
-      session.budgets_under_way() == 0
-          ? ""
-          : fmt::format(", {} planning budget(s) under way", session.budgets_under_way()));
+      (session.budgets_under_way() == 0
+           ? ""
+           : fmt::format(", {} planning budget(s) under way", session.budgets_under_way())) +
+          (session.calls_waiting() == 0
+               ? ""
+               : fmt::format(", {} call(s) waiting for the map", session.calls_waiting())));
 }
 
 std::string session_table(const ipp::v1::ListSessionsResponse& sessions) {

@@ -17,7 +17,7 @@ ipp::v1::Session a_session() {
   return session;
 }
 
-TEST(SessionOutput, ShowsTheBudgetsUnderWayOnlyWhileThereAreAny) {
+TEST(SessionOutput, ShowsTheBudgetsUnderWayAndTheCallsWaitingOnlyWhileThereAreAny) {
   ipp::v1::Session session = a_session();
   const std::string idle = describe_session(session);
   EXPECT_NE(idle.find("frames   42, tree nodes 7\n"), std::string::npos) << idle;
@@ -27,6 +27,12 @@ TEST(SessionOutput, ShowsTheBudgetsUnderWayOnlyWhileThereAreAny) {
   EXPECT_NE(busy.find("frames   42, tree nodes 7, 2 planning budget(s) under way\n"),
             std::string::npos)
       << busy;
+  session.set_calls_waiting(3);
+  const std::string crowded = describe_session(session);
+  EXPECT_NE(crowded.find("frames   42, tree nodes 7, 2 planning budget(s) under way, 3 call(s) "
+                         "waiting for the map\n"),
+            std::string::npos)
+      << crowded;
 }
 
 TEST(SessionOutput, JsonNamesEveryFieldAsTheContractDoes) {
