@@ -674,11 +674,12 @@ void Planner::hand_over_root(NodeId id) {
   const std::vector<NodeId> branches = tree_.release_children(old_root);
   tree_.remove_subtree(old_root);
   ++counters_["infeasible_removed"];
+  // Scored from the new root: the move reversed the path to it. Each branch
+  // hung is scored in turn, for it brings nodes in reach of the next.
+  update_values();
   for (const NodeId branch : branches) {
-    // Scored from the new root: the move reversed the path to it, and each
-    // branch hung adds nodes in reach of the next.
-    update_values();
     if (reattach(branch)) {
+      values_.update_moved(tree_, std::span(&branch, 1), {});
       ++counters_["root_branches_rewired"];
     } else {
       remove_infeasible(branch);
