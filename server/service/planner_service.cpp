@@ -106,8 +106,12 @@ grpc::Status PlannerService::CreateSession(grpc::ServerContext* context,
     *description.mutable_target() = request->has_target() ? request->target() : request->bounds();
     *description.mutable_camera() =
         complete_camera(request->has_camera() ? &request->camera() : nullptr);
-    validate_session_scales(description.config(), description.camera(), limits_);
+    validate_session_scales(description.config());
     validate_frame_reach(description);
+    // Malformed anywhere before over a limit anywhere: a limit says that a
+    // retry may pass.
+    require_create_session_within(*request, limits_);
+    require_session_scales_within(description.config(), description.camera(), limits_);
     description.set_seed(request->seed());
     description.set_mode(request->mode() == ipp::v1::PLANNING_MODE_UNSPECIFIED
                              ? ipp::v1::PLANNING_MODE_LOCK_STEP

@@ -201,21 +201,32 @@ void validate_create_session(const ipp::v1::CreateSessionRequest& request,
                       within_reach(request.target().max_m(), request.bounds(), 0.0),
                   "target", "must lie within bounds");
   }
-  // The camera a request leaves out must fit the limits as a sent one must.
-  const ipp::v1::CameraModel camera = request.has_camera() ? request.camera() : default_camera();
-  const std::string camera_path = request.has_camera() ? "camera" : "camera (default)";
-  validate_camera(camera, camera_path);
+  // The camera a request leaves out must be valid as a sent one must.
+  if (request.has_camera()) {
+    validate_camera(request.camera(), "camera");
+  } else {
+    validate_camera(default_camera(), "camera (default)");
+  }
   require_field(ipp::v1::PlanningMode_IsValid(request.mode()), "mode",
                 "unknown value " + std::to_string(request.mode()));
   validate_finite_numbers(request, "");
-  // The YAML's own form is checked once it is parsed, within this limit.
+  // The YAML's form is checked once it is parsed, which this limit comes
+  // before.
   require_within_limit(
       request.config_yaml().size() <= limits.max_config_yaml_bytes, "config_yaml",
       std::to_string(request.config_yaml().size()) + " bytes, over the server limit of " +
           std::to_string(limits.max_config_yaml_bytes) + " (max_config_yaml_bytes)");
+}
+
+void require_create_session_within(const ipp::v1::CreateSessionRequest& request,
+                                   const ServerLimits& limits) {
   // A target lies within the bounds, so within their extent too.
   require_extent_within(request.bounds(), limits.max_map_extent_m, "bounds");
-  require_camera_within(camera, limits, camera_path);
+  if (request.has_camera()) {
+    require_camera_within(request.camera(), limits, "camera");
+  } else {
+    require_camera_within(default_camera(), limits, "camera (default)");
+  }
 }
 
 }  // namespace ipp::service

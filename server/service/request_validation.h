@@ -37,9 +37,14 @@ void require_camera_within(const ipp::v1::CameraModel& camera, const ServerLimit
 // coordinates stay far from overflowing the map's voxel indices.
 bool within_reach(const ipp::v1::Vector3& p, const ipp::v1::Box& box, double margin_m);
 
-// Checks everything of a CreateSession request but the configuration,
-// which resolve_session_config validates.
+// Checks the form of everything of a CreateSession request but the
+// configuration, which resolve_session_config validates, and the size of
+// config_yaml, which must come before it is parsed.
 void validate_create_session(const ipp::v1::CreateSessionRequest& request,
                              const ServerLimits& limits);
+// The rest of the request against the server's limits, once the
+// configuration's form has been checked too.
+void require_create_session_within(const ipp::v1::CreateSessionRequest& request,
+                                   const ServerLimits& limits);
 
 }  // namespace ipp::service

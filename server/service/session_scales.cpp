@@ -56,8 +56,7 @@ map::DistanceFieldConfig distance_config(const ipp::v1::SessionConfig& config) {
           .voxel_size_m = config.map().distance_field_voxel_size_m()};
 }
 
-void validate_session_scales(const ipp::v1::SessionConfig& config,
-                             const ipp::v1::CameraModel& camera, const ServerLimits& limits) {
+void validate_session_scales(const ipp::v1::SessionConfig& config) {
   const auto& map = config.map();
   const auto& planner = config.planner();
   const double voxel = map.voxel_size_m();
@@ -97,6 +96,30 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
                 "must fit in the distance field's " +
                     std::to_string(map::DistanceField::kMaxVoxels) + " voxels (" +
                     metres(field_reach) + ")");
+  const double checks_per_edge = planner.max_edge_length_m() / planner.collision_check_step_m();
+  require_field(checks_per_edge <= kMaxChecksPerEdge, "config.planner.collision_check_step_m",
+                "must be at least max_edge_length_m / " +
+                    std::to_string(static_cast<int>(kMaxChecksPerEdge)));
+  require_field(
+      (planner.sample_attempts() + 2.0 * planner.max_parent_candidates()) * checks_per_edge <=
+          kMaxChecksPerExpansion,
+      "config.planner.sample_attempts",
+      "plus twice max_parent_candidates, times the checks along an edge "
+      "(max_edge_length_m / collision_check_step_m), must be at most " +
+          fmt::format("{:g}", kMaxChecksPerExpansion) + " (the distance checks of one expansion)");
+  require_field(static_cast<double>(planner.max_tree_nodes()) * planner.max_parent_candidates() <=
+                    kMaxKeptNeighbours,
+                "config.planner.max_tree_nodes",
+                "times max_parent_candidates must be at most " +
+                    std::to_string(static_cast<long>(kMaxKeptNeighbours)) +
+                    " (the neighbourhoods the tree keeps)");
+}
+
+void require_session_scales_within(const ipp::v1::SessionConfig& config,
+                                   const ipp::v1::CameraModel& camera, const ServerLimits& limits) {
+  const auto& map = config.map();
+  const auto& planner = config.planner();
+  const double voxel = map.voxel_size_m();
   require_within_limit(camera.max_range_m() <= limits.max_range_voxels * voxel,
                        "camera.max_range_m",
                        "exceeds the server limit of " + std::to_string(limits.max_range_voxels) +
@@ -111,17 +134,6 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
                            fmt::format("{:.3g}", box_blocks) +
                            " map blocks, over the server limit of " +
                            std::to_string(limits.max_frame_blocks) + " (max_frame_blocks)");
-  const double checks_per_edge = planner.max_edge_length_m() / planner.collision_check_step_m();
-  require_field(checks_per_edge <= kMaxChecksPerEdge, "config.planner.collision_check_step_m",
-                "must be at least max_edge_length_m / " +
-                    std::to_string(static_cast<int>(kMaxChecksPerEdge)));
-  require_field(
-      (planner.sample_attempts() + 2.0 * planner.max_parent_candidates()) * checks_per_edge <=
-          kMaxChecksPerExpansion,
-      "config.planner.sample_attempts",
-      "plus twice max_parent_candidates, times the checks along an edge "
-      "(max_edge_length_m / collision_check_step_m), must be at most " +
-          fmt::format("{:g}", kMaxChecksPerExpansion) + " (the distance checks of one expansion)");
   require_within_limit(
       planner.max_tree_nodes() <= limits.max_tree_nodes, "config.planner.max_tree_nodes",
       "exceeds the server limit of " + std::to_string(limits.max_tree_nodes) + " (max_tree_nodes)");
@@ -130,12 +142,6 @@ void validate_session_scales(const ipp::v1::SessionConfig& config,
                        "exceeds the server limit of " +
                            std::to_string(limits.max_best_path_rechecks) +
                            " (max_best_path_rechecks)");
-  require_field(static_cast<double>(planner.max_tree_nodes()) * planner.max_parent_candidates() <=
-                    kMaxKeptNeighbours,
-                "config.planner.max_tree_nodes",
-                "times max_parent_candidates must be at most " +
-                    std::to_string(static_cast<long>(kMaxKeptNeighbours)) +
-                    " (the neighbourhoods the tree keeps)");
   // The longest segment: a full edge, after a half turn when back-tracking.
   const planning::MotionModel motion(from_proto(planner));
   const planning::Pose4 start{};

@@ -202,6 +202,22 @@ TEST_F(PlannerServiceTest, EveryInvalidRequestClassIsRejectedAndChangesNothing) 
   expect_create_rejected([](auto& r) { r.set_request_id(std::string(129, 'r')); }, kInvalid,
                          "request_id");
   expect_create_rejected([](auto& r) { r.set_request_id("one\ntwo"); }, kInvalid, "request_id");
+  // Over a limit of the request's and malformed in its configuration: what
+  // must be fixed is told, not what may pass later.
+  expect_create_rejected(
+      [](auto& r) {
+        r.mutable_bounds()->mutable_max_m()->set_x(5000);
+        r.set_config_yaml("planner: {max_edge_length_m: -1}");
+      },
+      kInvalid, "config_yaml.planner.max_edge_length_m");
+  expect_create_rejected(
+      [](auto& r) {
+        // The default camera's 5 m are 500 voxels of 1 cm, over the limit.
+        r.set_config_yaml(
+            "map: {voxel_size_m: 0.01}\n"
+            "planner: {max_edge_length_m: 150, collision_check_step_m: 0.001}");
+      },
+      kInvalid, "config.planner.collision_check_step_m");
 }
 
 TEST_F(PlannerServiceTest, AnOverlongValueIsNotEchoedWhole) {

@@ -44,7 +44,11 @@ void expect_rejected(const std::function<void(ipp::v1::CreateSessionRequest&)>& 
                      grpc::StatusCode code, const std::string& field) {
   auto request = valid_request();
   mutate(request);
-  const auto failure = failure_of([&] { validate_create_session(request, ServerLimits{}); });
+  // In CreateSession's order: the form of all, then the limits.
+  const auto failure = failure_of([&] {
+    validate_create_session(request, ServerLimits{});
+    require_create_session_within(request, ServerLimits{});
+  });
   EXPECT_EQ(failure.code, code) << failure.message;
   EXPECT_EQ(failure.message.rfind(field, 0), 0u)
       << "'" << failure.message << "' should start with " << field;

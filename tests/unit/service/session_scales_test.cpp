@@ -21,7 +21,8 @@ struct Session {
 // otherwise.
 std::string error_of(const Session& session, const ServerLimits& limits = {}) {
   try {
-    validate_session_scales(session.config, session.camera, limits);
+    validate_session_scales(session.config);
+    require_session_scales_within(session.config, session.camera, limits);
   } catch (const RequestError& e) {
     const bool over_limit = std::string(e.what()).find("server limit") != std::string::npos;
     EXPECT_EQ(e.code(), over_limit ? grpc::StatusCode::RESOURCE_EXHAUSTED
@@ -127,6 +128,17 @@ TEST(SessionScales, AFinishBeyondTheTreesSizeFailsOnlyAPersistentTree) {
   session.config.mutable_planner()->set_min_nodes_to_finish(
       session.config.planner().max_tree_nodes() + 1);
   EXPECT_EQ(error_of(session), "");
+}
+
+// Over a limit in one field and beyond a fixed bound in another: the bound,
+// which no retry passes, is what the client is told.
+TEST(SessionScales, AFixedBoundIsToldBeforeALimit) {
+  Session session;
+  session.camera.set_max_range_m(30.0);  // 300 voxels, over the 256 of the limit
+  session.config.mutable_planner()->set_max_edge_length_m(150.0);
+  session.config.mutable_planner()->set_collision_check_step_m(0.001);
+  const std::string error = error_of(session);
+  EXPECT_EQ(error.rfind("config.planner.collision_check_step_m: must be at least", 0), 0u) << error;
 }
 
 TEST(SessionScales, TheLimitsMoveWithTheServerConfiguration) {
