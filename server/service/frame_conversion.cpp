@@ -60,19 +60,13 @@ void validate_sensor_frame(const ipp::v1::SensorFrame& frame, const ipp::v1::Ses
   require_field(depth.data().size() == expected, "depth.data",
                 "holds " + std::to_string(depth.data().size()) + " bytes, expected " +
                     std::to_string(expected) + " (width_px * height_px * bytes per pixel)");
-  // Beyond the OctoMap's reach no frame of this session ever integrates:
-  // malformed, not over a limit. The session's own camera was checked
-  // against its bounds when it was created; a frame's own, only here.
+  // Rays beyond the OctoMap's reach: malformed, not over a limit, for no
+  // retry of the frame from there integrates. The session's camera reaches
+  // past its bounds (checked at its creation); a frame's own may not reach
+  // out from anywhere.
   const double reach = frame_reach_m(session, intrinsics);
-  if (frame.has_intrinsics()) {
-    const auto& box = session.bounds();
-    require_field(
-        std::max({std::abs(box.min_m().x()), std::abs(box.min_m().y()), std::abs(box.min_m().z()),
-                  std::abs(box.max_m().x()), std::abs(box.max_m().y()),
-                  std::abs(box.max_m().z())}) <= reach,
-        "intrinsics",
-        "a view this wide casts rays beyond the session's OctoMap from within its bounds");
-  }
+  require_field(reach > 0.0, "intrinsics",
+                "a view this wide casts rays beyond the session's OctoMap from anywhere");
   const auto& position = frame.body_pose().position_m();
   require_field(
       std::max({std::abs(position.x()), std::abs(position.y()), std::abs(position.z())}) <= reach,
