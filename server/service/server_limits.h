@@ -46,8 +46,9 @@ struct ServerLimits {
   // streams together); more are refused with RESOURCE_EXHAUSTED.
   uint32_t max_pending_frames = 8;
   // GetStats, GetTree, QueryMap and NextTrajectory calls of one session
-  // waiting for its map at once (while a budget or a frame holds it); more
-  // are refused with RESOURCE_EXHAUSTED. Each holds a server thread until
+  // waiting for its map at once (while a budget, a frame, the real-time
+  // worker or another call holds it); more are refused with
+  // RESOURCE_EXHAUSTED. Each holds a server thread until
   // it gets the map or its client gives up, which a client that sets no
   // deadline never does.
   uint32_t max_waiting_calls = 8;

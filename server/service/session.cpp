@@ -366,12 +366,14 @@ RequestError Session::ended_error(const std::string& lost) const {
 
 std::unique_lock<std::timed_mutex> Session::lock_map(const std::string& lost,
                                                      const map::StopRequest& abandoned) {
+  // Ended is ended, however many wait.
+  if (ended()) throw ended_error(lost);
   std::unique_lock lock(map_mutex_, std::try_to_lock);
   std::optional<CountedSlot> waiting;
   if (!lock.owns_lock()) {
     waiting.emplace(waiting_calls_, limits_.max_waiting_calls,
                     "session has {} calls waiting for its map (limits.max_waiting_calls); retry "
-                    "once the budget or the frame that holds it is done");
+                    "later");
   }
   while (!lock.owns_lock() && !lock.try_lock_for(kLockWaitPoll)) {
     if (map::stop_requested(abandoned)) {

@@ -361,8 +361,7 @@ TEST_F(PlannerRpcTest, CallsBeyondTheWaitingLimitAreRefusedAtOnce) {
     const auto refused = stats_within(std::chrono::milliseconds(1000));
     EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
     EXPECT_EQ(refused.error_message(),
-              "session has 2 calls waiting for its map (limits.max_waiting_calls); retry once the "
-              "budget or the frame that holds it is done");
+              "session has 2 calls waiting for its map (limits.max_waiting_calls); retry later");
   }
   // Given up, they give their places back (the server notices within its
   // poll): a call waits again, until its own deadline.
