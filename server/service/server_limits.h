@@ -48,9 +48,8 @@ struct ServerLimits {
   // GetStats, GetTree, QueryMap and NextTrajectory calls of one session
   // waiting for its map at once (while a budget, a frame, the real-time
   // worker or another call holds it); more are refused with
-  // RESOURCE_EXHAUSTED. Each holds a server thread until
-  // it gets the map or its client gives up, which a client that sets no
-  // deadline never does.
+  // RESOURCE_EXHAUSTED. Each holds a server thread until it gets the map or
+  // its client gives up, which a client that sets no deadline never does.
   uint32_t max_waiting_calls = 8;
   // Runs of consecutive sequence numbers a session remembers having
   // integrated (about 64 B each; a gap between runs is a frame yet to come):
