@@ -163,7 +163,8 @@ void add_series(CLI::App& parent, const ClientOptions& options, const LinkOption
   command
       ->add_option("--first-seed", args->first_seed,
                    "First seed: a series runs --first-seed .. --first-seed + --seeds - 1, so "
-                   "that a later series can add seeds to an earlier one's")
+                   "that a later series runs other seeds than an earlier one (its tables hold "
+                   "its own runs)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
   command->add_option("--planner", args->planners, "Planner presets, comma separated")
