@@ -34,6 +34,17 @@ void require_local_coordinate(double coordinate, const std::string& path) {
                 "must lie within 1e6 m of the origin (a local frame)");
 }
 
+// The camera a session is to have, and the field a message names it by: a
+// request that leaves it out gets the default, checked as a sent one is.
+struct SessionCamera {
+  ipp::v1::CameraModel camera;
+  std::string path;
+};
+SessionCamera camera_of(const ipp::v1::CreateSessionRequest& request) {
+  if (request.has_camera()) return {request.camera(), "camera"};
+  return {default_camera(), "camera (default)"};
+}
+
 std::array<double, 3> extents_of(const ipp::v1::Box& box) {
   return {box.max_m().x() - box.min_m().x(), box.max_m().y() - box.min_m().y(),
           box.max_m().z() - box.min_m().z()};
@@ -201,12 +212,8 @@ void validate_create_session(const ipp::v1::CreateSessionRequest& request,
                       within_reach(request.target().max_m(), request.bounds(), 0.0),
                   "target", "must lie within bounds");
   }
-  // The camera a request leaves out must be valid as a sent one must.
-  if (request.has_camera()) {
-    validate_camera(request.camera(), "camera");
-  } else {
-    validate_camera(default_camera(), "camera (default)");
-  }
+  const SessionCamera camera = camera_of(request);
+  validate_camera(camera.camera, camera.path);
   require_field(ipp::v1::PlanningMode_IsValid(request.mode()), "mode",
                 "unknown value " + std::to_string(request.mode()));
   validate_finite_numbers(request, "");
@@ -222,11 +229,8 @@ void require_create_session_within(const ipp::v1::CreateSessionRequest& request,
                                    const ServerLimits& limits) {
   // A target lies within the bounds, so within their extent too.
   require_extent_within(request.bounds(), limits.max_map_extent_m, "bounds");
-  if (request.has_camera()) {
-    require_camera_within(request.camera(), limits, "camera");
-  } else {
-    require_camera_within(default_camera(), limits, "camera (default)");
-  }
+  const SessionCamera camera = camera_of(request);
+  require_camera_within(camera.camera, limits, camera.path);
 }
 
 }  // namespace ipp::service
