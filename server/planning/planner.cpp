@@ -258,11 +258,7 @@ void Planner::rewire_towards(NodeId id) {
   if (moved.empty()) return;
   // A pass over the whole tree after every expansion that rewired would make
   // growing a tree quadratic in its size.
-  if (values_current_) {
-    values_.update_moved(tree_, moved, old_parents);
-  } else {
-    update_values();
-  }
+  values_.update_moved(tree_, moved, old_parents);
 }
 
 void Planner::rewire_all() {
@@ -414,6 +410,9 @@ bool Planner::work_once(WorkShare& share) {
       return false;
     }
   }
+  // A new node picks its parent, and rewires its neighbours, by scores: those
+  // of the gains just refreshed must be in them.
+  if (!values_current_) update_values();
   return expand_once();
 }
 

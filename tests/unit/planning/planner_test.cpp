@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -244,6 +245,35 @@ TEST(Planner, TheRootKeepsThePoseItWasSentToThroughRefreshes) {
   EXPECT_EQ(root.gain, 0.0);
   EXPECT_EQ(root.pose.position, segment.samples.back().position);
   EXPECT_NEAR(yaw_difference(root.pose.yaw, segment.samples.back().yaw), 0.0, 1e-9);
+}
+
+TEST(Planner, ExpansionsAfterGainRefreshesChooseByTheRefreshedScores) {
+  // A budget that refreshes the stale gains and then expands grows the tree
+  // a budget of the refreshes alone and then one of the expansions grows:
+  // the second budget starts with every score current.
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    std::array<std::vector<std::tuple<NodeId, NodeId, double>>, 2> grown;
+    for (const bool split : {false, true}) {
+      ClosedLoop loop(small_vehicle(), seed);
+      for (int step = 0; step < 3; ++step) loop.step(40);
+      Planner& planner = loop.planner();
+      planner.update();
+      const int stale = static_cast<int>(planner.stale_gains());
+      ASSERT_GT(stale, 0);
+      constexpr int kExpansions = 40;
+      if (split) {
+        planner.expand(stale);
+        planner.expand(kExpansions);
+      } else {
+        planner.expand(stale + kExpansions);
+      }
+      for (const NodeId id : planner.tree().breadth_first()) {
+        const TreeNode& n = planner.tree().node(id);
+        grown[split].emplace_back(id, n.parent, n.value);
+      }
+    }
+    EXPECT_EQ(grown[0], grown[1]) << "seed " << seed;
+  }
 }
 
 TEST(Planner, AnUpdateRemovesOnlyNodesThatBecameInfeasibleAndWhatHungFromThem) {
