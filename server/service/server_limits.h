@@ -45,8 +45,8 @@ struct ServerLimits {
   // Frames of one session waiting for its map at once (unary calls and
   // streams together); more are refused with RESOURCE_EXHAUSTED.
   uint32_t max_pending_frames = 8;
-  // GetStats, GetTree, QueryMap and NextTrajectory calls of one session
-  // waiting for its map at once (while a budget, a frame, the real-time
+  // GetStats, GetTree, QueryMap, NextTrajectory and export calls of one
+  // session waiting for its map at once (while a budget, a frame, the real-time
   // worker or another call holds it); more are refused with
   // RESOURCE_EXHAUSTED. Each holds a server thread until it gets the map or
   // its client gives up, which a client that sets no deadline never does.

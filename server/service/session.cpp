@@ -314,14 +314,15 @@ std::string Session::mesh_ply(const map::StopRequest& abandoned) {
   while (!meshing.try_lock_for(kLockWaitPoll)) {
     if (stop()) throw export_stopped("mesh");
   }
-  map::MeshJob job = [this] {
-    std::lock_guard lock(map_mutex_);
+  const std::string lost = "no mesh was sent";
+  map::MeshJob job = [&] {
+    const auto lock = lock_map(lost, abandoned);
     return map_.take_mesh_job();
   }();
   map::MeshLayer::run(job, stop);
   std::optional<map::Mesh> mesh;
   {
-    std::lock_guard lock(map_mutex_);
+    const auto lock = lock_map(lost, abandoned);
     mesh = map_.finish_mesh(std::move(job));
   }
   if (!mesh) throw export_stopped("mesh");
@@ -335,7 +336,7 @@ std::string Session::occupancy_map(ipp::v1::OccupancyFormat format,
                                : map::OctomapFormat::kBinary;
   std::optional<map::ObstacleSnapshot> obstacles;
   {
-    std::lock_guard lock(map_mutex_);
+    const auto lock = lock_map("no OctoMap was sent", abandoned);
     if (map_.occupancy() != nullptr) return map_.occupancy()->serialise(file_format);
     obstacles.emplace(map_.tsdf());
   }

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <future>
+#include <optional>
 #include <thread>
 
 #include "integration/loopback_server.h"
@@ -370,6 +372,61 @@ TEST_F(PlannerRpcTest, CallsBeyondTheWaitingLimitAreRefusedAtOnce) {
   const auto waited = stats_within(std::chrono::milliseconds(300));
   EXPECT_EQ(waited.error_code(), StatusCode::DEADLINE_EXCEEDED) << waited.error_message();
   budget.context.TryCancel();
+  budget.wait();
+}
+
+// Exports wait for the map as the other calls do: one given up while it
+// waits gives its export slot back then, and one whose session ends
+// meanwhile sends nothing.
+TEST_F(PlannerRpcTest, AnExportWaitingForTheMapStopsWhenGivenUpOrItsSessionEnds) {
+  service::ServerConfig config;
+  config.limits.max_concurrent_exports = 2;
+  serve_with(config);
+  const auto busy = sensed_lock_step_session("busy");
+  const auto idle = sensed_lock_step_session("idle");
+  const auto exported = [this](const std::string& session, bool mesh,
+                               std::optional<std::chrono::milliseconds> deadline) {
+    grpc::ClientContext context;
+    if (deadline) context.set_deadline(std::chrono::system_clock::now() + *deadline);
+    ipp::v1::GetMeshRequest mesh_request;
+    mesh_request.set_session_id(session);
+    ipp::v1::GetOccupancyMapRequest map_request;
+    map_request.set_session_id(session);
+    map_request.set_format(ipp::v1::OCCUPANCY_FORMAT_OCTOMAP_BT);
+    auto reader = mesh ? stub_->GetMesh(&context, mesh_request)
+                       : stub_->GetOccupancyMap(&context, map_request);
+    ipp::v1::FileChunk chunk;
+    while (reader->Read(&chunk)) {
+    }
+    return reader->Finish();
+  };
+  BudgetCall budget(stub_, busy, 20'000.0);
+  wait_until_budget_under_way(stub_, busy);
+  for (const bool mesh : {true, false}) {
+    const auto given_up = exported(busy, mesh, std::chrono::milliseconds(300));
+    EXPECT_EQ(given_up.error_code(), StatusCode::DEADLINE_EXCEEDED) << given_up.error_message();
+  }
+  ASSERT_TRUE(description_comes_to(
+      stub_, busy, [](const ipp::v1::Session& s) { return s.calls_waiting() == 0; }));
+  for (const bool mesh : {true, false}) {
+    const auto freed = exported(idle, mesh, std::chrono::milliseconds(10'000));
+    EXPECT_TRUE(freed.ok()) << freed.error_message();
+  }
+  std::vector<std::future<grpc::Status>> waiting;
+  for (const bool mesh : {true, false}) {
+    waiting.push_back(std::async(std::launch::async, exported, busy, mesh, std::nullopt));
+  }
+  ASSERT_TRUE(description_comes_to(
+      stub_, busy, [](const ipp::v1::Session& s) { return s.calls_waiting() == 2; }));
+  grpc::ClientContext context;
+  ipp::v1::DeleteSessionRequest request;
+  request.set_session_id(busy);
+  ipp::v1::DeleteSessionResponse deleted;
+  ASSERT_TRUE(stub_->DeleteSession(&context, request, &deleted).ok());
+  for (auto& export_call : waiting) {
+    const auto ended = export_call.get();
+    EXPECT_EQ(ended.error_code(), StatusCode::NOT_FOUND) << ended.error_message();
+  }
   budget.wait();
 }
 
