@@ -174,15 +174,20 @@ double frame_reach_m(const ipp::v1::Session& description,
 
 void validate_frame_reach(const ipp::v1::Session& description) {
   const double reach = frame_reach_m(description, description.camera().intrinsics());
+  const std::string octomap = "the session's OctoMap reaches " +
+                              format_number(map::OccupancyLayer::kReachVoxels) + " voxels of " +
+                              metres(description.config().map().voxel_size_m());
+  // The camera's fault, not the bounds', where no bounds could do.
+  require_field(reach > 0.0, "camera",
+                "casts rays beyond the OctoMap from anywhere: " + octomap +
+                    ", less its rays (twice max_range_m, more at the corners of a wide view) and "
+                    "its mount's offset");
   const auto& box = description.bounds();
   for (const auto& corner : {box.min_m(), box.max_m()}) {
     for (const double coordinate : {corner.x(), corner.y(), corner.z()}) {
       require_field(std::abs(coordinate) <= reach, "bounds",
-                    "must lie within " + metres(reach) +
-                        " of the origin along each axis: the session's OctoMap reaches " +
-                        format_number(map::OccupancyLayer::kReachVoxels) + " voxels of " +
-                        metres(description.config().map().voxel_size_m()) +
-                        ", less the camera's rays and mount");
+                    "must lie within " + metres(reach) + " of the origin along each axis: " +
+                        octomap + ", less the camera's rays and mount");
     }
   }
 }

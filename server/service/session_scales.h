@@ -27,8 +27,9 @@ void require_session_scales_within(const ipp::v1::SessionConfig& config,
 // OctoMap the session keeps or exports.
 double frame_reach_m(const ipp::v1::Session& description,
                      const ipp::v1::CameraIntrinsics& intrinsics);
-// Throws RequestError (INVALID_ARGUMENT) naming `bounds` when they reach
-// beyond frame_reach_m.
+// Throws RequestError (INVALID_ARGUMENT) naming `camera` when its rays and
+// mount alone pass the OctoMap's reach, else `bounds` when they reach beyond
+// frame_reach_m.
 void validate_frame_reach(const ipp::v1::Session& description);
 
 }  // namespace ipp::service

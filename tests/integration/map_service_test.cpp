@@ -202,11 +202,12 @@ TEST_F(MapServiceTest, FramesStreamedAfterTheirSessionWasDeletedAreRejected) {
 
 TEST_F(MapServiceTest, SessionsAndFramesStayWithinTheOctomapsReach) {
   // 32767 voxels of 0.1 m, less misses twice the camera's 5 m long.
-  const auto create = [&](double x0, ipp::v1::Session* session) {
+  const auto create = [&](double x0, ipp::v1::Session* session,
+                          const ipp::v1::CameraModel& camera = camera_model(test_camera())) {
     ipp::v1::CreateSessionRequest request;
     request.set_vehicle_id("far-" + std::to_string(static_cast<int>(x0)));
     *request.mutable_bounds() = make_box(x0, 0, 0, x0 + 10, 10, 3);
-    *request.mutable_camera() = camera_model(test_camera());
+    *request.mutable_camera() = camera;
     grpc::ClientContext context;
     return stub_->CreateSession(&context, request, session);
   };
@@ -216,6 +217,14 @@ TEST_F(MapServiceTest, SessionsAndFramesStayWithinTheOctomapsReach) {
   EXPECT_EQ(beyond.error_message(),
             "bounds: must lie within 3266.7 m of the origin along each axis: the session's OctoMap "
             "reaches 32767 voxels of 0.1 m, less the camera's rays and mount");
+  // Rays longer than the OctoMap reaches from its centre: no bounds would do.
+  auto far_sighted = camera_model(test_camera());
+  far_sighted.set_max_range_m(2000);
+  const auto too_far = create(0, &refused, far_sighted);
+  EXPECT_EQ(too_far.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(too_far.error_message().rfind("camera: casts rays beyond the OctoMap from anywhere", 0),
+            0u)
+      << too_far.error_message();
   ipp::v1::Session session;
   ASSERT_TRUE(create(3250, &session).ok());
   auto frame = room_frames(1)[0];
