@@ -7,8 +7,11 @@
 #include <grpcpp/server_builder.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "protobuf_log.h"
@@ -23,6 +26,12 @@ constexpr const char* kServiceName = "ipp.v1.PlannerService";
 ServerConfig checked(ServerConfig config) {
   check_limits_agree(config.limits);
   return config;
+}
+
+// gRPC's channel arguments take whole milliseconds.
+int whole_milliseconds(double seconds) {
+  return static_cast<int>(std::clamp(std::round(seconds * 1e3), 1.0,
+                                     static_cast<double>(std::numeric_limits<int>::max())));
 }
 
 // None without a tokens file.
@@ -80,8 +89,10 @@ void PlannerServer::start() {
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 5000);
   // And pings them, so that the calls of a client gone silent end (each
   // holds a server thread) rather than wait on a dead connection.
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 30000);
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 10000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS,
+                             whole_milliseconds(config_.keepalive_time_s));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
+                             whole_milliseconds(config_.keepalive_timeout_s));
   // So that no number of calls, or of streams left open, starts threads
   // without bound.
   grpc::ResourceQuota quota("ipp-server");

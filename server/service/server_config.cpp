@@ -158,6 +158,8 @@ ServerConfig parse_server_config(const std::string& yaml_text, ServerConfig conf
        }},
       {"drain_period_s", positive_seconds(config.drain_period_s)},
       {"shutdown_deadline_s", positive_seconds(config.shutdown_deadline_s)},
+      {"keepalive_time_s", positive_length(config.keepalive_time_s)},
+      {"keepalive_timeout_s", positive_length(config.keepalive_timeout_s)},
       {"limits", [&](const YAML::Node& node,
                      const std::string& key) { read_mapping(node, key, limit_readers); }},
       // A section without its files is an error, not security turned off.

@@ -13,6 +13,8 @@ namespace ipp::service {
 //   log_level: info            # trace, debug, info, warn, error, critical, off
 //   drain_period_s: 1.0        # NOT_SERVING before shutdown, for load balancers
 //   shutdown_deadline_s: 10.0  # in-flight calls are cancelled after this
+//   keepalive_time_s: 30.0     # every connection pinged this often, and
+//   keepalive_timeout_s: 10.0  # closed, its calls ended, unanswered this long
 //   limits: {max_sessions: 16, max_message_bytes: 33554432, ...}
 //   auth: {tokens_file: /etc/ipp/tokens}   # AccessTokens; none: every call let in
 //   tls: {cert_file: server.crt, key_file: server.key,   # PEM; none: plaintext
@@ -24,6 +26,10 @@ struct ServerConfig {
   std::string log_level = "info";
   double drain_period_s = 1.0;
   double shutdown_deadline_s = 10.0;
+  // A client gone silent (out of radio range: nothing resets the
+  // connection) holds a server thread for each of its calls until then.
+  double keepalive_time_s = 30.0;
+  double keepalive_timeout_s = 10.0;
   ServerLimits limits;
   std::string tokens_file;
   // Both or neither.

@@ -286,6 +286,48 @@ TEST(IdleFrameStreamTest, AStreamTheServerCancelledForSilenceIsReplacedAndNoFram
   EXPECT_FALSE(link.next_trajectory(50).points().empty());
 }
 
+// Out of radio range nothing resets a client's connection: the server's own
+// pings end its calls (each holds a thread and, a frame stream, a slot), also
+// once they have carried nothing for many pings (some gRPC versions stop
+// pinging a server's connection after two without data).
+TEST(ServerKeepaliveTest, TheCallsOfAClientGoneSilentEndHoweverLongTheyIdled) {
+  service::ServerConfig config;
+  config.keepalive_time_s = 0.3;
+  config.keepalive_timeout_s = 0.5;
+  config.limits.max_frame_streams_per_client = 1;
+  LoopbackServer server(config);
+  LinkCutter cutter(server.server->address());
+  // Without keepalive of its own: the server's pings must find the silence.
+  const auto relayed = ipp::v1::PlannerService::NewStub(
+      grpc::CreateChannel(cutter.address(), grpc::InsecureChannelCredentials()));
+  // Whether a frame stream gets past the slot (an empty frame is rejected
+  // within it).
+  const auto stream_admitted = [](ipp::v1::PlannerService::Stub& stub) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + 5s);
+    auto stream = stub.StreamFrames(&context);
+    ipp::v1::FrameAck ack;
+    const bool acknowledged = stream->Write(ipp::v1::SensorFrame{}) && stream->Read(&ack);
+    stream->WritesDone();
+    return stream->Finish().ok() && acknowledged;
+  };
+  grpc::ClientContext idling;
+  auto idle = relayed->StreamFrames(&idling);
+  ipp::v1::FrameAck ack;
+  ASSERT_TRUE(idle->Write(ipp::v1::SensorFrame{}) && idle->Read(&ack));
+  std::this_thread::sleep_for(3s);
+  ASSERT_FALSE(stream_admitted(*server.stub)) << "the idle stream holds the slot";
+  cutter.stall();
+  const auto stalled = std::chrono::steady_clock::now();
+  bool admitted = false;
+  while (!admitted && std::chrono::steady_clock::now() - stalled < 20s) {
+    admitted = stream_admitted(*server.stub);
+    if (!admitted) std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_TRUE(admitted) << "the silent client's stream still holds the slot after 20 s";
+  idling.TryCancel();
+}
+
 // A server that stays connected but takes frames and never acknowledges
 // them, or takes none at all: a process that hangs, not a link that drops.
 // Or one that cancels every frame stream at once.

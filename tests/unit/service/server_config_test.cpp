@@ -33,6 +33,8 @@ listen: 0.0.0.0:6000
 log_level: debug
 drain_period_s: 0.5
 shutdown_deadline_s: 3
+keepalive_time_s: 5
+keepalive_timeout_s: 2.5
 limits:
   max_sessions: 2
   max_sessions_per_client: 1
@@ -62,6 +64,8 @@ tls: {cert_file: server.crt, key_file: server.key, reload_interval_s: 300}
   EXPECT_EQ(config.log_level, "debug");
   EXPECT_DOUBLE_EQ(config.drain_period_s, 0.5);
   EXPECT_DOUBLE_EQ(config.shutdown_deadline_s, 3.0);
+  EXPECT_DOUBLE_EQ(config.keepalive_time_s, 5.0);
+  EXPECT_DOUBLE_EQ(config.keepalive_timeout_s, 2.5);
   EXPECT_EQ(config.limits.max_sessions, 2u);
   EXPECT_EQ(config.limits.max_sessions_per_client, 1u);
   EXPECT_EQ(config.limits.max_message_bytes, 1048576u);
@@ -159,6 +163,9 @@ TEST(ServerConfig, RejectsWithTheKeyNamed) {
   // into the past, and cancel every call at once.
   EXPECT_EQ(error_of("shutdown_deadline_s: 1e10"),
             "server config: shutdown_deadline_s: must be a number in [0, 1e6]");
+  // Pinging without pause would flood every connection.
+  EXPECT_EQ(error_of("keepalive_time_s: 0"),
+            "server config: keepalive_time_s: must be a number in (0, 1e6]");
   EXPECT_NE(error_of("log_level: loud").find("log_level: unknown level"), std::string::npos);
   EXPECT_NE(error_of("limits: [1]").find("limits: expected a mapping"), std::string::npos);
   EXPECT_NE(error_of("listen: [").find("malformed YAML"), std::string::npos);
