@@ -2,17 +2,18 @@
 # The README's main job: installs what is missing, builds ipp and flies a
 # simulated mission end to end (a local ipp-server is started and stopped by
 # `ipp mission run`). With no argument: three simulated minutes of maze
-# exploration into results/quick-start/. Otherwise the arguments go to
-# `ipp mission run` as they are, e.g.
+# exploration into results/quick-start/ of the checkout. Otherwise the
+# arguments go to `ipp mission run` as they are, paths taken from where the
+# script is run, e.g.
 #   scripts/run-mission.sh missions/city-reconstruction.yaml --duration-s 600
 set -euo pipefail
-cd "$(dirname "$0")/.."
+repo="$(cd "$(dirname "$0")/.." && pwd)"
 
-scripts/install-deps.sh
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build --target ipp ipp-server
+"$repo/scripts/install-deps.sh"
+cmake -S "$repo" -B "$repo/build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$repo/build" --target ipp ipp-server
 
 if [[ $# -eq 0 ]]; then
-  set -- missions/maze-exploration.yaml --duration-s 180 --out results/quick-start
+  set -- "$repo/missions/maze-exploration.yaml" --duration-s 180 --out "$repo/results/quick-start"
 fi
-exec build/bin/ipp mission run "$@"
+exec "$repo/build/bin/ipp" mission run "$@"
