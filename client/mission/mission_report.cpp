@@ -22,9 +22,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::array<const char*, 11> kMissionOutputs = {
-    "summary.json", "metrics.csv",       "trajectory.csv",  "tree.csv",  "top_view.csv", "mesh.ply",
-    "map.bt",       "surface_error.ply", "exploration.png", "error.png", "path.png"};
+// With the logs of the local server and of failed plotting: an earlier
+// run's would pass for this one's.
+constexpr std::array<const char*, 13> kMissionOutputs = {
+    "summary.json", "metrics.csv", "trajectory.csv",    "tree.csv",        "top_view.csv",
+    "mesh.ply",     "map.bt",      "surface_error.ply", "exploration.png", "error.png",
+    "path.png",     "server.log",  "plots.log"};
 
 void write_metrics(const MissionRecord& record, const fs::path& path) {
   ResultFile out(path);

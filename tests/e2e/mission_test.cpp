@@ -217,12 +217,16 @@ TEST(MissionRun, TheSameSeedFliesTheSameTrajectory) {
 TEST(MissionRun, FliesAgainstARemoteServerAndCleansUp) {
   ServerProcess server;
   const fs::path out = fresh_dir("remote");
+  // Logs of an earlier local run, which would pass for this one's.
+  fs::create_directories(out);
+  for (const char* log : {"server.log", "plots.log"}) std::ofstream(out / log) << "earlier";
   const auto result = mission({"run", kMission, "--out", out.string(), "--quiet", "--duration-s",
                                "8", "--server", server.address()});
   ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
   const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
   EXPECT_EQ(summary["server"], server.address());
   EXPECT_FALSE(fs::exists(out / "server.log")) << "no local server was started";
+  EXPECT_FALSE(fs::exists(out / "plots.log")) << "the plots were made";
   const auto sessions = run_command({kCli, "--server", server.address(), "session", "list"});
   EXPECT_EQ(sessions.exit_code, 0);
   EXPECT_EQ(sessions.out.find("s-"), std::string::npos) << "the session was deleted";
