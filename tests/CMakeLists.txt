@@ -54,6 +54,7 @@ gtest_discover_tests(sim_unit_tests PROPERTIES LABELS unit)
 add_executable(client_unit_tests
   unit/client/connection_test.cpp
   unit/client/file_download_test.cpp
+  unit/client/local_server_test.cpp
   unit/client/mission_report_test.cpp
   unit/client/output_test.cpp
   unit/client/mission_spec_test.cpp

@@ -30,6 +30,18 @@ std::string listening_address(const std::string& log_path) {
   return "";
 }
 
+// Why a server that exited before it listened did, as far as its exit
+// code tells.
+std::string early_exit(const std::string& binary, int code, const std::string& log_path) {
+  if (code == 127) {
+    return binary +
+           " could not be run (exit 127: not found, or not executable; build it with "
+           "cmake --build build --target ipp-server, or put it on PATH)";
+  }
+  if (code == 126) return binary + " could not be started: cannot write its log " + log_path;
+  return binary + " exited at start with status " + std::to_string(code) + "; see " + log_path;
+}
+
 }  // namespace
 
 std::string find_server_binary() {
@@ -43,9 +55,9 @@ LocalServer::LocalServer(const std::string& binary, const std::string& log_path)
   pid_ = spawn_logged({binary, "--listen", "127.0.0.1:0", "--log-level", "info"}, log_path);
   const auto deadline = std::chrono::steady_clock::now() + kStartTimeout;
   while ((address_ = listening_address(log_path)).empty()) {
-    if (wait_for_exit(pid_, 20ms)) {
+    if (const auto code = wait_for_exit(pid_, 20ms)) {
       pid_ = -1;
-      throw std::runtime_error(binary + " exited at start; see " + log_path);
+      throw std::runtime_error(early_exit(binary, *code, log_path));
     }
     if (std::chrono::steady_clock::now() > deadline) {
       kill(pid_, SIGKILL);

@@ -193,8 +193,19 @@ std::ofstream open_output(const std::filesystem::path& path) {
   return out;
 }
 
-void remove_mission_outputs(const std::string& out_dir) {
-  for (const char* name : kMissionOutputs) fs::remove(fs::path(out_dir) / name);
+void prepare_mission_outputs(const std::string& out_dir) {
+  const fs::path out(out_dir);
+  std::error_code error;
+  fs::create_directories(out, error);
+  if (error) throw CommandError("cannot create " + out_dir + ": " + error.message());
+  const fs::path probe = out / ".ipp-write-check";
+  if (!std::ofstream(probe)) throw CommandError("cannot write files in " + out_dir);
+  fs::remove(probe);
+  for (const char* name : kMissionOutputs) {
+    fs::remove(out / name, error);
+    if (error)
+      throw CommandError("cannot remove " + (out / name).string() + ": " + error.message());
+  }
 }
 
 std::vector<std::string> mission_outputs_in(const std::string& out_dir) {

@@ -17,9 +17,11 @@ namespace ipp::client {
 // never fatal. Returns the plotting problem, empty when the plots exist.
 std::string write_mission_report(const MissionRecord& record, const std::string& out_dir);
 
-// Deletes the files a mission writes into `out_dir`, so that none left there
-// by an earlier run passes for the next one's when that one stops early.
-void remove_mission_outputs(const std::string& out_dir);
+// Creates `out_dir`, makes sure files can be written there (before a long
+// flight, not after it), and deletes the files a mission writes into it, so
+// that none left there by an earlier run passes for the next one's when that
+// one stops early. Throws CommandError naming the directory.
+void prepare_mission_outputs(const std::string& out_dir);
 // The files a mission writes that are in `out_dir`, in a fixed order.
 std::vector<std::string> mission_outputs_in(const std::string& out_dir);
 

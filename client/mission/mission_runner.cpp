@@ -415,8 +415,7 @@ class Mission {
 }  // namespace
 
 MissionRecord run_mission(const MissionSpec& spec, const MissionOptions& options) {
-  std::filesystem::create_directories(options.out_dir);
-  remove_mission_outputs(options.out_dir);
+  prepare_mission_outputs(options.out_dir);
   std::unique_ptr<LocalServer> local;
   std::string server = options.server;
   if (server.empty()) {

@@ -14,7 +14,7 @@ namespace ipp::client {
 // SIGTERM when its parent dies. SIGCHLD is set to its default first, so
 // that the exit can be waited for.
 // Throws std::runtime_error when it cannot fork; a program that cannot be
-// executed exits with 127.
+// executed exits with 127, and one whose log cannot be opened with 126.
 pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log_path);
 
 // The exit code (128 + signal when killed), or nothing if `pid` is still

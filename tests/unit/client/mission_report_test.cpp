@@ -5,8 +5,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include "connection.h"
 
 namespace ipp::client {
 namespace {
@@ -25,6 +28,35 @@ TEST(MissionReport, AMapCoveringNoSurfaceShowsNoErrorRatherThanZero) {
   EXPECT_NE(metrics_csv_line(row).find(",0.012300,0.020000,"), std::string::npos)
       << metrics_csv_line(row);
   EXPECT_EQ(error_text(row.quality.mean_error_m), "12.3 mm");
+}
+
+TEST(MissionReport, PreparingTheOutputsDeletesAnEarlierRunsFilesAlone) {
+  const auto out = std::filesystem::path(::testing::TempDir()) / "ipp-prepared";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  for (const char* name : {"summary.json", "server.log", "notes.txt"}) {
+    std::ofstream(out / name) << "earlier";
+  }
+  prepare_mission_outputs(out.string());
+  EXPECT_FALSE(std::filesystem::exists(out / "summary.json"));
+  EXPECT_FALSE(std::filesystem::exists(out / "server.log"));
+  EXPECT_TRUE(std::filesystem::exists(out / "notes.txt")) << "not a mission's file";
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(out), {}), 1) << "nothing left over";
+}
+
+// Before the flight: a mission that could not write its results would find
+// out only at the end.
+TEST(MissionReport, AnOutputDirectoryThatCannotBeMadeIsToldBeforeTheFlight) {
+  const auto file = std::filesystem::path(::testing::TempDir()) / "ipp-not-a-directory";
+  std::ofstream(file) << "a file";
+  try {
+    prepare_mission_outputs((file / "results").string());
+    FAIL() << "a directory inside a file";
+  } catch (const CommandError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("cannot create " + (file / "results").string() + ": ", 0),
+              0u)
+        << e.what();
+  }
 }
 
 TEST(MissionReport, TheSummaryLeavesOutAnErrorTheMapNeverHad) {
