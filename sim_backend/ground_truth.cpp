@@ -33,9 +33,71 @@ bool is_world_geom(const MujocoWorld& world, int g) {
   return world.model()->geom_group[g] != kVehicleGeomGroup;
 }
 
-// Local-frame inside tests, `margin` deep.
-bool inside_local(int type, const Eigen::Vector3d& s, const Eigen::Vector3d& p, double margin) {
-  switch (type) {
+// Whether a ray from `p` along a fixed oblique direction (no axis or
+// diagonal, which grid-aligned points and faces would meet edge-on) crosses
+// the mesh's triangles an odd number of times: inside, for a closed mesh.
+bool inside_mesh(const mjModel* m, int mesh, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d direction = Eigen::Vector3d(0.5377, 0.3171, 0.7815).normalized();
+  const float* vertices = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
+  const int* faces = m->mesh_face + 3 * m->mesh_faceadr[mesh];
+  const auto vertex = [&](int index) {
+    return Eigen::Map<const Eigen::Vector3f>(vertices + 3 * index).cast<double>().eval();
+  };
+  bool inside = false;
+  for (int t = 0; t < m->mesh_facenum[mesh]; ++t) {
+    // Moller-Trumbore.
+    const Eigen::Vector3d a = vertex(faces[3 * t]);
+    const Eigen::Vector3d ab = vertex(faces[3 * t + 1]) - a;
+    const Eigen::Vector3d ac = vertex(faces[3 * t + 2]) - a;
+    const Eigen::Vector3d h = direction.cross(ac);
+    const double det = ab.dot(h);
+    if (std::abs(det) < 1e-12) continue;
+    const Eigen::Vector3d ap = p - a;
+    const double u = ap.dot(h) / det;
+    if (u < 0.0 || u > 1.0) continue;
+    const Eigen::Vector3d q = ap.cross(ab);
+    const double v = direction.dot(q) / det;
+    if (v < 0.0 || u + v > 1.0) continue;
+    if (ac.dot(q) / det > 0.0) inside = !inside;
+  }
+  return inside;
+}
+
+// Below a height field's surface (its elevation interpolated between the
+// grid's points) and above its base.
+bool inside_height_field(const mjModel* m, int field, const Eigen::Vector3d& p) {
+  const double* size = m->hfield_size + 4 * field;
+  const int rows = m->hfield_nrow[field];
+  const int columns = m->hfield_ncol[field];
+  if (std::abs(p.x()) > size[0] || std::abs(p.y()) > size[1] || p.z() < -size[3]) return false;
+  const float* elevation = m->hfield_data + m->hfield_adr[field];
+  // Columns run along x, rows along y, each from -size to +size.
+  const double column = (p.x() + size[0]) / (2.0 * size[0]) * (columns - 1);
+  const double row = (p.y() + size[1]) / (2.0 * size[1]) * (rows - 1);
+  const int c = std::min(static_cast<int>(column), columns - 2);
+  const int r = std::min(static_cast<int>(row), rows - 2);
+  const double fc = column - c;
+  const double fr = row - r;
+  const auto at = [&](int rr, int cc) { return static_cast<double>(elevation[rr * columns + cc]); };
+  const double height = (1 - fr) * ((1 - fc) * at(r, c) + fc * at(r, c + 1)) +
+                        fr * ((1 - fc) * at(r + 1, c) + fc * at(r + 1, c + 1));
+  return p.z() < height * size[2];
+}
+
+// Local-frame inside tests, `margin` deep (for meshes and height fields:
+// the corners of a cube `margin` round the point inside).
+bool inside_local(const mjModel* m, int g, const Eigen::Vector3d& p, double margin) {
+  const Eigen::Vector3d s = Eigen::Map<const Eigen::Vector3d>(m->geom_size + 3 * g);
+  const auto inside_around = [&](auto&& inside) {
+    if (margin <= 0.0) return inside(p);
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d offset((corner & 1) ? margin : -margin, (corner & 2) ? margin : -margin,
+                                   (corner & 4) ? margin : -margin);
+      if (!inside(Eigen::Vector3d(p + offset))) return false;
+    }
+    return true;
+  };
+  switch (m->geom_type[g]) {
     case mjGEOM_PLANE:
       return p.z() < -margin;
     case mjGEOM_BOX:
@@ -50,8 +112,16 @@ bool inside_local(int type, const Eigen::Vector3d& s, const Eigen::Vector3d& p, 
       return p.head<2>().norm() < s.x() - margin && std::abs(p.z()) < s.y() - margin;
     case mjGEOM_ELLIPSOID:
       return p.cwiseQuotient(s).norm() < 1.0 - margin / s.minCoeff();
+    case mjGEOM_MESH:
+      // Most points lie beyond its bounding sphere, which its faces need not see.
+      if (p.norm() > m->geom_rbound[g]) return false;
+      return inside_around(
+          [&](const Eigen::Vector3d& q) { return inside_mesh(m, m->geom_dataid[g], q); });
+    case mjGEOM_HFIELD:
+      return inside_around(
+          [&](const Eigen::Vector3d& q) { return inside_height_field(m, m->geom_dataid[g], q); });
     default:
-      return false;  // meshes: surfaces only
+      return false;
   }
 }
 
@@ -268,8 +338,7 @@ bool inside_any_geom(const MujocoWorld& world, const Eigen::Vector3d& point, dou
   for (int g = 0; g < m->ngeom; ++g) {
     if (!is_world_geom(world, g)) continue;
     const GeomFrame f = frame_of(m, d, g);
-    if (inside_local(m->geom_type[g], f.size, f.rotation.transpose() * (point - f.position),
-                     margin_m)) {
+    if (inside_local(m, g, f.rotation.transpose() * (point - f.position), margin_m)) {
       return true;
     }
   }

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <functional>
 #include <numbers>
@@ -204,6 +207,64 @@ TEST(GroundTruth, SurfacesPressedAgainstAnotherGeomAreLeftOut) {
   }
   // The block's +x face above the slab still shows: 2 x 1 m^2.
   EXPECT_NEAR(upper_face, 2.0 / 0.0025, 0.1 * 2.0 / 0.0025);
+}
+
+// A mesh building hides the ground under it and holds no free space, as a
+// box would.
+TEST(GroundTruth, AMeshHidesTheGroundUnderItAndHoldsNoFreeSpace) {
+  const std::string path = ::testing::TempDir() + "/gt_mesh_block.xml";
+  std::ofstream(path) << "<mujoco><asset><mesh name=\"block\" vertex=\"-0.5 -0.5 0  0.5 -0.5 0  "
+                         "-0.5 0.5 0  0.5 0.5 0  -0.5 -0.5 1  0.5 -0.5 1  -0.5 0.5 1  0.5 0.5 1\"/>"
+                         "</asset><worldbody><geom type=\"plane\" size=\"3 3 0.1\"/>"
+                         "<geom type=\"mesh\" mesh=\"block\" euler=\"0 0 30\"/>"
+                         "</worldbody></mujoco>";
+  MujocoWorld world(path);
+  const auto truth = sample_ground_truth(world, {{-2, -2, -0.5}, {2, 2, 2}}, {0.05, 0.05}, 6);
+  // In the block's own frame, turned 30 degrees about z.
+  const Eigen::Matrix3d to_block =
+      Eigen::AngleAxisd(-std::numbers::pi / 6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const auto within_footprint = [&](const Eigen::Vector3d& p) {
+    return (to_block * p).head<2>().cwiseAbs().maxCoeff() < 0.5 - 1e-6;
+  };
+  std::size_t top = 0;
+  for (const auto& p : truth.surface_points) {
+    EXPECT_FALSE(within_footprint(p) && p.z() < 1e-9) << p.transpose();
+    top += p.z() > 1.0 - 1e-6;
+  }
+  EXPECT_NEAR(top, 1.0 / 0.0025, 0.1 * 1.0 / 0.0025) << "the block's top still shows";
+  for (const auto& p : truth.free_points) {
+    EXPECT_FALSE(within_footprint(p) && p.z() > 0.0 && p.z() < 1.0) << p.transpose();
+  }
+}
+
+// A hill of a height field: three by three points, the middle one raised.
+TEST(GroundTruth, AHeightFieldHoldsNoFreeSpaceBelowItsSurface) {
+  const std::string data = ::testing::TempDir() + "/gt_hill.bin";
+  {
+    std::ofstream out(data, std::ios::binary);
+    const int32_t size[2] = {3, 3};
+    const float heights[9] = {0, 0, 0, 0, 1, 0, 0, 0, 0};
+    out.write(reinterpret_cast<const char*>(size), sizeof size);
+    out.write(reinterpret_cast<const char*>(heights), sizeof heights);
+  }
+  const std::string path = ::testing::TempDir() + "/gt_hill.xml";
+  std::ofstream(path) << "<mujoco><asset><hfield name=\"hill\" file=\"" << data
+                      << "\" size=\"1 1 0.5 0.1\"/></asset><worldbody>"
+                         "<geom type=\"hfield\" hfield=\"hill\"/></worldbody></mujoco>";
+  MujocoWorld world(path);
+  EXPECT_TRUE(inside_any_geom(world, {0, 0, 0.4}));
+  EXPECT_FALSE(inside_any_geom(world, {0, 0, 0.6}));
+  EXPECT_TRUE(inside_any_geom(world, {0.9, -0.9, -0.05}));
+  EXPECT_FALSE(inside_any_geom(world, {0.9, -0.9, 0.05}));
+  EXPECT_FALSE(inside_any_geom(world, {0, 0, -0.2})) << "below its base";
+  const auto truth = sample_ground_truth(world, {{-1, -1, 0}, {1, 1, 1}}, {0.05, 0.05}, 7);
+  std::size_t under = 0;
+  for (const auto& p : truth.free_points) {
+    // The hill's surface is highest, 0.5 m, at its middle.
+    under += p.head<2>().norm() < 0.1 && p.z() < 0.4;
+  }
+  EXPECT_EQ(under, 0u);
+  EXPECT_LT(truth.free_points.size(), 4.0 / 1.25e-4) << "some of the box is hill";
 }
 
 TEST(GroundTruth, AFlushFaceOfTwoGeomsSideBySideStays) {
