@@ -62,14 +62,20 @@ def save(fig, path):
             os.remove(part)
 
 
-def final_tree(tree):
-    """Positions of the nodes of the last tick's tree."""
-    times = tree.get("sim_time_s", [])
-    last = [i for i, t in enumerate(times) if t == times[-1]] if times else []
-    return [tree["x_m"][i] for i in last], [tree["y_m"][i] for i in last]
+def final_tree(path):
+    """Positions of the nodes of the last tick's tree, read row by row: the file
+    holds every tick's tree, which a long mission's would not fit in memory."""
+    last_time, x, y = None, [], []
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            if row["sim_time_s"] != last_time:
+                last_time, x, y = row["sim_time_s"], [], []
+            x.append(float(row["x_m"]))
+            y.append(float(row["y_m"]))
+    return x, y
 
 
-def plot_path(out, trajectory, tree, summary):
+def plot_path(out, trajectory, summary):
     header, grid = read_top_view(os.path.join(out, "top_view.csv"))
     x0, y0, cell = header["min_x_m"], header["min_y_m"], header["cell_m"]
     extent = [x0, x0 + cell * header["columns"], y0, y0 + cell * header["rows"]]
@@ -81,7 +87,7 @@ def plot_path(out, trajectory, tree, summary):
     path = ax.scatter(x, y, c=[v / 60.0 for v in t], s=2, cmap="viridis")
     fig.colorbar(path, ax=ax, orientation="horizontal", fraction=0.05, pad=0.1,
                  label="simulated time [min]")
-    tree_x, tree_y = final_tree(tree)
+    tree_x, tree_y = final_tree(os.path.join(out, "tree.csv"))
     ax.scatter(tree_x, tree_y, s=4, marker="+", color="tab:orange", linewidths=0.6,
                label="final tree")
     if x:
@@ -111,8 +117,7 @@ def main():
     plot_over_time(out, "error.png", metrics, summary,
                    (("mean_error_m", 100, "mean |TSDF| error"), ("rmse_m", 100, "RMSE")),
                    "reconstruction error [cm]", "upper right")
-    tree = read_csv(os.path.join(out, "tree.csv"))
-    plot_path(out, trajectory, tree, summary)
+    plot_path(out, trajectory, summary)
 
 
 if __name__ == "__main__":
