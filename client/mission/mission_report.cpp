@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +12,7 @@
 
 #include "connection.h"
 #include "result_file.h"
+#include "subprocess.h"
 #include "surface_error_cloud.h"
 
 namespace ipp::client {
@@ -158,14 +160,6 @@ std::string_view plot_script() {
   return {};
 }
 
-// For the shell, whatever the text holds: single-quoted, each ' closing the
-// quote, escaped and reopening it.
-std::string shell_quoted(const std::string& text) {
-  std::string quoted = "'";
-  for (const char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
 // Runs the embedded matplotlib script with Debian's python3 (where
 // python3-matplotlib lives); returns what went wrong, empty on success.
 std::string make_plots(const fs::path& out_dir) {
@@ -173,12 +167,15 @@ std::string make_plots(const fs::path& out_dir) {
   open_output(script) << plot_script();
   const fs::path log = out_dir / "plots.log";
   const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string command =
-      fmt::format("{} {} {} > {} 2>&1", shell_quoted(python), shell_quoted(script.string()),
-                  shell_quoted(out_dir.string()), shell_quoted(log.string()));
-  const int status = std::system(command.c_str());
+  // In a process group of its own, which a Ctrl-C at the terminal does not
+  // reach: the mission's InterruptionGuard takes it, and the plots are made
+  // whole (std::system would have had the signal kill python alone).
+  const pid_t plotter = spawn_logged({python, script.string(), out_dir.string()}, log.string());
+  std::optional<int> status;
+  while (!(status = wait_for_exit(plotter, std::chrono::seconds(1)))) {
+  }
   fs::remove(script);
-  if (status == 0) {
+  if (*status == 0) {
     fs::remove(log);
     return "";
   }

@@ -339,6 +339,27 @@ TEST(MissionRun, ACtrlCStopsTheMissionAndKeepsItsResults) {
   EXPECT_GT(fs::file_size(out / "mesh.ply"), 1000u);
 }
 
+// A terminal's Ctrl-C signals the whole process group: one while the plots
+// are made must not kill python with them half made.
+TEST(MissionRun, ACtrlCWhileThePlotsAreMadeLeavesThemWhole) {
+  const fs::path out = fresh_dir("interrupted_plots");
+  ChildProcess cli(
+      {kCli, "mission", "run", kMission, "--out", out.string(), "--quiet", "--duration-s", "8"});
+  // Written just before python starts, which takes a second to load
+  // matplotlib.
+  const auto give_up = std::chrono::steady_clock::now() + 300s;
+  while (!fs::exists(out / ".plot_mission.py") && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(1ms);
+  }
+  std::this_thread::sleep_for(300ms);
+  cli.signal_group(SIGINT);
+  EXPECT_EQ(cli.wait_for_exit(120s), 0) << "the mission had ended";
+  for (const char* plot : {"exploration.png", "error.png", "path.png"}) {
+    EXPECT_TRUE(is_png(out / plot)) << plot;
+  }
+  EXPECT_FALSE(fs::exists(out / "plots.log"));
+}
+
 TEST(MissionRun, AFrameTheServerRefusesEndsTheMissionWithTheMapSoFar) {
   // Room for the first seconds' map only.
   ServerProcess server("drain_period_s: 0\nlimits:\n  max_map_blocks: 300\n");
