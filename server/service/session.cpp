@@ -314,18 +314,20 @@ std::string Session::mesh_ply(const map::StopRequest& abandoned) {
   while (!meshing.try_lock_for(kLockWaitPoll)) {
     if (stop()) throw export_stopped("mesh");
   }
-  const std::string lost = "no mesh was sent";
   map::MeshJob job = [&] {
-    const auto lock = lock_map(lost, abandoned);
+    const auto lock = lock_map("no mesh was sent", abandoned);
     return map_.take_mesh_job();
   }();
   map::MeshLayer::run(job, stop);
   std::optional<map::Mesh> mesh;
   {
-    const auto lock = lock_map(lost, abandoned);
+    // However long the map is busy and whether or not the export is still
+    // wanted: the blocks the job took are the map's to mesh again only once
+    // it is stored.
+    std::lock_guard lock(map_mutex_);
     mesh = map_.finish_mesh(std::move(job));
   }
-  if (!mesh) throw export_stopped("mesh");
+  if (!mesh || ended()) throw export_stopped("mesh");
   return map::to_binary_ply(*mesh);
 }
 
