@@ -12,11 +12,11 @@ void OccupancyLayer::integrate(const DepthFrame& frame) {
   octomap::Pointcloud hits;
   octomap::Pointcloud misses;
   hits.reserve(frame.depth_m.size());
-  // A miss becomes a ray well past the range; OctoMap truncates it at
-  // `max_range` and inserts its free part only. (OctoMap's range is
-  // Euclidean, the camera's planar: at the image corners it carves a little
-  // less far.)
-  const double miss_length = 2.0 * camera.max_range_m;
+  // A miss is free up to the depth the TSDF carves it to: a ray along the
+  // pixel ending half a voxel past it, in the voxel beyond, which OctoMap
+  // takes for a hit (left out below).
+  const double carved_depth = camera.max_range_m - truncation_m_;
+  const double miss_depth = carved_depth + 0.5 * tree_.getResolution();
   for (int v = 0; v < camera.height; ++v) {
     for (int u = 0; u < camera.width; ++u) {
       const float depth = frame.depth_m[static_cast<std::size_t>(v) * camera.width + u];
@@ -27,8 +27,8 @@ void OccupancyLayer::integrate(const DepthFrame& frame) {
         const Eigen::Vector3d p = frame.world_from_camera * (ray * depth);
         hits.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
                        static_cast<float>(p.z()));
-      } else if (carves_free_space_) {
-        const Eigen::Vector3d p = frame.world_from_camera * (ray.normalized() * miss_length);
+      } else if (carves_free_space_ && carved_depth > camera.min_range_m) {
+        const Eigen::Vector3d p = frame.world_from_camera * (ray * miss_depth);
         misses.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
                          static_cast<float>(p.z()));
       }
@@ -53,7 +53,7 @@ void OccupancyLayer::integrate(const DepthFrame& frame) {
   if (misses.size() > 0) {
     octomap::KeySet passed;
     octomap::KeySet none;
-    tree_.computeDiscreteUpdate(misses, sensor, passed, none, camera.max_range_m);
+    tree_.computeDiscreteUpdate(misses, sensor, passed, none, -1.0);
     for (const auto& key : passed) {
       if (occupied_cells.count(key) == 0) free_cells.insert(key);
     }
@@ -67,7 +67,7 @@ std::optional<OccupancyLayer> OccupancyLayer::from_obstacles(const ObstacleSnaps
   const VoxelGrid& grid = obstacles.grid();
   // Built in place and returned by name alone: an OcTree has no move, and
   // a copy would double the export's time and memory.
-  std::optional<OccupancyLayer> layer(std::in_place, grid.voxel_size(), false);
+  std::optional<OccupancyLayer> layer(std::in_place, grid.voxel_size(), false, 0.0);
   auto& tree = layer->tree_;
   const float occupied = tree.getClampingThresMaxLog();
   const float free = tree.getClampingThresMinLog();

@@ -24,11 +24,12 @@ class OccupancyLayer {
   static constexpr double kReachVoxels = 32767.0;
 
   // `carves_free_space`: rays mark the voxels they pass through free, as in
-  // the TSDF with MapConfig::free_space_carving; without, only the voxels
-  // they end in go in, occupied. Otherwise the layer would grow where the
-  // TSDF, whose blocks the server's limits count, does not.
-  OccupancyLayer(double resolution_m, bool carves_free_space)
-      : carves_free_space_(carves_free_space), tree_(resolution_m) {}
+  // the TSDF with MapConfig::free_space_carving (a pixel with nothing in
+  // range up to one `truncation_m` short of the range in depth); without,
+  // only the voxels they end in go in, occupied. Otherwise the layer would
+  // grow where the TSDF, whose blocks the server's limits count, does not.
+  OccupancyLayer(double resolution_m, bool carves_free_space, double truncation_m)
+      : carves_free_space_(carves_free_space), truncation_m_(truncation_m), tree_(resolution_m) {}
 
   // A TSDF's observed voxels as a tree at the voxel size (occupied and free
   // at OctoMap's clamping bounds, unknown left out): an export for maps that
@@ -48,6 +49,7 @@ class OccupancyLayer {
 
  private:
   bool carves_free_space_;
+  double truncation_m_;
   octomap::OcTree tree_;
 };
 

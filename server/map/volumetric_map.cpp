@@ -7,7 +7,8 @@ VolumetricMap::VolumetricMap(const MapConfig& config, const DistanceFieldConfig&
       distance_field_(tsdf_, distance_config),
       mesh_(tsdf_),
       occupancy_(config.octomap_enabled ? std::make_unique<OccupancyLayer>(
-                                              config.voxel_size_m, config.free_space_carving)
+                                              config.voxel_size_m, config.free_space_carving,
+                                              config.truncation_distance_m())
                                         : nullptr) {}
 
 IntegrationResult VolumetricMap::integrate(const DepthFrame& frame) {

@@ -58,7 +58,7 @@ Result run(double voxel_size, double field_voxel_size,
   ipp::map::DistanceField field(
       tsdf, {.max_distance_m = 1.7, .unknown_is_obstacle = true, .voxel_size_m = field_voxel_size});
   ipp::map::MeshLayer mesh(tsdf);
-  ipp::map::OccupancyLayer octomap(voxel_size, true);
+  ipp::map::OccupancyLayer octomap(voxel_size, true, config.truncation_distance_m());
   std::vector<double> tsdf_ms, field_ms, mesh_ms, octomap_ms;
   for (const auto& frame : frames) {
     ipp::map::IntegrationResult result;

@@ -14,7 +14,8 @@ TEST(OccupancyLayer, AgreesWithTheTsdfOnTheSameFrames) {
   const auto scene = testing::room_scene();
   MapConfig config;
   TsdfLayer tsdf(config);
-  OccupancyLayer octomap(config.voxel_size_m, config.free_space_carving);
+  OccupancyLayer octomap(config.voxel_size_m, config.free_space_carving,
+                         config.truncation_distance_m());
   TsdfIntegrator integrator;
   for (const auto& pose : testing::room_viewpoints(8)) {
     const auto frame = scene.render(testing::test_camera(), pose);
@@ -53,7 +54,7 @@ TEST(OccupancyLayer, AVoxelHitInAFrameIsOccupiedByItsHitWhateverPassesThroughIt)
   // win over its misses in a voxel; a frame must keep that rule.
   testing::AnalyticScene scene;
   scene.add(testing::make_box({2.03, -0.57, 0.93}, {2.43, 0.63, 2.13}));
-  OccupancyLayer octomap(0.1, true);
+  OccupancyLayer octomap(0.1, true, 0.3);
   const auto camera = testing::test_camera();
   const Eigen::Vector3d position(0.0, 0.1, 1.5);
   const auto frame = scene.render(camera, testing::look_at(position, {2.0, 0.13, 1.47}));
@@ -140,8 +141,8 @@ TEST(OccupancyLayer, AConversionAskedToStopGivesNoTree) {
 TEST(OccupancyLayer, RaysCarveFreeSpaceOnlyWhereTheMapCarvesIt) {
   const auto scene = testing::room_scene();
   const auto frame = scene.render(testing::test_camera(), testing::room_viewpoints(1)[0]);
-  OccupancyLayer carving(0.1, true);
-  OccupancyLayer not_carving(0.1, false);
+  OccupancyLayer carving(0.1, true, 0.3);
+  OccupancyLayer not_carving(0.1, false, 0.3);
   carving.integrate(frame);
   not_carving.integrate(frame);
   std::size_t occupied = 0;
@@ -159,9 +160,30 @@ TEST(OccupancyLayer, RaysCarveFreeSpaceOnlyWhereTheMapCarvesIt) {
   EXPECT_GE(carving.bytes(), carving.tree().size() * carving.tree().memoryUsageNode());
 }
 
+TEST(OccupancyLayer, AMissIsFreeOnlyAsFarAsTheTsdfCarvesIt) {
+  const auto camera = testing::test_camera();
+  DepthFrame frame;
+  frame.camera = camera;
+  frame.world_from_camera = testing::look_at({0, 0, 0}, {1, 0, 0});
+  frame.depth_m.assign(static_cast<std::size_t>(camera.width) * camera.height, INFINITY);
+  MapConfig config;
+  TsdfLayer tsdf(config);
+  TsdfIntegrator().integrate(frame, tsdf);
+  OccupancyLayer octomap(config.voxel_size_m, true, config.truncation_distance_m());
+  octomap.integrate(frame);
+  // Voxel centres either side of the depth the TSDF carves to (4.7 m).
+  for (const double x : {4.65, 4.75, 4.85}) {
+    const Eigen::Vector3d centre(x, 0.05, 0.05);
+    const auto* node = octomap.tree().search(centre.x(), centre.y(), centre.z());
+    const bool free = node != nullptr && !octomap.tree().isNodeOccupied(node);
+    EXPECT_EQ(free, tsdf.at(centre).state == VoxelState::kFree) << centre.transpose();
+    EXPECT_TRUE(node == nullptr || free) << "a miss occupies nothing";
+  }
+}
+
 TEST(OccupancyLayer, SerialisesFilesOctomapReadsBack) {
   const auto scene = testing::room_scene();
-  OccupancyLayer layer(0.1, true);
+  OccupancyLayer layer(0.1, true, 0.3);
   layer.integrate(scene.render(testing::test_camera(), testing::room_viewpoints(1)[0]));
   const std::size_t leaves = layer.tree().getNumLeafNodes();
   ASSERT_GT(leaves, 0u);
