@@ -33,22 +33,24 @@ bool is_world_geom(const MujocoWorld& world, int g) {
   return world.model()->geom_group[g] != kVehicleGeomGroup;
 }
 
+// Corner `k` (0-2) of face `face` of a mesh, in its geom's frame.
+Eigen::Vector3d mesh_corner(const mjModel* m, int mesh, int face, int k) {
+  const int vertex = m->mesh_face[3 * (m->mesh_faceadr[mesh] + face) + k];
+  return Eigen::Map<const Eigen::Vector3f>(m->mesh_vert + 3 * (m->mesh_vertadr[mesh] + vertex))
+      .cast<double>();
+}
+
 // Whether a ray from `p` along a fixed oblique direction (no axis or
 // diagonal, which grid-aligned points and faces would meet edge-on) crosses
 // the mesh's triangles an odd number of times: inside, for a closed mesh.
 bool inside_mesh(const mjModel* m, int mesh, const Eigen::Vector3d& p) {
   const Eigen::Vector3d direction = Eigen::Vector3d(0.5377, 0.3171, 0.7815).normalized();
-  const float* vertices = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
-  const int* faces = m->mesh_face + 3 * m->mesh_faceadr[mesh];
-  const auto vertex = [&](int index) {
-    return Eigen::Map<const Eigen::Vector3f>(vertices + 3 * index).cast<double>().eval();
-  };
   bool inside = false;
   for (int t = 0; t < m->mesh_facenum[mesh]; ++t) {
     // Moller-Trumbore.
-    const Eigen::Vector3d a = vertex(faces[3 * t]);
-    const Eigen::Vector3d ab = vertex(faces[3 * t + 1]) - a;
-    const Eigen::Vector3d ac = vertex(faces[3 * t + 2]) - a;
+    const Eigen::Vector3d a = mesh_corner(m, mesh, t, 0);
+    const Eigen::Vector3d ab = mesh_corner(m, mesh, t, 1) - a;
+    const Eigen::Vector3d ac = mesh_corner(m, mesh, t, 2) - a;
     const Eigen::Vector3d h = direction.cross(ac);
     const double det = ab.dot(h);
     if (std::abs(det) < 1e-12) continue;
@@ -298,16 +300,10 @@ void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
     }
     case mjGEOM_MESH: {
       const int mesh = m->geom_dataid[g];
-      const float* vertices = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
-      const int* faces = m->mesh_face + 3 * m->mesh_faceadr[mesh];
       for (int t = 0; t < m->mesh_facenum[mesh]; ++t) {
-        const auto corner = [&](int k) {
-          return Eigen::Vector3d(
-              Eigen::Map<const Eigen::Vector3f>(vertices + 3 * faces[3 * t + k]).cast<double>());
-        };
-        const Eigen::Vector3d a = corner(0);
-        const Eigen::Vector3d b = corner(1);
-        const Eigen::Vector3d c = corner(2);
+        const Eigen::Vector3d a = mesh_corner(m, mesh, t, 0);
+        const Eigen::Vector3d b = mesh_corner(m, mesh, t, 1);
+        const Eigen::Vector3d c = mesh_corner(m, mesh, t, 2);
         // MuJoCo keeps mesh faces wound counter-clockwise seen from outside.
         const Eigen::Vector3d face_normal = (b - a).cross(c - a).normalized();
         s.patch(
