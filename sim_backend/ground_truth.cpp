@@ -65,25 +65,33 @@ bool inside_mesh(const mjModel* m, int mesh, const Eigen::Vector3d& p) {
   return inside;
 }
 
-// Below a height field's surface (its elevation interpolated between the
-// grid's points) and above its base.
-bool inside_height_field(const mjModel* m, int field, const Eigen::Vector3d& p) {
+// A height field's elevation at (x, y) in its geom's frame (within its
+// extent), on the triangles MuJoCo draws and casts rays against: each cell
+// of the grid is cut along its diagonal from (column, row) to (column + 1,
+// row + 1). Columns run along x, rows along y, each from -size to +size.
+double height_field_elevation(const mjModel* m, int field, double x, double y) {
   const double* size = m->hfield_size + 4 * field;
   const int rows = m->hfield_nrow[field];
   const int columns = m->hfield_ncol[field];
-  if (std::abs(p.x()) > size[0] || std::abs(p.y()) > size[1] || p.z() < -size[3]) return false;
   const float* elevation = m->hfield_data + m->hfield_adr[field];
-  // Columns run along x, rows along y, each from -size to +size.
-  const double column = (p.x() + size[0]) / (2.0 * size[0]) * (columns - 1);
-  const double row = (p.y() + size[1]) / (2.0 * size[1]) * (rows - 1);
+  const double column = std::clamp((x + size[0]) / (2.0 * size[0]), 0.0, 1.0) * (columns - 1);
+  const double row = std::clamp((y + size[1]) / (2.0 * size[1]), 0.0, 1.0) * (rows - 1);
   const int c = std::min(static_cast<int>(column), columns - 2);
   const int r = std::min(static_cast<int>(row), rows - 2);
   const double fc = column - c;
   const double fr = row - r;
   const auto at = [&](int rr, int cc) { return static_cast<double>(elevation[rr * columns + cc]); };
-  const double height = (1 - fr) * ((1 - fc) * at(r, c) + fc * at(r, c + 1)) +
-                        fr * ((1 - fc) * at(r + 1, c) + fc * at(r + 1, c + 1));
-  return p.z() < height * size[2];
+  const double height =
+      fc >= fr ? at(r, c) + fc * (at(r, c + 1) - at(r, c)) + fr * (at(r + 1, c + 1) - at(r, c + 1))
+               : at(r, c) + fr * (at(r + 1, c) - at(r, c)) + fc * (at(r + 1, c + 1) - at(r + 1, c));
+  return height * size[2];
+}
+
+// Below a height field's surface and above its base.
+bool inside_height_field(const mjModel* m, int field, const Eigen::Vector3d& p) {
+  const double* size = m->hfield_size + 4 * field;
+  if (std::abs(p.x()) > size[0] || std::abs(p.y()) > size[1] || p.z() < -size[3]) return false;
+  return p.z() < height_field_elevation(m, field, p.x(), p.y());
 }
 
 // Local-frame inside tests, `margin` deep (for meshes and height fields:
@@ -180,6 +188,77 @@ class SurfaceSampler {
   double expected_draws_ = 0.0;
   std::mt19937_64 rng_;
 };
+
+// Points on the triangle (a, b, c) of a geom's frame, whose outward
+// direction is `outward`.
+void sample_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                     const Eigen::Vector3d& outward, const GeomFrame& f, SurfaceSampler& s,
+                     std::vector<SurfacePoint>& out) {
+  s.patch(
+      0.5 * (b - a).cross(c - a).norm(), f,
+      [&]() -> Eigen::Vector3d {
+        double u = s.uniform(0, 1);
+        double v = s.uniform(0, 1);
+        if (u + v > 1) {
+          u = 1 - u;
+          v = 1 - v;
+        }
+        return Eigen::Vector3d(a + u * (b - a) + v * (c - a));
+      },
+      [&](const Eigen::Vector3d&) { return outward; }, out);
+}
+
+// A height field's surface as MuJoCo draws it: the triangles of its grid
+// (height_field_elevation), the four sides down to its base and the base.
+void sample_height_field(const mjModel* m, int field, const GeomFrame& f, SurfaceSampler& s,
+                         std::vector<SurfacePoint>& out) {
+  const double* size = m->hfield_size + 4 * field;
+  const int rows = m->hfield_nrow[field];
+  const int columns = m->hfield_ncol[field];
+  const float* elevation = m->hfield_data + m->hfield_adr[field];
+  const auto point = [&](int r, int c) {
+    return Eigen::Vector3d(size[0] * (2.0 * c / (columns - 1) - 1.0),
+                           size[1] * (2.0 * r / (rows - 1) - 1.0),
+                           elevation[r * columns + c] * size[2]);
+  };
+  const auto upward = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                         const Eigen::Vector3d& c) {
+    const Eigen::Vector3d normal = (b - a).cross(c - a).normalized();
+    return Eigen::Vector3d(normal.z() < 0 ? -normal : normal);
+  };
+  for (int r = 0; r + 1 < rows; ++r) {
+    for (int c = 0; c + 1 < columns; ++c) {
+      const Eigen::Vector3d low = point(r, c);
+      const Eigen::Vector3d high = point(r + 1, c + 1);
+      for (const Eigen::Vector3d& third : {point(r, c + 1), point(r + 1, c)}) {
+        sample_triangle(low, high, third, upward(low, high, third), f, s, out);
+      }
+    }
+  }
+  // A side between two neighbouring grid points of the border, as two
+  // triangles from their elevations down to the base.
+  const auto side = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                        const Eigen::Vector3d& outward) {
+    const Eigen::Vector3d p_base(p.x(), p.y(), -size[3]);
+    const Eigen::Vector3d q_base(q.x(), q.y(), -size[3]);
+    sample_triangle(p_base, q_base, q, outward, f, s, out);
+    sample_triangle(p_base, q, p, outward, f, s, out);
+  };
+  for (int r = 0; r + 1 < rows; ++r) {
+    side(point(r, 0), point(r + 1, 0), -Eigen::Vector3d::UnitX());
+    side(point(r, columns - 1), point(r + 1, columns - 1), Eigen::Vector3d::UnitX());
+  }
+  for (int c = 0; c + 1 < columns; ++c) {
+    side(point(0, c), point(0, c + 1), -Eigen::Vector3d::UnitY());
+    side(point(rows - 1, c), point(rows - 1, c + 1), Eigen::Vector3d::UnitY());
+  }
+  const Eigen::Vector3d corner(size[0], size[1], -size[3]);
+  const Eigen::Vector3d across(-size[0], -size[1], -size[3]);
+  for (const Eigen::Vector3d& third : {Eigen::Vector3d(size[0], -size[1], -size[3]),
+                                       Eigen::Vector3d(-size[0], size[1], -size[3])}) {
+    sample_triangle(corner, across, third, -Eigen::Vector3d::UnitZ(), f, s, out);
+  }
+}
 
 void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
                  std::vector<SurfacePoint>& out) {
@@ -305,22 +384,13 @@ void sample_geom(const mjModel* m, const mjData* d, int g, SurfaceSampler& s,
         const Eigen::Vector3d b = mesh_corner(m, mesh, t, 1);
         const Eigen::Vector3d c = mesh_corner(m, mesh, t, 2);
         // MuJoCo keeps mesh faces wound counter-clockwise seen from outside.
-        const Eigen::Vector3d face_normal = (b - a).cross(c - a).normalized();
-        s.patch(
-            0.5 * (b - a).cross(c - a).norm(), f,
-            [&]() -> Eigen::Vector3d {
-              double u = s.uniform(0, 1);
-              double v = s.uniform(0, 1);
-              if (u + v > 1) {
-                u = 1 - u;
-                v = 1 - v;
-              }
-              return Eigen::Vector3d(a + u * (b - a) + v * (c - a));
-            },
-            [&](const Eigen::Vector3d&) { return face_normal; }, out);
+        sample_triangle(a, b, c, (b - a).cross(c - a).normalized(), f, s, out);
       }
       break;
     }
+    case mjGEOM_HFIELD:
+      sample_height_field(m, m->geom_dataid[g], f, s, out);
+      break;
     default:
       break;
   }

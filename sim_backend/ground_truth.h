@@ -38,8 +38,8 @@ struct GroundTruthSpacing {
 };
 
 // Drawn from the mission's seed (its own streams, seed_streams.h). Planes,
-// boxes, spheres, capsules, cylinders, ellipsoids and meshes; the MAV's own
-// geom is ignored. Throws std::runtime_error when the surfaces need more
+// boxes, spheres, capsules, cylinders, ellipsoids, meshes and height fields;
+// the MAV's own geom is ignored. Throws std::runtime_error when the surfaces need more
 // than `max_surface_draws` points.
 GroundTruth sample_ground_truth(const MujocoWorld& world, const Region& target,
                                 const GroundTruthSpacing& spacing, uint64_t seed);

@@ -238,20 +238,29 @@ TEST(GroundTruth, AMeshHidesTheGroundUnderItAndHoldsNoFreeSpace) {
 }
 
 // A hill of a height field: three by three points, the middle one raised.
-TEST(GroundTruth, AHeightFieldHoldsNoFreeSpaceBelowItsSurface) {
-  const std::string data = ::testing::TempDir() + "/gt_hill.bin";
+// A world of one height field `name` from a `columns` x `rows` grid of
+// elevations (row by row, in [0, 1]), with the geom's own attributes.
+std::string height_field_world(const std::string& name, int columns, int rows,
+                               const std::vector<float>& elevations, const std::string& size,
+                               const std::string& geom_attributes = "") {
+  const std::string data = ::testing::TempDir() + "/" + name + ".bin";
   {
     std::ofstream out(data, std::ios::binary);
-    const int32_t size[2] = {3, 3};
-    const float heights[9] = {0, 0, 0, 0, 1, 0, 0, 0, 0};
-    out.write(reinterpret_cast<const char*>(size), sizeof size);
-    out.write(reinterpret_cast<const char*>(heights), sizeof heights);
+    const int32_t shape[2] = {rows, columns};
+    out.write(reinterpret_cast<const char*>(shape), sizeof shape);
+    out.write(reinterpret_cast<const char*>(elevations.data()),
+              static_cast<std::streamsize>(elevations.size() * sizeof(float)));
   }
-  const std::string path = ::testing::TempDir() + "/gt_hill.xml";
-  std::ofstream(path) << "<mujoco><asset><hfield name=\"hill\" file=\"" << data
-                      << "\" size=\"1 1 0.5 0.1\"/></asset><worldbody>"
-                         "<geom type=\"hfield\" hfield=\"hill\"/></worldbody></mujoco>";
-  MujocoWorld world(path);
+  const std::string path = ::testing::TempDir() + "/" + name + ".xml";
+  std::ofstream(path) << "<mujoco><asset><hfield name=\"field\" file=\"" << data << "\" size=\""
+                      << size << "\"/></asset><worldbody><geom type=\"hfield\" hfield=\"field\" "
+                      << geom_attributes << "/></worldbody></mujoco>";
+  return path;
+}
+
+TEST(GroundTruth, AHeightFieldHoldsNoFreeSpaceBelowItsSurface) {
+  MujocoWorld world(
+      height_field_world("gt_hill", 3, 3, {0, 0, 0, 0, 1, 0, 0, 0, 0}, "1 1 0.5 0.1"));
   EXPECT_TRUE(inside_any_geom(world, {0, 0, 0.4}));
   EXPECT_FALSE(inside_any_geom(world, {0, 0, 0.6}));
   EXPECT_TRUE(inside_any_geom(world, {0.9, -0.9, -0.05}));
@@ -265,6 +274,83 @@ TEST(GroundTruth, AHeightFieldHoldsNoFreeSpaceBelowItsSurface) {
   }
   EXPECT_EQ(under, 0u);
   EXPECT_LT(truth.free_points.size(), 4.0 / 1.25e-4) << "some of the box is hill";
+}
+
+// Against MuJoCo's own ray casting, which meets the triangles the camera
+// draws: a height field whose cells' two diagonals give different surfaces,
+// turned and lifted, so that its frame counts too.
+TEST(GroundTruth, AHeightFieldsSurfaceIsWhereMujocosRaysMeetIt) {
+  constexpr int kColumns = 4;
+  constexpr int kRows = 3;
+  const std::vector<float> elevations = {0.0f, 1.0f, 0.2f, 0.6f, 0.9f, 0.1f,
+                                         0.7f, 0.3f, 0.4f, 0.0f, 0.8f, 0.5f};
+  const Eigen::Vector3d half(1.5, 1.0, 0.6);  // x, y and the top's height
+  constexpr double kBase = 0.2;
+  MujocoWorld world(height_field_world("gt_terrain", kColumns, kRows, elevations, "1.5 1 0.6 0.2",
+                                       "pos=\"1 2 3\" euler=\"0 0 40\""));
+  const Eigen::Vector3d origin(1, 2, 3);
+  const Eigen::Matrix3d rotation =
+      Eigen::AngleAxisd(40.0 * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ())
+          .toRotationMatrix();
+  const auto world_point = [&](const Eigen::Vector3d& local) { return origin + rotation * local; };
+
+  const Region target{{-5, -5, 0}, {5, 7, 6}};
+  const auto truth = sample_ground_truth(world, target, {0.02, 0.2}, 3);
+  // The top's area, triangle by triangle, each cell cut from (c, r) to
+  // (c + 1, r + 1) as MuJoCo cuts it; and the sides' area.
+  const auto grid_point = [&](int r, int c) {
+    return Eigen::Vector3d(half.x() * (2.0 * c / (kColumns - 1) - 1.0),
+                           half.y() * (2.0 * r / (kRows - 1) - 1.0),
+                           half.z() * elevations[r * kColumns + c]);
+  };
+  double top_area = 0.0;
+  for (int r = 0; r + 1 < kRows; ++r) {
+    for (int c = 0; c + 1 < kColumns; ++c) {
+      const Eigen::Vector3d diagonal = grid_point(r + 1, c + 1) - grid_point(r, c);
+      top_area += 0.5 * diagonal.cross(grid_point(r, c + 1) - grid_point(r, c)).norm() +
+                  0.5 * diagonal.cross(grid_point(r + 1, c) - grid_point(r, c)).norm();
+    }
+  }
+  int top = 0;
+  int sides = 0;
+  int base = 0;
+  for (const auto& p : truth.surface_points) {
+    const Eigen::Vector3d local = rotation.transpose() * (p - origin);
+    const bool on_side = std::abs(std::abs(local.x()) - half.x()) < 1e-9 ||
+                         std::abs(std::abs(local.y()) - half.y()) < 1e-9;
+    if (std::abs(local.z() + kBase) < 1e-9) {
+      ++base;
+    } else if (on_side) {
+      ++sides;
+    } else {
+      ++top;
+      // Straight down from just above, MuJoCo's ray meets the field at the
+      // point.
+      const Eigen::Vector3d down = -(rotation * Eigen::Vector3d::UnitZ());
+      const auto hit = world.ray(p - 0.05 * down, down);
+      ASSERT_TRUE(hit.has_value()) << local.transpose();
+      EXPECT_NEAR(*hit, 0.05, 1e-6) << local.transpose();
+    }
+  }
+  const double per_point = 0.02 * 0.02;
+  EXPECT_NEAR(top, top_area / per_point, 0.05 * top_area / per_point);
+  EXPECT_GT(sides, 0);
+  EXPECT_NEAR(base, 4 * half.x() * half.y() / per_point, 0.05 * 4 * half.x() * half.y() / per_point)
+      << "nothing hides the base";
+  // And the inside test agrees with the rays: just below where a ray from
+  // above meets the top is inside, just above is not (off the grid's
+  // lines, where MuJoCo's rays can slip between two triangles).
+  for (double x = -1.43; x <= 1.4; x += 0.1) {
+    for (double y = -0.93; y <= 0.9; y += 0.1) {
+      const Eigen::Vector3d above = world_point({x, y, 1.0});
+      const Eigen::Vector3d down = -(rotation * Eigen::Vector3d::UnitZ());
+      const auto hit = world.ray(above, down);
+      ASSERT_TRUE(hit.has_value());
+      const Eigen::Vector3d surface = above + *hit * down;
+      EXPECT_TRUE(inside_any_geom(world, surface + 1e-4 * down)) << x << " " << y;
+      EXPECT_FALSE(inside_any_geom(world, surface - 1e-4 * down)) << x << " " << y;
+    }
+  }
 }
 
 TEST(GroundTruth, AFlushFaceOfTwoGeomsSideBySideStays) {
