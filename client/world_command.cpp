@@ -3,11 +3,11 @@
 #include <fmt/format.h>
 
 #include <iostream>
-#include <limits>
 #include <map>
 #include <memory>
 
 #include "number_range.h"
+#include "sim_backend/geom_bounds.h"
 #include "sim_backend/mujoco_world.h"
 
 namespace ipp::client {
@@ -42,33 +42,6 @@ const char* geom_type_name(int type) {
   }
 }
 
-// Half extents of the geom's axis-aligned bounding box in the world.
-Eigen::Vector3d half_extent(const mjModel* m, const mjData* d, int g) {
-  const double* size = m->geom_size + 3 * g;
-  Eigen::Vector3d local;
-  switch (m->geom_type[g]) {
-    case mjGEOM_BOX:
-    case mjGEOM_ELLIPSOID:
-      local = {size[0], size[1], size[2]};
-      break;
-    case mjGEOM_SPHERE:
-      local = Eigen::Vector3d::Constant(size[0]);
-      break;
-    case mjGEOM_CAPSULE:
-      local = {size[0], size[0], size[1] + size[0]};
-      break;
-    case mjGEOM_CYLINDER:
-      local = {size[0], size[0], size[1]};
-      break;
-    default:
-      return Eigen::Vector3d::Constant(m->geom_rbound[g]);
-  }
-  // MuJoCo's rotation matrices are row-major.
-  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rotation(d->geom_xmat +
-                                                                                9 * g);
-  return rotation.cwiseAbs() * local;
-}
-
 void check(const CheckArguments& args) {
   std::unique_ptr<sim::MujocoWorld> world;
   try {
@@ -78,25 +51,22 @@ void check(const CheckArguments& args) {
   }
   const mjModel* m = world->model();
   std::map<std::string, int> by_type;
-  Eigen::Vector3d low = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d high = -low;
+  Eigen::AlignedBox3d extent;  // empty until extended
   int geoms = 0;
   for (int g = 0; g < m->ngeom; ++g) {
     if (m->geom_group[g] == sim::kVehicleGeomGroup) continue;
     ++geoms;
     ++by_type[geom_type_name(m->geom_type[g])];
-    if (m->geom_type[g] == mjGEOM_PLANE) continue;  // unbounded
-    const Eigen::Vector3d centre(world->data()->geom_xpos + 3 * g);
-    const Eigen::Vector3d half = half_extent(m, world->data(), g);
-    low = low.cwiseMin(centre - half);
-    high = high.cwiseMax(centre + half);
+    if (const auto bounds = sim::world_bounds(m, world->data(), g)) extent.extend(*bounds);
   }
   std::string types;
   for (const auto& [type, count] : by_type) {
     types += fmt::format("{}{} {}", types.empty() ? "" : ", ", count, type);
   }
   std::cout << fmt::format("world {}: {} geoms ({})\n", args.world_path, geoms, types);
-  if (low.allFinite()) {
+  if (!extent.isEmpty()) {
+    const Eigen::Vector3d& low = extent.min();
+    const Eigen::Vector3d& high = extent.max();
     std::cout << fmt::format(
         "extent of its bounded geoms: x [{:.2f}, {:.2f}]  y [{:.2f}, {:.2f}]  z [{:.2f}, {:.2f}] "
         "m\n",

@@ -7,6 +7,7 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 add_library(ipp_sim STATIC
   depth_camera.cpp
   evaluation.cpp
+  geom_bounds.cpp
   ground_truth.cpp
   mujoco_world.cpp
   sensor_noise.cpp

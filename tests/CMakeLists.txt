@@ -41,6 +41,7 @@ add_executable(sim_unit_tests
   unit/sim/depth_camera_test.cpp
   unit/sim/ground_truth_test.cpp
   unit/sim/evaluation_test.cpp
+  unit/sim/geom_bounds_test.cpp
   unit/sim/seed_streams_test.cpp
   unit/sim/sensor_noise_test.cpp
   unit/sim/top_view_test.cpp
