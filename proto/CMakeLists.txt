@@ -49,9 +49,11 @@ set(calls_sources calls/stall_watchdog.cpp)
 add_library(ipp_proto STATIC ${gen_sources} ${parsing_sources} ${calls_sources})
 set_source_files_properties(${parsing_sources} ${calls_sources} PROPERTIES COMPILE_OPTIONS "${IPP_WARNINGS}")
 # Every file that sees the generated code sees the request traits first, as
-# the one definition rule asks of a specialisation.
+# the one definition rule asks of a specialisation. Quoted within the
+# group, which SHELL: splits as a shell would: a checkout's path may hold
+# spaces.
 target_compile_options(ipp_proto PUBLIC
-  "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/parsing/request_parse_traits.h")
+  "SHELL:-include \"${CMAKE_CURRENT_SOURCE_DIR}/parsing/request_parse_traits.h\"")
 target_include_directories(ipp_proto SYSTEM PUBLIC ${gen_dir})
 # conversion/: header-only Eigen bindings of the wire types.
 target_include_directories(ipp_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -18,5 +18,6 @@ fi
 cmake --build build-asan --target "${targets[@]}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
+# Quoted within the options, which break at spaces, colons and commas.
+export LSAN_OPTIONS="suppressions='$PWD/tests/lsan.supp':print_suppressions=0"
 ctest --test-dir build-asan --output-on-failure --no-tests=error -j "$(nproc)" -L "^(unit|fuzz)$"

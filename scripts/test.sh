@@ -5,6 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 scripts/install-deps.sh
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DIPP_WERROR=ON >/dev/null
+# Tests on even where build/ was configured without them (as the image is).
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DIPP_WERROR=ON -DIPP_BUILD_TESTS=ON >/dev/null
 cmake --build build
-ctest --test-dir build --output-on-failure -j "$(nproc)"
+ctest --test-dir build --output-on-failure --no-tests=error -j "$(nproc)"
