@@ -66,6 +66,11 @@ void add_query(CLI::App& parent, const ClientOptions& options) {
     ipp::v1::QueryMapRequest request;
     request.set_session_id(*id);
     for (const auto& p : *points) {
+      // CLI11 does not hold a repeated option's groups to expected(3).
+      if (p.size() != 3) {
+        throw CommandError(
+            fmt::format("--point: takes x,y,z, three numbers (got {} in one point)", p.size()));
+      }
       auto* point = request.add_points_m();
       point->set_x(p[0]);
       point->set_y(p[1]);

@@ -102,6 +102,11 @@ TEST(ServerProcess, CliReadsTheMapBack) {
   EXPECT_EQ(query.exit_code, 0) << query.err;
   EXPECT_NE(query.out.find("FREE"), std::string::npos) << query.out;
   EXPECT_NE(query.out.find("OCCUPIED"), std::string::npos);
+  for (const char* point : {"0,0", "0,0,2,1"}) {
+    const auto malformed = cli(server, {"map", "query", id, "--point", "0,0,2", "--point", point});
+    EXPECT_NE(malformed.exit_code, 0) << point;
+    EXPECT_NE(malformed.err.find("--point: takes x,y,z"), std::string::npos) << malformed.err;
+  }
 
   const TempFile mesh_file("ipp_cli_mesh_" + std::to_string(getpid()) + ".ply");
   const std::string& mesh_path = mesh_file.path();
