@@ -1,5 +1,7 @@
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <string>
 
 #include "call_interruption.h"
@@ -11,14 +13,21 @@ namespace ipp::client {
 
 // Writes a streamed file (GetMesh, GetOccupancyMap) to `path`; returns its
 // size. The file appears whole or not at all: a stream cut short, by the
-// server or by `interruption`, leaves nothing that could pass for the file.
+// server or by `interruption`, leaves nothing that could pass for the file;
+// nor does one that ends well short of the size its chunks give, or with a
+// chunk out of place (something between ending the stream early).
 template <typename Reader>
 std::size_t save_stream(Reader& reader, const std::string& path, const std::string& rpc,
                         const CallInterruption& interruption) {
   ResultFile file(path, /*binary=*/true);
   std::size_t size = 0;
+  std::optional<uint64_t> total;
+  bool in_place = true;
   ipp::v1::FileChunk chunk;
   while (reader.Read(&chunk)) {
+    in_place = in_place && chunk.offset() == size &&
+               total.value_or(chunk.total_bytes()) == chunk.total_bytes();
+    total = chunk.total_bytes();
     file.stream().write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
     size += chunk.data().size();
   }
@@ -35,6 +44,12 @@ std::size_t save_stream(Reader& reader, const std::string& path, const std::stri
                    "or when it shuts down with the export under way)");
   }
   check_status(status, rpc);
+  if (!in_place || !total || *total != size) {
+    throw CommandError(rpc + " ended at " + std::to_string(size) + " bytes of " +
+                       (total ? std::to_string(*total) : std::string("an unknown size")) +
+                       (in_place ? "" : ", with a piece out of place") + "; " + path +
+                       " was not written");
+  }
   file.commit();
   return size;
 }

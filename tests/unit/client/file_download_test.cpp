@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <functional>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "interruption.h"
@@ -16,20 +17,27 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Chunks, then the stream's status.
+// Chunks, then the stream's status; each chunk with its offset and the
+// chunks' total size, as the server sends them.
 struct ScriptedReader {
   std::vector<std::string> chunks;
   grpc::Status status;
   // Called before the read that finds the chunks used up.
   std::function<void()> at_end = [] {};
   std::size_t next = 0;
+  std::size_t offset = 0;
 
   bool Read(ipp::v1::FileChunk* chunk) {
     if (next == chunks.size()) {
       at_end();
       return false;
     }
+    std::size_t total = 0;
+    for (const auto& c : chunks) total += c.size();
+    chunk->set_total_bytes(total);
+    chunk->set_offset(offset);
     chunk->set_data(chunks[next++]);
+    offset += chunk->data().size();
     return true;
   }
   grpc::Status Finish() { return status; }
@@ -71,6 +79,45 @@ TEST(FileDownload, AStreamCutShortLeavesNoFileBehind) {
   EXPECT_THROW(save_stream(reader, path.string(), "GetMesh", call.interruption), CommandError);
   EXPECT_FALSE(fs::exists(path));
   EXPECT_FALSE(fs::exists(path.string() + ".part"));
+}
+
+// Ended well, but short of the file its chunks promise, or with a chunk out
+// of place: as a stream some proxy closed early would look.
+TEST(FileDownload, AStreamEndedShortOfItsSizeLeavesNoFileBehind) {
+  struct ShortReader : ScriptedReader {
+    uint64_t claimed;
+    std::size_t skip;
+    bool Read(ipp::v1::FileChunk* chunk) {
+      if (!ScriptedReader::Read(chunk)) return false;
+      chunk->set_total_bytes(claimed);
+      if (next == 2) chunk->set_offset(chunk->offset() + skip);
+      return true;
+    }
+  };
+  const fs::path path = fresh("short.ply");
+  for (const auto& [claimed, skip, message] :
+       {std::tuple<uint64_t, std::size_t, std::string>{9, 0, "ended at 5 bytes of 9"},
+        {5, 1, "with a piece out of place"}}) {
+    ShortReader reader;
+    reader.chunks = {"ab", "cde"};
+    reader.status = grpc::Status::OK;
+    reader.claimed = claimed;
+    reader.skip = skip;
+    UninterruptedCall call;
+    try {
+      save_stream(reader, path.string(), "GetMesh", call.interruption);
+      ADD_FAILURE() << "saved " << message;
+    } catch (const CommandError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(path));
+    EXPECT_FALSE(fs::exists(path.string() + ".part"));
+  }
+  ScriptedReader nothing{{}, grpc::Status::OK};
+  UninterruptedCall call;
+  EXPECT_THROW(save_stream(nothing, path.string(), "GetMesh", call.interruption), CommandError)
+      << "not even the chunk an empty file comes in";
+  EXPECT_FALSE(fs::exists(path));
 }
 
 // As gRPC's reader does once its call is cancelled: the stream ends, and
