@@ -106,7 +106,9 @@ void add_run(CLI::App& parent, const ClientOptions& options, const LinkOptions& 
       ->check(CLI::ExistingFile);
   command->add_option("--out", args->out_dir,
                       "Output directory (default results/<mission>-<planner>-seed<N>)");
-  command->add_option("--seed", args->seed, "Seed of every random choice (overrides the file)");
+  // As a mission file's seed.
+  command->add_option("--seed", args->seed, "Seed of every random choice (overrides the file)")
+      ->check(whole_number_in(0, 9'000'000'000'000'000));
   command->add_option("--duration-s", args->duration_s, "Simulated duration (overrides the file)")
       ->check(number_in(1.0, 86400.0));
   command->add_option("--planner", args->planner, "Planner preset (overrides the file)");

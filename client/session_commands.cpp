@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <numbers>
 
 #include "ipp/v1/planner_service.grpc.pb.h"
+#include "number_range.h"
 #include "output.h"
 #include "planner_calls.h"
 #include "text_file.h"
@@ -90,17 +92,23 @@ void add_create(CLI::App& parent, const ClientOptions& options) {
   command->add_option("--preset", args->preset, "reconstruction, exploration or rh-nbvp");
   command->add_option("--config", args->config_path, "YAML overrides (map:, planner:)")
       ->check(CLI::ExistingFile);
-  command->add_option("--seed", args->seed, "Seed of every random choice")->default_val(0);
+  command->add_option("--seed", args->seed, "Seed of every random choice")
+      ->default_val(0)
+      ->check(whole_number_in(0, std::numeric_limits<uint64_t>::max()));
   command->add_option("--mode", args->mode, "lock-step or real-time")
       ->check(CLI::IsMember({"lock-step", "real-time"}))
       ->default_val("lock-step");
+  // The ranges a mission file's camera is held to.
   command->add_option("--image-size", args->image_size, "Camera image: WIDTH,HEIGHT (px)")
       ->expected(2)
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(whole_number_in(8, 4096));
   command->add_option("--fov-deg", args->fov_deg, "Camera field of view: H,V (degrees)")
       ->expected(2)
-      ->delimiter(',');
-  command->add_option("--max-range-m", args->max_range_m, "Camera range (m)");
+      ->delimiter(',')
+      ->check(number_in(1.0, 170.0));
+  command->add_option("--max-range-m", args->max_range_m, "Camera range (m)")
+      ->check(number_in(0.5, 100.0));
   command->callback([&options, args] {
     print_session(options, PlannerCalls(options).create_session(create_request(*args)));
   });

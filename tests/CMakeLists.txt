@@ -59,6 +59,7 @@ add_executable(client_unit_tests
   unit/client/mission_report_test.cpp
   unit/client/output_test.cpp
   unit/client/mission_spec_test.cpp
+  unit/client/number_range_test.cpp
   unit/client/result_file_test.cpp
   unit/client/subprocess_test.cpp
 )
