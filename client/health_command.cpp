@@ -24,8 +24,8 @@ void add_health_command(CLI::App& app, const ClientOptions& options) {
     if (options.json) {
       std::cout << to_json(response) << "\n";
     } else {
-      std::cout << options.server << " " << (service->empty() ? "" : *service + " ") << status
-                << "\n";
+      std::cout << (options.server.empty() ? kDefaultServer : options.server) << " "
+                << (service->empty() ? "" : *service + " ") << status << "\n";
     }
     if (response.status() != grpc::health::v1::HealthCheckResponse::SERVING) {
       throw CommandError("server is " + status);

@@ -181,8 +181,17 @@ void add_series(CLI::App& parent, const ClientOptions& options, const LinkOption
     warn_of_unused_link_options(options, link_options);
     args->client = options;
     const SeriesResult series = run_series(*args);
-    std::cout << series.table;
-    std::cout << "runs and tables in " << args->out_dir << "/ (series.md, series.csv)\n";
+    if (options.json) {
+      std::cout << nlohmann::json{{"out_dir", args->out_dir},
+                                  {"tables", {"series.md", "series.csv"}},
+                                  {"runs", series.runs},
+                                  {"failed_logs", series.failed_logs}}
+                       .dump()
+                << "\n";
+    } else {
+      std::cout << series.table;
+      std::cout << "runs and tables in " << args->out_dir << "/ (series.md, series.csv)\n";
+    }
     // A script must not take a series of failed runs for a measured one.
     if (!series.failed_logs.empty()) {
       throw CommandError(

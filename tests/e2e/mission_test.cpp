@@ -69,19 +69,26 @@ std::vector<std::map<std::string, std::string>> read_csv(const fs::path& path,
   return rows;
 }
 
-// The test mission with one piece of its text replaced, written beside it
-// (paths in a mission are relative to its file) and removed with this.
+// The test mission with one piece of its text replaced, written to a
+// directory of its own under the test's temporary one (not the source
+// tree, which may be read-only or shared), with its scene's path made
+// absolute since paths in a mission are relative to its file; removed with
+// this.
 class MissionVariant {
  public:
   MissionVariant(const std::string& name, const std::string& from, const std::string& to)
-      : path_(fs::path(IPP_E2E_DIR) / "missions" / (name + ".yaml.tmp")) {
+      : path_(fresh_dir("variant_" + name) / (name + ".yaml")) {
     std::string text = read_text(kMission);
+    const std::string scene = "scene: ../worlds/";
+    text.replace(text.find(scene), scene.size(),
+                 "scene: " + (fs::path(IPP_E2E_DIR) / "worlds").string() + "/");
     text.replace(text.find(from), from.size(), to);
+    fs::create_directories(path_.parent_path());
     std::ofstream(path_) << text;
   }
   MissionVariant(const MissionVariant&) = delete;
   MissionVariant& operator=(const MissionVariant&) = delete;
-  ~MissionVariant() { fs::remove(path_); }
+  ~MissionVariant() { fs::remove_all(path_.parent_path()); }
   std::string path() const { return path_.string(); }
 
  private:
@@ -417,6 +424,19 @@ TEST(WorldCheck, ListsAWorldsGeomsAndChecksAStart) {
   const auto touching = run_command({kCli, "world", "check", world, "--start", "-5.5,0,1.5"});
   EXPECT_NE(touching.exit_code, 0);
   EXPECT_NE(touching.err.find("touches the world"), std::string::npos) << touching.err;
+  // For scripts: the same, and the box the bounded geoms fill (the rooms'
+  // walls reach 6.1 m out along x, 4.1 m along y, 3 m up).
+  const auto json = run_command({kCli, "--json", "world", "check", world, "--start", "-5.5,0,1.5"});
+  EXPECT_NE(json.exit_code, 0);
+  const auto report = nlohmann::json::parse(json.out, nullptr, /*allow_exceptions=*/false);
+  ASSERT_TRUE(report.is_object()) << json.out;
+  EXPECT_EQ(report["geoms"], 13);
+  EXPECT_EQ(report["types"]["mesh"], 1);
+  EXPECT_NEAR(report["extent"]["max_m"][0].get<double>(), 6.1, 1e-6);
+  EXPECT_NEAR(report["extent"]["min_m"][1].get<double>(), -4.1, 1e-6);
+  EXPECT_NEAR(report["extent"]["max_m"][2].get<double>(), 3.0, 1e-6);
+  EXPECT_EQ(report["start"]["free"], false);
+  EXPECT_NEAR(report["start"]["contact_m"][0].get<double>(), -6.0, 0.05);
 }
 
 TEST(MissionSeries, TabulatesMeanAndSpreadPerPlanner) {
@@ -449,9 +469,16 @@ TEST(MissionSeries, TabulatesMeanAndSpreadPerPlanner) {
 // A later series adds seeds to an earlier one's, not the same seeds again.
 TEST(MissionSeries, StartsAtTheFirstSeedItIsGiven) {
   const fs::path out = fresh_dir("series_first_seed");
-  const auto result = mission({"series", kMission, "--first-seed", "11", "--seeds", "2",
-                               "--duration-s", "3", "--jobs", "2", "--out", out.string()});
+  const auto result =
+      mission({"series", kMission, "--first-seed", "11", "--seeds", "2", "--duration-s", "3",
+               "--jobs", "2", "--out", out.string(), "--json"});
   ASSERT_EQ(result.exit_code, 0) << result.out << result.err;
+  // --json: where the tables are, for scripts, rather than the table.
+  const auto reported = nlohmann::json::parse(result.out, nullptr, /*allow_exceptions=*/false);
+  ASSERT_TRUE(reported.is_object()) << result.out;
+  EXPECT_EQ(reported["out_dir"], out.string());
+  EXPECT_EQ(reported["runs"], 2);
+  EXPECT_TRUE(reported["failed_logs"].empty());
   const auto rows = read_csv(out / "series.csv");
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].at("seed"), "11");
