@@ -1,10 +1,13 @@
 #pragma once
 
+#include <fmt/format.h>
+
 #include <cstdint>
 #include <optional>
 #include <string>
 
 #include "call_interruption.h"
+#include "calls/stall_watchdog.h"
 #include "connection.h"
 #include "ipp/v1/mapping.pb.h"
 #include "result_file.h"
@@ -16,9 +19,12 @@ namespace ipp::client {
 // server or by `interruption`, leaves nothing that could pass for the file;
 // nor does one that ends well short of the size its chunks give, or with a
 // chunk out of place (something between ending the stream early).
+// `stall` cancels the call when no chunk comes for its limit (--timeout-s):
+// a download has no deadline as a whole, which a large file on a slow link
+// would outlast while it made progress.
 template <typename Reader>
 std::size_t save_stream(Reader& reader, const std::string& path, const std::string& rpc,
-                        const CallInterruption& interruption) {
+                        const CallInterruption& interruption, proto::StallWatchdog& stall) {
   ResultFile file(path, /*binary=*/true);
   std::size_t size = 0;
   std::optional<uint64_t> total;
@@ -30,11 +36,19 @@ std::size_t save_stream(Reader& reader, const std::string& path, const std::stri
     total = chunk.total_bytes();
     file.stream().write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
     size += chunk.data().size();
+    stall.progressed();
   }
   const grpc::Status status = reader.Finish();
   if (const char* signal_name = interruption.cancelled_by(); signal_name && !status.ok()) {
     throw CommandError(std::string("interrupted by ") + signal_name + "; " + path +
                        " was not written");
+  }
+  if (stall.fired() && !status.ok()) {
+    throw RpcError(RpcError(rpc, status),
+                   fmt::format(" (nothing of it came for {:g} s, --timeout-s, after {} bytes: the "
+                               "link is stalled, or too slow for a piece of the file in that "
+                               "time; a longer --timeout-s waits longer)",
+                               stall.limit().count(), size));
   }
   if (status.error_code() == grpc::StatusCode::CANCELLED) {
     // Not interrupted, so the server cancelled it.

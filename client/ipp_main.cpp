@@ -29,9 +29,9 @@ int main(int argc, char** argv) {
   app.add_flag("--json", options.json, "Print JSON for scripts");
   app.add_option("--timeout-s", options.timeout_s,
                  fmt::format("Deadline of each call (a lock-step NextTrajectory gets the server's "
-                             "time limit on planning budgets more, as its session says), and of a "
-                             "mission's frame stream between two frames taken or acknowledged (at "
-                             "least {} s)",
+                             "time limit on planning budgets more, as its session says), of a "
+                             "download between two pieces of its file, and of a mission's frame "
+                             "stream between two frames taken or acknowledged (at least {} s)",
                              ipp::client::kKeepaliveNotices_ms / 1000))
       ->capture_default_str()
       ->check(ipp::client::number_in(0.001, 1e6));

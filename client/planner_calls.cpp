@@ -33,9 +33,11 @@ std::size_t PlannerCalls::download(std::unique_ptr<grpc::ClientReader<ipp::v1::F
                                    const Request& request, const std::string& path, const char* rpc,
                                    OnSignal on_signal) {
   return recovery_.run([&] {
-    const auto context = make_context(options_);
+    const auto context = make_stream_context(options_);
     const CallInterruption interruption(*context, on_signal);
-    return save_stream(*((*stub_).*method)(context.get(), request), path, rpc, interruption);
+    proto::StallWatchdog stall([&context] { context->TryCancel(); },
+                               std::chrono::duration<double>(options_.timeout_s));
+    return save_stream(*((*stub_).*method)(context.get(), request), path, rpc, interruption, stall);
   });
 }
 

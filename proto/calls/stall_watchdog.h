@@ -24,6 +24,7 @@ class StallWatchdog {
   void progressed();
   // Whether it cancelled the call.
   bool fired() const;
+  std::chrono::duration<double> limit() const { return limit_; }
 
  private:
   using Clock = std::chrono::steady_clock;

@@ -809,8 +809,9 @@ TEST(MapServiceLimits, ADownloadTheServerCancelledForStallingSaysWhyAndLeavesNoF
                      ("ipp-stalled-" + std::to_string(::getpid()) + ".ply"))
                         .string();
   const client::CallInterruption uninterrupted(streaming, client::OnSignal::kFinish);
+  proto::StallWatchdog patient([] {}, std::chrono::hours(1));
   try {
-    client::save_stream(late, path, "GetMesh", uninterrupted);
+    client::save_stream(late, path, "GetMesh", uninterrupted, patient);
     FAIL() << "a download stalled past export_stall_s went through";
   } catch (const client::RpcError& error) {
     EXPECT_EQ(error.code(), StatusCode::CANCELLED);
@@ -841,8 +842,9 @@ TEST(MapServiceLimits, AnInterruptedDownloadIsCancelledAndLeavesNoFile) {
   const auto path = (std::filesystem::temp_directory_path() /
                      ("ipp-interrupted-" + std::to_string(::getpid()) + ".ply"))
                         .string();
+  proto::StallWatchdog patient([] {}, std::chrono::hours(1));
   try {
-    client::save_stream(*reader, path, "GetMesh", interruption);
+    client::save_stream(*reader, path, "GetMesh", interruption, patient);
     FAIL() << "an interrupted download went through";
   } catch (const client::CommandError& error) {
     EXPECT_NE(std::string(error.what()).find("interrupted by SIGINT"), std::string::npos)

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -43,8 +44,13 @@ struct ScriptedReader {
   grpc::Status Finish() { return status; }
 };
 
+// A watchdog no test's stream outlasts.
+struct Patient {
+  proto::StallWatchdog stall{[] {}, std::chrono::hours(1)};
+};
+
 // A call no signal comes to.
-struct UninterruptedCall {
+struct UninterruptedCall : Patient {
   grpc::ClientContext context;
   CallInterruption interruption{context, OnSignal::kCancel};
 };
@@ -67,7 +73,7 @@ TEST(FileDownload, AWholeStreamBecomesTheFile) {
   const fs::path path = fresh("whole.ply");
   ScriptedReader reader{{"ab", "cde"}, grpc::Status::OK};
   UninterruptedCall call;
-  EXPECT_EQ(save_stream(reader, path.string(), "GetMesh", call.interruption), 5u);
+  EXPECT_EQ(save_stream(reader, path.string(), "GetMesh", call.interruption, call.stall), 5u);
   EXPECT_EQ(fs::file_size(path), 5u);
   EXPECT_FALSE(fs::exists(path.string() + ".part"));
 }
@@ -76,7 +82,8 @@ TEST(FileDownload, AStreamCutShortLeavesNoFileBehind) {
   const fs::path path = fresh("cut.ply");
   ScriptedReader reader{{"ab", "cde"}, grpc::Status(grpc::StatusCode::UNAVAILABLE, "gone")};
   UninterruptedCall call;
-  EXPECT_THROW(save_stream(reader, path.string(), "GetMesh", call.interruption), CommandError);
+  EXPECT_THROW(save_stream(reader, path.string(), "GetMesh", call.interruption, call.stall),
+               CommandError);
   EXPECT_FALSE(fs::exists(path));
   EXPECT_FALSE(fs::exists(path.string() + ".part"));
 }
@@ -105,7 +112,7 @@ TEST(FileDownload, AStreamEndedShortOfItsSizeLeavesNoFileBehind) {
     reader.skip = skip;
     UninterruptedCall call;
     try {
-      save_stream(reader, path.string(), "GetMesh", call.interruption);
+      save_stream(reader, path.string(), "GetMesh", call.interruption, call.stall);
       ADD_FAILURE() << "saved " << message;
     } catch (const CommandError& e) {
       EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
@@ -115,7 +122,8 @@ TEST(FileDownload, AStreamEndedShortOfItsSizeLeavesNoFileBehind) {
   }
   ScriptedReader nothing{{}, grpc::Status::OK};
   UninterruptedCall call;
-  EXPECT_THROW(save_stream(nothing, path.string(), "GetMesh", call.interruption), CommandError)
+  EXPECT_THROW(save_stream(nothing, path.string(), "GetMesh", call.interruption, call.stall),
+               CommandError)
       << "not even the chunk an empty file comes in";
   EXPECT_FALSE(fs::exists(path));
 }
@@ -126,10 +134,49 @@ ScriptedReader cancelled_after(std::vector<std::string> chunks) {
   return {std::move(chunks), grpc::Status(grpc::StatusCode::CANCELLED, "Cancelled")};
 }
 
+// Chunks that keep coming take as long as they take; one that does not
+// come within the limit ends the download, said to be a stall.
+TEST(FileDownload, ADownloadEndsWhenNoChunkComesForItsLimitNotWhenItIsSlow) {
+  const fs::path path = fresh("slow.ply");
+  ScriptedReader reader = cancelled_after(std::vector<std::string>(20, "ab"));
+  std::atomic<bool> cancelled = false;
+  proto::StallWatchdog stall([&] { cancelled = true; }, std::chrono::milliseconds(500));
+  // As gRPC's reader: no chunk once the call is cancelled.
+  struct SlowReader {
+    ScriptedReader& chunks;
+    const std::atomic<bool>& cancelled;
+    bool Read(ipp::v1::FileChunk* chunk) {
+      // Well within the limit each, twice as long together.
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (!cancelled && chunks.Read(chunk)) return true;
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (!cancelled && std::chrono::steady_clock::now() < give_up) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+      return false;
+    }
+    grpc::Status Finish() { return chunks.Finish(); }
+  } slow{reader, cancelled};
+  UninterruptedCall call;
+  try {
+    save_stream(slow, path.string(), "GetMesh", call.interruption, stall);
+    FAIL() << "a stalled download went through";
+  } catch (const RpcError& error) {
+    EXPECT_NE(
+        std::string(error.what()).find("nothing of it came for 0.5 s, --timeout-s, after 40 bytes"),
+        std::string::npos)
+        << error.what();
+  }
+  EXPECT_TRUE(cancelled);
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path.string() + ".part"));
+}
+
 void expect_interrupted_without_file(ScriptedReader& reader, const fs::path& path,
                                      const CallInterruption& interruption, const char* signal) {
+  Patient patient;
   try {
-    save_stream(reader, path.string(), "GetMesh", interruption);
+    save_stream(reader, path.string(), "GetMesh", interruption, patient.stall);
     FAIL() << "an interrupted download went through";
   } catch (const CommandError& error) {
     EXPECT_NE(std::string(error.what())
@@ -179,7 +226,8 @@ TEST(FileDownload, ADownloadThatIsToFinishFinishesWhateverSignalComes) {
     // Longer than a cancelling watcher would take.
     std::this_thread::sleep_for(std::chrono::milliseconds(150));
   };
-  EXPECT_EQ(save_stream(reader, path.string(), "GetMesh", interruption), 3u);
+  Patient patient;
+  EXPECT_EQ(save_stream(reader, path.string(), "GetMesh", interruption, patient.stall), 3u);
   EXPECT_EQ(interruption.cancelled_by(), nullptr);
   EXPECT_EQ(fs::file_size(path), 3u);
 }
