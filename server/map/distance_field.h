@@ -16,7 +16,7 @@
 namespace ipp::map {
 
 struct DistanceFieldConfig {
-  // Distances are exact up to here and reported as this beyond; keep it above
+  // Distances are kept up to here and reported as this beyond; keep it above
   // the collision radius. At most DistanceField::kMaxVoxels voxels.
   double max_distance_m = 2.0;
   // Unknown voxels count as obstacles (the planner's setting: unknown space is
@@ -32,13 +32,16 @@ struct DistanceFieldConfig {
 
 // Euclidean distance from each voxel to the nearest obstacle voxel (centre to
 // centre), kept up to date incrementally from the TSDF's state changes with
-// raise and lower wavefronts (Lau et al., as in voxblox and FIESTA). Each
+// raise and lower wavefronts (Lau et al., as in voxblox and FIESTA). Never
+// nearer than the nearest obstacle; at a few voxels farther by a fraction of
+// a voxel, where a wavefront passed on an obstacle that is not quite the
+// nearest (the tests bound it: distance_field_test.cpp). Each
 // voxel stores the offset to its nearest obstacle (3 bytes), so a query is
 // one lookup. The field has its own grid (grid()), whose voxels each cover
 // a cube of TSDF voxels; VoxelIndex arguments are indices of that grid.
 class DistanceField {
  public:
-  // The farthest exact distance, in the field's voxels: distances are kept
+  // The farthest distance kept, in the field's voxels: distances are kept
   // in a signed byte.
   static constexpr int kMaxVoxels = 127;
 

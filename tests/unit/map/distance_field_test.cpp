@@ -93,17 +93,26 @@ std::vector<Eigen::Vector3d> random_mapped_points(const TsdfLayer& tsdf, int cou
   return points;
 }
 
+// Never nearer than the nearest obstacle; farther only by a fraction of a
+// voxel and at few voxels, where the wavefronts passed on an obstacle's
+// offset that is not quite the nearest (as voxblox's do): over the random
+// worlds below, at most 0.32 voxels and at 0.2 % of the voxels.
 void expect_matches_brute_force(const TsdfLayer& tsdf, const DistanceField& field, unsigned seed) {
   const double voxel_size = field.grid().voxel_size();
   const int cap = static_cast<int>(std::ceil(field.config().max_distance_m / voxel_size));
   int nonzero = 0;
+  int exact = 0;
   const auto points = random_mapped_points(tsdf, 200, seed);
   for (const auto& point : points) {
     const VoxelIndex voxel = field.grid().voxel_of(point);
     const double expected = brute_force_distance(tsdf, field, voxel, cap);
-    EXPECT_NEAR(field.distance(voxel), expected, voxel_size) << voxel.transpose();
+    const double distance = field.distance(voxel);
+    EXPECT_GE(distance, expected - 1e-9) << voxel.transpose();
+    EXPECT_LE(distance, expected + 0.4 * voxel_size) << voxel.transpose();
+    exact += std::abs(distance - expected) < 1e-9;
     if (expected > 0) ++nonzero;
   }
+  EXPECT_GE(exact, static_cast<int>(points.size()) * 97 / 100);
   EXPECT_GT(nonzero, static_cast<int>(points.size()) / 10) << "the sample should reach free space";
 }
 
