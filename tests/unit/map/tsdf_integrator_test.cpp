@@ -150,6 +150,15 @@ TEST(TsdfIntegrator, QuadraticWeightOfOneFrame) {
   const auto sample = layer.at({1.95, 0.02, 0.02});
   EXPECT_NEAR(sample.weight, 1.0 / 4.0, 1e-4);
   EXPECT_NEAR(sample.distance_m, 0.05, 1e-3);
+  // More than a voxel behind the surface, less sure it is there: the
+  // weight falls linearly to zero at the truncation, (0.3 - 0.15) / (0.3 -
+  // 0.1) of it at 0.15 m behind.
+  const auto behind = layer.at({2.15, 0.02, 0.02});
+  EXPECT_NEAR(behind.distance_m, -0.15, 1e-3);
+  EXPECT_NEAR(behind.weight, 0.25 * 0.15 / 0.2, 1e-3);
+  // Beyond the truncation, untouched.
+  EXPECT_EQ(layer.at({2.35, 0.02, 0.02}).state, VoxelState::kUnknown);
+  EXPECT_EQ(layer.at({2.35, 0.02, 0.02}).weight, 0.0f);
   // Free space in front: distance clamped at the truncation.
   const auto free = layer.at({1.0, 0.0, 0.0});
   EXPECT_EQ(free.state, VoxelState::kFree);
