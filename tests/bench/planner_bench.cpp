@@ -10,6 +10,7 @@
 #include <functional>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <set>
 #include <vector>
@@ -45,16 +46,21 @@ ipp::planning::PlanningSpace room_space() {
   return space;
 }
 
-std::set<std::tuple<int, int, int>> as_set(std::span<const ipp::planning::VisibleVoxel> found) {
+// The voxels found, or those of them in one state.
+std::set<std::tuple<int, int, int>> as_set(std::span<const ipp::planning::VisibleVoxel> found,
+                                           std::optional<ipp::map::VoxelState> state = {}) {
   std::set<std::tuple<int, int, int>> out;
-  for (const auto& v : found) out.emplace(v.index.x(), v.index.y(), v.index.z());
+  for (const auto& v : found) {
+    if (!state || v.sample.state == *state) out.emplace(v.index.x(), v.index.y(), v.index.z());
+  }
   return out;
 }
 
 // One row: time and voxel steps per viewpoint of both modes, the voxels
 // dense casting finds per viewpoint (the unknown and occupied ones, which
 // gains count; rays pass free ones unreported), and the share of them that
-// iterative casting finds too.
+// iterative casting finds too, of all and of the occupied ones (the
+// surfaces, which are thin and so the likelier to fall between rays).
 void compare_casting(const char* scene, const ipp::map::TsdfLayer& tsdf,
                      const ipp::planning::ViewConfig& view,
                      const std::vector<Eigen::Vector3d>& viewpoints) {
@@ -92,17 +98,24 @@ void compare_casting(const char* scene, const ipp::map::TsdfLayer& tsdf,
   const double iterative_total_s = std::accumulate(iterative_s.begin(), iterative_s.end(), 0.0);
   std::size_t dense_found = 0;
   std::size_t both_found = 0;
+  std::size_t dense_occupied = 0;
+  std::size_t both_occupied = 0;
   for (const auto& p : viewpoints) {
-    const auto dense = as_set(caster.cast(p, CastMode::kDense, buffers));
+    const auto dense_view = caster.cast(p, CastMode::kDense, buffers);
+    const auto dense = as_set(dense_view);
+    const auto occupied = as_set(dense_view, ipp::map::VoxelState::kOccupied);
     const auto iterative = as_set(caster.cast(p, CastMode::kIterative, buffers));
     dense_found += dense.size();
     for (const auto& v : dense) both_found += iterative.contains(v);
+    dense_occupied += occupied.size();
+    for (const auto& v : occupied) both_occupied += iterative.contains(v);
   }
   const double n = static_cast<double>(viewpoints.size());
-  std::printf("%-10s %5.0f %6d %12.3f %12.3f %12.0f %12.0f %9.0f %8.2fx %7.2f%%\n", scene,
+  std::printf("%-10s %5.0f %6d %12.3f %12.3f %12.0f %12.0f %9.0f %8.2fx %7.2f%% %9.2f%%\n", scene,
               view.subsampling, caster.ray_count(), 1e3 * dense_total_s / n,
               1e3 * iterative_total_s / n, dense_steps / n, iterative_steps / n, dense_found / n,
-              dense_total_s / iterative_total_s, 100.0 * both_found / dense_found);
+              dense_total_s / iterative_total_s, 100.0 * both_found / dense_found,
+              100.0 * both_occupied / dense_occupied);
 }
 
 // 5 m cells with 0.2 m walls, 3 m high, each wall with a 2 m doorway in its
@@ -175,9 +188,9 @@ int main(int argc, char** argv) {
   // f_sub 1 is the paper's comparison (a ray per voxel at full range);
   // f_sub 3 is what the presets use.
   std::printf("gain evaluation, 40 viewpoints per scene: dense against iterative casting\n");
-  std::printf("%-10s %5s %6s %12s %12s %12s %12s %9s %9s %8s\n", "scene", "f_sub", "rays",
+  std::printf("%-10s %5s %6s %12s %12s %12s %12s %9s %9s %8s %10s\n", "scene", "f_sub", "rays",
               "dense_ms", "iterative_ms", "dense_steps", "iter_steps", "voxels", "speed-up",
-              "recall");
+              "recall", "occupied");
   for (const double subsampling : {1.0, 3.0}) {
     ipp::planning::ViewConfig view = room_space().view;
     view.subsampling = subsampling;

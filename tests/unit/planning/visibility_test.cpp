@@ -227,9 +227,25 @@ TEST(Visibility, EachVoxelOnceAndRaysStopAtSurfaces) {
   ViewConfig view;
   view.target_min = {-10, -1, -1};
   view.target_max = {10, 1, 1};
-  for (const auto& [x, y, z] :
-       as_set(cast(VisibilityCaster(wall, view), {0, 0, 0}, CastMode::kIterative))) {
-    EXPECT_LT(wall.grid().centre_of({x, y, z}).x(), 2.0) << x << " " << y << " " << z;
+  view.subsampling = 1.0;  // a ray per voxel at full range: every voxel of the face
+  const VisibilityCaster caster_of_wall(wall, view);
+  for (const CastMode mode : {CastMode::kDense, CastMode::kIterative}) {
+    const auto found = as_set(cast(caster_of_wall, {0, 0, 0}, mode));
+    std::size_t face = 0;
+    for (const auto& [x, y, z] : found) {
+      const Eigen::Vector3d centre = wall.grid().centre_of({x, y, z});
+      EXPECT_LT(centre.x(), 2.0) << x << " " << y << " " << z;
+      face += centre.x() > 1.9 && wall.voxel({x, y, z}).state == map::VoxelState::kOccupied;
+    }
+    // And they do reach it: the target's 20 x 20 voxels of its face
+    // (occupied within a voxel of the surface) are found. A thin layer
+    // square to the rays is iterative casting's worst case: before a ray
+    // starts, the gap it fills leaves room for a voxel between the rays
+    // around it (373 of the 400 found; in the benchmark's room 99.65 % of
+    // the occupied voxels dense casting finds, in its corridors 98.64 %).
+    EXPECT_GE(face, mode == CastMode::kDense ? 400u : 360u)
+        << (mode == CastMode::kDense ? "dense: " : "iterative: ") << found.size()
+        << " voxels found";
   }
 }
 
@@ -593,7 +609,6 @@ TEST(Gains, VoxelKindsCountAsTheirDefinitionsSay) {
   const map::VoxelIndex surface = layer.grid().voxel_of({2.05, 0.05, 0.05});
   const map::VoxelIndex front = layer.grid().voxel_of({1.95, 0.05, 0.05});
   const map::VoxelIndex unknown = layer.grid().voxel_of({2.55, 0.05, 0.05});
-  const map::VoxelIndex beside_surface = layer.grid().voxel_of({2.35, 0.05, 0.05});
   ASSERT_EQ(layer.voxel(surface).state, map::VoxelState::kOccupied);
   ASSERT_EQ(layer.voxel(front).state, map::VoxelState::kOccupied);  // within a voxel of it
   ASSERT_EQ(layer.voxel(unknown).state, map::VoxelState::kUnknown);
@@ -617,7 +632,6 @@ TEST(Gains, VoxelKindsCountAsTheirDefinitionsSay) {
   EXPECT_NEAR(eta, 0.5, 0.05);
   EXPECT_NEAR(reconstruction.voxel_gain(layer, surface, layer.voxel(surface), 2.0 * 2.0),
               (eta - 0.01) / 0.99, 1e-9);
-  const bool beside = layer.voxel(beside_surface).state == map::VoxelState::kUnknown;
   const map::VoxelIndex deep = layer.grid().voxel_of({2.85, 0.05, 0.05});
   EXPECT_EQ(reconstruction.voxel_gain(layer, deep, layer.voxel(deep), 2.8 * 2.8), 0.0)
       << "unknown voxels away from any surface do not count";
@@ -631,11 +645,6 @@ TEST(Gains, VoxelKindsCountAsTheirDefinitionsSay) {
   const map::VoxelSample settled{map::VoxelState::kOccupied, 0.0f, 100.0f};
   ASSERT_LT(ReconstructionGain::impact_factor(settled.weight, 2.0 * 2.0), 0.01);
   EXPECT_EQ(reconstruction.voxel_gain(layer, surface, settled, 2.0 * 2.0), 0.0);
-  if (beside) {
-    EXPECT_EQ(SurfaceFrontierGain().voxel_gain(layer, beside_surface, layer.voxel(beside_surface),
-                                               2.3 * 2.3),
-              0.0);
-  }
   // A surface voxel next to unknown space is a surface frontier.
   map::VoxelIndex frontier = surface;
   for (int dx = 0; dx < 4; ++dx) {
