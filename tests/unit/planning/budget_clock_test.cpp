@@ -21,7 +21,12 @@ TEST(BudgetClock, ThreadCpuTimeRunsWhileTheThreadWorks) {
   const BudgetStopwatch wall(BudgetClock::kWall);
   const BudgetStopwatch cpu(BudgetClock::kThreadCpu);
   volatile double sink = 0.0;
-  while (cpu.elapsed() < milliseconds(5)) sink = sink + 1.0;
+  // Bounded by the wall clock: a CPU clock that stood still would fail the
+  // test rather than hang it.
+  while (cpu.elapsed() < milliseconds(5) && wall.elapsed() < std::chrono::seconds(10)) {
+    sink = sink + 1.0;
+  }
+  EXPECT_GE(cpu.elapsed(), milliseconds(5));
   EXPECT_GE(wall.elapsed(), cpu.elapsed());
 }
 

@@ -51,6 +51,10 @@ TEST(MotionModel, SamplesStayWithinTheLimitsAndEndAtTheGoal) {
         EXPECT_LE(acceleration, config.max_acceleration_mps2 * 1.05 + 1e-6);
         EXPECT_LE((samples[i].position - samples[i - 1].position).norm() / dt,
                   config.max_velocity_mps + 1e-6);
+        // The yaw itself turns no faster than the rate allows, not only the
+        // rate reported.
+        EXPECT_LE(std::abs(yaw_difference(samples[i].yaw, samples[i - 1].yaw)) / dt,
+                  config.max_yaw_rate_radps + 1e-6);
       }
     }
   }

@@ -1,4 +1,5 @@
 #include "planning/planner.h"
+#include "planning/value_function.h"
 
 #include <gtest/gtest.h>
 
@@ -203,8 +204,84 @@ uint64_t count_of(const Planner& planner, const std::string& counter) {
   return it == planner.counters().end() ? 0 : it->second;
 }
 
+// Two-stage sampling: near the vehicle while fewer than local_sampling_count
+// nodes lie within local_sampling_radius_m of it, then over the bounds.
+TEST(Planner, SamplesNearTheVehicleUntilEnoughNodesAreThereThenAllOver) {
+  PlannerConfig config = small_vehicle();
+  ClosedLoop local(config);
+  Planner& planner = local.planner();
+  const Eigen::Vector3d vehicle = planner.tree().node(planner.tree().root()).pose.position;
+  const auto near_vehicle = [&](const Planner& p) {
+    return p.tree().index().count_within(vehicle, config.local_sampling_radius_m);
+  };
+  planner.expand(8);
+  EXPECT_EQ(count_of(planner, "global_samples"), 0u) << "too few nodes near the vehicle yet";
+  EXPECT_GT(count_of(planner, "local_samples"), 0u);
+  const std::size_t near_after_8 = near_vehicle(planner);
+  planner.expand(200);
+  EXPECT_GE(near_vehicle(planner), config.local_sampling_count);
+  EXPECT_GT(count_of(planner, "global_samples"), 0u);
+  const uint64_t local_samples = count_of(planner, "local_samples");
+  planner.expand(50);
+  EXPECT_EQ(count_of(planner, "local_samples"), local_samples) << "enough nodes are near it";
+
+  config.local_sampling = false;
+  ClosedLoop global(config);
+  global.planner().expand(8);
+  EXPECT_EQ(count_of(global.planner(), "local_samples"), 0u);
+  EXPECT_GT(near_after_8, near_vehicle(global.planner()))
+      << "sampling near the vehicle puts nodes near it sooner";
+}
+
+// RRT*'s choice of parent: of the nodes within reach (the nearest
+// max_parent_candidates), the one through which the new node scores best.
+TEST(Planner, ANewNodeHangsFromTheCandidateItScoresBestThrough) {
+  const PlannerConfig config = small_vehicle();
+  ClosedLoop loop(config);
+  for (int step = 0; step < 3; ++step) loop.step(30);
+  Planner& planner = loop.planner();
+  planner.update();
+  planner.expand(static_cast<int>(planner.stale_gains()));  // the refreshes first
+  const PlanningTree& tree = planner.tree();
+  const ValueFunction values(config);
+  int checked = 0;
+  int not_nearest = 0;
+  for (int k = 0; k < 60; ++k) {
+    const std::vector<NodeId> before = tree.breadth_first();
+    const std::set<NodeId> old(before.begin(), before.end());
+    if (planner.expand(1) == 0) continue;
+    NodeId added = kNoNode;
+    for (const NodeId id : tree.breadth_first()) {
+      if (!old.contains(id)) added = id;
+    }
+    ASSERT_NE(added, kNoNode);
+    const TreeNode& n = tree.node(added);
+    // The candidates it was offered: itself aside, the nearest within reach.
+    std::vector<NodeId> candidates = tree.index().within(n.pose.position, config.max_edge_length_m,
+                                                         config.max_parent_candidates + 1);
+    candidates.erase(std::find(candidates.begin(), candidates.end(), added));
+    candidates.resize(std::min<std::size_t>(candidates.size(), config.max_parent_candidates));
+    ASSERT_NE(std::find(candidates.begin(), candidates.end(), n.parent), candidates.end());
+    not_nearest += n.parent != candidates.front();
+    for (const NodeId candidate : candidates) {
+      // Neighbours rewired to it since, with what hangs from them, were
+      // no candidates then.
+      if (tree.is_ancestor(added, candidate)) continue;
+      const TreeNode& c = tree.node(candidate);
+      if (!planner.segment_is_free(c.pose.position, n.pose.position)) continue;
+      EXPECT_LE(values.extend(c, n.gain, planner.edge_cost(c.pose, n.pose)).score, n.score + 1e-9)
+          << "node " << added << " would score more through " << candidate << " than through "
+          << n.parent;
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 40);
+  EXPECT_GT(not_nearest, 0) << "some chose another than the nearest";
+}
+
 TEST(Planner, ARootMoveKeepsEveryNodeWithTheOldRootUnderTheNewOne) {
   ClosedLoop loop(small_vehicle());
+  int root_moves = 0;
   for (int step = 0; step < 6; ++step) {
     loop.step(30);
     Planner& planner = loop.planner();
@@ -214,6 +291,7 @@ TEST(Planner, ARootMoveKeepsEveryNodeWithTheOldRootUnderTheNewOne) {
     std::vector<NodeId> branches = tree.node(old_root).children;
     const Segment segment = planner.next();
     if (segment.reason != SegmentReason::kNormal) continue;
+    ++root_moves;
     for (const NodeId id : before) EXPECT_TRUE(tree.contains(id)) << "node " << id << " lost";
     EXPECT_EQ(tree.size(), before.size());
     EXPECT_EQ(tree.root(), segment.node);
@@ -226,6 +304,7 @@ TEST(Planner, ARootMoveKeepsEveryNodeWithTheOldRootUnderTheNewOne) {
       EXPECT_NEAR(tree.node(id).value, testing::brute_force_gn(tree, id), 1e-9);
     }
   }
+  EXPECT_GE(root_moves, 4) << "the steps checked";
 }
 
 TEST(Planner, TheRootKeepsThePoseItWasSentToThroughRefreshes) {
@@ -277,6 +356,8 @@ TEST(Planner, ExpansionsAfterGainRefreshesChooseByTheRefreshedScores) {
 }
 
 TEST(Planner, AnUpdateRemovesOnlyNodesThatBecameInfeasibleAndWhatHungFromThem) {
+  // Where the map only grows round the tree (what an obstacle that strikes it
+  // takes: AnObstacleTakesOnlyTheNodesWithNowhereElseToGo).
   ClosedLoop loop(small_vehicle());
   for (int step = 0; step < 6; ++step) {
     // The frames of the segment flown changed the map.
@@ -299,6 +380,13 @@ TEST(Planner, AnUpdateRemovesOnlyNodesThatBecameInfeasibleAndWhatHungFromThem) {
       const bool infeasible = !planner.segment_is_free(before.at(parent).second, position);
       EXPECT_TRUE(infeasible || removed.contains(parent))
           << "node " << id << " was feasible and so was its parent";
+    }
+    // And what stays hangs by edges the map leaves free.
+    for (const NodeId id : tree.breadth_first()) {
+      if (id == tree.root()) continue;
+      EXPECT_TRUE(planner.segment_is_free(tree.node(tree.node(id).parent).pose.position,
+                                          tree.node(id).pose.position))
+          << "node " << id;
     }
     testing::expect_valid_tree(tree);
   }
@@ -497,6 +585,13 @@ TEST(Planner, ABudgetOfExpansionsStopsAtItsTimeLimit) {
   EXPECT_EQ(planner.counters().at("expansion_budgets_cut"), 1u);
   EXPECT_GT(planner.expand(30, std::chrono::hours(1)), 0);
   EXPECT_EQ(planner.counters().at("expansion_budgets_cut"), 1u);
+  // Cut part-way, on the thread's CPU clock: no machine grows ten million
+  // nodes in 20 ms, and some are grown before the limit.
+  const int added =
+      planner.expand(10'000'000, std::chrono::milliseconds(20), BudgetClock::kThreadCpu);
+  EXPECT_GT(added, 0);
+  EXPECT_LT(added, 10'000'000);
+  EXPECT_EQ(planner.counters().at("expansion_budgets_cut"), 2u);
 }
 
 // Nodes added and samples rejected by 30 expansions in bounds far larger
@@ -535,6 +630,34 @@ TEST(Planner, GlobalSamplesNearTheTreeFailFarLessOften) {
   const auto [near, near_rejected] = grow_in_open_bounds(200, 3.0);
   EXPECT_EQ(near, everywhere);
   EXPECT_LT(near_rejected * 2, everywhere_rejected);
+}
+
+// The paper's order: the gains nearest the vehicle, which its next view
+// changed the most, first.
+TEST(Planner, StaleGainsAreRefreshedNearestTheVehicleFirst) {
+  PlannerConfig config = small_vehicle();
+  config.sample_attempts = 100;  // a tree large enough for a backlog
+  ClosedLoop loop(config);
+  loop.step(120);
+  Planner& planner = loop.planner();
+  planner.update();
+  const PlanningTree& tree = planner.tree();
+  const Eigen::Vector3d vehicle = tree.node(tree.root()).pose.position;
+  std::vector<std::pair<double, NodeId>> stale;
+  for (const NodeId id : tree.breadth_first()) {
+    if (tree.node(id).gain_stale) {
+      stale.emplace_back((tree.node(id).pose.position - vehicle).squaredNorm(), id);
+    }
+  }
+  ASSERT_EQ(stale.size(), planner.stale_gains());
+  ASSERT_GE(stale.size(), 20u);
+  std::sort(stale.begin(), stale.end());
+  constexpr std::size_t kRefreshes = 10;
+  planner.expand(kRefreshes);
+  for (std::size_t i = 0; i < stale.size(); ++i) {
+    EXPECT_EQ(tree.node(stale[i].second).gain_stale, i >= kRefreshes)
+        << "the " << i << "th nearest stale gain, " << std::sqrt(stale[i].first) << " m away";
+  }
 }
 
 TEST(Planner, RefreshingStaleGainsTakesAtMostItsShareOfABudget) {
@@ -781,8 +904,11 @@ TEST(Planner, WithoutRescueAnInfeasibleNodeTakesItsSubtree) {
   const StruckTree struck = strike_tree(false);
   EXPECT_GT(struck.infeasible, 0u);
   EXPECT_EQ(struck.rescued, 0u);
-  EXPECT_GE(struck.infeasible + struck.lost_feasible,
-            strike_tree(true).infeasible + strike_tree(true).lost_feasible);
+  // The feasible nodes below the struck ones go with them (with rescue the
+  // same strike loses none: 4 infeasible and 1 feasible against 4 and 0).
+  EXPECT_GT(struck.lost_feasible, 0u);
+  const StruckTree rescued = strike_tree(true);
+  EXPECT_GT(struck.infeasible + struck.lost_feasible, rescued.infeasible + rescued.lost_feasible);
 }
 
 TEST(Planner, AnUpdateLeavesNoInfeasibleSegmentHoweverFarFromTheVehicle) {
