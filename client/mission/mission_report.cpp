@@ -171,14 +171,18 @@ std::string make_plots(const fs::path& out_dir) {
   // reach: the mission's InterruptionGuard takes it, and the plots are made
   // whole (std::system would have had the signal kill python alone).
   const pid_t plotter = spawn_logged({python, script.string(), out_dir.string()}, log.string());
-  std::optional<int> status;
-  while (!(status = wait_for_exit(plotter, std::chrono::seconds(1)))) {
-  }
+  // Bounded, so that a python that hangs (a wedged font cache, say) cannot
+  // hold a mission, or a series waiting for it, for ever: the longest
+  // missions' plots take seconds.
+  constexpr auto kPlotLimit = std::chrono::minutes(10);
+  const std::optional<int> status = wait_for_exit(plotter, kPlotLimit);
+  if (!status) stop_processes({plotter}, std::chrono::seconds(5));
   fs::remove(script);
-  if (*status == 0) {
+  if (status == 0) {
     fs::remove(log);
     return "";
   }
+  if (!status) return "plotting took over 10 min and was stopped; see " + log.string();
   return "plotting failed; see " + log.string();
 }
 
