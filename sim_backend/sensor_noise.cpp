@@ -32,11 +32,13 @@ Eigen::Isometry3d PoseNoise::apply(const Eigen::Isometry3d& truth) {
   }
   Eigen::Isometry3d noisy = truth;
   noisy.translation() += position_;
-  noisy.linear() = (Eigen::AngleAxisd(angles_.z(), Eigen::Vector3d::UnitZ()) *
-                    Eigen::AngleAxisd(angles_.y(), Eigen::Vector3d::UnitY()) *
-                    Eigen::AngleAxisd(angles_.x(), Eigen::Vector3d::UnitX()))
-                       .toRotationMatrix() *
-                   truth.linear();
+  // About the vehicle's own axes: its roll and pitch errors stay within
+  // their bound at any heading (about the world's, a heading of 45 degrees
+  // would share both between roll and pitch, each up to 2.1 degrees).
+  noisy.linear() = truth.linear() * (Eigen::AngleAxisd(angles_.z(), Eigen::Vector3d::UnitZ()) *
+                                     Eigen::AngleAxisd(angles_.y(), Eigen::Vector3d::UnitY()) *
+                                     Eigen::AngleAxisd(angles_.x(), Eigen::Vector3d::UnitX()))
+                                        .toRotationMatrix();
   return noisy;
 }
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include <cmath>
 
 namespace ipp::sim {
@@ -40,7 +42,11 @@ TEST(DepthNoise, MissingReturnsStayAndSeedsRepeat) {
 TEST(PoseNoise, StaysWithinItsBoundsAndMoves) {
   PoseNoiseLimits limits;
   PoseNoise noise(limits, 3);
-  const Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  // A vehicle heading north-east, where errors about the world's axes and
+  // about its own differ.
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.translate(Eigen::Vector3d(1, 2, 1.5));
+  truth.rotate(Eigen::AngleAxisd(std::numbers::pi / 4, Eigen::Vector3d::UnitZ()));
   double largest_position = 0.0;
   double largest_yaw = 0.0;
   for (int i = 0; i < 20000; ++i) {
@@ -51,14 +57,22 @@ TEST(PoseNoise, StaysWithinItsBoundsAndMoves) {
     EXPECT_LE(std::abs(noise.angle_offsets().z()), limits.yaw_rad + 1e-12);
     EXPECT_NEAR((noisy.translation() - truth.translation()).norm(), noise.position_offset().norm(),
                 1e-12);
-    // The orientation turned by the offsets: yaw about the world's z, then
-    // pitch and roll.
+    // The orientation turned by the offsets about the vehicle's own axes:
+    // seen from the vehicle, its roll, pitch and yaw errors are the offsets,
+    // each within its bound.
     const Eigen::Vector3d angles = noise.angle_offsets();
+    const Eigen::Matrix3d error = truth.linear().transpose() * noisy.linear();
     const Eigen::Matrix3d turned = (Eigen::AngleAxisd(angles.z(), Eigen::Vector3d::UnitZ()) *
                                     Eigen::AngleAxisd(angles.y(), Eigen::Vector3d::UnitY()) *
                                     Eigen::AngleAxisd(angles.x(), Eigen::Vector3d::UnitX()))
                                        .toRotationMatrix();
-    EXPECT_TRUE(noisy.linear().isApprox(turned * truth.linear(), 1e-12));
+    EXPECT_TRUE(error.isApprox(turned, 1e-12));
+    // The body's x axis tilts out of the horizontal by the pitch alone, and
+    // its y axis by the roll (small angles), whatever the heading.
+    const Eigen::Vector3d forward = noisy.linear().col(0);
+    const Eigen::Vector3d left = noisy.linear().col(1);
+    EXPECT_LE(std::abs(std::asin(forward.z())), limits.roll_pitch_rad + 1e-9);
+    EXPECT_LE(std::abs(std::asin(left.z())), limits.roll_pitch_rad + 1e-6);
     largest_position = std::max(largest_position, noise.position_offset().norm());
     largest_yaw = std::max(largest_yaw, std::abs(noise.angle_offsets().z()));
   }
