@@ -63,6 +63,9 @@ DepthCamera::DepthCamera(const MujocoWorld& world, const DepthImageSpec& spec)
   // Nor spatial tendons, which MuJoCo draws as capsules by default: they
   // neither collide nor are ground truth.
   options_.flags[mjVIS_TENDON] = 0;
+  // Nor a skybox, a cylinder at 0.7 of the far clip that writes depth: a
+  // camera wider than about 115 degrees would see it within its range.
+  scene_.flags[mjRND_SKYBOX] = 0;
   camera_.type = mjCAMERA_FIXED;
   camera_.fixedcamid = world.camera_id();
   buffer_.resize(static_cast<std::size_t>(spec.width) * spec.height);

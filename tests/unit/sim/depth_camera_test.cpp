@@ -94,6 +94,20 @@ TEST(DepthCamera, NothingInRangeIsInfinite) {
   EXPECT_NEAR(camera.focal_length_px(), 24.0 / std::tan(73.7 / 2 * M_PI / 180), 1e-9);
 }
 
+// MuJoCo draws a skybox as a cylinder at 0.7 of the far clip, writing
+// depth: a camera wide enough would see it within its range, a wall that is
+// not there.
+TEST(DepthCamera, ASkyboxIsNoSurfaceHoweverWideTheCamera) {
+  MujocoWorld world(
+      write_world("sky.xml", "<geom type=\"box\" pos=\"20 0 0\" size=\"1 1 1\"/>\n",
+                  "<asset><texture type=\"skybox\" builtin=\"gradient\" rgb1=\".3 .5 .7\" "
+                  "rgb2=\"0 0 0\" width=\"64\" height=\"64\"/></asset>\n"),
+      {.collision_radius_m = 1.2, .vertical_fov_deg = 150.0});
+  DepthCamera camera(world, {64, 48, 5.0});
+  world.set_vehicle_pose({0, 0, 0}, Eigen::Quaterniond::Identity());
+  for (const float d : camera.render()) EXPECT_TRUE(std::isinf(d)) << d;
+}
+
 // The depth at the middle of the image, from the origin looking along x.
 float centre_depth(MujocoWorld& world) {
   DepthCamera camera(world, {64, 48, 5.0});
