@@ -81,13 +81,36 @@ template <typename StateOf>
 bool DistanceField::covers_obstacle(const VoxelIndex& voxel, bool cleared,
                                     StateOf&& state_of) const {
   const bool unknown_blocks = config_.unknown_is_obstacle && !cleared;
+  const auto blocks_the_way = [&](VoxelState state) {
+    return state == VoxelState::kOccupied || (state == VoxelState::kUnknown && unknown_blocks);
+  };
   const VoxelIndex first = voxel * coarsening_;
-  for (int z = 0; z < coarsening_; ++z) {
-    for (int y = 0; y < coarsening_; ++y) {
-      for (int x = 0; x < coarsening_; ++x) {
-        const VoxelState state = state_of(first + VoxelIndex(x, y, z));
-        if (state == VoxelState::kOccupied || (state == VoxelState::kUnknown && unknown_blocks)) {
-          return true;
+  // One voxel (the default): its own state, without a block lookup more.
+  if (coarsening_ == 1) return blocks_the_way(state_of(first));
+  const VoxelIndex last = first + VoxelIndex::Constant(coarsening_ - 1);
+  // TSDF block by block (a field voxel spans up to two along each axis): a
+  // block the TSDF has not allocated is unknown throughout, decided at once,
+  // so that clearing a wide sphere of unmapped space does not read its
+  // voxels one by one (coarsening^3 each).
+  const BlockIndex first_block = VoxelGrid::block_of(first);
+  const BlockIndex last_block = VoxelGrid::block_of(last);
+  for (int bz = first_block.z(); bz <= last_block.z(); ++bz) {
+    for (int by = first_block.y(); by <= last_block.y(); ++by) {
+      for (int bx = first_block.x(); bx <= last_block.x(); ++bx) {
+        const BlockIndex block(bx, by, bz);
+        if (tsdf_.block(block) == nullptr) {
+          if (unknown_blocks) return true;
+          continue;
+        }
+        const VoxelIndex low = first.cwiseMax(VoxelGrid::first_voxel_of(block));
+        const VoxelIndex high =
+            last.cwiseMin(VoxelGrid::first_voxel_of(block) + VoxelIndex::Constant(kBlockSide - 1));
+        for (int z = low.z(); z <= high.z(); ++z) {
+          for (int y = low.y(); y <= high.y(); ++y) {
+            for (int x = low.x(); x <= high.x(); ++x) {
+              if (blocks_the_way(state_of(VoxelIndex(x, y, z)))) return true;
+            }
+          }
         }
       }
     }
