@@ -23,7 +23,8 @@ struct PinholeCamera {
 // One depth image in metres, row-major from the top-left pixel, planar depth
 // along the optical axis. NaN marks a pixel without a measurement; a value
 // beyond max_range_m (or +inf) says nothing is within range along that
-// pixel's ray, which is free space up to max_range_m.
+// pixel's ray, which the map carves as free space up to max_range_m less its
+// truncation distance, in planar depth.
 struct DepthFrame {
   PinholeCamera camera;
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
