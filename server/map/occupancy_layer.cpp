@@ -58,7 +58,15 @@ void OccupancyLayer::integrate(const DepthFrame& frame) {
       if (occupied_cells.count(key) == 0) free_cells.insert(key);
     }
   }
-  for (const auto& key : free_cells) tree_.updateNode(key, false);
+  // Nor is a voxel nearer than the camera's minimum range free: the TSDF
+  // leaves those (planar depth of the centre) alone.
+  const Eigen::Isometry3d camera_from_world = frame.world_from_camera.inverse();
+  for (const auto& key : free_cells) {
+    const octomap::point3d centre = tree_.keyToCoord(key);
+    const Eigen::Vector3d seen =
+        camera_from_world * Eigen::Vector3d(centre.x(), centre.y(), centre.z());
+    if (seen.z() >= camera.min_range_m) tree_.updateNode(key, false);
+  }
   for (const auto& key : occupied_cells) tree_.updateNode(key, true);
 }
 

@@ -181,6 +181,27 @@ TEST(OccupancyLayer, AMissIsFreeOnlyAsFarAsTheTsdfCarvesIt) {
   }
 }
 
+// Nor nearer than the camera's minimum range, which the TSDF leaves alone.
+TEST(OccupancyLayer, NothingNearerThanTheMinimumRangeIsFree) {
+  auto camera = testing::test_camera();
+  camera.min_range_m = 0.5;
+  testing::AnalyticScene scene;
+  scene.add(testing::make_box({3.0, -5, -5}, {3.5, 5, 5}));
+  const DepthFrame frame = scene.render(camera, testing::look_at({0, 0, 0}, {1, 0, 0}));
+  MapConfig config;
+  TsdfLayer tsdf(config);
+  TsdfIntegrator().integrate(frame, tsdf);
+  OccupancyLayer octomap(config.voxel_size_m, true, config.truncation_distance_m());
+  octomap.integrate(frame);
+  for (const double x : {0.15, 0.35, 0.45, 0.55, 1.05, 2.05}) {
+    const Eigen::Vector3d centre(x, 0.05, 0.05);
+    const auto* node = octomap.tree().search(centre.x(), centre.y(), centre.z());
+    const bool free = node != nullptr && !octomap.tree().isNodeOccupied(node);
+    EXPECT_EQ(free, tsdf.at(centre).state == VoxelState::kFree) << centre.transpose();
+    EXPECT_EQ(free, x > 0.5) << centre.transpose();
+  }
+}
+
 TEST(OccupancyLayer, SerialisesFilesOctomapReadsBack) {
   const auto scene = testing::room_scene();
   OccupancyLayer layer(0.1, true, 0.3);
