@@ -34,10 +34,12 @@ struct ServerLimits {
   // voxels.
   uint32_t max_range_voxels = 256;
   // Map blocks one frame may reach (the box around its view) and that one
-  // session's map may hold, and its distance field too (whose blocks a
-  // frame adds around the body even when it measures nothing); a frame over
-  // any is refused. A block (16^3 voxels) takes about 30 KB, a distance
-  // field's 13 KB: these are 0.5 and 2 GB (and 0.9 GB).
+  // session's map may hold; a frame over either is refused. The distance
+  // field's blocks follow the map's, and its clearings around the body (a
+  // frame adds them even when it measures nothing) are held to the same
+  // count of their own: the field can hold up to twice as many blocks as
+  // the map. A block (16^3 voxels) takes about 30 KB, a distance field's
+  // 13 KB: these are 0.5 and 2 GB (and up to 1.7 GB for the field).
   uint32_t max_frame_blocks = 1u << 14;
   uint32_t max_map_blocks = 1u << 16;
   // Points of one trajectory segment, as the planner configuration implies.
