@@ -160,9 +160,14 @@ void require_session_scales_within(const ipp::v1::SessionConfig& config,
 double frame_reach_m(const ipp::v1::Session& description,
                      const ipp::v1::CameraIntrinsics& intrinsics) {
   const auto& camera = description.camera();
-  // Hits lie up to the range deep (farther at the corners), misses are cast
-  // twice the range long (OccupancyLayer::integrate), from the camera's mount.
-  const double rays = camera.max_range_m() * std::max(2.0, corner_stretch(intrinsics));
+  // Hits lie up to the range deep (farther at the corners; misses end
+  // short of it, OccupancyLayer::integrate), from the camera's mount, and
+  // the TSDF's voxels up to a truncation behind them, which a converted
+  // export writes too.
+  const auto& map_config = description.config().map();
+  const double rays =
+      (camera.max_range_m() + map_config.truncation_voxels() * map_config.voxel_size_m()) *
+      corner_stretch(intrinsics);
   const auto& mount = camera.body_to_camera().position_m();
   const double offset =
       std::sqrt(mount.x() * mount.x() + mount.y() * mount.y() + mount.z() * mount.z());
@@ -180,8 +185,8 @@ void validate_frame_reach(const ipp::v1::Session& description) {
   // The camera's fault, not the bounds', where no bounds could do.
   require_field(reach > 0.0, "camera",
                 "casts rays beyond the OctoMap from anywhere: " + octomap +
-                    ", less its rays (twice max_range_m, more at the corners of a wide view) and "
-                    "its mount's offset");
+                    ", less its rays (max_range_m, more at the corners of a wide view, and the "
+                    "truncation behind) and its mount's offset");
   const auto& box = description.bounds();
   for (const auto& corner : {box.min_m(), box.max_m()}) {
     for (const double coordinate : {corner.x(), corner.y(), corner.z()}) {

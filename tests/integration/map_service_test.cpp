@@ -201,7 +201,8 @@ TEST_F(MapServiceTest, FramesStreamedAfterTheirSessionWasDeletedAreRejected) {
 }
 
 TEST_F(MapServiceTest, SessionsAndFramesStayWithinTheOctomapsReach) {
-  // 32767 voxels of 0.1 m, less misses twice the camera's 5 m long.
+  // 32767 voxels of 0.1 m, less the camera's 5 m and the truncation's 0.3 m,
+  // stretched to the corners of its view.
   const auto create = [&](double x0, ipp::v1::Session* session,
                           const ipp::v1::CameraModel& camera = camera_model(test_camera())) {
     ipp::v1::CreateSessionRequest request;
@@ -214,12 +215,13 @@ TEST_F(MapServiceTest, SessionsAndFramesStayWithinTheOctomapsReach) {
   ipp::v1::Session refused;
   const auto beyond = create(3260, &refused);
   EXPECT_EQ(beyond.error_code(), StatusCode::INVALID_ARGUMENT);
-  EXPECT_EQ(beyond.error_message(),
-            "bounds: must lie within 3266.7 m of the origin along each axis: the session's OctoMap "
-            "reaches 32767 voxels of 0.1 m, less the camera's rays and mount");
+  EXPECT_EQ(
+      beyond.error_message(),
+      "bounds: must lie within 3268.2172 m of the origin along each axis: the session's OctoMap "
+      "reaches 32767 voxels of 0.1 m, less the camera's rays and mount");
   // Rays longer than the OctoMap reaches from its centre: no bounds would do.
   auto far_sighted = camera_model(test_camera());
-  far_sighted.set_max_range_m(2000);
+  far_sighted.set_max_range_m(3000);
   const auto too_far = create(0, &refused, far_sighted);
   EXPECT_EQ(too_far.error_code(), StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(too_far.error_message().rfind("camera: casts rays beyond the OctoMap from anywhere", 0),
@@ -236,7 +238,7 @@ TEST_F(MapServiceTest, SessionsAndFramesStayWithinTheOctomapsReach) {
   frame.mutable_body_pose()->mutable_position_m()->set_x(3270);
   const auto far = integrate(frame, &ack);
   EXPECT_EQ(far.error_code(), StatusCode::INVALID_ARGUMENT);
-  EXPECT_EQ(far.error_message().rfind("body_pose.position_m: lies beyond 3266.7 m", 0), 0u)
+  EXPECT_EQ(far.error_message().rfind("body_pose.position_m: lies beyond 3268.2172 m", 0), 0u)
       << far.error_message();
   // Invalid is invalid, even under a number integrated already.
   frame.set_sequence_number(1);
